@@ -1,0 +1,274 @@
+"""Loading the WmrTracking FMU once and running it through fmpy.
+
+`WmrFmu` extracts the archive and reads modelDescription.xml once; every run then only needs
+the extracted folder and the name → value-reference table. `Runner` keeps one `FMU2Slave`
+(the shared library stays loaded) and makes one fresh FMU instance per run, exactly as
+docs/OPTIMIZER.md §"One evaluation" prescribes: instantiate → setup experiment → set
+parameters → initialise → one `fmi2DoStep(0, T)` → read metrics → terminate → free.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from ctypes import byref
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import fmpy
+import numpy as np
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2Discard,
+    fmi2Terminated,
+)
+from fmpy.logging import addLoggerProxy
+from fmpy.model_description import ModelDescription, ModelVariable
+
+#: python/src/wmr_fmu/fmu.py → the repository root.
+REPO_ROOT = Path(__file__).resolve().parents[3]
+DEFAULT_FMU = REPO_ROOT / "target" / "fmu" / "WmrTracking.fmu"
+
+#: Real-valued metrics, in the order they are read.
+REAL_METRICS: tuple[str, ...] = (
+    "metrics.settling_time",
+    "metrics.band_ratio",
+    "metrics.tau1_max",
+    "metrics.tau2_max",
+    "metrics.xe_max",
+    "metrics.ye_max",
+    "metrics.thetae_max",
+    "metrics.v_max",
+    "metrics.w_max",
+)
+BOOLEAN_METRICS: tuple[str, ...] = ("metrics.settled", "metrics.torque_limit_exceeded")
+INTEGER_METRICS: tuple[str, ...] = ("metrics.guard_steps",)
+
+#: The time signals worth recording and plotting.
+SIGNALS: tuple[str, ...] = (
+    "x", "y", "theta", "xd", "yd", "thetad", "vd", "wd",
+    "xe", "ye", "thetae", "v", "w", "tau1", "tau2",
+)  # fmt: skip
+
+_STATUS_LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+
+
+def locate_fmu(path: str | os.PathLike[str] | None = None) -> Path:
+    """The FMU to use: `path`, else $WMR_FMU, else target/fmu/WmrTracking.fmu of this repo.
+
+    Raises FileNotFoundError naming the build command, because a missing FMU almost always
+    means `cargo xtask bundle` has not been run yet.
+    """
+    chosen = Path(path or os.environ.get("WMR_FMU") or DEFAULT_FMU)
+    if not chosen.is_file():
+        raise FileNotFoundError(
+            f"FMU not found at {chosen}: build it with `cargo xtask bundle` in {REPO_ROOT} "
+            "or point WMR_FMU (or --fmu) at a WmrTracking.fmu"
+        )
+    return chosen
+
+
+@dataclass(frozen=True)
+class LogMessage:
+    """One message the FMU sent through the fmi2CallbackLogger."""
+
+    status: str
+    category: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"[{self.status}] {self.category}: {self.message}"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Outcome of one full simulation: the final metrics, or why there are none.
+
+    `failed` is true when an FMI call failed or `fmi2DoStep` returned fmi2Discard
+    (divergence); `metrics` is then empty and `error` says which call failed.
+    """
+
+    failed: bool
+    metrics: Mapping[str, float | bool | int]
+    error: str | None
+    log: tuple[LogMessage, ...]
+
+
+class WmrFmu:
+    """An extracted FMU and its model description, read once and shared by every run."""
+
+    def __init__(self, path: str | os.PathLike[str], unzip_dir: str | None = None) -> None:
+        """Open `path`: extract it into a temporary folder owned by this object, or, when
+        `unzip_dir` is given, reuse a folder another `WmrFmu` already extracted (worker
+        processes do this, so the archive is extracted once)."""
+        self.path = Path(path)
+        self._owns_dir = unzip_dir is None
+        self.unzip_dir = str(fmpy.extract(str(self.path))) if unzip_dir is None else unzip_dir
+        self.model_description: ModelDescription = fmpy.read_model_description(
+            self.unzip_dir, validate=False
+        )
+        self.variables: dict[str, ModelVariable] = {
+            v.name: v for v in self.model_description.modelVariables
+        }
+        experiment = self.model_description.defaultExperiment
+        self.stop_time = float(experiment.stopTime)
+        self.step_size = float(experiment.stepSize)
+
+    def close(self) -> None:
+        """Delete the extracted folder if this object created it."""
+        if self._owns_dir:
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            self._owns_dir = False
+
+    def __enter__(self) -> WmrFmu:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
+
+    def variable(self, name: str) -> ModelVariable:
+        """The model variable `name`, with a KeyError that names it when there is none."""
+        try:
+            return self.variables[name]
+        except KeyError:
+            raise KeyError(f"the FMU has no variable named {name!r}") from None
+
+    def vr(self, name: str) -> int:
+        """Value reference of the variable `name`."""
+        return self.variable(name).valueReference
+
+    def new_slave(self, instance_name: str = "wmr") -> FMU2Slave:
+        """A fresh `FMU2Slave` (loads the shared library; not yet instantiated)."""
+        md = self.model_description
+        return FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=self.unzip_dir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+
+    def set_values(self, slave: FMU2Slave, values: Mapping[str, Any]) -> None:
+        """Set variables by name, each through the setter of its FMI type.
+
+        Enumerations (e.g. `controller`) go through fmi2SetInteger, as FMI 2.0 requires.
+        """
+        by_type: dict[str, tuple[list[int], list[Any]]] = {}
+        for name, value in values.items():
+            variable = self.variable(name)
+            kind = "Integer" if variable.type == "Enumeration" else variable.type
+            refs, vals = by_type.setdefault(kind, ([], []))
+            refs.append(variable.valueReference)
+            vals.append(value)
+        setters = {
+            "Real": lambda r, v: slave.setReal(r, [float(x) for x in v]),
+            "Integer": lambda r, v: slave.setInteger(r, [int(x) for x in v]),
+            "Boolean": lambda r, v: slave.setBoolean(r, [bool(x) for x in v]),
+        }
+        for kind, (refs, vals) in by_type.items():
+            setters[kind](refs, vals)
+
+    def read_metrics(self, slave: FMU2Slave) -> dict[str, float | bool | int]:
+        """All metrics of the instance now (after the run: the figures of merit)."""
+        metrics: dict[str, float | bool | int] = {}
+        reals = slave.getReal([self.vr(n) for n in REAL_METRICS])
+        metrics.update(zip(REAL_METRICS, reals))
+        bools = slave.getBoolean([self.vr(n) for n in BOOLEAN_METRICS])
+        metrics.update(zip(BOOLEAN_METRICS, (bool(b) for b in bools)))
+        ints = slave.getInteger([self.vr(n) for n in INTEGER_METRICS])
+        metrics.update(zip(INTEGER_METRICS, ints))
+        return metrics
+
+    def simulate(
+        self,
+        parameters: Mapping[str, Any],
+        output_interval: float | None = None,
+        output: Sequence[str] = SIGNALS + REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS,
+        logger: Any = None,
+    ) -> np.ndarray:
+        """Record a run with `fmpy.simulate_fmu` (the DefaultExperiment unless told otherwise)."""
+        return fmpy.simulate_fmu(
+            self.unzip_dir,
+            model_description=self.model_description,
+            start_values=dict(parameters),
+            output_interval=output_interval or self.step_size,
+            output=list(output),
+            logger=logger,
+        )
+
+
+def final_metrics(result: np.ndarray) -> dict[str, float | bool | int]:
+    """The metrics in the last row of a `simulate_fmu` result, as plain Python values."""
+    last = result[-1]
+    names = REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS
+    return {name: last[name].item() for name in names if name in result.dtype.names}
+
+
+class Runner:
+    """Runs full simulations, one FMU instance each, on one loaded shared library.
+
+    Log messages of the current instance are captured (not printed), so a failed run can
+    say why; Error-status messages arrive even with logging off.
+    """
+
+    def __init__(self, fmu: WmrFmu) -> None:
+        self.fmu = fmu
+        self._slave = fmu.new_slave()
+        self._messages: list[LogMessage] = []
+        # ctypes keeps only raw pointers: the callback objects must outlive every instance.
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = self._logger
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        # fmpy's native proxy formats the variadic printf arguments before calling _log.
+        addLoggerProxy(byref(self._callbacks))
+
+    def _log(self, _env: object, _name: bytes, status: int, category: bytes, message: bytes) -> None:
+        label = _STATUS_LABELS[status] if 0 <= status < len(_STATUS_LABELS) else str(status)
+        self._messages.append(
+            LogMessage(label, (category or b"").decode(errors="replace"),
+                       (message or b"").decode(errors="replace"))
+        )  # fmt: skip
+
+    def run(self, parameters: Mapping[str, Any], stop_time: float | None = None) -> RunResult:
+        """One full run with `parameters` over [0, stop_time] (default: the DefaultExperiment)."""
+        stop = self.fmu.stop_time if stop_time is None else stop_time
+        slave = self._slave
+        self._messages = []
+        slave.instantiate(callbacks=self._callbacks)
+        try:
+            slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
+            self.fmu.set_values(slave, parameters)
+            slave.enterInitializationMode()
+            slave.exitInitializationMode()
+            try:
+                slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=stop)
+            except FMICallException as exc:
+                if exc.status != fmi2Discard:
+                    raise
+                terminated = slave.getBooleanStatus(fmi2Terminated)
+                return RunResult(
+                    failed=True,
+                    metrics={},
+                    error=f"fmi2DoStep returned fmi2Discard (terminated={terminated})",
+                    log=tuple(self._messages),
+                )
+            metrics = self.fmu.read_metrics(slave)
+            slave.terminate()
+            return RunResult(failed=False, metrics=metrics, error=None, log=tuple(self._messages))
+        except FMICallException as exc:
+            return RunResult(failed=True, metrics={}, error=str(exc), log=tuple(self._messages))
+        finally:
+            # Only the instance: the library stays loaded for the next run.
+            slave.fmi2FreeInstance(slave.component)
+            slave.component = None
+
+    def close(self) -> None:
+        """Unload the shared library."""
+        self._slave.freeLibrary()

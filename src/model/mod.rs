@@ -1,0 +1,19 @@
+//! The model: plant, reference, errors, the three controllers, metrics and the fixed-step
+//! loop. Pure safe Rust with no FMI inside, testable on its own.
+#![forbid(unsafe_code)]
+
+pub mod backstepping;
+pub mod controller;
+pub mod metrics;
+pub mod model_based;
+pub mod params;
+pub mod plant;
+pub mod reference;
+pub mod settling;
+pub mod simulation;
+pub mod sliding_mode;
+pub mod tracking_error;
+
+pub use metrics::Summary;
+pub use params::{ControllerKind, ParamError, Params, ReferenceSource, Scenario};
+pub use simulation::{Divergence, Simulation};

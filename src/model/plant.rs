@@ -1,0 +1,99 @@
+//! The differential-drive robot: kinematics (1), dynamics (16) and inverse dynamics (32).
+#![forbid(unsafe_code)]
+
+use serde::{Deserialize, Serialize};
+
+use super::params::Robot;
+
+/// Planar pose; the heading is measured from the y axis, as in the paper.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// x [m].
+    pub x: f64,
+    /// y [m].
+    pub y: f64,
+    /// θ [rad].
+    pub theta: f64,
+}
+
+impl Pose {
+    /// Pose rate of a unicycle with body velocities `v`, `w` (eqs. 1 and 3).
+    pub fn rate(&self, v: f64, w: f64) -> Pose {
+        let (sin, cos) = self.theta.sin_cos();
+        Pose {
+            x: -v * sin,
+            y: v * cos,
+            theta: w,
+        }
+    }
+
+    /// One explicit Euler step.
+    pub fn advanced(&self, v: f64, w: f64, dt: f64) -> Pose {
+        let rate = self.rate(v, w);
+        Pose {
+            x: self.x + dt * rate.x,
+            y: self.y + dt * rate.y,
+            theta: self.theta + dt * rate.theta,
+        }
+    }
+
+    /// Whether every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
+    }
+}
+
+/// Wheel torques [N·m].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Torques {
+    /// Wheel 1.
+    pub tau1: f64,
+    /// Wheel 2.
+    pub tau2: f64,
+}
+
+impl Robot {
+    /// Inverse dynamics (32): the torques that produce the accelerations `v_dot`, `w_dot`.
+    pub fn torques_for(&self, v_dot: f64, w_dot: f64) -> Torques {
+        let linear = self.m * v_dot;
+        let angular = self.j / self.l * w_dot;
+        Torques {
+            tau1: 0.5 * self.r * (linear + angular),
+            tau2: 0.5 * self.r * (linear - angular),
+        }
+    }
+
+    /// Dynamics (16): body accelerations `(v̇, ω̇)` under the torques.
+    pub fn accelerations(&self, torques: Torques) -> (f64, f64) {
+        (
+            (torques.tau1 + torques.tau2) / (self.m * self.r),
+            (torques.tau1 - torques.tau2) * self.l / (self.j * self.r),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::Params;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn inverse_dynamics_inverts_dynamics() {
+        let robot = Params::default().robot;
+        for (v_dot, w_dot) in [(0.3, -1.2), (-5.0, 0.0), (0.0, 7.5), (123.0, -45.0)] {
+            let (a, b) = robot.accelerations(robot.torques_for(v_dot, w_dot));
+            assert_relative_eq!(a, v_dot, max_relative = 1e-12, epsilon = 1e-12);
+            assert_relative_eq!(b, w_dot, max_relative = 1e-12, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn heading_zero_drives_along_y() {
+        let pose = Pose { x: 0.0, y: 0.0, theta: 0.0 };
+        let rate = pose.rate(2.0, 0.5);
+        assert_relative_eq!(rate.x, 0.0);
+        assert_relative_eq!(rate.y, 2.0);
+        assert_relative_eq!(rate.theta, 0.5);
+    }
+}

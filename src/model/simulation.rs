@@ -1,0 +1,330 @@
+//! The fixed-step loop: explicit Euler at `step_size`, the controller evaluated at every
+//! sample, metrics updated online. The sample at `t_j` is the state at `t_j` and the torque
+//! the controller computes from it, which then acts over `[t_j, t_j+1)` (MODEL.md §6).
+#![forbid(unsafe_code)]
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::controller::{self, ControlInput};
+use super::metrics::{Metrics, Summary};
+use super::params::{ParamError, Params, ReferenceSource};
+use super::plant::{Pose, Torques};
+use super::reference::ReferenceVelocity;
+use super::tracking_error::TrackingError;
+
+/// Magnitude beyond which a state or torque counts as diverged, well before overflow.
+const DIVERGENCE_BOUND: f64 = 1e12;
+
+/// Why a run stopped.
+#[derive(Clone, Debug, PartialEq, Error, Serialize, Deserialize)]
+#[error("the run diverged at t = {time}: {quantity} = {value} is not finite or exceeds 1e12")]
+pub struct Divergence {
+    /// Time of the last good sample.
+    pub time: f64,
+    /// Which quantity blew up.
+    pub quantity: String,
+    /// Its value.
+    pub value: f64,
+}
+
+/// The current sample: everything the outputs show.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Robot pose.
+    pub pose: Pose,
+    /// Robot speed.
+    pub v: f64,
+    /// Robot turn rate.
+    pub w: f64,
+    /// Reference pose.
+    pub reference_pose: Pose,
+    /// Reference velocities in use.
+    pub reference: ReferenceVelocity,
+    /// Tracking errors (6).
+    pub error: TrackingError,
+    /// Commanded torques (32).
+    pub torques: Torques,
+    /// Whether the velocity guard limited this command.
+    pub guarded: bool,
+}
+
+/// A run in progress.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Simulation {
+    params: Params,
+    start_time: f64,
+    index: u64,
+    sample: Sample,
+    metrics: Metrics,
+    diverged: Option<Divergence>,
+}
+
+impl Simulation {
+    /// Validates the parameters and computes the first sample at `start_time`.
+    /// `inputs` are the reference velocities used when the source is [`ReferenceSource::Inputs`];
+    /// `expected_samples` only sizes the rare relative-band tracker.
+    pub fn new(
+        params: Params,
+        start_time: f64,
+        inputs: ReferenceVelocity,
+        expected_samples: usize,
+    ) -> Result<Self, ParamError> {
+        params.validate()?;
+        if !start_time.is_finite() {
+            return Err(ParamError {
+                name: "startTime",
+                value: start_time,
+                rule: "must be finite".to_owned(),
+            });
+        }
+        let i = params.initial;
+        let pose = Pose {
+            x: i.x0,
+            y: i.y0,
+            theta: i.theta0,
+        };
+        let reference_pose = Pose {
+            x: params.reference.xd0,
+            y: params.reference.yd0,
+            theta: params.reference.thetad0,
+        };
+        let error = TrackingError::between(&pose, &reference_pose);
+        let mut simulation = Self {
+            params,
+            start_time,
+            index: 0,
+            sample: Sample {
+                pose,
+                v: i.v0,
+                w: i.w0,
+                reference_pose,
+                reference: ReferenceVelocity::default(),
+                error,
+                torques: Torques::default(),
+                guarded: false,
+            },
+            metrics: Metrics::new(params.settling_band, &error, expected_samples),
+            diverged: None,
+        };
+        simulation.sample.reference = simulation.reference_at(start_time, inputs);
+        simulation.control();
+        let s = simulation.sample;
+        simulation.metrics.record_state(start_time, &s.error, s.v, s.w);
+        Ok(simulation)
+    }
+
+    /// The parameters of this run.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Time of the current sample, `start + j·Δt` (no accumulated rounding).
+    pub fn time(&self) -> f64 {
+        self.start_time + self.index as f64 * self.params.step_size
+    }
+
+    /// The current sample.
+    pub fn sample(&self) -> &Sample {
+        &self.sample
+    }
+
+    /// The figures of merit over every sample so far, the current one included.
+    pub fn summary(&self) -> Summary {
+        let s = &self.sample;
+        self.metrics.summary(self.time(), &s.error, &s.torques, s.guarded)
+    }
+
+    /// Why the run stopped, if it diverged.
+    pub fn divergence(&self) -> Option<&Divergence> {
+        self.diverged.as_ref()
+    }
+
+    /// New reference inputs for the current sample; recomputes its torque.
+    /// Ignored unless the reference source is the inputs.
+    pub fn set_reference_inputs(&mut self, inputs: ReferenceVelocity) {
+        if self.params.reference.source == ReferenceSource::Inputs {
+            self.sample.reference = inputs;
+            self.control();
+        }
+    }
+
+    fn reference_at(&self, t: f64, inputs: ReferenceVelocity) -> ReferenceVelocity {
+        match self.params.reference.source {
+            ReferenceSource::Internal => self.params.reference.velocity_at(t),
+            ReferenceSource::Inputs => inputs,
+        }
+    }
+
+    fn control(&mut self) {
+        let s = &mut self.sample;
+        let input = ControlInput {
+            v: s.v,
+            w: s.w,
+            error: s.error,
+            reference: s.reference,
+        };
+        let command = controller::acceleration(&self.params, &input);
+        s.torques = self.params.robot.torques_for(command.v_dot, command.w_dot);
+        s.guarded = command.guarded;
+    }
+
+    fn applied_torques(&self) -> Torques {
+        let t = self.sample.torques;
+        if self.params.actuator_saturation {
+            let l = self.params.limits;
+            Torques {
+                tau1: t.tau1.clamp(-l.tau1_max, l.tau1_max),
+                tau2: t.tau2.clamp(-l.tau2_max, l.tau2_max),
+            }
+        } else {
+            t
+        }
+    }
+
+    /// One Euler step to the next sample. On divergence the current sample is kept and
+    /// every later call fails the same way.
+    pub fn step(&mut self) -> Result<(), Divergence> {
+        if let Some(divergence) = &self.diverged {
+            return Err(divergence.clone());
+        }
+        let dt = self.params.step_size;
+        let s = self.sample;
+        let (v_dot, w_dot) = self.params.robot.accelerations(self.applied_torques());
+        let mut next = s;
+        next.pose = s.pose.advanced(s.v, s.w, dt);
+        next.v = s.v + dt * v_dot;
+        next.w = s.w + dt * w_dot;
+        next.reference_pose = s.reference_pose.advanced(s.reference.vd, s.reference.wd, dt);
+        let t_next = self.start_time + (self.index + 1) as f64 * dt;
+        next.reference = self.reference_at(t_next, s.reference);
+        next.error = TrackingError::between(&next.pose, &next.reference_pose);
+
+        let previous = std::mem::replace(&mut self.sample, next);
+        self.control();
+        if let Some(divergence) = self.check(t_next) {
+            self.sample = previous;
+            self.diverged = Some(divergence.clone());
+            return Err(divergence);
+        }
+        self.metrics.commit_control(&previous.torques, previous.guarded);
+        self.index += 1;
+        let s = self.sample;
+        self.metrics.record_state(t_next, &s.error, s.v, s.w);
+        Ok(())
+    }
+
+    fn check(&self, t_next: f64) -> Option<Divergence> {
+        let s = &self.sample;
+        let quantities = [
+            ("x", s.pose.x),
+            ("y", s.pose.y),
+            ("theta", s.pose.theta),
+            ("v", s.v),
+            ("w", s.w),
+            ("xd", s.reference_pose.x),
+            ("yd", s.reference_pose.y),
+            ("thetad", s.reference_pose.theta),
+            ("tau1", s.torques.tau1),
+            ("tau2", s.torques.tau2),
+        ];
+        quantities
+            .into_iter()
+            .find(|(_, value)| !value.is_finite() || value.abs() > DIVERGENCE_BOUND)
+            .map(|(quantity, value)| Divergence {
+                time: t_next - self.params.step_size,
+                quantity: quantity.to_owned(),
+                value,
+            })
+    }
+
+    /// Steps while the next sample lies at or before `target` (with a tolerance of a
+    /// millionth of a step), so communication points off the grid hold the last sample.
+    pub fn advance_to(&mut self, target: f64) -> Result<(), Divergence> {
+        let dt = self.params.step_size;
+        let tolerance = 1e-6 * dt;
+        while self.start_time + (self.index + 1) as f64 * dt <= target + tolerance {
+            self.step()?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::{ControllerKind, Scenario};
+
+    fn run(params: Params, stop: f64) -> Simulation {
+        let mut sim = Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).unwrap();
+        sim.advance_to(stop).unwrap();
+        sim
+    }
+
+    #[test]
+    fn at_rest_on_a_resting_reference_every_controller_holds_still() {
+        for controller in [ControllerKind::Backstepping, ControllerKind::SlidingMode, ControllerKind::ModelBased] {
+            let mut params = Params::default();
+            params.controller = controller;
+            params.reference.vd0 = 0.0;
+            params.reference.wd0 = 0.0;
+            params.initial.x0 = params.reference.xd0;
+            params.initial.y0 = params.reference.yd0;
+            params.initial.theta0 = params.reference.thetad0;
+            let sim = run(params, 10.0);
+            let s = sim.sample();
+            assert_eq!(s.torques, Torques::default(), "{controller:?}");
+            assert_eq!((s.pose.x, s.pose.y, s.v, s.w), (0.0, 0.0, 0.0, 0.0), "{controller:?}");
+            let summary = sim.summary();
+            assert_eq!(summary.settling_time, 0.0);
+            assert!(summary.settled);
+        }
+    }
+
+    #[test]
+    fn eighty_seconds_is_8001_samples() {
+        let sim = run(Params::default(), 80.0);
+        assert_eq!(sim.index, 8000);
+        assert!((sim.time() - 80.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn guard_never_lets_speed_reach_the_limit() {
+        for scenario in [Scenario::Circle, Scenario::Spiral, Scenario::Parabolic] {
+            let mut params = Params::scenario(scenario);
+            params.gains.k1 = 50.0; // aggressive, to push against the limits
+            params.gains.rho1 = 30.0;
+            params.gains.rho2 = 30.0;
+            let mut sim = Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).unwrap();
+            for _ in 0..8000 {
+                sim.step().unwrap();
+                assert!(sim.sample().v.abs() < params.limits.v_cm1);
+                assert!(sim.sample().w.abs() < params.limits.w_cm1);
+            }
+        }
+    }
+
+    #[test]
+    fn baselines_reach_their_command_in_one_step() {
+        let mut params = Params::default();
+        params.controller = ControllerKind::Backstepping;
+        let mut sim = run(params, 0.0);
+        let e = sim.sample().error;
+        let v_c = 0.2 * e.thetae.cos() + 5.0 * e.xe;
+        sim.step().unwrap();
+        assert!((sim.sample().v - v_c).abs() < 1e-9);
+    }
+
+    #[test]
+    fn divergence_is_reported_and_sticky() {
+        let mut params = Params::default();
+        params.controller = ControllerKind::Backstepping;
+        params.backstepping.c1 = 1e9;
+        let mut sim = Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).unwrap();
+        let error = sim.advance_to(80.0).unwrap_err();
+        assert!(sim.time() < 80.0);
+        assert_eq!(sim.step().unwrap_err(), error);
+        let s = sim.sample();
+        assert!(s.pose.is_finite() && s.v.is_finite() && s.torques.tau1.is_finite());
+    }
+}
