@@ -1,5 +1,276 @@
+//! Generates modelDescription.xml from the variable table in `src/fmi2/variables.rs`, and the
+//! deterministic GUID (a UUID v5 of the description without it).
+
+#[path = "src/fmi2/variables.rs"]
+mod variables;
+
+use std::io::Cursor;
+
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use quick_xml::Writer;
+use variables::{Causality, Kind, ENUM_TYPES, UNITS, VARIABLES};
+
+/// Namespace for the GUID: any fixed UUID works; this one is the project's.
+const GUID_NAMESPACE: uuid::Uuid = uuid::uuid!("6f0c2d4e-8a51-4a0e-9a63-2b7d1c9e4f10");
+
+const LOG_CATEGORIES: &[(&str, &str)] = &[
+    ("logStatusWarning", "Warnings"),
+    ("logStatusDiscard", "Discarded steps (divergence)"),
+    (
+        "logStatusError",
+        "Errors: bad calls, bad values, call-sequence violations",
+    ),
+    ("logStatusFatal", "Fatal errors (an internal panic)"),
+    (
+        "logEvents",
+        "Lifecycle events: instantiation, initialisation, reset, termination",
+    ),
+    ("logCalls", "Every FMI function call"),
+];
+
+type Xml = Writer<Cursor<Vec<u8>>>;
+
+fn element(name: &str, attributes: &[(&str, String)]) -> BytesStart<'static> {
+    let mut start = BytesStart::new(name.to_owned());
+    for (key, value) in attributes {
+        start.push_attribute((*key, value.as_str()));
+    }
+    start
+}
+
+fn empty(writer: &mut Xml, name: &str, attributes: &[(&str, String)]) {
+    let start = element(name, attributes);
+    writer.write_event(Event::Empty(start)).unwrap();
+}
+
+fn open(writer: &mut Xml, name: &str, attributes: &[(&str, String)]) {
+    let start = element(name, attributes);
+    writer.write_event(Event::Start(start)).unwrap();
+}
+
+fn close(writer: &mut Xml, name: &str) {
+    writer
+        .write_event(Event::End(BytesEnd::new(name.to_owned())))
+        .unwrap();
+}
+
+fn real(value: f64) -> String {
+    format!("{value:?}")
+}
+
+fn model_description(guid: &str) -> String {
+    let mut w = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .unwrap();
+    let s = |v: &str| v.to_owned();
+    open(
+        &mut w,
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", s("2.0")),
+            ("modelName", s("WmrTracking")),
+            ("guid", s(guid)),
+            (
+                "description",
+                s(
+                    "Wheeled mobile robot tracking a trajectory under velocity and torque limits \
+                   (Luo et al., model-based parameter optimisation), with backstepping and \
+                   sliding-mode baselines",
+                ),
+            ),
+            ("version", s(env!("CARGO_PKG_VERSION"))),
+            ("license", s(env!("CARGO_PKG_LICENSE"))),
+            ("generationTool", s("wmr-tracking build.rs")),
+            ("variableNamingConvention", s("structured")),
+            ("numberOfEventIndicators", s("0")),
+        ],
+    );
+    empty(
+        &mut w,
+        "CoSimulation",
+        &[
+            ("modelIdentifier", s("WmrTracking")),
+            ("needsExecutionTool", s("false")),
+            ("canHandleVariableCommunicationStepSize", s("true")),
+            ("canInterpolateInputs", s("false")),
+            ("maxOutputDerivativeOrder", s("0")),
+            ("canRunAsynchronuously", s("false")),
+            ("canBeInstantiatedOnlyOncePerProcess", s("false")),
+            ("canNotUseMemoryManagementFunctions", s("true")),
+            ("canGetAndSetFMUstate", s("true")),
+            ("canSerializeFMUstate", s("true")),
+            ("providesDirectionalDerivative", s("false")),
+        ],
+    );
+
+    open(&mut w, "UnitDefinitions", &[]);
+    for (name, [kg, m, sec, rad]) in UNITS {
+        open(&mut w, "Unit", &[("name", s(name))]);
+        let exponents: Vec<(&str, String)> = [("kg", kg), ("m", m), ("s", sec), ("rad", rad)]
+            .into_iter()
+            .filter(|(_, e)| **e != 0)
+            .map(|(k, e)| (k, e.to_string()))
+            .collect();
+        empty(&mut w, "BaseUnit", &exponents);
+        close(&mut w, "Unit");
+    }
+    close(&mut w, "UnitDefinitions");
+
+    open(&mut w, "TypeDefinitions", &[]);
+    for ty in ENUM_TYPES {
+        open(
+            &mut w,
+            "SimpleType",
+            &[("name", s(ty.name)), ("description", s(ty.description))],
+        );
+        open(&mut w, "Enumeration", &[]);
+        for (name, value, description) in ty.items {
+            empty(
+                &mut w,
+                "Item",
+                &[
+                    ("name", s(name)),
+                    ("value", value.to_string()),
+                    ("description", s(description)),
+                ],
+            );
+        }
+        close(&mut w, "Enumeration");
+        close(&mut w, "SimpleType");
+    }
+    close(&mut w, "TypeDefinitions");
+
+    open(&mut w, "LogCategories", &[]);
+    for (name, description) in LOG_CATEGORIES {
+        empty(
+            &mut w,
+            "Category",
+            &[("name", s(name)), ("description", s(description))],
+        );
+    }
+    close(&mut w, "LogCategories");
+
+    empty(
+        &mut w,
+        "DefaultExperiment",
+        &[
+            ("startTime", s("0.0")),
+            ("stopTime", s("80.0")),
+            ("stepSize", s("0.01")),
+        ],
+    );
+
+    open(&mut w, "ModelVariables", &[]);
+    for (index, v) in VARIABLES.iter().enumerate() {
+        assert_eq!(
+            v.value_reference() as usize,
+            index + 1,
+            "{} is out of order",
+            v.name
+        );
+        let (causality, variability) = match (v.causality, v.kind) {
+            (Causality::Parameter, _) => ("parameter", "fixed"),
+            (Causality::Input, _) => ("input", "continuous"),
+            (Causality::Output, Kind::Real { .. }) => ("output", "continuous"),
+            (Causality::Output, _) => ("output", "discrete"),
+        };
+        let mut attributes = vec![
+            ("name", s(v.name)),
+            ("valueReference", v.value_reference().to_string()),
+            ("description", s(v.description)),
+            ("causality", s(causality)),
+            ("variability", s(variability)),
+        ];
+        if v.causality == Causality::Parameter {
+            attributes.push(("initial", s("exact")));
+        }
+        open(&mut w, "ScalarVariable", &attributes);
+        match v.kind {
+            Kind::Real {
+                start,
+                unit,
+                min,
+                max,
+            } => {
+                let mut a = Vec::new();
+                if let Some(unit) = unit.filter(|u| *u != "1") {
+                    a.push(("unit", s(unit)));
+                }
+                if let Some(min) = min {
+                    a.push(("min", real(min)));
+                }
+                if let Some(max) = max {
+                    a.push(("max", real(max)));
+                }
+                if let Some(start) = start {
+                    a.push(("start", real(start)));
+                }
+                empty(&mut w, "Real", &a);
+            }
+            Kind::Integer { start } => {
+                let a: Vec<_> = start
+                    .map(|v| ("start", v.to_string()))
+                    .into_iter()
+                    .collect();
+                empty(&mut w, "Integer", &a);
+            }
+            Kind::Boolean { start } => {
+                let a: Vec<_> = start
+                    .map(|v| ("start", v.to_string()))
+                    .into_iter()
+                    .collect();
+                empty(&mut w, "Boolean", &a);
+            }
+            Kind::Enumeration {
+                declared_type,
+                start,
+            } => {
+                empty(
+                    &mut w,
+                    "Enumeration",
+                    &[
+                        ("declaredType", s(declared_type)),
+                        ("start", start.to_string()),
+                    ],
+                );
+            }
+        }
+        close(&mut w, "ScalarVariable");
+    }
+    close(&mut w, "ModelVariables");
+
+    let outputs: Vec<String> = VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| (i + 1).to_string())
+        .collect();
+    open(&mut w, "ModelStructure", &[]);
+    for section in ["Outputs", "InitialUnknowns"] {
+        open(&mut w, section, &[]);
+        for index in &outputs {
+            empty(&mut w, "Unknown", &[("index", index.clone())]);
+        }
+        close(&mut w, section);
+    }
+    close(&mut w, "ModelStructure");
+    close(&mut w, "fmiModelDescription");
+    let mut xml = String::from_utf8(w.into_inner().into_inner()).unwrap();
+    xml.push('\n');
+    xml
+}
+
 fn main() {
-    println!("cargo:rustc-env=WMR_GUID={{00000000-0000-0000-0000-000000000000}}");
-    let out = std::env::var("OUT_DIR").unwrap();
-    std::fs::write(format!("{out}/modelDescription.xml"), "").unwrap();
+    println!("cargo:rerun-if-changed=src/fmi2/variables.rs");
+    println!("cargo:rerun-if-changed=build.rs");
+    let placeholder = model_description("");
+    let guid = format!(
+        "{{{}}}",
+        uuid::Uuid::new_v5(&GUID_NAMESPACE, placeholder.as_bytes())
+    );
+    let xml = model_description(&guid);
+    let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
+    std::fs::write(std::path::Path::new(&out).join("modelDescription.xml"), xml)
+        .expect("OUT_DIR is writable");
+    println!("cargo:rustc-env=WMR_GUID={guid}");
 }

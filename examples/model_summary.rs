@@ -6,10 +6,15 @@ use wmr_tracking::model::{ControllerKind, Params, Scenario, Simulation};
 fn main() {
     println!("scenario controller x_em y_em th_em v_m w_m tau1 tau2 ts settled guard");
     for scenario in [Scenario::Circle, Scenario::Spiral, Scenario::Parabolic] {
-        for controller in [ControllerKind::Backstepping, ControllerKind::SlidingMode, ControllerKind::ModelBased] {
+        for controller in [
+            ControllerKind::Backstepping,
+            ControllerKind::SlidingMode,
+            ControllerKind::ModelBased,
+        ] {
             let mut params = Params::scenario(scenario);
             params.controller = controller;
-            let mut sim = Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).expect("valid");
+            let mut sim =
+                Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).expect("valid");
             let outcome = sim.advance_to(80.0);
             let m = sim.summary();
             println!(

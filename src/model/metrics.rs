@@ -119,7 +119,13 @@ impl Metrics {
     }
 
     /// Every figure at time `now`, including the pending torque of the current sample.
-    pub fn summary(&self, now: f64, error: &TrackingError, torques: &Torques, guarded: bool) -> Summary {
+    pub fn summary(
+        &self,
+        now: f64,
+        error: &TrackingError,
+        torques: &Torques,
+        guarded: bool,
+    ) -> Summary {
         let position_band = self.fraction * self.xe_max.max(self.ye_max);
         let heading_band = self.fraction * self.thetae_max;
         let settling_xe = self.xe.settling(position_band, now);
@@ -136,7 +142,10 @@ impl Metrics {
             w_max: self.w_max,
             tau1_max: self.tau1_committed.max(torques.tau1.abs()),
             tau2_max: self.tau2_committed.max(torques.tau2.abs()),
-            settling_time: settling_xe.time.max(settling_ye.time).max(settling_thetae.time),
+            settling_time: settling_xe
+                .time
+                .max(settling_ye.time)
+                .max(settling_thetae.time),
             settled: settling_xe.settled && settling_ye.settled && settling_thetae.settled,
             settling_xe,
             settling_ye,

@@ -126,8 +126,10 @@ pub fn acceleration(params: &Params, input: &ControlInput) -> Acceleration {
     let w_mp = angular.minimiser(w_ai);
 
     // Control law (17), exactly as printed.
-    let v_dot = -g.rho1 * linear.a_inverse(v, v_ai) * linear.lyapunov(v, v_ai, v_mp) + (v - v_mp) * v_ad;
-    let w_dot = -g.rho2 * angular.a_inverse(w, w_ai) * angular.lyapunov(w, w_ai, w_mp) + (w - w_mp) * w_ad;
+    let v_dot =
+        -g.rho1 * linear.a_inverse(v, v_ai) * linear.lyapunov(v, v_ai, v_mp) + (v - v_mp) * v_ad;
+    let w_dot =
+        -g.rho2 * angular.a_inverse(w, w_ai) * angular.lyapunov(w, w_ai, w_mp) + (w - w_mp) * w_ad;
 
     let dt = params.step_size;
     let (v_dot, v_guarded) = guard(&linear, v, v_dot, dt);

@@ -366,18 +366,40 @@ impl Params {
                 })
             }
         };
-        below("limits.v_cm2", self.limits.v_cm2, "limits.v_cm1", self.limits.v_cm1)?;
-        below("limits.w_cm2", self.limits.w_cm2, "limits.w_cm1", self.limits.w_cm1)?;
+        below(
+            "limits.v_cm2",
+            self.limits.v_cm2,
+            "limits.v_cm1",
+            self.limits.v_cm1,
+        )?;
+        below(
+            "limits.w_cm2",
+            self.limits.w_cm2,
+            "limits.w_cm1",
+            self.limits.w_cm1,
+        )?;
         for (name, p, q) in [
-            ("sliding_mode.p1 / sliding_mode.q1", self.sliding_mode.p1, self.sliding_mode.q1),
-            ("sliding_mode.p2 / sliding_mode.q2", self.sliding_mode.p2, self.sliding_mode.q2),
+            (
+                "sliding_mode.p1 / sliding_mode.q1",
+                self.sliding_mode.p1,
+                self.sliding_mode.q1,
+            ),
+            (
+                "sliding_mode.p2 / sliding_mode.q2",
+                self.sliding_mode.p2,
+                self.sliding_mode.q2,
+            ),
         ] {
             if p / q > 1.0 {
                 return Err(ParamError::new(name, p / q, "must satisfy 0 < p/q <= 1"));
             }
         }
         if self.settling_band >= 1.0 {
-            return Err(ParamError::new("settling_band", self.settling_band, "must be in (0, 1)"));
+            return Err(ParamError::new(
+                "settling_band",
+                self.settling_band,
+                "must be in (0, 1)",
+            ));
         }
         let model_based = self.controller == ControllerKind::ModelBased;
         if model_based && self.initial.v0.abs() >= self.limits.v_cm1 {

@@ -90,7 +90,11 @@ mod tests {
 
     #[test]
     fn heading_zero_drives_along_y() {
-        let pose = Pose { x: 0.0, y: 0.0, theta: 0.0 };
+        let pose = Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        };
         let rate = pose.rate(2.0, 0.5);
         assert_relative_eq!(rate.x, 0.0);
         assert_relative_eq!(rate.y, 2.0);

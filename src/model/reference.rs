@@ -21,7 +21,10 @@ pub struct ReferenceVelocity {
 impl ReferenceVelocity {
     /// Whether every component is finite.
     pub fn is_finite(&self) -> bool {
-        self.vd.is_finite() && self.wd.is_finite() && self.vd_dot.is_finite() && self.wd_dot.is_finite()
+        self.vd.is_finite()
+            && self.wd.is_finite()
+            && self.vd_dot.is_finite()
+            && self.wd_dot.is_finite()
     }
 }
 

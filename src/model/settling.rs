@@ -80,7 +80,10 @@ impl FixedBand {
 
     fn settling(&self, now: f64) -> Settling {
         if self.outside {
-            Settling { time: now, settled: false }
+            Settling {
+                time: now,
+                settled: false,
+            }
         } else {
             Settling {
                 time: self.last_entry,
@@ -121,10 +124,16 @@ impl RelativeBand {
         // band is the last suffix maximum above it.
         let above = self.suffix_maxima.partition_point(|s| s.magnitude > band);
         let Some(last_out) = above.checked_sub(1).map(|i| self.suffix_maxima[i]) else {
-            return Settling { time: 0.0, settled: true };
+            return Settling {
+                time: 0.0,
+                settled: true,
+            };
         };
         match last_out.next {
-            None => Settling { time: now, settled: false },
+            None => Settling {
+                time: now,
+                settled: false,
+            },
             Some((t_next, m_next)) => Settling {
                 time: crossing(last_out.t, last_out.magnitude, t_next, m_next, band),
                 settled: true,
@@ -162,7 +171,10 @@ impl SettlingTracker {
 /// Offline reference: the settling time of a whole series against a band.
 pub fn settling_time_offline(times: &[f64], magnitudes: &[f64], band: f64) -> Settling {
     let Some(last_out) = magnitudes.iter().rposition(|&m| m > band) else {
-        return Settling { time: 0.0, settled: true };
+        return Settling {
+            time: 0.0,
+            settled: true,
+        };
     };
     if last_out + 1 == magnitudes.len() {
         return Settling {

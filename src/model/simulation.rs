@@ -110,7 +110,9 @@ impl Simulation {
         simulation.sample.reference = simulation.reference_at(start_time, inputs);
         simulation.control();
         let s = simulation.sample;
-        simulation.metrics.record_state(start_time, &s.error, s.v, s.w);
+        simulation
+            .metrics
+            .record_state(start_time, &s.error, s.v, s.w);
         Ok(simulation)
     }
 
@@ -132,7 +134,8 @@ impl Simulation {
     /// The figures of merit over every sample so far, the current one included.
     pub fn summary(&self) -> Summary {
         let s = &self.sample;
-        self.metrics.summary(self.time(), &s.error, &s.torques, s.guarded)
+        self.metrics
+            .summary(self.time(), &s.error, &s.torques, s.guarded)
     }
 
     /// Why the run stopped, if it diverged.
@@ -195,7 +198,9 @@ impl Simulation {
         next.pose = s.pose.advanced(s.v, s.w, dt);
         next.v = s.v + dt * v_dot;
         next.w = s.w + dt * w_dot;
-        next.reference_pose = s.reference_pose.advanced(s.reference.vd, s.reference.wd, dt);
+        next.reference_pose = s
+            .reference_pose
+            .advanced(s.reference.vd, s.reference.wd, dt);
         let t_next = self.start_time + (self.index + 1) as f64 * dt;
         next.reference = self.reference_at(t_next, s.reference);
         next.error = TrackingError::between(&next.pose, &next.reference_pose);
@@ -207,7 +212,8 @@ impl Simulation {
             self.diverged = Some(divergence.clone());
             return Err(divergence);
         }
-        self.metrics.commit_control(&previous.torques, previous.guarded);
+        self.metrics
+            .commit_control(&previous.torques, previous.guarded);
         self.index += 1;
         let s = self.sample;
         self.metrics.record_state(t_next, &s.error, s.v, s.w);
@@ -263,7 +269,11 @@ mod tests {
 
     #[test]
     fn at_rest_on_a_resting_reference_every_controller_holds_still() {
-        for controller in [ControllerKind::Backstepping, ControllerKind::SlidingMode, ControllerKind::ModelBased] {
+        for controller in [
+            ControllerKind::Backstepping,
+            ControllerKind::SlidingMode,
+            ControllerKind::ModelBased,
+        ] {
             let mut params = Params::default();
             params.controller = controller;
             params.reference.vd0 = 0.0;
@@ -274,7 +284,11 @@ mod tests {
             let sim = run(params, 10.0);
             let s = sim.sample();
             assert_eq!(s.torques, Torques::default(), "{controller:?}");
-            assert_eq!((s.pose.x, s.pose.y, s.v, s.w), (0.0, 0.0, 0.0, 0.0), "{controller:?}");
+            assert_eq!(
+                (s.pose.x, s.pose.y, s.v, s.w),
+                (0.0, 0.0, 0.0, 0.0),
+                "{controller:?}"
+            );
             let summary = sim.summary();
             assert_eq!(summary.settling_time, 0.0);
             assert!(summary.settled);

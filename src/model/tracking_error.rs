@@ -60,8 +60,16 @@ mod tests {
 
     #[test]
     fn paper_initial_errors() {
-        let q = Pose { x: -0.5, y: -0.5, theta: -0.7 };
-        let qd = Pose { x: 0.0, y: 0.0, theta: -PI / 2.0 };
+        let q = Pose {
+            x: -0.5,
+            y: -0.5,
+            theta: -0.7,
+        };
+        let qd = Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: -PI / 2.0,
+        };
         let e = TrackingError::between(&q, &qd);
         assert_relative_eq!(e.xe, 0.7045, epsilon = 1e-4);
         assert_relative_eq!(e.ye, -0.0603, epsilon = 1e-4);

@@ -1,1 +1,131 @@
-fn main() {}
+//! `cargo xtask bundle`: builds the cdylib, checks that every FMI 2.0 symbol is exported, and
+//! writes `target/fmu/WmrTracking.fmu`. `cargo xtask codegen` refreshes the committed
+//! `modelDescription/modelDescription.xml` from the variable table.
+#![forbid(unsafe_code)]
+
+mod documentation;
+mod symbols;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, DateTime, ZipWriter};
+
+#[derive(Parser)]
+#[command(about = "Packaging tasks of the WmrTracking FMU")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Build the release cdylib and package target/fmu/WmrTracking.fmu.
+    Bundle {
+        /// Package the debug build instead (for valgrind and debugging).
+        #[arg(long)]
+        debug: bool,
+        /// Where to write the .fmu (default: target/fmu/WmrTracking.fmu).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Rewrite modelDescription/modelDescription.xml from the variable table.
+    Codegen,
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives inside the workspace")
+        .to_path_buf()
+}
+
+fn target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from)
+}
+
+fn build_library(root: &Path, debug: bool) -> Result<PathBuf> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut command = Command::new(cargo);
+    command
+        .current_dir(root)
+        .args(["build", "--package", "wmr-tracking", "--lib"]);
+    if !debug {
+        command.arg("--release");
+    }
+    let status = command.status().context("running cargo build")?;
+    if !status.success() {
+        bail!("cargo build of the FMU library failed ({status})");
+    }
+    let library = target_dir(root)
+        .join(if debug { "debug" } else { "release" })
+        .join("libwmr_tracking.so");
+    if !library.is_file() {
+        bail!("the build did not produce {}", library.display());
+    }
+    Ok(library)
+}
+
+fn bundle(debug: bool, out: Option<PathBuf>) -> Result<PathBuf> {
+    let root = workspace_root();
+    let library = build_library(&root, debug)?;
+    let binary =
+        std::fs::read(&library).with_context(|| format!("reading {}", library.display()))?;
+    symbols::check_exports(&binary)
+        .with_context(|| format!("checking the exports of {}", library.display()))?;
+
+    let fmu = out.unwrap_or_else(|| target_dir(&root).join("fmu").join("WmrTracking.fmu"));
+    if let Some(parent) = fmu.parent() {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
+    }
+    let file =
+        std::fs::File::create(&fmu).with_context(|| format!("creating {}", fmu.display()))?;
+    let mut zip = ZipWriter::new(file);
+    // A fixed timestamp keeps the archive reproducible.
+    let options = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(DateTime::default());
+    let documentation = documentation::index_html();
+    let so_name = format!("binaries/linux64/{}.so", wmr_tracking::MODEL_IDENTIFIER);
+    let entries: [(&str, &[u8], u32); 3] = [
+        (
+            "modelDescription.xml",
+            wmr_tracking::MODEL_DESCRIPTION.as_bytes(),
+            0o644,
+        ),
+        (&so_name, &binary, 0o755),
+        ("documentation/index.html", documentation.as_bytes(), 0o644),
+    ];
+    for (name, bytes, mode) in entries {
+        zip.start_file(name, options.unix_permissions(mode))?;
+        zip.write_all(bytes)?;
+    }
+    zip.finish()?;
+    Ok(fmu)
+}
+
+fn codegen() -> Result<PathBuf> {
+    let path = workspace_root()
+        .join("modelDescription")
+        .join("modelDescription.xml");
+    std::fs::create_dir_all(path.parent().expect("has a parent"))?;
+    std::fs::write(&path, wmr_tracking::MODEL_DESCRIPTION)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().task {
+        Task::Bundle { debug, out } => {
+            let fmu = bundle(debug, out)?;
+            println!("wrote {}", fmu.display());
+        }
+        Task::Codegen => println!("wrote {}", codegen()?.display()),
+    }
+    Ok(())
+}

@@ -9,22 +9,23 @@ parameters → initialise → one `fmi2DoStep(0, T)` → read metrics → termin
 
 from __future__ import annotations
 
+import itertools
 import os
 import shutil
+from collections.abc import Mapping, Sequence
 from ctypes import byref
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import fmpy
 import numpy as np
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
+    defaultCallbacks,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
     fmi2Discard,
     fmi2Terminated,
 )
@@ -52,9 +53,22 @@ INTEGER_METRICS: tuple[str, ...] = ("metrics.guard_steps",)
 
 #: The time signals worth recording and plotting.
 SIGNALS: tuple[str, ...] = (
-    "x", "y", "theta", "xd", "yd", "thetad", "vd", "wd",
-    "xe", "ye", "thetae", "v", "w", "tau1", "tau2",
-)  # fmt: skip
+    "x",
+    "y",
+    "theta",
+    "xd",
+    "yd",
+    "thetad",
+    "vd",
+    "wd",
+    "xe",
+    "ye",
+    "thetae",
+    "v",
+    "w",
+    "tau1",
+    "tau2",
+)
 
 _STATUS_LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
@@ -84,6 +98,63 @@ class LogMessage:
 
     def __str__(self) -> str:
         return f"[{self.status}] {self.category}: {self.message}"
+
+
+# fmpy formats the FMU's printf-style messages in a native proxy that forwards to ONE
+# process-wide Python callback: whoever called addLoggerProxy last. A callback owned by a
+# short-lived object would leave that pointer dangling once collected, so every instance made
+# here logs through this single permanent router, which files each message under the
+# componentEnvironment key of the LogCapture that instantiated it.
+_sinks: dict[int, list[LogMessage]] = {}
+_keys = itertools.count(1)
+
+
+def _route(env: int | None, _name: bytes, status: int, category: bytes, message: bytes) -> None:
+    label = _STATUS_LABELS[status] if 0 <= status < len(_STATUS_LABELS) else str(status)
+    entry = LogMessage(
+        label,
+        (category or b"").decode(errors="replace"),
+        (message or b"").decode(errors="replace"),
+    )
+    sink = _sinks.get(env) if env else None
+    if sink is None:
+        # Not one of ours (e.g. fmpy's default callbacks): print, as fmpy itself would.
+        print(f"[{entry.status}] {entry.message}")
+    else:
+        sink.append(entry)
+
+
+_ROUTER = fmi2CallbackLoggerTYPE(_route)
+
+
+class LogCapture:
+    """fmi2 callbacks that collect the messages of the instances they are given to.
+
+    Error-status messages arrive whether or not logging is on, which is how a rejected
+    parameter explains itself.
+    """
+
+    def __init__(self) -> None:
+        self.messages: list[LogMessage] = []
+        self._key = next(_keys)
+        _sinks[self._key] = self.messages
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self._callbacks.freeMemory = defaultCallbacks.freeMemory
+        self._callbacks.componentEnvironment = self._key
+
+    def callbacks(self) -> fmi2CallbackFunctions:
+        """The callbacks for the next fmi2Instantiate, with fmpy's proxy aimed at the router.
+
+        Re-aiming on every call undoes any addLoggerProxy made elsewhere in the meantime.
+        """
+        self._callbacks.logger = _ROUTER
+        addLoggerProxy(byref(self._callbacks))
+        return self._callbacks
+
+    def close(self) -> None:
+        """Stop collecting (messages of still-living instances are then printed)."""
+        _sinks.pop(self._key, None)
 
 
 @dataclass(frozen=True)
@@ -189,17 +260,34 @@ class WmrFmu:
         parameters: Mapping[str, Any],
         output_interval: float | None = None,
         output: Sequence[str] = SIGNALS + REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS,
-        logger: Any = None,
+        messages: list[LogMessage] | None = None,
     ) -> np.ndarray:
-        """Record a run with `fmpy.simulate_fmu` (the DefaultExperiment unless told otherwise)."""
-        return fmpy.simulate_fmu(
-            self.unzip_dir,
-            model_description=self.model_description,
-            start_values=dict(parameters),
-            output_interval=output_interval or self.step_size,
-            output=list(output),
-            logger=logger,
-        )
+        """Record a run with `fmpy.simulate_fmu` over the DefaultExperiment.
+
+        `output_interval` None is fmpy's choice (the step size, doubled until at most 1000
+        samples); metrics do not depend on it, only the recorded signals' resolution does.
+        fmpy's exceptions propagate (e.g. a rejected parameter); the FMU's log messages are
+        appended to `messages` either way. The instance is made here and handed to
+        simulate_fmu, so its messages go through `LogCapture` rather than fmpy's `logger`
+        argument (see the note above `_route`).
+        """
+        capture = LogCapture()
+        slave = self.new_slave()
+        slave.instantiate(callbacks=capture.callbacks())
+        try:
+            return fmpy.simulate_fmu(
+                self.unzip_dir,
+                model_description=self.model_description,
+                fmu_instance=slave,
+                start_values=dict(parameters),
+                output_interval=output_interval,
+                output=list(output),
+            )
+        finally:
+            slave.freeInstance()
+            capture.close()
+            if messages is not None:
+                messages.extend(capture.messages)
 
 
 def final_metrics(result: np.ndarray) -> dict[str, float | bool | int]:
@@ -210,38 +298,20 @@ def final_metrics(result: np.ndarray) -> dict[str, float | bool | int]:
 
 
 class Runner:
-    """Runs full simulations, one FMU instance each, on one loaded shared library.
-
-    Log messages of the current instance are captured (not printed), so a failed run can
-    say why; Error-status messages arrive even with logging off.
-    """
+    """Runs full simulations, one FMU instance each, on one loaded shared library."""
 
     def __init__(self, fmu: WmrFmu) -> None:
         self.fmu = fmu
         self._slave = fmu.new_slave()
-        self._messages: list[LogMessage] = []
-        # ctypes keeps only raw pointers: the callback objects must outlive every instance.
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = self._logger
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
-        # fmpy's native proxy formats the variadic printf arguments before calling _log.
-        addLoggerProxy(byref(self._callbacks))
-
-    def _log(self, _env: object, _name: bytes, status: int, category: bytes, message: bytes) -> None:
-        label = _STATUS_LABELS[status] if 0 <= status < len(_STATUS_LABELS) else str(status)
-        self._messages.append(
-            LogMessage(label, (category or b"").decode(errors="replace"),
-                       (message or b"").decode(errors="replace"))
-        )  # fmt: skip
+        self._capture = LogCapture()
 
     def run(self, parameters: Mapping[str, Any], stop_time: float | None = None) -> RunResult:
         """One full run with `parameters` over [0, stop_time] (default: the DefaultExperiment)."""
         stop = self.fmu.stop_time if stop_time is None else stop_time
         slave = self._slave
-        self._messages = []
-        slave.instantiate(callbacks=self._callbacks)
+        messages = self._capture.messages
+        messages.clear()
+        slave.instantiate(callbacks=self._capture.callbacks())
         try:
             slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
             self.fmu.set_values(slave, parameters)
@@ -257,18 +327,19 @@ class Runner:
                     failed=True,
                     metrics={},
                     error=f"fmi2DoStep returned fmi2Discard (terminated={terminated})",
-                    log=tuple(self._messages),
+                    log=tuple(messages),
                 )
             metrics = self.fmu.read_metrics(slave)
             slave.terminate()
-            return RunResult(failed=False, metrics=metrics, error=None, log=tuple(self._messages))
+            return RunResult(failed=False, metrics=metrics, error=None, log=tuple(messages))
         except FMICallException as exc:
-            return RunResult(failed=True, metrics={}, error=str(exc), log=tuple(self._messages))
+            return RunResult(failed=True, metrics={}, error=str(exc), log=tuple(messages))
         finally:
             # Only the instance: the library stays loaded for the next run.
             slave.fmi2FreeInstance(slave.component)
             slave.component = None
 
     def close(self) -> None:
-        """Unload the shared library."""
+        """Unload the shared library and stop collecting messages."""
         self._slave.freeLibrary()
+        self._capture.close()

@@ -7,9 +7,9 @@ limits, paper gains) is the FMU's default, so this table cannot drift from the R
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Mapping
 
 #: FMU enumeration values of the `controller` parameter (ControllerKind).
 CONTROLLERS: Mapping[str, int] = MappingProxyType(

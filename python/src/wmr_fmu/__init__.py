@@ -1,0 +1,33 @@
+"""fmpy driver for the WmrTracking FMU: simulation, Algorithm 1 gain tuning and plots.
+
+The FMU (built by `cargo xtask bundle`) is the model; this package only drives it, so the
+Python and Rust sides always simulate the same thing. See docs/OPTIMIZER.md for the tuning
+algorithm, which `wmr_fmu.optimizer` implements operation for operation.
+"""
+
+from .fmu import Runner, RunResult, WmrFmu, final_metrics, locate_fmu
+from .optimizer import Optimizer, Outcome, Result, Settings, round_scheme2
+from .scenarios import CONTROLLERS, GAIN_NAMES, PAPER_GAINS, SCENARIOS, Scenario
+from .tuner import FmuEvaluator, TuningReport, scenario_parameters, tune
+
+__all__ = [
+    "CONTROLLERS",
+    "GAIN_NAMES",
+    "PAPER_GAINS",
+    "SCENARIOS",
+    "FmuEvaluator",
+    "Optimizer",
+    "Outcome",
+    "Result",
+    "RunResult",
+    "Runner",
+    "Scenario",
+    "Settings",
+    "TuningReport",
+    "WmrFmu",
+    "final_metrics",
+    "locate_fmu",
+    "round_scheme2",
+    "scenario_parameters",
+    "tune",
+]

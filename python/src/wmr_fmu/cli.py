@@ -1,0 +1,271 @@
+"""`python -m wmr_fmu {simulate,optimize}`: the FMU driven from the command line through fmpy.
+
+Progress goes to stderr and results to stdout (`--json` makes stdout one JSON document), so
+the output can be piped while a long tuning run still shows where it is.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+import fmpy.util
+from fmpy.fmi1 import FMICallException
+
+from .fmu import LogMessage, WmrFmu, final_metrics, locate_fmu
+from .optimizer import IterationRecord, Settings
+from .plotting import plot_runs, plot_tuning
+from .scenarios import CONTROLLERS, SCENARIOS, gains_parameters
+from .tuner import TuningReport, record_json, report_json, scenario_parameters, tune
+
+
+def _finite_or_none(value: Any) -> Any:
+    """JSON has no infinity: a failed evaluation's +∞ becomes null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
+def _print_json(data: Any) -> None:
+    json.dump(_finite_or_none(data), sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def _parse_assignment(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name.strip(), float(value)
+
+
+def _add_common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", choices=sorted(SCENARIOS), default="circle")
+    parser.add_argument("--fmu", help="the FMU (default: $WMR_FMU or target/fmu/WmrTracking.fmu)")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    parser.add_argument("--plot", metavar="PNG", help="write a figure to this file")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (exposed for tests and --help)."""
+    parser = argparse.ArgumentParser(prog="python -m wmr_fmu", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    sim = commands.add_parser("simulate", help="run one scenario with fmpy.simulate_fmu")
+    _add_common(sim)
+    sim.add_argument("--controller", choices=sorted(CONTROLLERS), default="model_based")
+    sim.add_argument(
+        "--gains",
+        type=float,
+        nargs=5,
+        metavar=("K1", "K2", "K3", "RHO1", "RHO2"),
+        help="model-based gains (default: the paper's)",
+    )
+    sim.add_argument(
+        "--set",
+        type=_parse_assignment,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="any other real parameter, e.g. limits.v_cm1=1.2",
+    )
+    sim.add_argument(
+        "--output-interval", type=float, help="recording interval (default: the FMU step, 0.01 s)"
+    )
+    sim.add_argument("--out", metavar="CSV", help="write the recorded signals to this file")
+
+    opt = commands.add_parser("optimize", help="tune the model-based gains (Algorithm 1)")
+    _add_common(opt)
+    opt.add_argument("--max-iterations", type=int, default=Settings.max_iterations)
+    opt.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="processes for the batch evaluations (results do not depend on it)",
+    )
+    opt.add_argument("--quiet", action="store_true", help="no progress output")
+    opt.add_argument(
+        "--log",
+        metavar="FILE",
+        help="write the iteration log: CSV, or JSON Lines if FILE ends in .jsonl",
+    )
+    return parser
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    scenario = SCENARIOS[args.scenario]
+    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+        parameters = scenario_parameters(scenario, args.controller)
+        if args.gains:
+            parameters.update(gains_parameters(args.gains))
+        parameters.update(dict(args.set))
+        messages: list[LogMessage] = []
+        try:
+            result = fmu.simulate(
+                parameters, args.output_interval or fmu.step_size, messages=messages
+            )
+        except FMICallException as exc:
+            print(f"simulation failed: {exc}", file=sys.stderr)
+            for m in messages:
+                print(f"  {m}", file=sys.stderr)
+            return 1
+        metrics = final_metrics(result)
+        if args.out:
+            fmpy.util.write_csv(args.out, result)
+        if args.plot:
+            plot_runs(
+                {args.controller: result},
+                args.plot,
+                f"{scenario.name}, {args.controller}",
+                (scenario.tau_max, scenario.tau_max),
+            )
+    end_time = float(result["time"][-1])
+    if args.json:
+        _print_json(
+            {
+                "scenario": scenario.name,
+                "controller": args.controller,
+                "end_time": end_time,
+                "diverged": end_time < fmu.stop_time,
+                "metrics": {k.removeprefix("metrics."): v for k, v in metrics.items()},
+            }
+        )
+    else:
+        if end_time < fmu.stop_time:
+            print(f"diverged: the FMU stopped the run at t = {end_time:g} s")
+        for name, value in metrics.items():
+            print(f"{name.removeprefix('metrics.'):>22} = {value}")
+    return 0
+
+
+def _progress(record: IterationRecord) -> None:
+    gains = ", ".join(f"{g:.6g}" for g in record.zeta)
+    print(
+        f"it {record.iteration:3d} {record.event:<6} phase {record.phase}"
+        f"  J = {record.objective:9.5f}  t_s = {record.settling_time:8.4f}"
+        f"  r1 = {record.r1:.4f}  r2 = {record.r2:.4f}  s = {record.step:<8.3g}"
+        f"  evals = {record.evaluations:4d}  zeta = [{gains}]",
+        file=sys.stderr,
+        flush=True,
+    )
+
+
+def _write_log(path: str, log: Sequence[IterationRecord]) -> None:
+    """The iteration log in the Rust tuner's formats: `.csv`, or JSON Lines for `.jsonl`."""
+    with open(path, "w", newline="") as f:
+        if path.endswith((".jsonl", ".ndjson")):
+            for r in log:
+                f.write(json.dumps(_finite_or_none(record_json(r))) + "\n")
+            return
+        writer = csv.writer(f)
+        writer.writerow(
+            [
+                "iteration",
+                "phase",
+                "event",
+                "k1",
+                "k2",
+                "k3",
+                "rho1",
+                "rho2",
+                "objective",
+                "settling_time",
+                "r1",
+                "r2",
+                "step",
+                "evaluations",
+            ]
+        )
+        for r in log:
+            writer.writerow(
+                [
+                    r.iteration,
+                    r.phase,
+                    r.event,
+                    *map(repr, r.zeta),
+                    *map(repr, (r.objective, r.settling_time, r.r1, r.r2, r.step)),
+                    r.evaluations,
+                ]
+            )
+
+
+def _print_summary(report: TuningReport) -> None:
+    result = report.result
+    print(
+        f"scenario {report.scenario.name}: {result.stop} after {result.iterations} iterations,"
+        f" {result.evaluations} evaluations in {report.elapsed:.1f} s"
+        f" ({result.evaluations / report.elapsed:.0f} evaluations/s, {report.workers} workers)"
+    )
+    if report.failed_runs:
+        print(f"{report.failed_runs} runs failed (J = +inf); first: {report.first_failure}")
+    for label, scheme in (
+        ("start", report.start),
+        ("scheme 1", report.scheme1),
+        ("scheme 2", report.scheme2),
+    ):
+        if scheme is None:
+            print(f"{label:>9}: none (no feasible point found)")
+            continue
+        m = scheme.run.metrics
+        gains = ", ".join(repr(g) for g in scheme.gains)
+        print(f"{label:>9}: gains [{gains}]")
+        if scheme.run.failed:
+            print(f"{'':>11}failed: {scheme.run.error}")
+            continue
+        print(
+            f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
+            f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
+            f" (limit {report.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+        )
+
+
+def _optimize(args: argparse.Namespace) -> int:
+    scenario = SCENARIOS[args.scenario]
+    settings = Settings(max_iterations=args.max_iterations)
+    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+        report = tune(
+            fmu, scenario, settings, args.workers, on_iteration=None if args.quiet else _progress
+        )
+        if args.plot:
+            schemes = {"start": report.start, "scheme 1": report.scheme1}
+            runs = {
+                label: fmu.simulate(
+                    {**scenario_parameters(scenario), **gains_parameters(s.gains)},
+                    fmu.step_size,
+                    output=("x", "y", "xd", "yd", "xe", "ye", "thetae", "tau1", "tau2"),
+                )
+                for label, s in schemes.items()
+                if s is not None and not s.run.failed
+            }
+            plot_tuning(
+                report.result.log,
+                runs,
+                args.plot,
+                f"Algorithm 1 on {scenario.name}: {report.result.stop}",
+                (scenario.tau_max, scenario.tau_max),
+            )
+    if args.log:
+        _write_log(args.log, report.result.log)
+    if args.json:
+        _print_json(report_json(report))
+    else:
+        _print_summary(report)
+    return 0 if report.scheme1 is not None else 2
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the process exit code (2: no feasible point was found)."""
+    args = build_parser().parse_args(argv)
+    try:
+        return _simulate(args) if args.command == "simulate" else _optimize(args)
+    except FileNotFoundError as exc:
+        print(exc, file=sys.stderr)
+        return 1

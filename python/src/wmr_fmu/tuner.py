@@ -1,0 +1,240 @@
+"""Algorithm 1 on the WmrTracking FMU: each evaluation is one FMU instance, run through fmpy.
+
+`FmuEvaluator` turns a batch of gain vectors into `Outcome`s, serially or in a process pool
+(each worker loads the shared library once and runs one instance per evaluation); results
+come back in request order, so the worker count never changes them. `tune` runs the
+optimiser from the paper's gains and re-simulates schemes 1 and 2 for the report.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from multiprocessing import get_context
+from typing import Any
+
+from .fmu import Runner, RunResult, WmrFmu
+from .optimizer import (
+    IterationRecord,
+    Optimizer,
+    Outcome,
+    Result,
+    Settings,
+    Vector,
+    round_scheme2,
+)
+from .scenarios import CONTROLLERS, PAPER_GAINS, Scenario, gains_parameters
+
+_worker_runner: Runner | None = None
+
+
+def _init_worker(path: str, unzip_dir: str) -> None:
+    global _worker_runner
+    _worker_runner = Runner(WmrFmu(path, unzip_dir=unzip_dir))
+
+
+def _run_in_worker(parameters: dict[str, Any]) -> RunResult:
+    assert _worker_runner is not None, "worker not initialised"
+    return _worker_runner.run(parameters)
+
+
+def scenario_parameters(scenario: Scenario, controller: str = "model_based") -> dict[str, Any]:
+    """FMU parameters of a scenario under a controller (the gains stay at their defaults)."""
+    return {"controller": CONTROLLERS[controller], **scenario.parameters()}
+
+
+def outcome_of(run: RunResult) -> Outcome:
+    """The optimiser's view of a run."""
+    if run.failed:
+        return Outcome(failed=True)
+    m = run.metrics
+    return Outcome(
+        failed=False,
+        settling_time=float(m["metrics.settling_time"]),
+        band_ratio=float(m["metrics.band_ratio"]),
+        tau1_max=float(m["metrics.tau1_max"]),
+        tau2_max=float(m["metrics.tau2_max"]),
+    )
+
+
+class FmuEvaluator:
+    """A `BatchEvaluator`: ζ vectors → outcomes of full FMU runs with `base` parameters."""
+
+    def __init__(self, fmu: WmrFmu, base: Mapping[str, Any], workers: int = 1) -> None:
+        self._base = dict(base)
+        self._runner: Runner | None = None
+        self._pool: ProcessPoolExecutor | None = None
+        self.workers = max(1, workers)
+        self.failed_runs = 0
+        self.first_failure: str | None = None
+        if self.workers > 1:
+            # spawn, not fork: each worker loads the library itself instead of inheriting a
+            # copy of the parent's loaded library and fmpy callback state.
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=get_context("spawn"),
+                initializer=_init_worker,
+                initargs=(str(fmu.path), fmu.unzip_dir),
+            )
+        else:
+            self._runner = Runner(fmu)
+
+    def run(self, gains_batch: list[Vector]) -> list[RunResult]:
+        """Full runs of each gain vector, in order."""
+        batch = [{**self._base, **gains_parameters(g)} for g in gains_batch]
+        if self._pool is not None:
+            return list(self._pool.map(_run_in_worker, batch))
+        assert self._runner is not None
+        return [self._runner.run(p) for p in batch]
+
+    def __call__(self, gains_batch: list[Vector]) -> list[Outcome]:
+        runs = self.run(gains_batch)
+        for run in runs:
+            if run.failed:
+                self.failed_runs += 1
+                if self.first_failure is None:
+                    detail = "; ".join(m.message for m in run.log)
+                    self.first_failure = f"{run.error}: {detail}" if detail else run.error
+        return [outcome_of(r) for r in runs]
+
+    def close(self) -> None:
+        """Stop the pool or unload the library."""
+        if self._pool is not None:
+            self._pool.shutdown()
+        if self._runner is not None:
+            self._runner.close()
+
+    def __enter__(self) -> FmuEvaluator:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
+
+
+@dataclass(frozen=True)
+class Scheme:
+    """A gain vector re-simulated for the report."""
+
+    gains: Vector
+    run: RunResult
+    #: Not failed and both peak torques within the limits (direct comparison).
+    keeps_limits: bool
+
+
+@dataclass(frozen=True)
+class TuningReport:
+    """Everything `optimize` reports: the search, its start and schemes 1 and 2."""
+
+    scenario: Scenario
+    settings: Settings
+    result: Result
+    start: Scheme
+    scheme1: Scheme | None
+    scheme2: Scheme | None
+    failed_runs: int
+    first_failure: str | None
+    workers: int
+    elapsed: float
+
+
+def _resimulate(evaluator: FmuEvaluator, scenario: Scenario, gains: Vector) -> Scheme:
+    run = evaluator.run([gains])[0]
+    outcome = outcome_of(run)
+    keeps = (
+        not outcome.failed
+        and outcome.tau1_max <= scenario.tau_max
+        and outcome.tau2_max <= scenario.tau_max
+    )
+    return Scheme(gains, run, keeps)
+
+
+def tune(
+    fmu: WmrFmu,
+    scenario: Scenario,
+    settings: Settings = Settings(),
+    workers: int = 1,
+    on_iteration: Callable[[IterationRecord], None] | None = None,
+) -> TuningReport:
+    """Run Algorithm 1 on `scenario` from the paper's gains, then re-simulate the schemes.
+
+    The start is reported as the optimiser saw it, ζ0 = exp(ln ζ_paper) (which can differ from
+    the paper's value in the last bit), like the Rust tuner does.
+    """
+    with FmuEvaluator(fmu, scenario_parameters(scenario), workers) as evaluator:
+        optimizer = Optimizer(
+            evaluator, (scenario.tau_max, scenario.tau_max), settings, on_iteration
+        )
+        started = time.perf_counter()
+        result = optimizer.run(PAPER_GAINS)
+        elapsed = time.perf_counter() - started
+        start = _resimulate(evaluator, scenario, result.start.zeta)
+        scheme1 = scheme2 = None
+        if result.best is not None:
+            scheme1 = _resimulate(evaluator, scenario, result.best.zeta)
+            # Runs are deterministic: the re-simulation must reproduce what the optimiser saw.
+            if outcome_of(scheme1.run) != result.best.outcome:
+                raise RuntimeError(
+                    f"the FMU is not deterministic: scheme 1 re-simulated to "
+                    f"{outcome_of(scheme1.run)}, the optimiser saw {result.best.outcome}"
+                )
+            scheme2 = _resimulate(evaluator, scenario, round_scheme2(result.best.zeta))
+        return TuningReport(
+            scenario=scenario,
+            settings=settings,
+            result=result,
+            start=start,
+            scheme1=scheme1,
+            scheme2=scheme2,
+            failed_runs=evaluator.failed_runs,
+            first_failure=evaluator.first_failure,
+            workers=evaluator.workers,
+            elapsed=elapsed,
+        )
+
+
+def _scheme_json(scheme: Scheme | None) -> dict[str, Any] | None:
+    if scheme is None:
+        return None
+    return {
+        "gains": list(scheme.gains),
+        "metrics": {k.removeprefix("metrics."): v for k, v in scheme.run.metrics.items()},
+        "keeps_limits": scheme.keeps_limits,
+    }
+
+
+def record_json(record: IterationRecord) -> dict[str, Any]:
+    """One iteration as the Rust tuner's `Iteration` serialises it."""
+    return {
+        "iteration": record.iteration,
+        "phase": record.phase,
+        "event": record.event,
+        "gains": list(record.zeta),
+        "objective": record.objective,
+        "settling_time": record.settling_time,
+        "r1": record.r1,
+        "r2": record.r2,
+        "step": record.step,
+        "evaluations": record.evaluations,
+    }
+
+
+def report_json(report: TuningReport) -> dict[str, Any]:
+    """The report as JSON-able data, with the Rust tuner's field names plus the log."""
+    result = report.result
+    return {
+        "scenario": report.scenario.name,
+        "torque_limits": [report.scenario.tau_max, report.scenario.tau_max],
+        "start": _scheme_json(report.start),
+        "scheme1": _scheme_json(report.scheme1),
+        "scheme2": _scheme_json(report.scheme2),
+        "stop": result.stop,
+        "iterations": result.iterations,
+        "evaluations": result.evaluations,
+        "failed_runs": report.failed_runs,
+        "first_failure": report.first_failure,
+        "workers": report.workers,
+        "elapsed": report.elapsed,
+        "log": [record_json(r) for r in result.log],
+    }

@@ -1,0 +1,103 @@
+"""Algorithm 1 on the FMU and the command line: determinism, feasibility, outputs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from wmr_fmu.fmu import WmrFmu
+from wmr_fmu.optimizer import Settings
+from wmr_fmu.scenarios import PAPER_GAINS, SCENARIOS
+from wmr_fmu.tuner import tune
+
+CIRCLE = SCENARIOS["circle"]
+
+
+def test_pool_and_serial_evaluation_agree_exactly(fmu: WmrFmu) -> None:
+    settings = Settings(max_iterations=3)
+    serial = tune(fmu, CIRCLE, settings, workers=1)
+    pooled = tune(fmu, CIRCLE, settings, workers=2)
+    assert serial.result.log == pooled.result.log
+    assert serial.result.stop == pooled.result.stop
+    assert serial.scheme1 is not None and pooled.scheme1 is not None
+    assert serial.scheme1.gains == pooled.scheme1.gains
+    # Every iterate is feasible in the exact sense, and the start is the paper's gains.
+    assert serial.result.log[0].zeta == pytest.approx(PAPER_GAINS, rel=1e-15)
+    assert serial.scheme1.keeps_limits
+    assert serial.scheme1.run.metrics["metrics.tau1_max"] <= CIRCLE.tau_max
+    assert serial.scheme1.run.metrics["metrics.tau2_max"] <= CIRCLE.tau_max
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "wmr_fmu", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+
+
+def test_optimize_command(fmu_file: Path, tmp_path: Path) -> None:
+    log, plot = tmp_path / "log.csv", tmp_path / "tuning.png"
+    done = _cli(
+        "optimize",
+        "--scenario",
+        "circle",
+        "--max-iterations",
+        "2",
+        "--fmu",
+        str(fmu_file),
+        "--json",
+        "--log",
+        str(log),
+        "--plot",
+        str(plot),
+    )
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert report["scenario"] == "circle" and report["iterations"] == 2
+    assert report["scheme1"]["keeps_limits"] is True
+    assert len(report["scheme1"]["gains"]) == 5
+    assert "it   1" in done.stderr, "progress goes to stderr"
+    with open(log, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
+    assert plot.read_bytes().startswith(b"\x89PNG")
+
+
+def test_simulate_command(fmu_file: Path, tmp_path: Path) -> None:
+    out, plot = tmp_path / "run.csv", tmp_path / "run.png"
+    done = _cli(
+        "simulate",
+        "--scenario",
+        "spiral",
+        "--controller",
+        "backstepping",
+        "--fmu",
+        str(fmu_file),
+        "--out",
+        str(out),
+        "--plot",
+        str(plot),
+        "--json",
+    )
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["diverged"] is False and summary["metrics"]["settled"] is True
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    assert len(rows) == 1 + 8001
+    assert rows[0][0] == "time" and "tau1" in rows[0]
+    assert plot.read_bytes().startswith(b"\x89PNG")
+
+
+def test_missing_fmu_is_a_clear_error(tmp_path: Path) -> None:
+    done = _cli("simulate", "--fmu", str(tmp_path / "nope.fmu"))
+    assert done.returncode == 1
+    assert "cargo xtask bundle" in done.stderr

@@ -1,0 +1,709 @@
+//! The exported FMI 2.0 C API: thin shims that null-check and length-check their arguments,
+//! catch every panic, and delegate to the safe [`Instance`]. The only `unsafe` in the crate.
+//!
+//! # Safety
+//! Every exported function relies on the FMI 2.0 contract: a non-NULL component is one this
+//! library returned and has not freed, used from one thread at a time; every non-NULL array
+//! holds as many elements as its length argument says; strings are NUL-terminated.
+#![allow(
+    unsafe_code,
+    non_snake_case,
+    non_camel_case_types,
+    missing_docs,
+    clippy::missing_safety_doc
+)]
+
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use super::instance::{Instance, StatusKind};
+use super::logging::{LogSink, NoLog};
+use super::state_machine::Function;
+use super::status::{error, FmiResult, Status};
+
+pub type fmi2Component = *mut c_void;
+pub type fmi2ComponentEnvironment = *mut c_void;
+pub type fmi2FMUstate = *mut c_void;
+pub type fmi2ValueReference = c_uint;
+pub type fmi2Real = f64;
+pub type fmi2Integer = c_int;
+pub type fmi2Boolean = c_int;
+pub type fmi2String = *const c_char;
+pub type fmi2Byte = c_char;
+pub type fmi2Status = c_int;
+
+/// `fmi2CallbackLogger`: printf-style, so messages are always passed through `"%s"`.
+pub type fmi2CallbackLogger = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+pub struct fmi2CallbackFunctions {
+    pub logger: Option<fmi2CallbackLogger>,
+    pub allocateMemory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub freeMemory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub stepFinished: Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status)>,
+    pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+const FMI2_CO_SIMULATION: c_int = 1;
+
+/// The host's logger and its environment pointer, copied at instantiation.
+struct HostLogger {
+    callback: fmi2CallbackLogger,
+    environment: fmi2ComponentEnvironment,
+}
+
+fn c_string(text: &str) -> CString {
+    CString::new(text.replace('\0', "\u{FFFD}")).expect("interior NULs were replaced")
+}
+
+impl LogSink for HostLogger {
+    fn log(&self, instance_name: &str, status: Status, category: &str, message: &str) {
+        let name = c_string(instance_name);
+        let category = c_string(category);
+        let message = c_string(message);
+        // SAFETY: the host gave this callback for exactly this use; every string is a live,
+        // NUL-terminated CString, and "%s" consumes the one vararg.
+        unsafe {
+            (self.callback)(
+                self.environment,
+                name.as_ptr(),
+                status as fmi2Status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            );
+        }
+    }
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_owned())
+}
+
+/// Runs `body` on the instance behind `c` as `function`; NULL is an error, a panic is Fatal.
+fn with_instance<T>(
+    c: fmi2Component,
+    function: Function,
+    body: impl FnOnce(&mut Instance) -> FmiResult<T>,
+) -> Result<T, Status> {
+    if c.is_null() {
+        return Err(Status::Error);
+    }
+    // SAFETY: a non-NULL component is, by the FMI contract, a pointer this library returned
+    // from fmi2Instantiate and has not freed; the host calls each instance from one thread.
+    let instance = unsafe { &mut *c.cast::<Instance>() };
+    match catch_unwind(AssertUnwindSafe(|| instance.call(function, body))) {
+        Ok(result) => result,
+        Err(payload) => {
+            let what = panic_message(payload.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| instance.fail_fatally(function, &what)));
+            Err(Status::Fatal)
+        }
+    }
+}
+
+fn status(result: Result<(), Status>) -> fmi2Status {
+    match result {
+        Ok(()) => Status::Ok as fmi2Status,
+        Err(status) => status as fmi2Status,
+    }
+}
+
+fn call(
+    c: fmi2Component,
+    function: Function,
+    body: impl FnOnce(&mut Instance) -> FmiResult,
+) -> fmi2Status {
+    status(with_instance(c, function, body))
+}
+
+/// A slice from a C array; NULL is allowed only when the length is zero.
+///
+/// # Safety
+/// A non-NULL `ptr` must point to `len` initialised values that outlive the call.
+unsafe fn slice<'a, T>(ptr: *const T, len: usize, what: &str) -> FmiResult<&'a [T]> {
+    if len == 0 {
+        Ok(&[])
+    } else if ptr.is_null() {
+        error(format!("{what} is NULL but its length is {len}"))
+    } else if len > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        error(format!("{what} has an impossible length {len}"))
+    } else {
+        // SAFETY: non-NULL, length in range; validity is the caller's contract above.
+        Ok(unsafe { std::slice::from_raw_parts(ptr, len) })
+    }
+}
+
+/// A mutable slice from a C array; NULL is allowed only when the length is zero.
+///
+/// # Safety
+/// A non-NULL `ptr` must point to `len` writable values that outlive the call.
+unsafe fn slice_mut<'a, T>(ptr: *mut T, len: usize, what: &str) -> FmiResult<&'a mut [T]> {
+    if len == 0 {
+        Ok(&mut [])
+    } else if ptr.is_null() {
+        error(format!("{what} is NULL but its length is {len}"))
+    } else if len > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        error(format!("{what} has an impossible length {len}"))
+    } else {
+        // SAFETY: non-NULL, length in range; validity is the caller's contract above.
+        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, len) })
+    }
+}
+
+/// A writable out-parameter.
+///
+/// # Safety
+/// A non-NULL `ptr` must be valid for writes.
+unsafe fn out<'a, T>(ptr: *mut T, what: &str) -> FmiResult<&'a mut T> {
+    if ptr.is_null() {
+        error(format!("{what} is NULL"))
+    } else {
+        // SAFETY: non-NULL; validity is the caller's contract above.
+        Ok(unsafe { &mut *ptr })
+    }
+}
+
+/// A C string argument, or None for NULL.
+///
+/// # Safety
+/// A non-NULL `ptr` must be NUL-terminated.
+unsafe fn text(ptr: fmi2String) -> Option<String> {
+    // SAFETY: non-NULL, NUL-terminated by the caller's contract.
+    (!ptr.is_null()).then(|| {
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned()
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: c_int,
+    fmuGUID: fmi2String,
+    _fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let made = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: a non-NULL `functions` points to the host's callback struct.
+        let callbacks = unsafe { functions.as_ref() };
+        let sink: Box<dyn LogSink> =
+            match callbacks.and_then(|f| f.logger.map(|cb| (cb, f.componentEnvironment))) {
+                Some((callback, environment)) => Box::new(HostLogger {
+                    callback,
+                    environment,
+                }),
+                None => Box::new(NoLog),
+            };
+        // SAFETY: the FMI contract makes both NUL-terminated when not NULL.
+        let (name, guid) = unsafe { (text(instanceName), text(fmuGUID)) };
+        let reject = |sink: &dyn LogSink, name: &str, message: String| {
+            sink.log(
+                name,
+                Status::Error,
+                "logStatusError",
+                &format!("fmi2Instantiate: {message}"),
+            );
+            std::ptr::null_mut()
+        };
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            return reject(
+                sink.as_ref(),
+                "",
+                "instanceName must be a non-empty string".to_owned(),
+            );
+        };
+        if callbacks.is_none() {
+            return reject(
+                sink.as_ref(),
+                &name,
+                "functions (fmi2CallbackFunctions) is NULL".to_owned(),
+            );
+        }
+        if fmuType != FMI2_CO_SIMULATION {
+            let message = format!(
+                "fmuType = {fmuType} is not fmi2CoSimulation (1): this FMU is Co-Simulation only"
+            );
+            return reject(sink.as_ref(), &name, message);
+        }
+        match guid {
+            Some(guid) if guid == crate::GUID => {}
+            other => {
+                let message = format!(
+                    "fmuGUID {other:?} does not match this FMU's GUID {}",
+                    crate::GUID
+                );
+                return reject(sink.as_ref(), &name, message);
+            }
+        }
+        let instance = Instance::new(&name, sink, loggingOn != 0);
+        instance.log(Status::Ok, "logEvents", "instantiated");
+        Box::into_raw(Box::new(instance)).cast::<c_void>()
+    }));
+    made.unwrap_or(std::ptr::null_mut())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: `c` came from fmi2Instantiate (Box::into_raw) and the host frees it once.
+    let instance = unsafe { Box::from_raw(c.cast::<Instance>()) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    call(c, Function::SetDebugLogging, |instance| {
+        // SAFETY: `categories` holds `nCategories` C strings by the FMI contract.
+        let pointers = unsafe { slice(categories, nCategories, "categories") }?;
+        let mut names = Vec::with_capacity(pointers.len());
+        for pointer in pointers {
+            // SAFETY: each entry is a NUL-terminated string or NULL.
+            match unsafe { text(*pointer) } {
+                Some(name) => names.push(name),
+                None => return error("a category name is NULL"),
+            }
+        }
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        instance.set_debug_logging(loggingOn != 0, &names)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    _toleranceDefined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    let stop = (stopTimeDefined != 0).then_some(stopTime);
+    call(c, Function::SetupExperiment, |instance| {
+        instance.setup_experiment(startTime, stop)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    call(
+        c,
+        Function::EnterInitializationMode,
+        Instance::enter_initialization_mode,
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    call(
+        c,
+        Function::ExitInitializationMode,
+        Instance::exit_initialization_mode,
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    call(c, Function::Terminate, Instance::terminate)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    call(c, Function::Reset, Instance::reset)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    call(c, Function::GetReal, |instance| {
+        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
+        let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?) };
+        instance.get_real(vrs, values)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    call(c, Function::GetInteger, |instance| {
+        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
+        let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?) };
+        instance.get_integer(vrs, values)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    call(c, Function::GetBoolean, |instance| {
+        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
+        let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?) };
+        let mut flags = vec![false; vrs.len()];
+        instance.get_boolean(vrs, &mut flags)?;
+        for (value, flag) in values.iter_mut().zip(flags) {
+            *value = fmi2Boolean::from(flag);
+        }
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    call(c, Function::GetString, |instance| {
+        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
+        let vrs = unsafe { slice(vr, nvr, "vr")? };
+        // SAFETY: as above.
+        unsafe { slice_mut(value, nvr, "value")? };
+        instance.no_strings(vrs, "fmi2GetString")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    call(c, Function::SetReal, |instance| {
+        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
+        let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
+        instance.set_real(vrs, values)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    call(c, Function::SetInteger, |instance| {
+        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
+        let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
+        instance.set_integer(vrs, values)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    call(c, Function::SetBoolean, |instance| {
+        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
+        let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
+        let flags: Vec<bool> = values.iter().map(|v| *v != 0).collect();
+        instance.set_boolean(vrs, &flags)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    call(c, Function::SetString, |instance| {
+        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
+        let vrs = unsafe { slice(vr, nvr, "vr")? };
+        // SAFETY: as above.
+        unsafe { slice(value, nvr, "value")? };
+        instance.no_strings(vrs, "fmi2SetString")
+    })
+}
+
+fn handle(state: fmi2FMUstate) -> Option<usize> {
+    (!state.is_null()).then_some(state as usize)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    call(c, Function::GetFmuState, |instance| {
+        // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+        let slot = unsafe { out(FMUstate, "FMUstate")? };
+        *slot = instance.get_state(handle(*slot))? as fmi2FMUstate;
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    call(c, Function::SetFmuState, |instance| {
+        match handle(FMUstate) {
+            Some(h) => instance.set_state(h),
+            None => error("FMUstate is NULL"),
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    call(c, Function::FreeFmuState, |instance| {
+        // SAFETY: a non-NULL pointer is read- and writable by the FMI contract.
+        let slot = unsafe { out(FMUstate, "FMUstate")? };
+        if let Some(h) = handle(*slot) {
+            instance.free_state(h)?;
+            *slot = std::ptr::null_mut();
+        }
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    call(c, Function::SerializedFmuStateSize, |instance| {
+        // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+        let size = unsafe { out(size, "size")? };
+        let Some(h) = handle(FMUstate) else {
+            return error("FMUstate is NULL");
+        };
+        *size = instance.serialized_size(h)?;
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    call(c, Function::SerializeFmuState, |instance| {
+        // SAFETY: the buffer holds `size` bytes by the FMI contract.
+        let buffer = unsafe { slice_mut(serializedState.cast::<u8>(), size, "serializedState")? };
+        let Some(h) = handle(FMUstate) else {
+            return error("FMUstate is NULL");
+        };
+        instance.serialize_state(h, buffer)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    call(c, Function::DeSerializeFmuState, |instance| {
+        // SAFETY: the buffer holds `size` bytes and the out-pointer is writable, by contract.
+        let (bytes, slot) = unsafe {
+            (
+                slice(serializedState.cast::<u8>(), size, "serializedState")?,
+                out(FMUstate, "FMUstate")?,
+            )
+        };
+        *slot = instance.deserialize_state(bytes, handle(*slot))? as fmi2FMUstate;
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _vUnknown_ref: *const fmi2ValueReference,
+    _nUnknown: usize,
+    _vKnown_ref: *const fmi2ValueReference,
+    _nKnown: usize,
+    _dvKnown: *const fmi2Real,
+    _dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    call(c, Function::GetDirectionalDerivative, |instance| {
+        instance.unsupported("fmi2GetDirectionalDerivative (providesDirectionalDerivative = false)")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    call(c, Function::SetRealInputDerivatives, |instance| {
+        instance.unsupported("fmi2SetRealInputDerivatives (canInterpolateInputs = false)")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    call(c, Function::GetRealOutputDerivatives, |instance| {
+        instance.unsupported("fmi2GetRealOutputDerivatives (maxOutputDerivativeOrder = 0)")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    call(c, Function::DoStep, |instance| {
+        instance.do_step(currentCommunicationPoint, communicationStepSize)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    call(c, Function::CancelStep, |instance| {
+        instance.unsupported("fmi2CancelStep (canRunAsynchronuously = false)")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: c_int,
+    _value: *mut fmi2Status,
+) -> fmi2Status {
+    call(c, Function::GetStatus, |instance| {
+        instance.no_async_status(StatusKind::from_raw(s))
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: c_int,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    call(c, Function::GetRealStatus, |instance| {
+        // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+        let value = unsafe { out(value, "value")? };
+        *value = instance.real_status(StatusKind::from_raw(s))?;
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: c_int,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
+    call(c, Function::GetIntegerStatus, |instance| {
+        instance.no_async_status(StatusKind::from_raw(s))
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: c_int,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    call(c, Function::GetBooleanStatus, |instance| {
+        // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+        let value = unsafe { out(value, "value")? };
+        *value = fmi2Boolean::from(instance.boolean_status(StatusKind::from_raw(s))?);
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: c_int,
+    _value: *mut fmi2String,
+) -> fmi2Status {
+    call(c, Function::GetStringStatus, |instance| {
+        instance.no_async_status(StatusKind::from_raw(s))
+    })
+}
+
+/// Model Exchange entry points: exported so that any importer binds, always fmi2Error.
+macro_rules! model_exchange_only {
+    ($($name:ident($($arg:ident: $ty:ty),*);)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
+            $(let _ = $arg;)*
+            call(c, Function::ModelExchange(stringify!($name)), |_| Ok(()))
+        }
+    )*};
+}
+
+model_exchange_only! {
+    fmi2EnterEventMode();
+    fmi2NewDiscreteStates(eventInfo: *mut c_void);
+    fmi2EnterContinuousTimeMode();
+    fmi2CompletedIntegratorStep(noSetFMUStatePriorToCurrentPoint: fmi2Boolean, enterEventMode: *mut fmi2Boolean, terminateSimulation: *mut fmi2Boolean);
+    fmi2SetTime(time: fmi2Real);
+    fmi2SetContinuousStates(x: *const fmi2Real, nx: usize);
+    fmi2GetDerivatives(derivatives: *mut fmi2Real, nx: usize);
+    fmi2GetEventIndicators(eventIndicators: *mut fmi2Real, ni: usize);
+    fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize);
+    fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize);
+}

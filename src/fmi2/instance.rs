@@ -1,0 +1,663 @@
+//! A safe FMI 2.0 Co-Simulation instance: every exported function delegates here, through
+//! [`Instance::call`], which checks the call-sequence table first and logs every failure.
+#![forbid(unsafe_code)]
+
+use std::collections::HashMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::access;
+use super::logging::{CategoryFilter, LogSink, CATEGORIES};
+use super::snapshot;
+use super::state_machine::{Function, MachineState};
+use super::status::{error, Failure, FmiResult, Status};
+use super::variables::{variable, Causality, Kind, Var, Variable, ENUM_TYPES};
+use crate::model::params::{ControllerKind, Params, ReferenceSource};
+use crate::model::reference::ReferenceVelocity;
+use crate::model::simulation::Simulation;
+use crate::model::Summary;
+
+/// Largest relative-band buffer reserved up front (samples), whatever the stop time says.
+const MAX_RESERVED_SAMPLES: f64 = 1e7;
+
+/// Everything an FMU state captures (fmi2GetFMUstate) and serialises.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelState {
+    pub(crate) machine: MachineState,
+    pub(crate) params: Params,
+    pub(crate) inputs: ReferenceVelocity,
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
+    pub(crate) communication_time: f64,
+    pub(crate) simulation: Option<Simulation>,
+    pub(crate) last_successful_time: f64,
+    pub(crate) terminated: bool,
+}
+
+impl ModelState {
+    fn new() -> Self {
+        let params = Params::default();
+        let mut inputs = ReferenceVelocity::default();
+        for v in super::variables::VARIABLES {
+            if let (
+                Some(field),
+                Kind::Real {
+                    start: Some(start), ..
+                },
+            ) = (access::real_input(&mut inputs, v.var), v.kind)
+            {
+                *field = start;
+            }
+        }
+        Self {
+            machine: MachineState::Instantiated,
+            params,
+            inputs,
+            start_time: 0.0,
+            stop_time: None,
+            communication_time: 0.0,
+            simulation: None,
+            last_successful_time: 0.0,
+            terminated: false,
+        }
+    }
+}
+
+/// One FMU instance.
+pub struct Instance {
+    name: String,
+    sink: Box<dyn LogSink>,
+    filter: CategoryFilter,
+    model: ModelState,
+    snapshots: HashMap<usize, Box<ModelState>>,
+}
+
+/// `fmi2StatusKind`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StatusKind {
+    /// fmi2DoStepStatus.
+    DoStep,
+    /// fmi2PendingStatus.
+    Pending,
+    /// fmi2LastSuccessfulTime.
+    LastSuccessfulTime,
+    /// fmi2Terminated.
+    Terminated,
+    /// Any other value.
+    Unknown(i32),
+}
+
+impl StatusKind {
+    /// From the C enum value.
+    pub fn from_raw(value: i32) -> Self {
+        match value {
+            0 => Self::DoStep,
+            1 => Self::Pending,
+            2 => Self::LastSuccessfulTime,
+            3 => Self::Terminated,
+            other => Self::Unknown(other),
+        }
+    }
+}
+
+fn describe(v: &Variable) -> String {
+    format!("value reference {} ({})", v.value_reference(), v.name)
+}
+
+fn lookup(vr: u32) -> FmiResult<&'static Variable> {
+    variable(vr).map_or_else(
+        || {
+            error(format!(
+                "value reference {vr} is not a variable of this FMU"
+            ))
+        },
+        Ok,
+    )
+}
+
+fn kind_name(kind: &Kind) -> &'static str {
+    match kind {
+        Kind::Real { .. } => "a Real",
+        Kind::Integer { .. } => "an Integer",
+        Kind::Boolean { .. } => "a Boolean",
+        Kind::Enumeration { .. } => "an Enumeration",
+    }
+}
+
+fn wrong_type<T>(v: &Variable, expected: &str, function: &str) -> FmiResult<T> {
+    error(format!(
+        "{} is {}, not {expected}; {function} cannot access it",
+        describe(v),
+        kind_name(&v.kind)
+    ))
+}
+
+impl Instance {
+    /// A new instance in state Instantiated with every start value.
+    pub fn new(name: &str, sink: Box<dyn LogSink>, logging_on: bool) -> Self {
+        Self {
+            name: name.to_owned(),
+            sink,
+            filter: CategoryFilter::new(logging_on),
+            model: ModelState::new(),
+            snapshots: HashMap::new(),
+        }
+    }
+
+    /// The instance name given to fmi2Instantiate.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The current state of the call-sequence machine.
+    pub fn machine_state(&self) -> MachineState {
+        self.model.machine
+    }
+
+    /// Logs `message` if its category is on.
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        if self.filter.enabled(category) {
+            self.sink.log(&self.name, status, category, message);
+        }
+    }
+
+    /// Runs `body` as `function`: rejects it if the current state forbids it, logs any
+    /// failure, and moves to Error or Fatal on those statuses.
+    pub fn call<T>(
+        &mut self,
+        function: Function,
+        body: impl FnOnce(&mut Self) -> FmiResult<T>,
+    ) -> Result<T, Status> {
+        self.log(Status::Ok, "logCalls", function.name());
+        let state = self.model.machine;
+        let result = if function.allowed_in(state) {
+            body(self)
+        } else if function.allowed_states() == 0 {
+            error(format!(
+                "{} is a Model Exchange function; this FMU supports Co-Simulation only",
+                function.name()
+            ))
+        } else {
+            error(format!(
+                "{} is not allowed in state {}",
+                function.name(),
+                state.name()
+            ))
+        };
+        result.map_err(|Failure { status, message }| {
+            self.log(
+                status,
+                status.category(),
+                &format!("{}: {message}", function.name()),
+            );
+            match status {
+                Status::Error => self.model.machine = MachineState::Error,
+                Status::Fatal => self.model.machine = MachineState::Fatal,
+                _ => {}
+            }
+            status
+        })
+    }
+
+    /// Moves to Fatal after a panic was caught at the boundary.
+    pub fn fail_fatally(&mut self, function: Function, what: &str) {
+        self.model.machine = MachineState::Fatal;
+        self.log(
+            Status::Fatal,
+            "logStatusFatal",
+            &format!(
+                "{}: internal error, the instance is unusable: {what}",
+                function.name()
+            ),
+        );
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> FmiResult {
+        if categories.is_empty() {
+            self.filter.set_all(on);
+            return Ok(());
+        }
+        if let Some(unknown) = categories.iter().find(|c| !CATEGORIES.contains(c)) {
+            return error(format!(
+                "log category '{unknown}' is not declared; the categories are {}",
+                CATEGORIES.join(", ")
+            ));
+        }
+        for category in categories {
+            self.filter.set(category, on);
+        }
+        Ok(())
+    }
+
+    /// fmi2SetupExperiment (the tolerance is not used: the step is fixed).
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> FmiResult {
+        if !start.is_finite() {
+            return error(format!("startTime = {start} must be finite"));
+        }
+        if let Some(stop) = stop {
+            if !stop.is_finite() || stop < start {
+                return error(format!(
+                    "stopTime = {stop} must be finite and not before startTime = {start}"
+                ));
+            }
+        }
+        self.model.start_time = start;
+        self.model.stop_time = stop;
+        self.model.communication_time = start;
+        self.model.simulation = None;
+        Ok(())
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> FmiResult {
+        self.model.machine = MachineState::InitializationMode;
+        self.log(Status::Ok, "logEvents", "entered initialization mode");
+        Ok(())
+    }
+
+    /// fmi2ExitInitializationMode: validates every parameter and computes the first sample.
+    pub fn exit_initialization_mode(&mut self) -> FmiResult {
+        self.simulation()?;
+        self.model.communication_time = self.model.start_time;
+        self.model.last_successful_time = self.model.start_time;
+        self.model.machine = MachineState::StepComplete;
+        self.log(Status::Ok, "logEvents", "initialized");
+        Ok(())
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> FmiResult {
+        self.model.machine = MachineState::Terminated;
+        self.log(Status::Ok, "logEvents", "terminated");
+        Ok(())
+    }
+
+    /// fmi2Reset: every start value again, state Instantiated; FMU states stay valid.
+    pub fn reset(&mut self) -> FmiResult {
+        self.model = ModelState::new();
+        self.log(Status::Ok, "logEvents", "reset");
+        Ok(())
+    }
+
+    /// The run, built from the current parameters if initialisation has not fixed it yet.
+    fn simulation(&mut self) -> FmiResult<&mut Simulation> {
+        let m = &mut self.model;
+        if m.simulation.is_none() {
+            let capacity = m
+                .stop_time
+                .map_or(0.0, |stop| {
+                    ((stop - m.start_time) / m.params.step_size).ceil() + 1.0
+                })
+                .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
+            let simulation =
+                Simulation::new(m.params, m.start_time, m.inputs, capacity).map_err(|e| {
+                    Failure {
+                        status: Status::Error,
+                        message: format!("invalid parameter: {e}"),
+                    }
+                })?;
+            m.simulation = Some(simulation);
+        }
+        Ok(m.simulation.as_mut().expect("just built"))
+    }
+
+    fn outputs(&mut self) -> FmiResult<(crate::model::simulation::Sample, Summary)> {
+        let simulation = self.simulation()?;
+        Ok((*simulation.sample(), simulation.summary()))
+    }
+
+    /// fmi2GetReal.
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> FmiResult {
+        let mut outputs = None;
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let v = lookup(*vr)?;
+            if !matches!(v.kind, Kind::Real { .. }) {
+                return wrong_type(v, "a Real", "fmi2GetReal");
+            }
+            *value = match v.causality {
+                Causality::Parameter => *access::real_parameter(&mut self.model.params, v.var)
+                    .expect("table and access agree"),
+                Causality::Input => *access::real_input(&mut self.model.inputs, v.var)
+                    .expect("table and access agree"),
+                Causality::Output => {
+                    if outputs.is_none() {
+                        outputs = Some(self.outputs()?);
+                    }
+                    let (sample, summary) = outputs.as_ref().expect("just computed");
+                    access::real_output(sample, summary, v.var).expect("table and access agree")
+                }
+            };
+        }
+        Ok(())
+    }
+
+    /// fmi2GetInteger (Integer and Enumeration variables).
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> FmiResult {
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let v = lookup(*vr)?;
+            *value = match v.var {
+                Var::Controller => self.model.params.controller as i32,
+                Var::ReferenceSource => self.model.params.reference.source as i32,
+                Var::GuardSteps => {
+                    let steps = self.outputs()?.1.guard_steps;
+                    i32::try_from(steps).unwrap_or(i32::MAX)
+                }
+                _ => return wrong_type(v, "an Integer or Enumeration", "fmi2GetInteger"),
+            };
+        }
+        Ok(())
+    }
+
+    /// fmi2GetBoolean.
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> FmiResult {
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let v = lookup(*vr)?;
+            *value = match v.var {
+                Var::ActuatorSaturation => self.model.params.actuator_saturation,
+                Var::Settled | Var::TorqueLimitExceeded => {
+                    let (_, summary) = self.outputs()?;
+                    access::boolean_output(&self.model.params, &summary, v.var)
+                        .expect("table and access agree")
+                }
+                _ => return wrong_type(v, "a Boolean", "fmi2GetBoolean"),
+            };
+        }
+        Ok(())
+    }
+
+    /// fmi2GetString / fmi2SetString: this FMU has no String variables.
+    pub fn no_strings(&self, vrs: &[u32], function: &str) -> FmiResult {
+        match vrs.first() {
+            None => Ok(()),
+            Some(vr) => {
+                let v = lookup(*vr)?;
+                wrong_type(v, "a String", function)
+            }
+        }
+    }
+
+    /// Checks that `v` may be set now, in the current state.
+    fn settable(&self, v: &Variable) -> FmiResult {
+        match v.causality {
+            Causality::Output => error(format!("{} is an output and cannot be set", describe(v))),
+            Causality::Parameter
+                if !matches!(
+                    self.model.machine,
+                    MachineState::Instantiated | MachineState::InitializationMode
+                ) =>
+            {
+                error(format!(
+                    "{} is a fixed parameter and cannot be set after initialisation (state {})",
+                    describe(v),
+                    self.model.machine.name()
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// The inputs changed: before initialisation the run is rebuilt, after it only the
+    /// current sample's torque is recomputed.
+    fn changed(&mut self, parameters: bool) {
+        let initialized = !matches!(
+            self.model.machine,
+            MachineState::Instantiated | MachineState::InitializationMode
+        );
+        if !initialized {
+            self.model.simulation = None;
+        } else if !parameters {
+            let inputs = self.model.inputs;
+            if let Some(simulation) = self.model.simulation.as_mut() {
+                simulation.set_reference_inputs(inputs);
+            }
+        }
+    }
+
+    /// fmi2SetReal: all values are checked before any is applied.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
+        for (vr, value) in vrs.iter().zip(values) {
+            let v = lookup(*vr)?;
+            if !matches!(v.kind, Kind::Real { .. }) {
+                return wrong_type(v, "a Real", "fmi2SetReal");
+            }
+            self.settable(v)?;
+            if !value.is_finite() {
+                return error(format!("{} = {value} is not finite", v.name));
+            }
+        }
+        let mut parameters = false;
+        for (vr, value) in vrs.iter().zip(values) {
+            let v = lookup(*vr)?;
+            let field = match v.causality {
+                Causality::Parameter => {
+                    parameters = true;
+                    access::real_parameter(&mut self.model.params, v.var)
+                }
+                _ => access::real_input(&mut self.model.inputs, v.var),
+            };
+            *field.expect("checked above") = *value;
+        }
+        self.changed(parameters);
+        Ok(())
+    }
+
+    /// fmi2SetInteger (Enumeration parameters); all values are checked before any is applied.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
+        for (vr, value) in vrs.iter().zip(values) {
+            let v = lookup(*vr)?;
+            let Kind::Enumeration { declared_type, .. } = v.kind else {
+                if v.causality == Causality::Output {
+                    return error(format!("{} is an output and cannot be set", describe(v)));
+                }
+                return wrong_type(v, "an Integer or Enumeration", "fmi2SetInteger");
+            };
+            self.settable(v)?;
+            let ty = ENUM_TYPES
+                .iter()
+                .find(|t| t.name == declared_type)
+                .expect("declared");
+            if !ty.items.iter().any(|(_, item, _)| item == value) {
+                let items: Vec<String> = ty
+                    .items
+                    .iter()
+                    .map(|(name, item, _)| format!("{item} {name}"))
+                    .collect();
+                return error(format!(
+                    "{} = {value} is not an item of {declared_type} ({})",
+                    v.name,
+                    items.join(", ")
+                ));
+            }
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            match lookup(*vr)?.var {
+                Var::Controller => {
+                    self.model.params.controller =
+                        ControllerKind::from_index(*value).expect("checked")
+                }
+                _ => {
+                    self.model.params.reference.source =
+                        ReferenceSource::from_index(*value).expect("checked")
+                }
+            }
+        }
+        self.changed(true);
+        Ok(())
+    }
+
+    /// fmi2SetBoolean.
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> FmiResult {
+        for vr in vrs {
+            let v = lookup(*vr)?;
+            if v.var != Var::ActuatorSaturation {
+                if v.causality == Causality::Output {
+                    return error(format!("{} is an output and cannot be set", describe(v)));
+                }
+                return wrong_type(v, "a Boolean", "fmi2SetBoolean");
+            }
+            self.settable(v)?;
+        }
+        if let Some(value) = values.last() {
+            self.model.params.actuator_saturation = *value;
+            self.changed(true);
+        }
+        Ok(())
+    }
+
+    /// fmi2DoStep: runs every internal step the communication step covers.
+    pub fn do_step(&mut self, current: f64, step: f64) -> FmiResult {
+        let now = self.model.communication_time;
+        if !current.is_finite() || (current - now).abs() > 1e-9 * now.abs().max(1.0) {
+            return error(format!(
+                "currentCommunicationPoint = {current} does not match the current time {now}"
+            ));
+        }
+        if !step.is_finite() || step <= 0.0 {
+            return error(format!(
+                "communicationStepSize = {step} must be positive and finite"
+            ));
+        }
+        let target = current + step;
+        if let Some(stop) = self.model.stop_time {
+            if target > stop + 1e-9 * stop.abs().max(1.0) {
+                return error(format!(
+                    "a step to t = {target} goes beyond stopTime = {stop}"
+                ));
+            }
+        }
+        let outcome = self.simulation()?.advance_to(target);
+        match outcome {
+            Ok(()) => {
+                self.model.communication_time = target;
+                self.model.last_successful_time = target;
+                Ok(())
+            }
+            Err(divergence) => {
+                let reached = self.simulation()?.time();
+                self.model.last_successful_time = reached;
+                self.model.terminated = true;
+                self.model.machine = MachineState::StepFailed;
+                Err(Failure {
+                    status: Status::Discard,
+                    message: format!("{divergence}; the simulation cannot continue"),
+                })
+            }
+        }
+    }
+
+    /// fmi2GetRealStatus.
+    pub fn real_status(&self, kind: StatusKind) -> FmiResult<f64> {
+        match kind {
+            StatusKind::LastSuccessfulTime => Ok(self.model.last_successful_time),
+            other => error(format!("status kind {other:?} has no Real value")),
+        }
+    }
+
+    /// fmi2GetBooleanStatus.
+    pub fn boolean_status(&self, kind: StatusKind) -> FmiResult<bool> {
+        match kind {
+            StatusKind::Terminated => Ok(self.model.terminated),
+            other => error(format!("status kind {other:?} has no Boolean value")),
+        }
+    }
+
+    /// fmi2GetStatus, fmi2GetIntegerStatus, fmi2GetStringStatus: only asynchronous steps
+    /// have these, and this FMU has none.
+    pub fn no_async_status(&self, kind: StatusKind) -> FmiResult {
+        error(format!(
+            "status kind {kind:?} is not available: this FMU never runs a step asynchronously"
+        ))
+    }
+
+    /// A capability this FMU does not have (see modelDescription.xml).
+    pub fn unsupported(&self, what: &str) -> FmiResult {
+        error(format!(
+            "{what} is not supported by this FMU (see its capability flags)"
+        ))
+    }
+
+    /// fmi2GetFMUstate: a new state, or an update of `existing`.
+    pub fn get_state(&mut self, existing: Option<usize>) -> FmiResult<usize> {
+        let state = self.model.clone();
+        self.store(existing, state)
+    }
+
+    fn store(&mut self, existing: Option<usize>, state: ModelState) -> FmiResult<usize> {
+        match existing {
+            Some(handle) => {
+                let slot = self.snapshot_mut(handle)?;
+                *slot = state;
+                Ok(handle)
+            }
+            None => {
+                let boxed = Box::new(state);
+                let handle = &*boxed as *const ModelState as usize;
+                self.snapshots.insert(handle, boxed);
+                Ok(handle)
+            }
+        }
+    }
+
+    fn snapshot(&self, handle: usize) -> FmiResult<&ModelState> {
+        match self.snapshots.get(&handle) {
+            Some(state) => Ok(state),
+            None => error(format!(
+                "FMU state {handle:#x} was not made by this instance, or was freed"
+            )),
+        }
+    }
+
+    fn snapshot_mut(&mut self, handle: usize) -> FmiResult<&mut ModelState> {
+        match self.snapshots.get_mut(&handle) {
+            Some(state) => Ok(state),
+            None => error(format!(
+                "FMU state {handle:#x} was not made by this instance, or was freed"
+            )),
+        }
+    }
+
+    /// fmi2SetFMUstate.
+    pub fn set_state(&mut self, handle: usize) -> FmiResult {
+        self.model = self.snapshot(handle)?.clone();
+        Ok(())
+    }
+
+    /// fmi2FreeFMUstate.
+    pub fn free_state(&mut self, handle: usize) -> FmiResult {
+        match self.snapshots.remove(&handle) {
+            Some(_) => Ok(()),
+            None => error(format!(
+                "FMU state {handle:#x} was not made by this instance, or was freed"
+            )),
+        }
+    }
+
+    /// fmi2SerializedFMUstateSize.
+    pub fn serialized_size(&self, handle: usize) -> FmiResult<usize> {
+        Ok(snapshot::encode(self.snapshot(handle)?).len())
+    }
+
+    /// fmi2SerializeFMUstate into a buffer of exactly the size fmi2SerializedFMUstateSize gave.
+    pub fn serialize_state(&self, handle: usize, buffer: &mut [u8]) -> FmiResult {
+        let bytes = snapshot::encode(self.snapshot(handle)?);
+        if buffer.len() != bytes.len() {
+            return error(format!(
+                "the buffer holds {} bytes but the serialized FMU state has {} (ask fmi2SerializedFMUstateSize)",
+                buffer.len(),
+                bytes.len()
+            ));
+        }
+        buffer.copy_from_slice(&bytes);
+        Ok(())
+    }
+
+    /// fmi2DeSerializeFMUstate: a new state from bytes, rejected whole if anything is off.
+    pub fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> FmiResult<usize> {
+        let state = snapshot::decode(bytes).map_err(|e| Failure {
+            status: Status::Error,
+            message: format!("the serialized FMU state is invalid: {e}"),
+        })?;
+        self.store(existing, state)
+    }
+}

@@ -1,0 +1,143 @@
+//! The byte format of a serialised FMU state: a header that names the format and the FMU,
+//! the payload's length and CRC-32, then the payload (postcard). Anything truncated,
+//! oversized, corrupted or from another FMU is rejected whole.
+#![forbid(unsafe_code)]
+
+use thiserror::Error;
+
+use super::instance::ModelState;
+use super::state_machine::MachineState;
+
+const MAGIC: &[u8; 4] = b"WMRS";
+const FORMAT_VERSION: u32 = 1;
+const GUID_LEN: usize = 38;
+const HEADER_LEN: usize = 4 + 4 + GUID_LEN + 4 + 4;
+
+/// Why bytes are not a state of this FMU.
+#[derive(Debug, Error, PartialEq, Eq)]
+pub enum DecodeError {
+    /// Shorter than the header or than the length it declares.
+    #[error("{0} bytes is too short (the header alone has {HEADER_LEN})")]
+    Truncated(usize),
+    /// Not this format.
+    #[error("it does not start with the WmrTracking state marker")]
+    Magic,
+    /// A format this build cannot read.
+    #[error("format version {0} is not {FORMAT_VERSION}")]
+    Version(u32),
+    /// Made by another FMU or another build of this one.
+    #[error("it was made by an FMU with GUID {0}, not {guid}", guid = crate::GUID)]
+    Guid(String),
+    /// Length field disagrees with the size.
+    #[error("the header declares a {declared}-byte payload but {actual} bytes follow")]
+    Length {
+        /// What the header says.
+        declared: usize,
+        /// What is there.
+        actual: usize,
+    },
+    /// Checksum mismatch.
+    #[error("the checksum does not match (corrupted bytes)")]
+    Checksum,
+    /// The payload does not decode.
+    #[error("the payload does not decode: {0}")]
+    Payload(String),
+    /// Decodes, but describes an impossible state.
+    #[error("the state is inconsistent: {0}")]
+    Inconsistent(String),
+}
+
+/// Serialises a state.
+pub fn encode(state: &ModelState) -> Vec<u8> {
+    let payload = postcard::to_stdvec(state).expect("a model state always serialises");
+    let mut bytes = Vec::with_capacity(HEADER_LEN + payload.len());
+    bytes.extend_from_slice(MAGIC);
+    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    bytes.extend_from_slice(guid_bytes());
+    bytes.extend_from_slice(&(payload.len() as u32).to_le_bytes());
+    bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+    bytes.extend_from_slice(&payload);
+    bytes
+}
+
+fn guid_bytes() -> &'static [u8] {
+    let guid = crate::GUID.as_bytes();
+    debug_assert_eq!(guid.len(), GUID_LEN);
+    guid
+}
+
+fn u32_at(bytes: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes(bytes[at..at + 4].try_into().expect("four bytes"))
+}
+
+/// Parses and checks serialised bytes.
+pub fn decode(bytes: &[u8]) -> Result<ModelState, DecodeError> {
+    if bytes.len() < HEADER_LEN {
+        return Err(DecodeError::Truncated(bytes.len()));
+    }
+    if &bytes[..4] != MAGIC {
+        return Err(DecodeError::Magic);
+    }
+    let version = u32_at(bytes, 4);
+    if version != FORMAT_VERSION {
+        return Err(DecodeError::Version(version));
+    }
+    let guid = &bytes[8..8 + GUID_LEN];
+    if guid != guid_bytes() {
+        return Err(DecodeError::Guid(
+            String::from_utf8_lossy(guid).into_owned(),
+        ));
+    }
+    let declared = u32_at(bytes, 8 + GUID_LEN) as usize;
+    let payload = &bytes[HEADER_LEN..];
+    if declared != payload.len() {
+        return Err(DecodeError::Length {
+            declared,
+            actual: payload.len(),
+        });
+    }
+    if crc32fast::hash(payload) != u32_at(bytes, 12 + GUID_LEN) {
+        return Err(DecodeError::Checksum);
+    }
+    let state: ModelState =
+        postcard::from_bytes(payload).map_err(|e| DecodeError::Payload(e.to_string()))?;
+    check(&state)?;
+    Ok(state)
+}
+
+/// Rules every state this FMU can reach obeys.
+fn check(state: &ModelState) -> Result<(), DecodeError> {
+    let inconsistent = |what: String| Err(DecodeError::Inconsistent(what));
+    if matches!(
+        state.machine,
+        MachineState::Fatal | MachineState::StepInProgress | MachineState::StepCanceled
+    ) {
+        return inconsistent(format!("state {} is never saved", state.machine.name()));
+    }
+    if let Some(simulation) = &state.simulation {
+        if let Err(e) = simulation.params().validate() {
+            return inconsistent(e.to_string());
+        }
+        if *simulation.params() != state.params {
+            return inconsistent("the run's parameters differ from the instance's".to_owned());
+        }
+        let s = simulation.sample();
+        let values = [
+            s.pose.x,
+            s.pose.y,
+            s.pose.theta,
+            s.v,
+            s.w,
+            s.torques.tau1,
+            s.torques.tau2,
+            simulation.time(),
+        ];
+        if values.iter().any(|v| !v.is_finite()) {
+            return inconsistent("a state variable is not finite".to_owned());
+        }
+    }
+    if !state.communication_time.is_finite() || !state.start_time.is_finite() {
+        return inconsistent("the time is not finite".to_owned());
+    }
+    Ok(())
+}

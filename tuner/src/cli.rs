@@ -1,0 +1,160 @@
+//! The command line: `simulate`, `optimize` and `reproduce`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::config::{Config, ConfigError, Gains};
+use crate::fmu::Controller;
+use crate::presets::Scenario;
+
+/// Tunes the WmrTracking FMU's model-based controller for the shortest settling time under
+/// torque limits (the paper's Algorithm 1), and reproduces the paper's tables and figures.
+#[derive(Debug, Parser)]
+#[command(name = "wmr-tuner", version, about, long_about = None)]
+pub struct Cli {
+    /// The packaged FMU [default: $WMR_FMU, else target/fmu/WmrTracking.fmu in the current
+    /// directory or the nearest parent that has one]
+    #[arg(long, global = true, value_name = "PATH")]
+    pub fmu: Option<PathBuf>,
+
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate one run, write its time series as CSV and print its metrics.
+    Simulate(SimulateArgs),
+    /// Run Algorithm 1 and report optimal schemes 1 and 2.
+    Optimize(OptimizeArgs),
+    /// Run the paper's five schemes on its three scenarios and write tables, plots and a report.
+    Reproduce(ReproduceArgs),
+}
+
+/// Which study: a built-in scenario or a config file.
+#[derive(Debug, Args)]
+#[group(required = true, multiple = false)]
+pub struct Study {
+    /// A built-in scenario of the paper.
+    #[arg(long)]
+    pub scenario: Option<Scenario>,
+    /// A TOML config file (see tuner/configs/ for complete examples).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+impl Study {
+    /// The validated config.
+    pub fn load(&self) -> Result<Config, ConfigError> {
+        match (&self.scenario, &self.config) {
+            (Some(scenario), _) => Ok(scenario.config()),
+            (None, Some(path)) => Config::from_file(path),
+            (None, None) => unreachable!("clap requires one of --scenario and --config"),
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub study: Study,
+    /// The controller to run.
+    #[arg(long, value_enum, default_value_t = Controller::ModelBased)]
+    pub controller: Controller,
+    /// Gains of the model-based controller instead of the config's.
+    #[arg(long, value_name = "K1,K2,K3,RHO1,RHO2", value_parser = parse_gains)]
+    pub gains: Option<Gains>,
+    /// Write the time series here as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Print the metrics as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct OptimizeArgs {
+    #[command(flatten)]
+    pub study: Study,
+    /// Start gains instead of the config's.
+    #[arg(long, value_name = "K1,K2,K3,RHO1,RHO2", value_parser = parse_gains)]
+    pub gains: Option<Gains>,
+    /// Iteration budget instead of the config's (each iteration is one step or one shrink).
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
+    /// Simulation threads [default: all cores]. Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print the result as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Log every iteration to this file (.csv or .jsonl).
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: PathBuf,
+    /// Iteration budget instead of the presets' (100).
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
+    /// Simulation threads [default: all cores]. Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Parses `k1,k2,k3,rho1,rho2`; the range checks are the config's, applied later.
+pub fn parse_gains(text: &str) -> Result<Gains, String> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|part| {
+            let part = part.trim();
+            part.parse::<f64>()
+                .map_err(|_| format!("`{part}` is not a number"))
+        })
+        .collect::<Result<_, _>>()?;
+    let array: [f64; 5] = values
+        .try_into()
+        .map_err(|v: Vec<f64>| format!("expected 5 comma-separated gains k1,k2,k3,rho1,rho2, got {}", v.len()))?;
+    Ok(Gains::from_array(array))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_is_well_formed() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn gains_parse() {
+        let g = parse_gains("2.662, 8.8,11.5,0.3,1.6").unwrap();
+        assert_eq!(g.to_array(), [2.662, 8.8, 11.5, 0.3, 1.6]);
+        assert!(parse_gains("1,2,3").unwrap_err().contains("got 3"));
+        assert!(parse_gains("1,2,x,4,5").unwrap_err().contains("`x`"));
+    }
+
+    #[test]
+    fn scenario_and_config_are_exclusive_and_one_is_required() {
+        assert!(Cli::try_parse_from(["wmr-tuner", "optimize"]).is_err());
+        assert!(Cli::try_parse_from([
+            "wmr-tuner", "optimize", "--scenario", "circle", "--config", "x.toml"
+        ])
+        .is_err());
+        let cli = Cli::try_parse_from(["wmr-tuner", "optimize", "--scenario", "spiral"]).unwrap();
+        assert!(matches!(cli.command, Command::Optimize(_)));
+    }
+}

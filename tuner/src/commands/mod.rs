@@ -1,0 +1,56 @@
+//! The subcommands, and what they share: loading the FMU and applying overrides to a config.
+
+mod optimize;
+mod reproduce;
+mod simulate;
+
+use std::process::ExitCode;
+
+use anyhow::Context;
+
+use crate::cli::{Cli, Command};
+use crate::config::{Config, ConfigError, Gains};
+use crate::fmu::{locate, Fmu};
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Simulate(args) => simulate::run(&args, cli.fmu.as_deref()),
+        Command::Optimize(args) => optimize::run(&args, cli.fmu.as_deref()),
+        Command::Reproduce(args) => reproduce::run(&args, cli.fmu.as_deref()),
+    }
+}
+
+/// Finds and loads the FMU.
+fn load_fmu(flag: Option<&std::path::Path>) -> anyhow::Result<Fmu> {
+    let path = locate(flag)?;
+    Fmu::load(&path).with_context(|| format!("loading {}", path.display()))
+}
+
+/// Applies command-line overrides and validates the result again, so an override is held to
+/// the same rules (and the same messages) as a config file.
+fn with_overrides(
+    mut config: Config,
+    gains: Option<Gains>,
+    max_iterations: Option<usize>,
+) -> Result<Config, ConfigError> {
+    if let Some(gains) = gains {
+        config.gains = gains;
+    }
+    if let Some(n) = max_iterations {
+        config.optimizer.max_iterations = n;
+    }
+    config
+        .validate()
+        .map_err(|violations| ConfigError::Invalid {
+            origin: "after command-line overrides".to_owned(),
+            violations,
+        })?;
+    Ok(config)
+}
+
+/// Formats a gain vector compactly for humans.
+fn gains_text(gains: &[f64; 5]) -> String {
+    let parts: Vec<String> = gains.iter().map(|g| format!("{g:.6}")).collect();
+    format!("[{}]", parts.join(", "))
+}

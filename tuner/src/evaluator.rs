@@ -1,0 +1,91 @@
+//! Runs a batch of gain vectors on all cores, each point on its own FMU instance.
+//!
+//! Results are collected by index, and every run is a fresh instance whose result depends only
+//! on its inputs, so the thread count can never change a number.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+
+use crate::fmu::{Experiment, Fmu, RunError};
+use crate::metrics::Metrics;
+use crate::optimizer::{Evaluation, Vector};
+
+/// A thread pool bound to one FMU experiment.
+pub struct BatchEvaluator<'a> {
+    fmu: &'a Fmu,
+    experiment: &'a Experiment,
+    pool: rayon::ThreadPool,
+    failures: AtomicUsize,
+    first_failure: Mutex<Option<RunError>>,
+}
+
+impl<'a> BatchEvaluator<'a> {
+    /// `threads = None` uses every available core.
+    pub fn new(
+        fmu: &'a Fmu,
+        experiment: &'a Experiment,
+        threads: Option<usize>,
+    ) -> anyhow::Result<Self> {
+        let threads = threads.unwrap_or_else(default_threads).max(1);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("wmr-eval-{i}"))
+            .build()?;
+        Ok(Self {
+            fmu,
+            experiment,
+            pool,
+            failures: AtomicUsize::new(0),
+            first_failure: Mutex::new(None),
+        })
+    }
+
+    /// Threads in the pool.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// Runs every point; results in input order.
+    pub fn run(&self, points: &[Vector]) -> Vec<Result<Metrics, RunError>> {
+        self.pool.install(|| {
+            points
+                .par_iter()
+                .map(|gains| self.fmu.run(self.experiment, gains))
+                .collect()
+        })
+    }
+
+    /// [`BatchEvaluator::run`] as the optimiser's evaluation function: a failed run becomes
+    /// [`Evaluation::failure`], and the first failure is kept for the report.
+    pub fn evaluate(&self, points: &[Vector]) -> Vec<Evaluation> {
+        self.run(points)
+            .into_iter()
+            .map(|result| match result {
+                Ok(metrics) => metrics.evaluation(),
+                Err(error) => {
+                    self.failures.fetch_add(1, Ordering::Relaxed);
+                    let mut first = self.first_failure.lock().unwrap_or_else(|e| e.into_inner());
+                    first.get_or_insert(error);
+                    Evaluation::failure()
+                }
+            })
+            .collect()
+    }
+
+    /// Failed runs so far, and the first one's error.
+    pub fn failures(&self) -> (usize, Option<RunError>) {
+        let first = self
+            .first_failure
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        (self.failures.load(Ordering::Relaxed), first)
+    }
+}
+
+/// Every core the process may use.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}

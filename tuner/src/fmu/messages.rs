@@ -1,0 +1,58 @@
+//! Captures what the FMU says through its logger callback, so a failed run can report the
+//! model's own reason ("diverged at t = …") instead of a bare status code.
+//!
+//! `fmi-sys` forwards the FMU's `fmi2CallbackLogger` calls to the `log` facade under the module
+//! path `logger`, on the thread that made the FMI call. Each thread runs its own instances, so a
+//! thread-local buffer holds exactly the messages of the run in progress on it.
+
+use std::cell::RefCell;
+
+/// At most this many messages are kept per run; a chatty FMU cannot grow memory without bound.
+const KEEP: usize = 16;
+
+thread_local! {
+    static MESSAGES: RefCell<Vec<String>> = const { RefCell::new(Vec::new()) };
+}
+
+struct Capture;
+
+static CAPTURE: Capture = Capture;
+
+impl log::Log for Capture {
+    fn enabled(&self, _: &log::Metadata) -> bool {
+        true
+    }
+
+    fn log(&self, record: &log::Record) {
+        if record.module_path() != Some("logger") {
+            return; // the importer's own debug output, not the FMU's
+        }
+        let line = format!("{}: {}", record.level(), record.args());
+        MESSAGES.with(|m| {
+            let mut m = m.borrow_mut();
+            if m.len() == KEEP {
+                m.remove(0);
+            }
+            m.push(line);
+        });
+    }
+
+    fn flush(&self) {}
+}
+
+/// Routes the FMU's messages here; harmless if another logger is already installed.
+pub fn install() {
+    if log::set_logger(&CAPTURE).is_ok() {
+        log::set_max_level(log::LevelFilter::Info);
+    }
+}
+
+/// Forgets the messages of earlier runs on this thread.
+pub fn clear() {
+    MESSAGES.with(|m| m.borrow_mut().clear());
+}
+
+/// The messages of the current run on this thread.
+pub fn take() -> Vec<String> {
+    MESSAGES.with(|m| std::mem::take(&mut *m.borrow_mut()))
+}

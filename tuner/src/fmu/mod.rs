@@ -1,0 +1,456 @@
+//! The packaged FMU, driven through the `fmi` crate like any FMI 2.0 importer would.
+//!
+//! [`Fmu::load`] extracts the archive once, parses its modelDescription.xml and resolves every
+//! variable the tuner uses by name (never by a hard-coded value reference). Each run then
+//! instantiates a fresh Co-Simulation instance, sets the parameters, runs to the stop time,
+//! reads the outputs and frees the instance, so runs are independent and can go in parallel.
+
+mod locate;
+pub mod messages;
+mod parameters;
+
+use std::path::{Path, PathBuf};
+
+use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
+use fmi::fmi2::schema::ScalarVariableElement;
+use fmi::fmi2::{binding::Fmi2Binding, import::Fmi2Import, Fmi2Error};
+use fmi::traits::FmiImport;
+use thiserror::Error;
+
+pub use locate::{locate, locate_in, DEFAULT_RELATIVE, ENV_VAR};
+pub use parameters::{scenario_parameters, Controller, CONTROLLER_VARIABLE, GAIN_VARIABLES};
+
+use crate::config::Config;
+use crate::metrics::Metrics;
+use crate::optimizer::Vector;
+use crate::series::Sample;
+
+/// Real-valued metric outputs, in the order [`Fmu::read_metrics`] stores them.
+const REAL_METRICS: [&str; 9] = [
+    "metrics.xe_max",
+    "metrics.ye_max",
+    "metrics.thetae_max",
+    "metrics.v_max",
+    "metrics.w_max",
+    "metrics.tau1_max",
+    "metrics.tau2_max",
+    "metrics.settling_time",
+    "metrics.band_ratio",
+];
+
+/// Boolean metric outputs.
+const BOOL_METRICS: [&str; 2] = ["metrics.settled", "metrics.torque_limit_exceeded"];
+
+/// Integer metric outputs.
+const INT_METRICS: [&str; 1] = ["metrics.guard_steps"];
+
+/// The internal step, read back to sample a time series on the FMU's own grid.
+const STEP_SIZE: &str = "step_size";
+
+/// Loading the FMU or preparing an experiment failed.
+#[derive(Debug, Error)]
+pub enum FmuError {
+    #[error(
+        "no FMU found ({origin}); tried:\n{}\nBuild it with `cargo xtask bundle` in the workspace, \
+         or pass --fmu PATH or set {ENV_VAR}",
+        .tried.iter().map(|p| format!("  {}", p.display())).collect::<Vec<_>>().join("\n")
+    )]
+    NotFound { origin: String, tried: Vec<PathBuf> },
+    #[error("cannot import FMU {path}: {source}")]
+    Import { path: PathBuf, source: fmi::Error },
+    #[error("FMU {path} has no Co-Simulation interface")]
+    NotCoSimulation { path: PathBuf },
+    #[error("FMU {path} has no variable `{name}`")]
+    MissingVariable { path: PathBuf, name: String },
+    #[error("FMU {path}: variable `{name}` is {found}, expected {expected}")]
+    WrongType {
+        path: PathBuf,
+        name: String,
+        found: &'static str,
+        expected: &'static str,
+    },
+}
+
+/// One run failed.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum RunError {
+    #[error("{call} returned {status}{}", detail(.messages))]
+    Call {
+        call: &'static str,
+        status: String,
+        messages: Vec<String>,
+    },
+    #[error("the run diverged{} (fmi2DoStep returned fmi2Discard){}",
+        .time.map(|t| format!(" after t = {t} s")).unwrap_or_default(), detail(.messages))]
+    Diverged {
+        time: Option<f64>,
+        messages: Vec<String>,
+    },
+}
+
+fn detail(messages: &[String]) -> String {
+    if messages.is_empty() {
+        String::new()
+    } else {
+        format!("; the FMU said: {}", messages.join(" | "))
+    }
+}
+
+/// Everything an experiment sets, resolved to value references once.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    /// Stop time `T`.
+    pub stop_time: f64,
+    /// The controller selected.
+    pub controller: Controller,
+    controller_vr: u32,
+    real_vrs: Vec<u32>,
+    real_values: Vec<f64>,
+    gain_vrs: [u32; 5],
+}
+
+/// Value references of the outputs, resolved at load.
+#[derive(Clone, Debug)]
+struct Outputs {
+    real_metrics: [u32; 9],
+    bool_metrics: [u32; 2],
+    int_metrics: [u32; 1],
+    signals: [u32; 13],
+    step_size: u32,
+}
+
+/// The expected base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Base {
+    Real,
+    Integer,
+    Boolean,
+    /// Set and read with the Integer functions.
+    Enumeration,
+}
+
+impl Base {
+    fn name(self) -> &'static str {
+        match self {
+            Base::Real => "Real",
+            Base::Integer => "Integer",
+            Base::Boolean => "Boolean",
+            Base::Enumeration => "Enumeration",
+        }
+    }
+}
+
+/// The extracted FMU.
+pub struct Fmu {
+    path: PathBuf,
+    import: Fmi2Import,
+    /// Held so the shared library stays mapped between instances; without it every run would
+    /// dlopen and relocate the library afresh once the previous instance had closed it.
+    _library: Fmi2Binding,
+    outputs: Outputs,
+    model_name: String,
+    guid: String,
+}
+
+impl std::fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Fmu")
+            .field("path", &self.path)
+            .field("model_name", &self.model_name)
+            .field("guid", &self.guid)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Fmu {
+    /// Extracts and inspects the FMU at `path`.
+    pub fn load(path: &Path) -> Result<Self, FmuError> {
+        messages::install();
+        let import_error = |source| FmuError::Import {
+            path: path.to_path_buf(),
+            source,
+        };
+        let import: Fmi2Import = fmi::import::from_path(path).map_err(import_error)?;
+        let description = import.model_description();
+        let identifier = description
+            .co_simulation
+            .as_ref()
+            .ok_or_else(|| FmuError::NotCoSimulation {
+                path: path.to_path_buf(),
+            })?
+            .model_identifier
+            .clone();
+        let library = import.binding(&identifier).map_err(import_error)?;
+        let model_name = description.model_name.clone();
+        let guid = description.guid.clone();
+        let mut fmu = Self {
+            path: path.to_path_buf(),
+            import,
+            _library: library,
+            outputs: Outputs {
+                real_metrics: [0; 9],
+                bool_metrics: [0; 2],
+                int_metrics: [0; 1],
+                signals: [0; 13],
+                step_size: 0,
+            },
+            model_name,
+            guid,
+        };
+        fmu.outputs = Outputs {
+            real_metrics: fmu.resolve_all(&REAL_METRICS, Base::Real)?,
+            bool_metrics: fmu.resolve_all(&BOOL_METRICS, Base::Boolean)?,
+            int_metrics: fmu.resolve_all(&INT_METRICS, Base::Integer)?,
+            signals: fmu.resolve_all(&Sample::OUTPUTS, Base::Real)?,
+            step_size: fmu.resolve(STEP_SIZE, Base::Real)?,
+        };
+        Ok(fmu)
+    }
+
+    /// Where it was loaded from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The modelDescription's `modelName`.
+    pub fn model_name(&self) -> &str {
+        &self.model_name
+    }
+
+    /// The modelDescription's `guid`.
+    pub fn guid(&self) -> &str {
+        &self.guid
+    }
+
+    /// Resolves a config's parameters for runs with `controller`.
+    pub fn experiment(
+        &self,
+        config: &Config,
+        controller: Controller,
+    ) -> Result<Experiment, FmuError> {
+        let parameters = scenario_parameters(config);
+        let mut real_vrs = Vec::with_capacity(parameters.len());
+        let mut real_values = Vec::with_capacity(parameters.len());
+        for (name, value) in parameters {
+            real_vrs.push(self.resolve(name, Base::Real)?);
+            real_values.push(value);
+        }
+        Ok(Experiment {
+            stop_time: config.simulation.stop_time,
+            controller,
+            controller_vr: self.resolve(CONTROLLER_VARIABLE, Base::Enumeration)?,
+            real_vrs,
+            real_values,
+            gain_vrs: self.resolve_all(&GAIN_VARIABLES, Base::Real)?,
+        })
+    }
+
+    /// One whole run as the optimiser sees it: a single `fmi2DoStep(0, T)`, then the metrics.
+    pub fn run(&self, experiment: &Experiment, gains: &Vector) -> Result<Metrics, RunError> {
+        messages::clear();
+        let mut instance = self.start(experiment, gains)?;
+        step(&mut instance, 0.0, experiment.stop_time)?;
+        let metrics = self.read_metrics(&mut instance)?;
+        call("fmi2Terminate", Common::terminate(&mut instance))?;
+        Ok(metrics)
+    }
+
+    /// One run sampled at every internal step (`t_j = j·Δt`, the FMU's own grid), then the
+    /// metrics. The first sample is the state after initialisation.
+    pub fn run_series(
+        &self,
+        experiment: &Experiment,
+        gains: &Vector,
+    ) -> Result<(Vec<Sample>, Metrics), RunError> {
+        messages::clear();
+        let mut instance = self.start(experiment, gains)?;
+        let mut dt = [0.0];
+        call(
+            "fmi2GetReal",
+            instance.get_real(&[self.outputs.step_size], &mut dt),
+        )?;
+        let stop = experiment.stop_time;
+        let steps = (stop / dt[0]).round() as usize;
+        let mut samples = Vec::with_capacity(steps + 1);
+        samples.push(self.read_sample(&mut instance, 0.0)?);
+        for j in 0..steps {
+            let t = j as f64 * dt[0];
+            // The last communication point is the stop time exactly, never a rounding past it.
+            let next = if j + 1 == steps {
+                stop
+            } else {
+                (j + 1) as f64 * dt[0]
+            };
+            step(&mut instance, t, next - t)?;
+            samples.push(self.read_sample(&mut instance, next)?);
+        }
+        let metrics = self.read_metrics(&mut instance)?;
+        call("fmi2Terminate", Common::terminate(&mut instance))?;
+        Ok((samples, metrics))
+    }
+
+    /// Instantiates, sets up, sets every parameter and initialises an instance.
+    fn start(&self, experiment: &Experiment, gains: &Vector) -> Result<InstanceCS, RunError> {
+        let mut instance = self
+            .import
+            .instantiate_cs("wmr-tuner", false, false)
+            .map_err(|e| RunError::Call {
+                call: "fmi2Instantiate",
+                status: e.to_string(),
+                messages: messages::take(),
+            })?;
+        call(
+            "fmi2SetupExperiment",
+            Common::setup_experiment(&mut instance, None, 0.0, Some(experiment.stop_time)),
+        )?;
+        call(
+            "fmi2SetInteger",
+            instance.set_integer(&[experiment.controller_vr], &[experiment.controller.value()]),
+        )?;
+        call(
+            "fmi2SetReal",
+            instance.set_real(&experiment.real_vrs, &experiment.real_values),
+        )?;
+        call(
+            "fmi2SetReal",
+            instance.set_real(&experiment.gain_vrs, gains),
+        )?;
+        call(
+            "fmi2EnterInitializationMode",
+            Common::enter_initialization_mode(&mut instance),
+        )?;
+        call(
+            "fmi2ExitInitializationMode",
+            Common::exit_initialization_mode(&mut instance),
+        )?;
+        Ok(instance)
+    }
+
+    fn read_metrics(&self, instance: &mut InstanceCS) -> Result<Metrics, RunError> {
+        let mut real = [0.0; 9];
+        call(
+            "fmi2GetReal",
+            instance.get_real(&self.outputs.real_metrics, &mut real),
+        )?;
+        let mut boolean = [0; 2];
+        call(
+            "fmi2GetBoolean",
+            instance.get_boolean(&self.outputs.bool_metrics, &mut boolean),
+        )?;
+        let mut integer = [0; 1];
+        call(
+            "fmi2GetInteger",
+            instance.get_integer(&self.outputs.int_metrics, &mut integer),
+        )?;
+        Ok(Metrics {
+            xe_max: real[0],
+            ye_max: real[1],
+            thetae_max: real[2],
+            v_max: real[3],
+            w_max: real[4],
+            tau1_max: real[5],
+            tau2_max: real[6],
+            settling_time: real[7],
+            band_ratio: real[8],
+            settled: boolean[0] != 0,
+            torque_limit_exceeded: boolean[1] != 0,
+            guard_steps: integer[0],
+        })
+    }
+
+    fn read_sample(&self, instance: &mut InstanceCS, t: f64) -> Result<Sample, RunError> {
+        let mut values = [0.0; 13];
+        call(
+            "fmi2GetReal",
+            instance.get_real(&self.outputs.signals, &mut values),
+        )?;
+        Ok(Sample::from_outputs(t, &values))
+    }
+
+    fn resolve_all<const N: usize>(
+        &self,
+        names: &[&str; N],
+        base: Base,
+    ) -> Result<[u32; N], FmuError> {
+        let mut vrs = [0; N];
+        for (vr, name) in vrs.iter_mut().zip(names) {
+            *vr = self.resolve(name, base)?;
+        }
+        Ok(vrs)
+    }
+
+    /// The value reference of `name`, checked to have the expected base type.
+    fn resolve(&self, name: &str, base: Base) -> Result<u32, FmuError> {
+        let variable = self
+            .import
+            .model_description()
+            .model_variable_by_name(name)
+            .map_err(|_| FmuError::MissingVariable {
+                path: self.path.clone(),
+                name: name.to_owned(),
+            })?;
+        let found = match variable.elem {
+            ScalarVariableElement::Real(_) => Base::Real,
+            ScalarVariableElement::Integer(_) => Base::Integer,
+            ScalarVariableElement::Boolean(_) => Base::Boolean,
+            ScalarVariableElement::Enumeration => Base::Enumeration,
+            ScalarVariableElement::String => {
+                return Err(self.wrong_type(name, "String", base));
+            }
+        };
+        // An Integer is set with the same function as an Enumeration, so accept either.
+        let compatible = found == base
+            || matches!((found, base), (Base::Integer, Base::Enumeration));
+        if compatible {
+            Ok(variable.value_reference)
+        } else {
+            Err(self.wrong_type(name, found.name(), base))
+        }
+    }
+
+    fn wrong_type(&self, name: &str, found: &'static str, expected: Base) -> FmuError {
+        FmuError::WrongType {
+            path: self.path.clone(),
+            name: name.to_owned(),
+            found,
+            expected: expected.name(),
+        }
+    }
+}
+
+/// One `fmi2DoStep`; `fmi2Discard` is the model's divergence signal.
+fn step(instance: &mut InstanceCS, t: f64, h: f64) -> Result<(), RunError> {
+    match instance.do_step(t, h, true) {
+        Ok(_) => Ok(()),
+        Err(Fmi2Error::Discard) => {
+            let messages = messages::take();
+            Err(RunError::Diverged {
+                time: instance.last_successful_time().ok(),
+                messages,
+            })
+        }
+        Err(e) => Err(RunError::Call {
+            call: "fmi2DoStep",
+            status: status_name(&e),
+            messages: messages::take(),
+        }),
+    }
+}
+
+/// Maps an FMI status error to a [`RunError`] naming the call.
+fn call<T>(name: &'static str, result: Result<T, Fmi2Error>) -> Result<T, RunError> {
+    result.map_err(|e| RunError::Call {
+        call: name,
+        status: status_name(&e),
+        messages: messages::take(),
+    })
+}
+
+fn status_name(e: &Fmi2Error) -> String {
+    match e {
+        Fmi2Error::Discard => "fmi2Discard".to_owned(),
+        Fmi2Error::Error => "fmi2Error".to_owned(),
+        Fmi2Error::Fatal => "fmi2Fatal".to_owned(),
+        other => other.to_string(),
+    }
+}

@@ -1,0 +1,67 @@
+//! The figures of merit one run of the FMU reports (its `metrics.*` outputs, MODEL.md §6),
+//! and what the optimiser takes from them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::optimizer::Evaluation;
+
+/// The `metrics.*` outputs at the end of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// `metrics.xe_max` = max |xe| [m].
+    pub xe_max: f64,
+    /// `metrics.ye_max` = max |ye| [m].
+    pub ye_max: f64,
+    /// `metrics.thetae_max` = max |θe| [rad].
+    pub thetae_max: f64,
+    /// `metrics.v_max` = max |v| [m/s].
+    pub v_max: f64,
+    /// `metrics.w_max` = max |ω| [rad/s].
+    pub w_max: f64,
+    /// `metrics.tau1_max` = max |τ1| [N·m].
+    pub tau1_max: f64,
+    /// `metrics.tau2_max` = max |τ2| [N·m].
+    pub tau2_max: f64,
+    /// `metrics.settling_time` [s]; the stop time when unsettled.
+    pub settling_time: f64,
+    /// `metrics.band_ratio`: max |e| / band at the end (≤ 1 when settled).
+    pub band_ratio: f64,
+    /// `metrics.settled`.
+    pub settled: bool,
+    /// `metrics.torque_limit_exceeded`, the FMU's own verdict on the torque limits.
+    pub torque_limit_exceeded: bool,
+    /// `metrics.guard_steps`: steps where the discrete-time velocity guard bit.
+    pub guard_steps: i32,
+}
+
+impl Metrics {
+    /// What the optimiser needs from a successful run.
+    pub fn evaluation(&self) -> Evaluation {
+        Evaluation::new(
+            self.settling_time,
+            self.band_ratio,
+            self.tau1_max,
+            self.tau2_max,
+        )
+    }
+
+    /// Both peak torques within the limits, compared directly as the optimiser does.
+    pub fn keeps_limits(&self, limits: [f64; 2]) -> bool {
+        self.tau1_max <= limits[0] && self.tau2_max <= limits[1]
+    }
+
+    /// The eight columns of the paper's Tables 1–3, in order:
+    /// `x_em y_em θ_em v_m ω_m τ1ma τ2ma t_s`.
+    pub fn table_row(&self) -> [f64; 8] {
+        [
+            self.xe_max,
+            self.ye_max,
+            self.thetae_max,
+            self.v_max,
+            self.w_max,
+            self.tau1_max,
+            self.tau2_max,
+            self.settling_time,
+        ]
+    }
+}

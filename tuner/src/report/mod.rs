@@ -1,0 +1,1 @@
+//! The `reproduce` outputs: tables, plots and the report pages.

@@ -1,0 +1,72 @@
+//! Checks that the shared library exports every function of the FMI 2.0 C API, so that any
+//! importer can bind (a missing symbol is the defect users report most).
+
+use anyhow::{bail, Result};
+use object::{Object, ObjectSymbol};
+
+/// Every function of fmi2Functions.h: common, Co-Simulation and Model Exchange.
+pub const FMI2_FUNCTIONS: &[&str] = &[
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
+
+/// Fails, naming them, if any FMI 2.0 function is not a defined dynamic symbol.
+pub fn check_exports(binary: &[u8]) -> Result<()> {
+    let file = object::File::parse(binary)?;
+    let exported: std::collections::HashSet<&str> = file
+        .dynamic_symbols()
+        .filter(|s| s.is_definition() && s.is_global())
+        .filter_map(|s| s.name().ok())
+        .collect();
+    let missing: Vec<&str> = FMI2_FUNCTIONS
+        .iter()
+        .copied()
+        .filter(|f| !exported.contains(f))
+        .collect();
+    if !missing.is_empty() {
+        bail!("the library does not export {}", missing.join(", "));
+    }
+    Ok(())
+}
