@@ -25,14 +25,12 @@ from wmr_fmu.tuner import scenario_parameters
 
 CIRCLE = scenario_parameters(SCENARIOS["circle"])
 
-#: Model-based gains far beyond the box the optimiser searches: the run blows up.
+#: Backstepping with c1 = 500: c1·Δt = 5 > 2, so the explicit-Euler error dynamics
+#: xe ← (1 − c1·Δt)·xe blow up within a fraction of a second. (The model-based controller
+#: does not diverge even with gains of 1e6: its velocity guard holds.)
 DIVERGING: Mapping[str, Any] = {
-    **CIRCLE,
-    "gains.k1": 1e6,
-    "gains.k2": 1e6,
-    "gains.k3": 1e6,
-    "gains.rho1": 1e6,
-    "gains.rho2": 1e6,
+    **scenario_parameters(SCENARIOS["circle"], "backstepping"),
+    "backstepping.c1": 500.0,
 }
 
 

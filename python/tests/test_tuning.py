@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -33,9 +34,10 @@ def test_pool_and_serial_evaluation_agree_exactly(fmu: WmrFmu) -> None:
     assert serial.scheme1.run.metrics["metrics.tau2_max"] <= CIRCLE.tau_max
 
 
-def _cli(*args: str) -> subprocess.CompletedProcess[str]:
+def _cli(command_line: str) -> subprocess.CompletedProcess[str]:
+    """`python -m wmr_fmu` with these (shell-quoted) arguments, in a fresh process."""
     return subprocess.run(
-        [sys.executable, "-m", "wmr_fmu", *args],
+        [sys.executable, "-m", "wmr_fmu", *shlex.split(command_line)],
         capture_output=True,
         text=True,
         timeout=120,
@@ -46,46 +48,26 @@ def _cli(*args: str) -> subprocess.CompletedProcess[str]:
 def test_optimize_command(fmu_file: Path, tmp_path: Path) -> None:
     log, plot = tmp_path / "log.csv", tmp_path / "tuning.png"
     done = _cli(
-        "optimize",
-        "--scenario",
-        "circle",
-        "--max-iterations",
-        "2",
-        "--fmu",
-        str(fmu_file),
-        "--json",
-        "--log",
-        str(log),
-        "--plot",
-        str(plot),
+        f"optimize --scenario circle --max-iterations 5 --json --log {log} --plot {plot}"
+        f" --fmu {fmu_file}"
     )
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
-    assert report["scenario"] == "circle" and report["iterations"] == 2
+    assert report["scenario"] == "circle" and report["iterations"] == 5
     assert report["scheme1"]["keeps_limits"] is True
     assert len(report["scheme1"]["gains"]) == 5
     assert "it   1" in done.stderr, "progress goes to stderr"
     with open(log, newline="") as f:
         rows = list(csv.DictReader(f))
-    assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2, 3, 4, 5]
     assert plot.read_bytes().startswith(b"\x89PNG")
 
 
 def test_simulate_command(fmu_file: Path, tmp_path: Path) -> None:
     out, plot = tmp_path / "run.csv", tmp_path / "run.png"
     done = _cli(
-        "simulate",
-        "--scenario",
-        "spiral",
-        "--controller",
-        "backstepping",
-        "--fmu",
-        str(fmu_file),
-        "--out",
-        str(out),
-        "--plot",
-        str(plot),
-        "--json",
+        f"simulate --scenario spiral --controller backstepping --json --out {out} --plot {plot}"
+        f" --fmu {fmu_file}"
     )
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
@@ -97,7 +79,16 @@ def test_simulate_command(fmu_file: Path, tmp_path: Path) -> None:
     assert plot.read_bytes().startswith(b"\x89PNG")
 
 
+def test_no_feasible_point_exits_with_3(fmu_file: Path) -> None:
+    """One iteration leaves the circle start (r2 = 1.65) still infeasible."""
+    done = _cli(f"optimize --scenario circle --max-iterations 1 --json --quiet --fmu {fmu_file}")
+    assert done.returncode == 3, done.stderr
+    report = json.loads(done.stdout)
+    assert report["scheme1"] is None and report["stop"] == "max_iterations"
+    assert "no gains keeping the torque limits" in done.stderr
+
+
 def test_missing_fmu_is_a_clear_error(tmp_path: Path) -> None:
-    done = _cli("simulate", "--fmu", str(tmp_path / "nope.fmu"))
+    done = _cli(f"simulate --fmu {tmp_path / 'nope.fmu'}")
     assert done.returncode == 1
     assert "cargo xtask bundle" in done.stderr

@@ -274,8 +274,10 @@ mod tests {
             ControllerKind::SlidingMode,
             ControllerKind::ModelBased,
         ] {
-            let mut params = Params::default();
-            params.controller = controller;
+            let mut params = Params {
+                controller,
+                ..Params::default()
+            };
             params.reference.vd0 = 0.0;
             params.reference.wd0 = 0.0;
             params.initial.x0 = params.reference.xd0;
@@ -320,8 +322,10 @@ mod tests {
 
     #[test]
     fn baselines_reach_their_command_in_one_step() {
-        let mut params = Params::default();
-        params.controller = ControllerKind::Backstepping;
+        let params = Params {
+            controller: ControllerKind::Backstepping,
+            ..Params::default()
+        };
         let mut sim = run(params, 0.0);
         let e = sim.sample().error;
         let v_c = 0.2 * e.thetae.cos() + 5.0 * e.xe;
@@ -331,8 +335,10 @@ mod tests {
 
     #[test]
     fn divergence_is_reported_and_sticky() {
-        let mut params = Params::default();
-        params.controller = ControllerKind::Backstepping;
+        let mut params = Params {
+            controller: ControllerKind::Backstepping,
+            ..Params::default()
+        };
         params.backstepping.c1 = 1e9;
         let mut sim = Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).unwrap();
         let error = sim.advance_to(80.0).unwrap_err();

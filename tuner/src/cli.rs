@@ -123,9 +123,12 @@ pub fn parse_gains(text: &str) -> Result<Gains, String> {
                 .map_err(|_| format!("`{part}` is not a number"))
         })
         .collect::<Result<_, _>>()?;
-    let array: [f64; 5] = values
-        .try_into()
-        .map_err(|v: Vec<f64>| format!("expected 5 comma-separated gains k1,k2,k3,rho1,rho2, got {}", v.len()))?;
+    let array: [f64; 5] = values.try_into().map_err(|v: Vec<f64>| {
+        format!(
+            "expected 5 comma-separated gains k1,k2,k3,rho1,rho2, got {}",
+            v.len()
+        )
+    })?;
     Ok(Gains::from_array(array))
 }
 
@@ -151,7 +154,12 @@ mod tests {
     fn scenario_and_config_are_exclusive_and_one_is_required() {
         assert!(Cli::try_parse_from(["wmr-tuner", "optimize"]).is_err());
         assert!(Cli::try_parse_from([
-            "wmr-tuner", "optimize", "--scenario", "circle", "--config", "x.toml"
+            "wmr-tuner",
+            "optimize",
+            "--scenario",
+            "circle",
+            "--config",
+            "x.toml"
         ])
         .is_err());
         let cli = Cli::try_parse_from(["wmr-tuner", "optimize", "--scenario", "spiral"]).unwrap();

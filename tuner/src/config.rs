@@ -256,10 +256,12 @@ impl Config {
             origin: origin.to_owned(),
             message: e.to_string().trim_end().to_owned(),
         })?;
-        config.validate().map_err(|violations| ConfigError::Invalid {
-            origin: origin.to_owned(),
-            violations,
-        })?;
+        config
+            .validate()
+            .map_err(|violations| ConfigError::Invalid {
+                origin: origin.to_owned(),
+                violations,
+            })?;
         Ok(config)
     }
 
@@ -277,7 +279,11 @@ impl Config {
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
         {
-            v.push("name", format!("{:?}", self.name), "must be a non-empty file-name-safe word (letters, digits, _ or -)");
+            v.push(
+                "name",
+                format!("{:?}", self.name),
+                "must be a non-empty file-name-safe word (letters, digits, _ or -)",
+            );
         }
 
         let r = &self.robot;
@@ -328,15 +334,15 @@ impl Config {
             );
         }
 
-        for (i, (name, value)) in Gains::NAMES
-            .iter()
-            .zip(self.gains.to_array())
-            .enumerate()
-        {
+        for (i, (name, value)) in Gains::NAMES.iter().zip(self.gains.to_array()).enumerate() {
             let (lo, hi) = (optimizer::LOWER[i], optimizer::UPPER[i]);
             if !(lo..=hi).contains(&value) {
                 let rule = if i == 1 {
-                    format!("must be in [{}, {}] (the model needs k2 >= 1)", num(lo), num(hi))
+                    format!(
+                        "must be in [{}, {}] (the model needs k2 >= 1)",
+                        num(lo),
+                        num(hi)
+                    )
                 } else {
                     format!("must be in [{}, {}]", num(lo), num(hi))
                 };
@@ -347,13 +353,21 @@ impl Config {
         let s = &self.simulation;
         v.positive("simulation.stop_time", s.stop_time);
         if !(s.settling_band > 0.0 && s.settling_band < 1.0) {
-            v.push("simulation.settling_band", num(s.settling_band), "must be in (0, 1)");
+            v.push(
+                "simulation.settling_band",
+                num(s.settling_band),
+                "must be in (0, 1)",
+            );
         }
 
         let o = &self.optimizer;
         v.positive("optimizer.fd_step", o.fd_step);
         if !(0.0..1.0).contains(&o.active_margin) {
-            v.push("optimizer.active_margin", num(o.active_margin), "must be in [0, 1)");
+            v.push(
+                "optimizer.active_margin",
+                num(o.active_margin),
+                "must be in [0, 1)",
+            );
         }
         if !(1..=16).contains(&o.line_search_points) {
             v.push(
@@ -408,7 +422,11 @@ impl Rules {
     /// `field < other`, reported only when both are otherwise valid.
     fn below(&mut self, field: &str, value: f64, other: &str, bound: f64) {
         if value > 0.0 && bound > 0.0 && value >= bound {
-            self.push(field, num(value), format!("must be below {other} = {}", num(bound)));
+            self.push(
+                field,
+                num(value),
+                format!("must be below {other} = {}", num(bound)),
+            );
         }
     }
 
@@ -431,7 +449,9 @@ mod tests {
     use super::*;
 
     fn errors(text: &str) -> String {
-        Config::from_toml(text, "test.toml").unwrap_err().to_string()
+        Config::from_toml(text, "test.toml")
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
@@ -484,18 +504,29 @@ mod tests {
 
     #[test]
     fn all_violations_are_listed() {
-        let message = errors(
-            "[robot]\nm = -1\n[limits]\ntau2_max = 0\n[simulation]\nsettling_band = 1.5\n",
+        let message =
+            errors("[robot]\nm = -1\n[limits]\ntau2_max = 0\n[simulation]\nsettling_band = 1.5\n");
+        assert!(
+            message.contains("robot.m = -1 must be positive and finite"),
+            "{message}"
         );
-        assert!(message.contains("robot.m = -1 must be positive and finite"), "{message}");
-        assert!(message.contains("limits.tau2_max = 0 must be positive"), "{message}");
-        assert!(message.contains("simulation.settling_band = 1.5 must be in (0, 1)"), "{message}");
+        assert!(
+            message.contains("limits.tau2_max = 0 must be positive"),
+            "{message}"
+        );
+        assert!(
+            message.contains("simulation.settling_band = 1.5 must be in (0, 1)"),
+            "{message}"
+        );
     }
 
     #[test]
     fn non_finite_values_are_rejected() {
         let message = errors("[reference]\nvd1 = nan\n");
-        assert!(message.contains("reference.vd1 = NaN must be finite"), "{message}");
+        assert!(
+            message.contains("reference.vd1 = NaN must be finite"),
+            "{message}"
+        );
     }
 
     #[test]
@@ -505,7 +536,10 @@ mod tests {
             message.contains("optimizer.s_min = 0.5 must be below optimizer.s0 = 0.1"),
             "{message}"
         );
-        assert!(message.contains("optimizer.line_search_points = 0"), "{message}");
+        assert!(
+            message.contains("optimizer.line_search_points = 0"),
+            "{message}"
+        );
     }
 
     #[test]

@@ -138,7 +138,9 @@ mod tests {
     #[test]
     fn other_extensions_are_refused() {
         let dir = tempfile::tempdir().unwrap();
-        let err = IterationLog::create(&dir.path().join("log.txt")).err().unwrap();
+        let err = IterationLog::create(&dir.path().join("log.txt"))
+            .err()
+            .unwrap();
         assert!(err.to_string().contains(".csv or .jsonl"));
     }
 }

@@ -432,7 +432,14 @@ where
         step,
         evaluations,
     };
-    observe(&record(0, phase, Event::Start, &current, s, evaluator.count));
+    observe(&record(
+        0,
+        phase,
+        Event::Start,
+        &current,
+        s,
+        evaluator.count,
+    ));
 
     // The gradient belongs to the current point: it is recomputed only after a step is taken.
     let mut gradients: Option<Gradients> = None;
@@ -482,13 +489,16 @@ where
             .collect();
         let probes = evaluator.batch(&trials)?;
         let slope = dot(&grad.objective.map(|x| -x), &direction);
-        let taken = probes.iter().zip(&steps).position(|(probe, &step)| match phase {
-            Phase::Restore => probe.feasible || probe.violation() < current.violation(),
-            Phase::Descend => {
-                probe.feasible
-                    && probe.objective < current.objective - settings.armijo * step * slope
-            }
-        });
+        let taken = probes
+            .iter()
+            .zip(&steps)
+            .position(|(probe, &step)| match phase {
+                Phase::Restore => probe.feasible || probe.violation() < current.violation(),
+                Phase::Descend => {
+                    probe.feasible
+                        && probe.objective < current.objective - settings.armijo * step * slope
+                }
+            });
         iteration += 1;
 
         match taken {
@@ -501,12 +511,26 @@ where
                 } else {
                     s = (2.0 * steps[t]).min(settings.s_max);
                 }
-                observe(&record(iteration, phase, Event::Step, &current, s, evaluator.count));
+                observe(&record(
+                    iteration,
+                    phase,
+                    Event::Step,
+                    &current,
+                    s,
+                    evaluator.count,
+                ));
             }
             None => {
                 // Continue the halving sequence where the batch left off (s/16 for 4 points).
                 s /= f64::from(1u32 << settings.line_search_points);
-                observe(&record(iteration, phase, Event::Shrink, &current, s, evaluator.count));
+                observe(&record(
+                    iteration,
+                    phase,
+                    Event::Shrink,
+                    &current,
+                    s,
+                    evaluator.count,
+                ));
                 if s < settings.s_min {
                     break match phase {
                         Phase::Descend => StopReason::Converged,
@@ -696,7 +720,12 @@ mod tests {
         let best = outcome.best.unwrap();
         for i in 0..DIM {
             let rel = (best.gains[i] / bowl.target[i]).ln().abs();
-            assert!(rel < 1e-2, "gain {i}: {} vs {}", best.gains[i], bowl.target[i]);
+            assert!(
+                rel < 1e-2,
+                "gain {i}: {} vs {}",
+                best.gains[i],
+                bowl.target[i]
+            );
         }
         assert!(matches!(
             outcome.stop,
@@ -704,31 +733,88 @@ mod tests {
         ));
     }
 
-    #[test]
-    fn constrained_minimum_lies_on_the_torque_boundary() {
-        // Free minimum k1·ρ1 = 4·2 = 8 > 4 = limit/a, so the optimum is on r1 = 1: minimise
-        // (ln k1 − ln 4)² + (ln ρ1 − ln 2)² subject to ln k1 + ln ρ1 = ln 4, i.e. both logs
-        // move down by ln 2 / 2 each: k1 = 4/√2, ρ1 = 2/√2.
-        let bowl = Bowl {
-            target: [4.0, 3.0, 10.0, 2.0, 1.5],
-            a: 0.5,
-            b: 0.0,
+    /// The bowl of [`Bowl`] with `τ1 = ½(k1 + ρ1)`: its free minimum (k1 = 4, ρ1 = 2) needs
+    /// τ1 = 3 > 2, so the constrained minimum lies on `k1 + ρ1 = 4`, a curved surface in log
+    /// coordinates. Returns the evaluation function and the constrained optimum `(k1, J)`.
+    fn curved_problem() -> (impl Fn(&Vector) -> Evaluation, f64, f64) {
+        let target: Vector = [4.0, 3.0, 10.0, 2.0, 1.5];
+        let evaluate = move |z: &Vector| {
+            let mut j = 1.0;
+            for i in 0..DIM {
+                let e = z[i].ln() - target[i].ln();
+                j += e * e;
+            }
+            Evaluation::new(j, 1.0, 0.5 * (z[0] + z[3]), 0.0)
         };
+        // On the boundary ρ1 = 4 − k1; golden-section search for the best k1.
+        let on_boundary = |k1: f64| {
+            let (a, b) = ((k1 / 4.0).ln(), ((4.0 - k1) / 2.0).ln());
+            1.0 + a * a + b * b
+        };
+        let (mut lo, mut hi) = (0.01, 3.99);
+        for _ in 0..200 {
+            let (m1, m2) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
+            if on_boundary(m1) < on_boundary(m2) {
+                hi = m2;
+            } else {
+                lo = m1;
+            }
+        }
+        (evaluate, lo, on_boundary(lo))
+    }
+
+    #[test]
+    fn constrained_minimum_on_the_torque_boundary_is_found() {
+        let (evaluate, k1, j_opt) = curved_problem();
+        let limits = [2.0, 1.0];
+        // A narrow near-active band lets the search walk up to the boundary (see the next test).
         let settings = Settings {
-            max_iterations: 2000,
+            active_margin: 1e-3,
+            max_iterations: 300,
             ..Settings::default()
         };
-        let limits = [2.0, 1.0];
-        let outcome = run(&bowl, [1.0, 1.5, 10.0, 1.0, 1.0], limits, &settings);
+        let outcome = optimize(
+            &Problem::new([1.0, 1.5, 10.0, 1.0, 1.0], limits),
+            &settings,
+            |p: &[Vector]| p.iter().map(&evaluate).collect(),
+            |_: &Iteration| {},
+        )
+        .unwrap();
         let best = outcome.best.expect("a feasible point");
         assert!(best.evaluation.tau1_max <= limits[0]);
-        let r1 = best.evaluation.tau1_max / limits[0];
-        assert!(r1 > 0.99, "ends near the boundary, r1 = {r1}");
-        let expected = [4.0 / 2f64.sqrt(), 3.0, 10.0, 2.0 / 2f64.sqrt(), 1.5];
+        assert!(best.evaluation.tau1_max / limits[0] > 0.999);
+        assert!(
+            best.evaluation.settling_time - j_opt < 1e-3,
+            "J = {}",
+            best.evaluation.settling_time
+        );
+        let expected = [k1, 3.0, 10.0, 4.0 - k1, 1.5];
         for i in 0..DIM {
-            let rel = (best.gains[i] / expected[i]).ln().abs();
-            assert!(rel < 0.03, "gain {i}: {} vs {}", best.gains[i], expected[i]);
+            let rel = (best.gains[i] / expected[i] - 1.0).abs();
+            assert!(rel < 5e-3, "gain {i}: {} vs {}", best.gains[i], expected[i]);
         }
+    }
+
+    #[test]
+    fn default_margin_stops_feasible_inside_the_band() {
+        // With the default η = 0.05 the projection removes every component towards a
+        // constraint once r ≥ 0.95, so the search slides along the band instead of reaching
+        // the boundary: it must still end feasible, inside the band and better than the start.
+        let (evaluate, _, j_opt) = curved_problem();
+        let limits = [2.0, 1.0];
+        let outcome = optimize(
+            &Problem::new([1.0, 1.5, 10.0, 1.0, 1.0], limits),
+            &Settings::default(),
+            |p: &[Vector]| p.iter().map(&evaluate).collect(),
+            |_: &Iteration| {},
+        )
+        .unwrap();
+        let best = outcome.best.unwrap();
+        let r1 = best.evaluation.tau1_max / limits[0];
+        assert!((0.95..=1.0).contains(&r1), "r1 = {r1}");
+        let j = best.evaluation.settling_time;
+        assert!(j < outcome.start.evaluation.settling_time);
+        assert!(j - j_opt < 0.05, "J = {j}, optimum {j_opt}");
     }
 
     #[test]
@@ -906,7 +992,10 @@ mod tests {
             |_: &Iteration| {},
         )
         .unwrap_err();
-        assert!(matches!(err, OptimizeError::StartOutsideBox { index: 1, .. }));
+        assert!(matches!(
+            err,
+            OptimizeError::StartOutsideBox { index: 1, .. }
+        ));
     }
 
     #[test]
@@ -921,6 +1010,9 @@ mod tests {
     fn rounding_is_half_away_from_zero_with_a_floor_of_one_tenth() {
         let rounded = round_gains(&[2.662004181965706, 8.85, 0.04, 0.05, 1.551636615967679]);
         assert_eq!(rounded, [2.7, 8.9, 0.1, 0.1, 1.6]);
-        assert_eq!(round_gains(&[1.0, 1.0, 0.25, 12.349, 20.45])[2..], [0.3, 12.3, 20.5]);
+        assert_eq!(
+            round_gains(&[1.0, 1.0, 0.25, 12.349, 20.45])[2..],
+            [0.3, 12.3, 20.5]
+        );
     }
 }

@@ -68,8 +68,16 @@ mod tests {
             let c = scenario.config();
             assert_eq!(c.name, scenario.name());
             let r = c.reference;
-            assert_eq!([r.vd0, r.vd1, r.wd0, r.wd1], [vd0, vd1, wd0, wd1], "{scenario}");
-            assert_eq!([c.limits.tau1_max, c.limits.tau2_max], [tau, tau], "{scenario}");
+            assert_eq!(
+                [r.vd0, r.vd1, r.wd0, r.wd1],
+                [vd0, vd1, wd0, wd1],
+                "{scenario}"
+            );
+            assert_eq!(
+                [c.limits.tau1_max, c.limits.tau2_max],
+                [tau, tau],
+                "{scenario}"
+            );
         }
     }
 
@@ -84,7 +92,12 @@ mod tests {
             assert_eq!(c.simulation, default.simulation);
             assert_eq!(c.optimizer, default.optimizer);
             assert_eq!(
-                [c.limits.v_cm1, c.limits.v_cm2, c.limits.w_cm1, c.limits.w_cm2],
+                [
+                    c.limits.v_cm1,
+                    c.limits.v_cm2,
+                    c.limits.w_cm1,
+                    c.limits.w_cm2
+                ],
                 [1.5, 1.3, 1.0, 0.8]
             );
             assert_eq!(c.reference.thetad0, -std::f64::consts::FRAC_PI_2);

@@ -95,7 +95,10 @@ mod tests {
     fn csv_has_the_documented_columns_and_full_precision() {
         let mut o = [0.0; 13];
         o[0] = 0.1 + 0.2;
-        let samples = [Sample::from_outputs(0.0, &o), Sample::from_outputs(0.01, &o)];
+        let samples = [
+            Sample::from_outputs(0.0, &o),
+            Sample::from_outputs(0.01, &o),
+        ];
         let mut buffer = Vec::new();
         write_csv(&samples, &mut buffer).unwrap();
         let text = String::from_utf8(buffer).unwrap();

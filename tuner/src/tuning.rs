@@ -87,8 +87,7 @@ pub fn tune(
             metrics,
         })
     };
-    let start = resimulate(outcome.start.gains)
-        .context("the start gains cannot be simulated")?;
+    let start = resimulate(outcome.start.gains).context("the start gains cannot be simulated")?;
     let scheme1 = outcome
         .best
         .map(|best| resimulate(best.gains))

@@ -20,7 +20,7 @@ from fmpy.fmi1 import FMICallException
 from .fmu import LogMessage, WmrFmu, final_metrics, locate_fmu
 from .optimizer import IterationRecord, Settings
 from .plotting import plot_runs, plot_tuning
-from .scenarios import CONTROLLERS, SCENARIOS, gains_parameters
+from .scenarios import CONTROLLERS, GAIN_NAMES, PAPER_GAINS, SCENARIOS, gains_parameters
 from .tuner import TuningReport, record_json, report_json, scenario_parameters, tune
 
 
@@ -47,6 +47,19 @@ def _parse_assignment(text: str) -> tuple[str, float]:
     return name.strip(), float(value)
 
 
+def _parse_gains(text: str) -> tuple[float, ...]:
+    """`k1,k2,k3,rho1,rho2`, as the Rust tuner takes them."""
+    try:
+        values = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: the gains must be numbers") from None
+    if len(values) != len(GAIN_NAMES):
+        raise argparse.ArgumentTypeError(
+            f"expected 5 comma-separated gains k1,k2,k3,rho1,rho2, got {len(values)}"
+        )
+    return values
+
+
 def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", choices=sorted(SCENARIOS), default="circle")
     parser.add_argument("--fmu", help="the FMU (default: $WMR_FMU or target/fmu/WmrTracking.fmu)")
@@ -64,9 +77,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--controller", choices=sorted(CONTROLLERS), default="model_based")
     sim.add_argument(
         "--gains",
-        type=float,
-        nargs=5,
-        metavar=("K1", "K2", "K3", "RHO1", "RHO2"),
+        type=_parse_gains,
+        metavar="K1,K2,K3,RHO1,RHO2",
         help="model-based gains (default: the paper's)",
     )
     sim.add_argument(
@@ -84,6 +96,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     opt = commands.add_parser("optimize", help="tune the model-based gains (Algorithm 1)")
     _add_common(opt)
+    opt.add_argument(
+        "--gains",
+        type=_parse_gains,
+        default=PAPER_GAINS,
+        metavar="K1,K2,K3,RHO1,RHO2",
+        help="start gains (default: the paper's)",
+    )
     opt.add_argument("--max-iterations", type=int, default=Settings.max_iterations)
     opt.add_argument(
         "--workers",
@@ -102,11 +121,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _simulate(args: argparse.Namespace) -> int:
     scenario = SCENARIOS[args.scenario]
+    gains = args.gains or PAPER_GAINS
+    parameters = {
+        **scenario_parameters(scenario, args.controller),
+        **gains_parameters(gains),
+        **dict(args.set),
+    }
     with WmrFmu(locate_fmu(args.fmu)) as fmu:
-        parameters = scenario_parameters(scenario, args.controller)
-        if args.gains:
-            parameters.update(gains_parameters(args.gains))
-        parameters.update(dict(args.set))
         messages: list[LogMessage] = []
         try:
             result = fmu.simulate(
@@ -117,7 +138,7 @@ def _simulate(args: argparse.Namespace) -> int:
             for m in messages:
                 print(f"  {m}", file=sys.stderr)
             return 1
-        metrics = final_metrics(result)
+        stop_time = fmu.stop_time
         if args.out:
             fmpy.util.write_csv(args.out, result)
         if args.plot:
@@ -127,22 +148,34 @@ def _simulate(args: argparse.Namespace) -> int:
                 f"{scenario.name}, {args.controller}",
                 (scenario.tau_max, scenario.tau_max),
             )
+    metrics = {k.removeprefix("metrics."): v for k, v in final_metrics(result).items()}
     end_time = float(result["time"][-1])
+    keeps = metrics["tau1_max"] <= scenario.tau_max and metrics["tau2_max"] <= scenario.tau_max
     if args.json:
+        # The Rust tuner's `simulate --json` fields, plus where a diverged run stopped.
         _print_json(
             {
                 "scenario": scenario.name,
                 "controller": args.controller,
+                "gains": list(gains),
+                "torque_limits": [scenario.tau_max, scenario.tau_max],
+                "keeps_limits": keeps,
+                "samples": len(result),
+                "metrics": metrics,
                 "end_time": end_time,
-                "diverged": end_time < fmu.stop_time,
-                "metrics": {k.removeprefix("metrics."): v for k, v in metrics.items()},
+                "diverged": end_time < stop_time,
             }
         )
     else:
-        if end_time < fmu.stop_time:
-            print(f"diverged: the FMU stopped the run at t = {end_time:g} s")
         for name, value in metrics.items():
-            print(f"{name.removeprefix('metrics.'):>22} = {value}")
+            print(f"{name:>22} = {value}")
+        print(f"{'keeps_limits':>22} = {keeps} (limit {scenario.tau_max:g} N·m)")
+    if end_time < stop_time:
+        # fmi2Discard: simulate_fmu kept the samples up to the last successful step.
+        print(f"the run diverged: the FMU stopped it at t = {end_time:g} s", file=sys.stderr)
+        for m in messages:
+            print(f"  {m}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -232,7 +265,12 @@ def _optimize(args: argparse.Namespace) -> int:
     settings = Settings(max_iterations=args.max_iterations)
     with WmrFmu(locate_fmu(args.fmu)) as fmu:
         report = tune(
-            fmu, scenario, settings, args.workers, on_iteration=None if args.quiet else _progress
+            fmu,
+            scenario,
+            settings,
+            args.workers,
+            on_iteration=None if args.quiet else _progress,
+            start=args.gains,
         )
         if args.plot:
             schemes = {"start": report.start, "scheme 1": report.scheme1}
@@ -258,11 +296,17 @@ def _optimize(args: argparse.Namespace) -> int:
         _print_json(report_json(report))
     else:
         _print_summary(report)
-    return 0 if report.scheme1 is not None else 2
+    if report.scheme1 is None:
+        print(
+            f"no gains keeping the torque limits were found ({report.result.stop})", file=sys.stderr
+        )
+        return 3
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the process exit code (2: no feasible point was found)."""
+    """Entry point; returns the exit code, as the Rust tuner's: 1 error, 2 bad usage (argparse),
+    3 no gains keeping the torque limits were found."""
     args = build_parser().parse_args(argv)
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)

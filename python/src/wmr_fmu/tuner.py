@@ -60,7 +60,11 @@ def outcome_of(run: RunResult) -> Outcome:
 
 
 class FmuEvaluator:
-    """A `BatchEvaluator`: ζ vectors → outcomes of full FMU runs with `base` parameters."""
+    """A `BatchEvaluator`: ζ vectors → outcomes of full FMU runs with `base` parameters.
+
+    With `workers > 1` the runs go to a spawned process pool, so a script using it needs the
+    usual `if __name__ == "__main__":` guard.
+    """
 
     def __init__(self, fmu: WmrFmu, base: Mapping[str, Any], workers: int = 1) -> None:
         self._base = dict(base)
@@ -156,20 +160,21 @@ def tune(
     settings: Settings = Settings(),
     workers: int = 1,
     on_iteration: Callable[[IterationRecord], None] | None = None,
+    start: Vector = PAPER_GAINS,
 ) -> TuningReport:
-    """Run Algorithm 1 on `scenario` from the paper's gains, then re-simulate the schemes.
+    """Run Algorithm 1 on `scenario` from `start`, then re-simulate the schemes.
 
-    The start is reported as the optimiser saw it, ζ0 = exp(ln ζ_paper) (which can differ from
-    the paper's value in the last bit), like the Rust tuner does.
+    The start is reported as the optimiser saw it, ζ0 = exp(ln ζ_start) (which can differ
+    from the given value in the last bit), like the Rust tuner does.
     """
     with FmuEvaluator(fmu, scenario_parameters(scenario), workers) as evaluator:
         optimizer = Optimizer(
             evaluator, (scenario.tau_max, scenario.tau_max), settings, on_iteration
         )
         started = time.perf_counter()
-        result = optimizer.run(PAPER_GAINS)
+        result = optimizer.run(start)
         elapsed = time.perf_counter() - started
-        start = _resimulate(evaluator, scenario, result.start.zeta)
+        start_scheme = _resimulate(evaluator, scenario, result.start.zeta)
         scheme1 = scheme2 = None
         if result.best is not None:
             scheme1 = _resimulate(evaluator, scenario, result.best.zeta)
@@ -184,7 +189,7 @@ def tune(
             scenario=scenario,
             settings=settings,
             result=result,
-            start=start,
+            start=start_scheme,
             scheme1=scheme1,
             scheme2=scheme2,
             failed_runs=evaluator.failed_runs,

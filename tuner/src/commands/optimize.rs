@@ -30,14 +30,19 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
         args.quiet,
     );
     let log_error = RefCell::new(None);
-    let result = tune(&fmu, &config, args.threads.map(usize::from), |it: &Iteration| {
-        progress.update(it);
-        if let Some(log) = &log {
-            if let Err(e) = log.borrow_mut().write(it) {
-                log_error.borrow_mut().get_or_insert(e);
+    let result = tune(
+        &fmu,
+        &config,
+        args.threads.map(usize::from),
+        |it: &Iteration| {
+            progress.update(it);
+            if let Some(log) = &log {
+                if let Err(e) = log.borrow_mut().write(it) {
+                    log_error.borrow_mut().get_or_insert(e);
+                }
             }
-        }
-    });
+        },
+    );
     progress.finish();
     let tuning = result?;
     if let Some(e) = log_error.into_inner() {

@@ -1,6 +1,6 @@
 //! `wmr-tuner reproduce`.
-use std::process::ExitCode;
 use crate::cli::ReproduceArgs;
+use std::process::ExitCode;
 pub fn run(_args: &ReproduceArgs, _fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
     todo!()
 }

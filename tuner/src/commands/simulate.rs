@@ -56,7 +56,11 @@ pub fn run(args: &SimulateArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
     } else {
         print_human(&report);
         if let Some(path) = &args.out {
-            println!("time series ({} samples) written to {}", samples.len(), path.display());
+            println!(
+                "time series ({} samples) written to {}",
+                samples.len(),
+                path.display()
+            );
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -64,7 +68,11 @@ pub fn run(args: &SimulateArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
 
 fn print_human(r: &Report) {
     let m = &r.metrics;
-    println!("scenario {}, controller {}", r.scenario, r.controller.name());
+    println!(
+        "scenario {}, controller {}",
+        r.scenario,
+        r.controller.name()
+    );
     if r.controller == Controller::ModelBased {
         println!("gains [k1, k2, k3, rho1, rho2] = {}", gains_text(&r.gains));
     }

@@ -65,7 +65,10 @@ mod tests {
         let env = dir.path().join("b.fmu");
         std::fs::write(&flag, b"").unwrap();
         std::fs::write(&env, b"").unwrap();
-        assert_eq!(locate_in(Some(&flag), Some(&env), dir.path()).unwrap(), flag);
+        assert_eq!(
+            locate_in(Some(&flag), Some(&env), dir.path()).unwrap(),
+            flag
+        );
         assert_eq!(locate_in(None, Some(&env), dir.path()).unwrap(), env);
     }
 
@@ -87,7 +90,9 @@ mod tests {
         assert!(message.contains("cargo xtask bundle"), "{message}");
         assert!(message.contains(DEFAULT_RELATIVE), "{message}");
         let missing = dir.path().join("nope.fmu");
-        let message = locate_in(Some(&missing), None, dir.path()).unwrap_err().to_string();
+        let message = locate_in(Some(&missing), None, dir.path())
+            .unwrap_err()
+            .to_string();
         assert!(message.contains("--fmu"), "{message}");
         assert!(message.contains("nope.fmu"), "{message}");
     }

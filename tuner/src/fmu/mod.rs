@@ -305,7 +305,10 @@ impl Fmu {
         )?;
         call(
             "fmi2SetInteger",
-            instance.set_integer(&[experiment.controller_vr], &[experiment.controller.value()]),
+            instance.set_integer(
+                &[experiment.controller_vr],
+                &[experiment.controller.value()],
+            ),
         )?;
         call(
             "fmi2SetReal",
@@ -399,8 +402,8 @@ impl Fmu {
             }
         };
         // An Integer is set with the same function as an Enumeration, so accept either.
-        let compatible = found == base
-            || matches!((found, base), (Base::Integer, Base::Enumeration));
+        let compatible =
+            found == base || matches!((found, base), (Base::Integer, Base::Enumeration));
         if compatible {
             Ok(variable.value_reference)
         } else {

@@ -1,0 +1,466 @@
+//! The host side of the FMI boundary: raw calls into the exported functions.
+#![allow(unsafe_code)]
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+
+use wmr_tracking::fmi2::ffi::{
+    self, fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2FMUstate,
+};
+use wmr_tracking::fmi2::status::Status;
+
+/// fmi2ModelExchange.
+pub const MODEL_EXCHANGE: i32 = 0;
+/// fmi2CoSimulation.
+pub const CO_SIMULATION: i32 = 1;
+
+extern "C" {
+    fn harness_logger(
+        environment: *mut c_void,
+        instance: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
+}
+
+/// One message as the host received it, after printf formatting.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Record {
+    /// The instance name the FMU passed.
+    pub instance: String,
+    /// The status.
+    pub status: i32,
+    /// The category.
+    pub category: String,
+    /// The formatted message.
+    pub message: String,
+}
+
+type Log = Mutex<Vec<Record>>;
+
+#[no_mangle]
+extern "C" fn harness_record(
+    environment: *mut c_void,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    // SAFETY: `environment` is the Log the harness registered and keeps alive; the strings
+    // come from the C logger, NUL-terminated.
+    let (log, text) = unsafe {
+        (&*environment.cast::<Log>(), |p: *const c_char| {
+            CStr::from_ptr(p).to_string_lossy().into_owned()
+        })
+    };
+    let record = Record {
+        instance: text(instance),
+        status,
+        category: text(category),
+        message: text(message),
+    };
+    log.lock().unwrap_or_else(|e| e.into_inner()).push(record);
+}
+
+fn status(raw: c_int) -> Status {
+    match raw {
+        0 => Status::Ok,
+        1 => Status::Warning,
+        2 => Status::Discard,
+        3 => Status::Error,
+        4 => Status::Fatal,
+        5 => Status::Pending,
+        other => panic!("the FMU returned {other}, which is not an fmi2Status"),
+    }
+}
+
+/// A host: its callbacks and the log they fill.
+pub struct Harness {
+    log: Box<Log>,
+    callbacks: Box<fmi2CallbackFunctions>,
+}
+
+impl Default for Harness {
+    fn default() -> Self {
+        Self::new(true)
+    }
+}
+
+impl Harness {
+    /// A host whose callbacks carry the printf-style logger, or no logger at all.
+    pub fn new(with_logger: bool) -> Self {
+        let mut log = Box::new(Log::default());
+        let logger: fmi2CallbackLogger = harness_logger;
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: with_logger.then_some(logger),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: (&mut *log as *mut Log).cast(),
+        });
+        Self { log, callbacks }
+    }
+
+    /// Every message so far.
+    pub fn records(&self) -> Vec<Record> {
+        self.log.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// Forgets the messages so far.
+    pub fn clear(&self) {
+        self.log.lock().unwrap_or_else(|e| e.into_inner()).clear();
+    }
+
+    /// Whether some message contains every one of `parts`.
+    pub fn logged(&self, parts: &[&str]) -> bool {
+        self.records()
+            .iter()
+            .any(|r| parts.iter().all(|p| r.message.contains(p)))
+    }
+
+    /// fmi2Instantiate with the right GUID, Co-Simulation.
+    pub fn instantiate(&self, name: &str) -> Instance<'_> {
+        self.instantiate_with(
+            Some(name),
+            CO_SIMULATION,
+            Some(wmr_tracking::GUID),
+            true,
+            false,
+        )
+        .expect("a valid instantiation succeeds")
+    }
+
+    /// fmi2Instantiate with every argument chosen; `None` passes NULL.
+    pub fn instantiate_with(
+        &self,
+        name: Option<&str>,
+        fmu_type: i32,
+        guid: Option<&str>,
+        with_callbacks: bool,
+        logging_on: bool,
+    ) -> Option<Instance<'_>> {
+        let name = name.map(|n| CString::new(n).expect("no NUL in test names"));
+        let guid = guid.map(|g| CString::new(g).expect("no NUL in GUIDs"));
+        let callbacks: *const fmi2CallbackFunctions = if with_callbacks {
+            &*self.callbacks
+        } else {
+            null()
+        };
+        // SAFETY: every pointer is NULL or a live NUL-terminated string / struct.
+        let c = unsafe {
+            ffi::fmi2Instantiate(
+                name.as_ref().map_or(null(), |n| n.as_ptr()),
+                fmu_type,
+                guid.as_ref().map_or(null(), |g| g.as_ptr()),
+                c"file:///nonexistent".as_ptr(),
+                callbacks,
+                0,
+                c_int::from(logging_on),
+            )
+        };
+        (!c.is_null()).then_some(Instance { c, _harness: self })
+    }
+}
+
+/// An FMU state handle, as the host holds it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct State(pub usize);
+
+/// A live instance; dropped by fmi2FreeInstance.
+pub struct Instance<'h> {
+    c: fmi2Component,
+    _harness: &'h Harness,
+}
+
+fn c_strings(names: &[&str]) -> (Vec<CString>, Vec<*const c_char>) {
+    let owned: Vec<CString> = names
+        .iter()
+        .map(|n| CString::new(*n).expect("no NUL"))
+        .collect();
+    let pointers = owned.iter().map(|c| c.as_ptr()).collect();
+    (owned, pointers)
+}
+
+/// Checks that a claimed length fits the buffer, so the harness itself stays sound.
+fn fits<T>(buffer: Option<&[T]>, n: usize) -> *const T {
+    match buffer {
+        Some(b) => {
+            assert!(
+                n <= b.len(),
+                "the harness never passes a length beyond its buffer"
+            );
+            b.as_ptr()
+        }
+        None => null(),
+    }
+}
+
+fn fits_mut<T>(buffer: Option<&mut [T]>, n: usize) -> *mut T {
+    match buffer {
+        Some(b) => {
+            assert!(
+                n <= b.len(),
+                "the harness never passes a length beyond its buffer"
+            );
+            b.as_mut_ptr()
+        }
+        None => null_mut(),
+    }
+}
+
+// SAFETY (for every method below): `self.c` is live until drop, and every array passed has
+// at least the length passed with it (checked by `fits`).
+#[allow(clippy::missing_safety_doc)]
+impl Instance<'_> {
+    /// The raw component pointer.
+    pub fn component(&self) -> *mut c_void {
+        self.c
+    }
+
+    pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Status {
+        let (_owned, pointers) = c_strings(categories);
+        status(unsafe {
+            ffi::fmi2SetDebugLogging(self.c, c_int::from(on), pointers.len(), pointers.as_ptr())
+        })
+    }
+
+    pub fn setup_experiment(&self, start: f64, stop: Option<f64>) -> Status {
+        status(unsafe {
+            ffi::fmi2SetupExperiment(
+                self.c,
+                0,
+                0.0,
+                start,
+                c_int::from(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        })
+    }
+
+    pub fn enter_initialization_mode(&self) -> Status {
+        status(unsafe { ffi::fmi2EnterInitializationMode(self.c) })
+    }
+
+    pub fn exit_initialization_mode(&self) -> Status {
+        status(unsafe { ffi::fmi2ExitInitializationMode(self.c) })
+    }
+
+    /// SetupExperiment(0, stop), Enter and Exit initialisation, each asserted OK.
+    pub fn initialize(&self, stop: Option<f64>) {
+        assert_eq!(self.setup_experiment(0.0, stop), Status::Ok);
+        assert_eq!(self.enter_initialization_mode(), Status::Ok);
+        assert_eq!(self.exit_initialization_mode(), Status::Ok);
+    }
+
+    pub fn terminate(&self) -> Status {
+        status(unsafe { ffi::fmi2Terminate(self.c) })
+    }
+
+    pub fn reset(&self) -> Status {
+        status(unsafe { ffi::fmi2Reset(self.c) })
+    }
+
+    pub fn do_step(&self, t: f64, h: f64) -> Status {
+        status(unsafe { ffi::fmi2DoStep(self.c, t, h, 0) })
+    }
+
+    pub fn get_real_raw(&self, vrs: Option<&[u32]>, n: usize, out: Option<&mut [f64]>) -> Status {
+        let (v, o) = (fits(vrs, n), fits_mut(out, n));
+        status(unsafe { ffi::fmi2GetReal(self.c, v, n, o) })
+    }
+
+    pub fn set_real_raw(&self, vrs: Option<&[u32]>, n: usize, values: Option<&[f64]>) -> Status {
+        let (v, x) = (fits(vrs, n), fits(values, n));
+        status(unsafe { ffi::fmi2SetReal(self.c, v, n, x) })
+    }
+
+    pub fn get_reals(&self, vrs: &[u32]) -> (Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; vrs.len()];
+        (self.get_real_raw(Some(vrs), vrs.len(), Some(&mut out)), out)
+    }
+
+    /// One Real, asserting OK.
+    pub fn real(&self, vr: u32) -> f64 {
+        let (s, v) = self.get_reals(&[vr]);
+        assert_eq!(s, Status::Ok, "fmi2GetReal of {vr}");
+        v[0]
+    }
+
+    pub fn set_reals(&self, vrs: &[u32], values: &[f64]) -> Status {
+        assert_eq!(vrs.len(), values.len());
+        self.set_real_raw(Some(vrs), vrs.len(), Some(values))
+    }
+
+    pub fn get_integers(&self, vrs: &[u32]) -> (Status, Vec<i32>) {
+        let mut out = vec![i32::MIN; vrs.len()];
+        let s = status(unsafe {
+            ffi::fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        });
+        (s, out)
+    }
+
+    pub fn set_integers(&self, vrs: &[u32], values: &[i32]) -> Status {
+        assert_eq!(vrs.len(), values.len());
+        status(unsafe { ffi::fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
+    }
+
+    pub fn get_booleans(&self, vrs: &[u32]) -> (Status, Vec<bool>) {
+        let mut out = vec![-1; vrs.len()];
+        let s = status(unsafe {
+            ffi::fmi2GetBoolean(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        });
+        (s, out.into_iter().map(|b| b != 0).collect())
+    }
+
+    pub fn set_booleans(&self, vrs: &[u32], values: &[bool]) -> Status {
+        assert_eq!(vrs.len(), values.len());
+        let raw: Vec<c_int> = values.iter().map(|b| c_int::from(*b)).collect();
+        status(unsafe { ffi::fmi2SetBoolean(self.c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) })
+    }
+
+    pub fn get_strings(&self, vrs: &[u32]) -> Status {
+        let mut out = vec![null::<c_char>(); vrs.len()];
+        status(unsafe { ffi::fmi2GetString(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) })
+    }
+
+    pub fn set_strings(&self, vrs: &[u32]) -> Status {
+        let values = vec![c"x".as_ptr(); vrs.len()];
+        status(unsafe { ffi::fmi2SetString(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
+    }
+
+    /// fmi2GetFMUstate; `existing` updates a state in place.
+    pub fn get_state(&self, existing: Option<State>) -> (Status, Option<State>) {
+        let mut raw: fmi2FMUstate = existing.map_or(null_mut(), |s| s.0 as fmi2FMUstate);
+        let s = status(unsafe { ffi::fmi2GetFMUstate(self.c, &mut raw) });
+        (s, (!raw.is_null()).then_some(State(raw as usize)))
+    }
+
+    pub fn set_state(&self, state: State) -> Status {
+        status(unsafe { ffi::fmi2SetFMUstate(self.c, state.0 as fmi2FMUstate) })
+    }
+
+    pub fn free_state(&self, state: State) -> Status {
+        let mut raw = state.0 as fmi2FMUstate;
+        status(unsafe { ffi::fmi2FreeFMUstate(self.c, &mut raw) })
+    }
+
+    pub fn serialize(&self, state: State) -> (Status, Vec<u8>) {
+        let mut size = 0usize;
+        let s = status(unsafe {
+            ffi::fmi2SerializedFMUstateSize(self.c, state.0 as fmi2FMUstate, &mut size)
+        });
+        if s != Status::Ok {
+            return (s, Vec::new());
+        }
+        let mut bytes = vec![0u8; size];
+        let s = status(unsafe {
+            ffi::fmi2SerializeFMUstate(
+                self.c,
+                state.0 as fmi2FMUstate,
+                bytes.as_mut_ptr().cast(),
+                size,
+            )
+        });
+        (s, bytes)
+    }
+
+    /// fmi2SerializeFMUstate into a buffer of a chosen size.
+    pub fn serialize_into(&self, state: State, buffer: &mut [u8]) -> Status {
+        status(unsafe {
+            ffi::fmi2SerializeFMUstate(
+                self.c,
+                state.0 as fmi2FMUstate,
+                buffer.as_mut_ptr().cast(),
+                buffer.len(),
+            )
+        })
+    }
+
+    pub fn deserialize(&self, bytes: &[u8]) -> (Status, Option<State>) {
+        let mut raw: fmi2FMUstate = null_mut();
+        let s = status(unsafe {
+            ffi::fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut raw)
+        });
+        (s, (!raw.is_null()).then_some(State(raw as usize)))
+    }
+
+    pub fn real_status(&self, kind: i32) -> (Status, f64) {
+        let mut value = f64::NAN;
+        (
+            status(unsafe { ffi::fmi2GetRealStatus(self.c, kind, &mut value) }),
+            value,
+        )
+    }
+
+    pub fn boolean_status(&self, kind: i32) -> (Status, bool) {
+        let mut value = -1;
+        (
+            status(unsafe { ffi::fmi2GetBooleanStatus(self.c, kind, &mut value) }),
+            value != 0,
+        )
+    }
+
+    pub fn get_status(&self, kind: i32) -> Status {
+        let mut value = 0;
+        status(unsafe { ffi::fmi2GetStatus(self.c, kind, &mut value) })
+    }
+
+    pub fn directional_derivative(&self) -> Status {
+        let (mut unknown, known, dv) = ([0.0f64], [1u32], [1.0f64]);
+        status(unsafe {
+            ffi::fmi2GetDirectionalDerivative(
+                self.c,
+                known.as_ptr(),
+                1,
+                known.as_ptr(),
+                1,
+                dv.as_ptr(),
+                unknown.as_mut_ptr(),
+            )
+        })
+    }
+
+    pub fn set_input_derivatives(&self) -> Status {
+        let (vr, order, value) = ([1u32], [1i32], [0.0f64]);
+        status(unsafe {
+            ffi::fmi2SetRealInputDerivatives(self.c, vr.as_ptr(), 1, order.as_ptr(), value.as_ptr())
+        })
+    }
+
+    pub fn cancel_step(&self) -> Status {
+        status(unsafe { ffi::fmi2CancelStep(self.c) })
+    }
+
+    pub fn set_time(&self, t: f64) -> Status {
+        status(unsafe { ffi::fmi2SetTime(self.c, t) })
+    }
+}
+
+impl Drop for Instance<'_> {
+    fn drop(&mut self) {
+        // SAFETY: freed exactly once, here.
+        unsafe { ffi::fmi2FreeInstance(self.c) }
+    }
+}
+
+/// Calls with a NULL component: each must return fmi2Error, never crash.
+pub fn null_component_statuses() -> Vec<Status> {
+    let c = null_mut();
+    let mut value = 0.0;
+    let mut state: fmi2FMUstate = null_mut();
+    // SAFETY: NULL components are the case under test; no other pointer is dereferenced.
+    unsafe {
+        vec![
+            status(ffi::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0)),
+            status(ffi::fmi2EnterInitializationMode(c)),
+            status(ffi::fmi2DoStep(c, 0.0, 1.0, 0)),
+            status(ffi::fmi2GetReal(c, null(), 0, &mut value)),
+            status(ffi::fmi2GetFMUstate(c, &mut state)),
+            status(ffi::fmi2Reset(c)),
+            status(ffi::fmi2Terminate(c)),
+        ]
+    }
+}

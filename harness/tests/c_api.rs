@@ -1,0 +1,732 @@
+//! The exported C API called in-process: lifecycle, the call-sequence matrix, bad input,
+//! reset, FMU states and logging. Expected statuses come from the FMI 2.0 standard, written
+//! out here independently of the library's own table.
+
+use wmr_fmi_harness::{
+    null_component_statuses, vr, vr_of, Harness, Instance, Status, Var, CO_SIMULATION,
+    MODEL_EXCHANGE, VARIABLES,
+};
+use wmr_tracking::fmi2::variables::{Causality, Kind};
+use wmr_tracking::model::reference::ReferenceVelocity;
+use wmr_tracking::model::{ControllerKind, Params, Scenario, Simulation};
+
+const METRICS: [Var; 13] = [
+    Var::XeMax,
+    Var::YeMax,
+    Var::ThetaeMax,
+    Var::VMax,
+    Var::WMax,
+    Var::Tau1Peak,
+    Var::Tau2Peak,
+    Var::SettlingTime,
+    Var::SettlingTimeXe,
+    Var::SettlingTimeYe,
+    Var::SettlingTimeThetae,
+    Var::BandRatio,
+    Var::X,
+];
+
+fn metrics(instance: &Instance) -> Vec<f64> {
+    let vrs: Vec<u32> = METRICS.iter().map(|v| vr(*v)).collect();
+    let (status, values) = instance.get_reals(&vrs);
+    assert_eq!(status, Status::Ok);
+    values
+}
+
+fn model_metrics(params: Params) -> Vec<f64> {
+    let mut sim = Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).unwrap();
+    sim.advance_to(80.0).unwrap();
+    let m = sim.summary();
+    vec![
+        m.xe_max,
+        m.ye_max,
+        m.thetae_max,
+        m.v_max,
+        m.w_max,
+        m.tau1_max,
+        m.tau2_max,
+        m.settling_time,
+        m.settling_xe.time,
+        m.settling_ye.time,
+        m.settling_thetae.time,
+        m.band_ratio,
+        sim.sample().pose.x,
+    ]
+}
+
+fn set_scenario(instance: &Instance, scenario: Scenario, controller: ControllerKind) {
+    let p = Params::scenario(scenario);
+    let vrs = [
+        Var::Vd0,
+        Var::Vd1,
+        Var::Wd0,
+        Var::Wd1,
+        Var::Tau1Max,
+        Var::Tau2Max,
+    ]
+    .map(vr);
+    let values = [
+        p.reference.vd0,
+        p.reference.vd1,
+        p.reference.wd0,
+        p.reference.wd1,
+        p.limits.tau1_max,
+        p.limits.tau2_max,
+    ];
+    assert_eq!(instance.set_reals(&vrs, &values), Status::Ok);
+    assert_eq!(
+        instance.set_integers(&[vr(Var::Controller)], &[controller as i32]),
+        Status::Ok
+    );
+}
+
+#[test]
+fn every_scenario_and_controller_matches_the_model_bit_for_bit() {
+    let host = Harness::default();
+    for scenario in [Scenario::Circle, Scenario::Spiral, Scenario::Parabolic] {
+        for controller in [
+            ControllerKind::Backstepping,
+            ControllerKind::SlidingMode,
+            ControllerKind::ModelBased,
+        ] {
+            let instance = host.instantiate("run");
+            set_scenario(&instance, scenario, controller);
+            instance.initialize(Some(80.0));
+            assert_eq!(instance.do_step(0.0, 80.0), Status::Ok);
+            let params = Params {
+                controller,
+                ..Params::scenario(scenario)
+            };
+            assert_eq!(
+                metrics(&instance),
+                model_metrics(params),
+                "{scenario:?} {controller:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn communication_grid_does_not_change_the_result() {
+    let host = Harness::default();
+    let reference = {
+        let instance = host.instantiate("one-step");
+        instance.initialize(None);
+        assert_eq!(instance.do_step(0.0, 80.0), Status::Ok);
+        metrics(&instance)
+    };
+    for h in [0.01, 0.05, 0.1, 0.25, 0.037] {
+        let instance = host.instantiate("grid");
+        instance.initialize(Some(80.0));
+        let n = (80.0 / h as f64).floor() as usize;
+        for i in 0..n {
+            assert_eq!(instance.do_step(i as f64 * h, h), Status::Ok);
+        }
+        let t = n as f64 * h;
+        if t < 80.0 - 1e-9 {
+            assert_eq!(instance.do_step(t, 80.0 - t), Status::Ok);
+        }
+        assert_eq!(metrics(&instance), reference, "communication step {h}");
+    }
+}
+
+/// The states a test can put an instance in, and how.
+#[derive(Clone, Copy, Debug)]
+enum Reached {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+fn reach<'h>(host: &'h Harness, state: Reached) -> Instance<'h> {
+    let instance = host.instantiate("matrix");
+    match state {
+        Reached::Instantiated => {}
+        Reached::InitializationMode => {
+            instance.setup_experiment(0.0, Some(80.0));
+            instance.enter_initialization_mode();
+        }
+        Reached::StepComplete => instance.initialize(Some(80.0)),
+        Reached::StepFailed => {
+            instance.set_integers(
+                &[vr(Var::Controller)],
+                &[ControllerKind::Backstepping as i32],
+            );
+            instance.set_reals(&[vr(Var::C1)], &[1e9]);
+            instance.initialize(Some(80.0));
+            assert_eq!(instance.do_step(0.0, 80.0), Status::Discard);
+        }
+        Reached::Terminated => {
+            instance.initialize(Some(80.0));
+            assert_eq!(instance.terminate(), Status::Ok);
+        }
+        Reached::Error => {
+            instance.initialize(Some(80.0));
+            assert_eq!(instance.do_step(5.0, 1.0), Status::Error);
+        }
+    }
+    instance
+}
+
+#[test]
+fn call_sequence_matrix() {
+    use Reached::*;
+    use Status::{Error as E, Ok as K};
+    type Call = fn(&Instance) -> Status;
+    let calls: [(&str, Call, [Status; 6]); 12] = [
+        // states:               Instantiated, InitMode, StepComplete, StepFailed, Terminated, Error
+        (
+            "fmi2SetupExperiment",
+            |i| i.setup_experiment(0.0, None),
+            [K, E, E, E, E, E],
+        ),
+        (
+            "fmi2EnterInitializationMode",
+            |i| i.enter_initialization_mode(),
+            [K, E, E, E, E, E],
+        ),
+        (
+            "fmi2ExitInitializationMode",
+            |i| i.exit_initialization_mode(),
+            [E, K, E, E, E, E],
+        ),
+        ("fmi2DoStep", |i| i.do_step(0.0, 0.01), [E, E, K, E, E, E]),
+        ("fmi2Terminate", |i| i.terminate(), [E, E, K, K, E, E]),
+        ("fmi2Reset", |i| i.reset(), [K, K, K, K, K, K]),
+        (
+            "fmi2GetReal(output)",
+            |i| i.get_reals(&[vr(Var::X)]).0,
+            [E, K, K, K, K, K],
+        ),
+        (
+            "fmi2GetReal(parameter)",
+            |i| i.get_reals(&[vr(Var::K1)]).0,
+            [E, K, K, K, K, K],
+        ),
+        (
+            "fmi2SetReal(parameter)",
+            |i| i.set_reals(&[vr(Var::K1)], &[3.0]),
+            [K, K, E, E, E, E],
+        ),
+        (
+            "fmi2SetReal(input)",
+            |i| i.set_reals(&[vr(Var::InputVd)], &[0.3]),
+            [K, K, K, E, E, E],
+        ),
+        (
+            "fmi2GetFMUstate",
+            |i| i.get_state(None).0,
+            [K, K, K, K, K, K],
+        ),
+        (
+            "fmi2GetBooleanStatus",
+            |i| i.boolean_status(3).0,
+            [E, E, K, K, K, E],
+        ),
+    ];
+    let host = Harness::default();
+    for (name, call, expected) in calls {
+        for (state, want) in [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Error,
+        ]
+        .into_iter()
+        .zip(expected)
+        {
+            let instance = reach(&host, state);
+            assert_eq!(call(&instance), want, "{name} in {state:?}");
+        }
+    }
+    // A forbidden call names the function and the state.
+    let instance = reach(&host, InitializationMode);
+    host.clear();
+    assert_eq!(instance.do_step(0.0, 1.0), Status::Error);
+    assert!(
+        host.logged(&["fmi2DoStep", "not allowed", "InitializationMode"]),
+        "{:?}",
+        host.records()
+    );
+}
+
+#[test]
+fn after_an_error_only_reset_free_get_and_set_state_work() {
+    let host = Harness::default();
+    let instance = reach(&host, Reached::StepComplete);
+    let (_, saved) = instance.get_state(None);
+    assert_eq!(instance.do_step(3.0, 1.0), Status::Error);
+    assert_eq!(instance.do_step(0.0, 1.0), Status::Error, "Error is sticky");
+    assert_eq!(instance.set_state(saved.unwrap()), Status::Ok);
+    assert_eq!(
+        instance.do_step(0.0, 1.0),
+        Status::Ok,
+        "a saved state restores a usable instance"
+    );
+}
+
+#[test]
+fn instantiation_is_checked() {
+    let host = Harness::default();
+    assert!(host
+        .instantiate_with(Some("x"), CO_SIMULATION, Some("{wrong}"), true, false)
+        .is_none());
+    assert!(host.logged(&["fmuGUID", "{wrong}", wmr_tracking::GUID]));
+    assert!(host
+        .instantiate_with(
+            Some("x"),
+            MODEL_EXCHANGE,
+            Some(wmr_tracking::GUID),
+            true,
+            false
+        )
+        .is_none());
+    assert!(host.logged(&["fmuType = 0", "Co-Simulation only"]));
+    assert!(host
+        .instantiate_with(None, CO_SIMULATION, Some(wmr_tracking::GUID), true, false)
+        .is_none());
+    assert!(host.logged(&["instanceName"]));
+    assert!(host
+        .instantiate_with(Some("x"), CO_SIMULATION, None, true, false)
+        .is_none());
+    assert!(host
+        .instantiate_with(
+            Some("x"),
+            CO_SIMULATION,
+            Some(wmr_tracking::GUID),
+            false,
+            false
+        )
+        .is_none());
+    assert!(null_component_statuses()
+        .iter()
+        .all(|s| *s == Status::Error));
+    let silent = Harness::new(false);
+    let instance = silent
+        .instantiate_with(
+            Some("no logger"),
+            CO_SIMULATION,
+            Some(wmr_tracking::GUID),
+            true,
+            true,
+        )
+        .unwrap();
+    assert_eq!(
+        instance.do_step(0.0, 1.0),
+        Status::Error,
+        "errors without a logger do not crash"
+    );
+}
+
+fn rejected(host: &Harness, instance: &Instance, status: Status, parts: &[&str]) {
+    assert_eq!(status, Status::Error, "expected an error naming {parts:?}");
+    assert!(
+        host.logged(parts),
+        "no message with {parts:?} in {:#?}",
+        host.records()
+    );
+    let _ = instance;
+}
+
+#[test]
+fn bad_input_is_an_error_that_names_it() {
+    let host = Harness::default();
+    let i = host.instantiate("bad");
+    let s = i.set_real_raw(None, 2, None);
+    rejected(&host, &i, s, &["vr is NULL", "length is 2"]);
+
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.set_reals(&[9999], &[1.0]),
+        &["value reference 9999"],
+    );
+
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.set_reals(&[vr(Var::Controller)], &[1.0]),
+        &["controller", "Enumeration", "not a Real"],
+    );
+
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.set_reals(&[vr(Var::K1)], &[f64::NAN]),
+        &["gains.k1 = NaN", "not finite"],
+    );
+
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.set_integers(&[vr(Var::Controller)], &[7]),
+        &["controller = 7", "ControllerKind"],
+    );
+
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.set_reals(&[vr(Var::X)], &[1.0]),
+        &["(x)", "output"],
+    );
+
+    let i = host.instantiate("bad");
+    i.initialize(Some(80.0));
+    rejected(
+        &host,
+        &i,
+        i.set_reals(&[vr(Var::K2)], &[3.0]),
+        &["gains.k2", "fixed parameter", "after initialisation"],
+    );
+
+    let i = host.instantiate("bad");
+    assert_eq!(
+        i.set_reals(&[vr(Var::VCm2)], &[1.6]),
+        Status::Ok,
+        "checked when initialisation ends"
+    );
+    i.setup_experiment(0.0, Some(80.0));
+    i.enter_initialization_mode();
+    rejected(
+        &host,
+        &i,
+        i.exit_initialization_mode(),
+        &["limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5"],
+    );
+
+    for (var, value, rule) in [
+        (Var::K2, 0.5, "gains.k2 = 0.5 must be >= 1"),
+        (Var::Mass, -1.0, "robot.m = -1 must be positive"),
+        (Var::StepSize, 0.0, "step_size = 0 must be positive"),
+        (
+            Var::SettlingBand,
+            1.5,
+            "settling_band = 1.5 must be in (0, 1)",
+        ),
+        (Var::P1, 90.0, "0 < p/q <= 1"),
+    ] {
+        let i = host.instantiate("bad");
+        assert_eq!(i.set_reals(&[vr(var)], &[value]), Status::Ok);
+        i.setup_experiment(0.0, None);
+        i.enter_initialization_mode();
+        rejected(&host, &i, i.exit_initialization_mode(), &[rule]);
+    }
+
+    let i = host.instantiate("bad");
+    i.initialize(Some(10.0));
+    rejected(
+        &host,
+        &i,
+        i.do_step(1.0, 1.0),
+        &["currentCommunicationPoint = 1", "current time 0"],
+    );
+    let i = host.instantiate("bad");
+    i.initialize(Some(10.0));
+    rejected(
+        &host,
+        &i,
+        i.do_step(0.0, -1.0),
+        &["communicationStepSize = -1"],
+    );
+    let i = host.instantiate("bad");
+    i.initialize(Some(10.0));
+    rejected(&host, &i, i.do_step(0.0, 11.0), &["beyond stopTime = 10"]);
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.setup_experiment(5.0, Some(1.0)),
+        &["stopTime = 1", "startTime = 5"],
+    );
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.set_debug_logging(true, &["logBogus"]),
+        &["logBogus", "not declared"],
+    );
+
+    let i = host.instantiate("bad");
+    i.initialize(None);
+    rejected(&host, &i, i.get_strings(&[vr(Var::X)]), &["not a String"]);
+    let i = host.instantiate("bad");
+    i.initialize(None);
+    rejected(
+        &host,
+        &i,
+        i.directional_derivative(),
+        &["providesDirectionalDerivative"],
+    );
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.set_input_derivatives(),
+        &["canInterpolateInputs"],
+    );
+    let i = host.instantiate("bad");
+    i.initialize(None);
+    rejected(
+        &host,
+        &i,
+        i.cancel_step(),
+        &["fmi2CancelStep", "not allowed"],
+    );
+    let i = host.instantiate("bad");
+    i.initialize(None);
+    rejected(&host, &i, i.get_status(0), &["asynchronously"]);
+    let i = host.instantiate("bad");
+    rejected(
+        &host,
+        &i,
+        i.set_time(1.0),
+        &["fmi2SetTime", "Model Exchange"],
+    );
+}
+
+#[test]
+fn a_set_is_all_or_nothing() {
+    let host = Harness::default();
+    let i = host.instantiate("atomic");
+    assert_eq!(
+        i.set_reals(&[vr(Var::K1), vr(Var::K3)], &[4.0, f64::INFINITY]),
+        Status::Error
+    );
+    assert_eq!(i.reset(), Status::Ok);
+    i.setup_experiment(0.0, None);
+    i.enter_initialization_mode();
+    assert_eq!(
+        i.real(vr(Var::K1)),
+        2.0,
+        "the valid first value was not applied either"
+    );
+}
+
+#[test]
+fn start_values_match_the_table_and_reset_restores_them() {
+    let host = Harness::default();
+    let i = host.instantiate("reset");
+    let check = |i: &Instance| {
+        for v in VARIABLES
+            .iter()
+            .filter(|v| v.causality != Causality::Output)
+        {
+            match v.kind {
+                Kind::Real {
+                    start: Some(start), ..
+                } => assert_eq!(i.real(v.value_reference()), start, "{}", v.name),
+                Kind::Enumeration { start, .. } => assert_eq!(
+                    i.get_integers(&[v.value_reference()]),
+                    (Status::Ok, vec![start]),
+                    "{}",
+                    v.name
+                ),
+                Kind::Boolean { start: Some(start) } => assert_eq!(
+                    i.get_booleans(&[v.value_reference()]),
+                    (Status::Ok, vec![start])
+                ),
+                _ => panic!("{} has no start value", v.name),
+            }
+        }
+    };
+    i.setup_experiment(0.0, Some(80.0));
+    i.enter_initialization_mode();
+    check(&i);
+    let fresh = {
+        i.exit_initialization_mode();
+        i.do_step(0.0, 80.0);
+        metrics(&i)
+    };
+    assert_eq!(i.reset(), Status::Ok);
+    set_scenario(&i, Scenario::Spiral, ControllerKind::SlidingMode);
+    assert_eq!(
+        i.set_booleans(&[vr(Var::ActuatorSaturation)], &[true]),
+        Status::Ok
+    );
+    i.initialize(Some(80.0));
+    assert_eq!(i.do_step(0.0, 33.0), Status::Ok);
+    assert_eq!(i.reset(), Status::Ok);
+    i.setup_experiment(0.0, Some(80.0));
+    i.enter_initialization_mode();
+    check(&i);
+    i.exit_initialization_mode();
+    assert_eq!(i.do_step(0.0, 80.0), Status::Ok);
+    assert_eq!(metrics(&i), fresh);
+}
+
+#[test]
+fn saved_states_reproduce_the_run_bit_for_bit() {
+    let host = Harness::default();
+    let i = host.instantiate("states");
+    set_scenario(&i, Scenario::Spiral, ControllerKind::ModelBased);
+    i.initialize(Some(80.0));
+    assert_eq!(i.do_step(0.0, 20.0), Status::Ok);
+    let (status, saved) = i.get_state(None);
+    assert_eq!(status, Status::Ok);
+    let saved = saved.unwrap();
+    let (status, bytes) = i.serialize(saved);
+    assert_eq!(status, Status::Ok);
+    assert_eq!(i.do_step(20.0, 60.0), Status::Ok);
+    let uninterrupted = metrics(&i);
+
+    assert_eq!(i.set_state(saved), Status::Ok);
+    assert_eq!(i.do_step(20.0, 60.0), Status::Ok);
+    assert_eq!(metrics(&i), uninterrupted);
+
+    // Into another instance, through bytes.
+    let other = host.instantiate("other");
+    let (status, restored) = other.deserialize(&bytes);
+    assert_eq!(status, Status::Ok);
+    assert_eq!(other.set_state(restored.unwrap()), Status::Ok);
+    assert_eq!(other.do_step(20.0, 60.0), Status::Ok);
+    assert_eq!(metrics(&other), uninterrupted);
+
+    // Updating a state in place keeps its handle.
+    let (status, same) = i.get_state(Some(saved));
+    assert_eq!((status, same), (Status::Ok, Some(saved)));
+    assert_eq!(i.free_state(saved), Status::Ok);
+    assert_eq!(
+        i.set_state(saved),
+        Status::Error,
+        "a freed state is rejected"
+    );
+}
+
+#[test]
+fn corrupt_serialized_states_are_rejected() {
+    let host = Harness::default();
+    let i = host.instantiate("corrupt");
+    i.initialize(None);
+    i.do_step(0.0, 5.0);
+    let (_, state) = i.get_state(None);
+    let (_, bytes) = i.serialize(state.unwrap());
+    let mut too_small = vec![0u8; bytes.len() - 1];
+    assert_eq!(
+        i.serialize_into(state.unwrap(), &mut too_small),
+        Status::Error
+    );
+    let mut cases: Vec<(&str, Vec<u8>)> = vec![
+        ("empty", Vec::new()),
+        ("truncated", bytes[..bytes.len() - 3].to_vec()),
+        ("header only", bytes[..50].to_vec()),
+        ("oversized", [bytes.clone(), vec![0; 8]].concat()),
+    ];
+    for position in [0, 5, 10, 47, 60, bytes.len() / 2, bytes.len() - 1] {
+        let mut flipped = bytes.clone();
+        flipped[position] ^= 0x10;
+        cases.push(("flipped", flipped));
+    }
+    for (what, case) in cases {
+        let fresh = host.instantiate("target");
+        assert_eq!(fresh.deserialize(&case).0, Status::Error, "{what}");
+    }
+    assert!(host.logged(&["serialized FMU state is invalid"]));
+}
+
+#[test]
+fn divergence_is_a_discard_with_terminated_and_last_time() {
+    let host = Harness::default();
+    let i = reach(&host, Reached::StepFailed);
+    assert_eq!(i.boolean_status(3), (Status::Ok, true));
+    let (status, last) = i.real_status(2);
+    assert_eq!(status, Status::Ok);
+    assert!(last < 80.0);
+    assert!(host.logged(&["diverged"]));
+    let (status, values) = i.get_reals(&METRICS.map(vr));
+    assert_eq!(status, Status::Ok);
+    assert!(values.iter().all(|v| v.is_finite()), "{values:?}");
+    assert_eq!(i.terminate(), Status::Ok);
+}
+
+#[test]
+fn reference_inputs_reproduce_the_internal_profile() {
+    let host = Harness::default();
+    let internal = {
+        let i = host.instantiate("internal");
+        set_scenario(&i, Scenario::Spiral, ControllerKind::ModelBased);
+        i.initialize(Some(80.0));
+        i.do_step(0.0, 80.0);
+        metrics(&i)
+    };
+    let i = host.instantiate("inputs");
+    set_scenario(&i, Scenario::Spiral, ControllerKind::ModelBased);
+    assert_eq!(
+        i.set_integers(&[vr(Var::ReferenceSource)], &[2]),
+        Status::Ok
+    );
+    let inputs = [Var::InputVd, Var::InputWd, Var::InputVdDot, Var::InputWdDot].map(vr);
+    let feed = |t: f64| [0.2 + 0.001 * t, 0.1 + 0.008 * t, 0.001, 0.008];
+    assert_eq!(i.set_reals(&inputs, &feed(0.0)), Status::Ok);
+    i.initialize(Some(80.0));
+    for j in 0..8000 {
+        let t = j as f64 * 0.01;
+        assert_eq!(i.set_reals(&inputs, &feed(t)), Status::Ok);
+        assert_eq!(i.do_step(t, 0.01), Status::Ok);
+    }
+    let fed = metrics(&i);
+    for (a, b) in fed.iter().zip(&internal) {
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+            "{fed:?} vs {internal:?}"
+        );
+    }
+}
+
+#[test]
+fn messages_reach_a_printf_logger_intact() {
+    let host = Harness::default();
+    let name = "robot %s %n %d 100% ünïcødé";
+    let i = host.instantiate(name);
+    host.clear();
+    assert_eq!(i.set_debug_logging(true, &["50%s ünï"]), Status::Error);
+    let records = host.records();
+    let record = records.last().expect("the error was logged");
+    assert_eq!(record.instance, name);
+    assert_eq!(record.category, "logStatusError");
+    assert_eq!(record.status, 3);
+    assert!(record.message.contains("'50%s ünï'"), "{}", record.message);
+}
+
+#[test]
+fn debug_logging_is_honoured() {
+    let host = Harness::default();
+    let i = host
+        .instantiate_with(
+            Some("quiet"),
+            CO_SIMULATION,
+            Some(wmr_tracking::GUID),
+            true,
+            false,
+        )
+        .unwrap();
+    host.clear();
+    i.initialize(None);
+    assert!(
+        host.records().is_empty(),
+        "no debug messages with logging off"
+    );
+    assert_eq!(i.set_debug_logging(true, &["logCalls"]), Status::Ok);
+    i.do_step(0.0, 1.0);
+    assert!(host
+        .records()
+        .iter()
+        .any(|r| r.category == "logCalls" && r.message == "fmi2DoStep"));
+    assert_eq!(i.set_debug_logging(false, &[]), Status::Ok);
+    host.clear();
+    i.do_step(5.0, 1.0);
+    assert!(
+        host.records().is_empty(),
+        "everything off, errors included, when the host asks"
+    );
+    let _ = vr_of("gains.k1");
+}

@@ -1,0 +1,103 @@
+//! The committed modelDescription.xml is the generated one, and the generated one describes
+//! exactly the variable table (names, value references, causality, start values).
+
+use quick_xml::events::Event;
+use quick_xml::Reader;
+use wmr_tracking::fmi2::variables::{Causality, Kind, VARIABLES};
+
+#[test]
+fn committed_copy_is_fresh() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
+    let committed = std::fs::read_to_string(path).expect("modelDescription/modelDescription.xml exists");
+    assert!(
+        committed == wmr_tracking::MODEL_DESCRIPTION,
+        "modelDescription/modelDescription.xml is stale: run `cargo xtask codegen` and commit it"
+    );
+}
+
+fn attribute(e: &quick_xml::events::BytesStart, name: &str) -> Option<String> {
+    e.try_get_attribute(name)
+        .expect("well-formed attribute")
+        .map(|a| a.unescape_value().expect("valid escape").into_owned())
+}
+
+#[test]
+fn description_matches_the_table() {
+    let mut reader = Reader::from_str(wmr_tracking::MODEL_DESCRIPTION);
+    let mut variables = Vec::new();
+    let mut outputs = Vec::new();
+    let mut initial_unknowns = Vec::new();
+    let mut section = String::new();
+    let mut guid = None;
+    loop {
+        match reader.read_event().expect("well-formed XML") {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                match name.as_str() {
+                    "fmiModelDescription" => guid = attribute(&e, "guid"),
+                    "ScalarVariable" => variables.push((
+                        attribute(&e, "name").unwrap(),
+                        attribute(&e, "valueReference").unwrap().parse::<u32>().unwrap(),
+                        attribute(&e, "causality").unwrap(),
+                    )),
+                    "Real" | "Integer" | "Boolean" | "Enumeration" if section == "ModelVariables" => {
+                        let last = variables.len() - 1;
+                        let start = attribute(&e, "start");
+                        let v = &VARIABLES[last];
+                        match v.kind {
+                            Kind::Real { start: s, .. } => {
+                                assert_eq!(start.map(|x| x.parse::<f64>().unwrap()), s, "{}", v.name)
+                            }
+                            Kind::Enumeration { start: s, .. } => assert_eq!(start, Some(s.to_string())),
+                            Kind::Boolean { start: s } => assert_eq!(start, s.map(|b| b.to_string())),
+                            Kind::Integer { start: s } => assert_eq!(start, s.map(|i| i.to_string())),
+                        }
+                    }
+                    "ModelVariables" | "Outputs" | "InitialUnknowns" => section = name,
+                    "Unknown" => {
+                        let index: usize = attribute(&e, "index").unwrap().parse().unwrap();
+                        if section == "Outputs" {
+                            outputs.push(index);
+                        } else {
+                            initial_unknowns.push(index);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    assert_eq!(guid.as_deref(), Some(wmr_tracking::GUID));
+    assert_eq!(variables.len(), VARIABLES.len());
+    for ((name, vr, causality), v) in variables.iter().zip(VARIABLES) {
+        assert_eq!(name, v.name);
+        assert_eq!(*vr, v.value_reference());
+        let expected = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        assert_eq!(causality, expected, "{name}");
+    }
+    let expected: Vec<usize> = VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| i + 1)
+        .collect();
+    assert_eq!(outputs, expected, "every output is listed under Outputs");
+    assert_eq!(initial_unknowns, expected, "every output is an initial unknown");
+    let mut names: Vec<&str> = VARIABLES.iter().map(|v| v.name).collect();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), VARIABLES.len(), "names are unique");
+}
+
+#[test]
+fn the_guid_is_deterministic_and_well_formed() {
+    let guid = wmr_tracking::GUID;
+    assert_eq!(guid.len(), 38);
+    assert!(guid.starts_with('{') && guid.ends_with('}'));
+}
