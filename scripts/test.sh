@@ -25,3 +25,6 @@ cargo test --workspace --locked
 step "Python interoperability tests (fmpy)"
 python="$(scripts/python-env.sh)"
 "$python" -m pytest python/tests -q
+
+step "reliability: fuzzing, valgrind, memory"
+scripts/reliability.sh

@@ -44,8 +44,10 @@ def _relative_gap(a: float, b: float) -> float:
 def test_metrics_equal_the_rust_tuner(
     fmu_file: Path, runner: Runner, tuner_binary: Path, scenario: str, controller: str
 ) -> None:
+    # clap spells the enumeration items in kebab case (model-based).
+    rust_controller = controller.replace("_", "-")
     rust = _tuner(
-        tuner_binary, fmu_file, f"simulate --scenario {scenario} --controller {controller}"
+        tuner_binary, fmu_file, f"simulate --scenario {scenario} --controller {rust_controller}"
     )
     ours = runner.run(scenario_parameters(SCENARIOS[scenario], controller))
     assert not ours.failed, ours.error

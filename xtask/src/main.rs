@@ -33,7 +33,7 @@ enum Task {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Rewrite modelDescription/modelDescription.xml from the variable table.
+    /// Rewrite modelDescription/modelDescription.xml and README.md's variables table.
     Codegen,
 }
 
@@ -109,14 +109,21 @@ fn bundle(debug: bool, out: Option<PathBuf>) -> Result<PathBuf> {
     Ok(fmu)
 }
 
-fn codegen() -> Result<PathBuf> {
-    let path = workspace_root()
-        .join("modelDescription")
-        .join("modelDescription.xml");
+fn codegen() -> Result<()> {
+    let root = workspace_root();
+    let path = root.join("modelDescription").join("modelDescription.xml");
     std::fs::create_dir_all(path.parent().expect("has a parent"))?;
     std::fs::write(&path, wmr_tracking::MODEL_DESCRIPTION)
         .with_context(|| format!("writing {}", path.display()))?;
-    Ok(path)
+    println!("wrote {}", path.display());
+    let readme_path = root.join("README.md");
+    let readme = std::fs::read_to_string(&readme_path)
+        .with_context(|| format!("reading {}", readme_path.display()))?;
+    let fresh = documentation::refresh_readme(&readme)
+        .with_context(|| format!("{} lacks the variables markers", readme_path.display()))?;
+    std::fs::write(&readme_path, fresh)?;
+    println!("wrote {}", readme_path.display());
+    Ok(())
 }
 
 fn main() -> Result<()> {
@@ -125,7 +132,7 @@ fn main() -> Result<()> {
             let fmu = bundle(debug, out)?;
             println!("wrote {}", fmu.display());
         }
-        Task::Codegen => println!("wrote {}", codegen()?.display()),
+        Task::Codegen => codegen()?,
     }
     Ok(())
 }

@@ -1,0 +1,3 @@
+#!/usr/bin/env bash
+# Placeholder until the reliability suite lands.
+exit 0
