@@ -7,8 +7,12 @@ use wmr_tracking::fmi2::variables::{Causality, Kind, VARIABLES};
 
 #[test]
 fn committed_copy_is_fresh() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
-    let committed = std::fs::read_to_string(path).expect("modelDescription/modelDescription.xml exists");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/modelDescription/modelDescription.xml"
+    );
+    let committed =
+        std::fs::read_to_string(path).expect("modelDescription/modelDescription.xml exists");
     assert!(
         committed == wmr_tracking::MODEL_DESCRIPTION,
         "modelDescription/modelDescription.xml is stale: run `cargo xtask codegen` and commit it"
@@ -37,20 +41,36 @@ fn description_matches_the_table() {
                     "fmiModelDescription" => guid = attribute(&e, "guid"),
                     "ScalarVariable" => variables.push((
                         attribute(&e, "name").unwrap(),
-                        attribute(&e, "valueReference").unwrap().parse::<u32>().unwrap(),
+                        attribute(&e, "valueReference")
+                            .unwrap()
+                            .parse::<u32>()
+                            .unwrap(),
                         attribute(&e, "causality").unwrap(),
                     )),
-                    "Real" | "Integer" | "Boolean" | "Enumeration" if section == "ModelVariables" => {
+                    "Real" | "Integer" | "Boolean" | "Enumeration"
+                        if section == "ModelVariables" =>
+                    {
                         let last = variables.len() - 1;
                         let start = attribute(&e, "start");
                         let v = &VARIABLES[last];
                         match v.kind {
                             Kind::Real { start: s, .. } => {
-                                assert_eq!(start.map(|x| x.parse::<f64>().unwrap()), s, "{}", v.name)
+                                assert_eq!(
+                                    start.map(|x| x.parse::<f64>().unwrap()),
+                                    s,
+                                    "{}",
+                                    v.name
+                                )
                             }
-                            Kind::Enumeration { start: s, .. } => assert_eq!(start, Some(s.to_string())),
-                            Kind::Boolean { start: s } => assert_eq!(start, s.map(|b| b.to_string())),
-                            Kind::Integer { start: s } => assert_eq!(start, s.map(|i| i.to_string())),
+                            Kind::Enumeration { start: s, .. } => {
+                                assert_eq!(start, Some(s.to_string()))
+                            }
+                            Kind::Boolean { start: s } => {
+                                assert_eq!(start, s.map(|b| b.to_string()))
+                            }
+                            Kind::Integer { start: s } => {
+                                assert_eq!(start, s.map(|i| i.to_string()))
+                            }
                         }
                     }
                     "ModelVariables" | "Outputs" | "InitialUnknowns" => section = name,
@@ -88,7 +108,10 @@ fn description_matches_the_table() {
         .map(|(i, _)| i + 1)
         .collect();
     assert_eq!(outputs, expected, "every output is listed under Outputs");
-    assert_eq!(initial_unknowns, expected, "every output is an initial unknown");
+    assert_eq!(
+        initial_unknowns, expected,
+        "every output is an initial unknown"
+    );
     let mut names: Vec<&str> = VARIABLES.iter().map(|v| v.name).collect();
     names.sort_unstable();
     names.dedup();

@@ -36,10 +36,6 @@ def _tuner(binary: Path, fmu_file: Path, command_line: str) -> dict[str, Any]:
     return json.loads(done.stdout)
 
 
-def _relative_gap(a: float, b: float) -> float:
-    return abs(a - b) / max(abs(a), abs(b), 1e-300)
-
-
 @pytest.mark.parametrize(("scenario", "controller"), CASES)
 def test_metrics_equal_the_rust_tuner(
     fmu_file: Path, runner: Runner, tuner_binary: Path, scenario: str, controller: str
@@ -55,22 +51,52 @@ def test_metrics_equal_the_rust_tuner(
     assert python == rust["metrics"]
 
 
-def test_optimiser_matches_the_rust_tuner(fmu: WmrFmu, fmu_file: Path, tuner_binary: Path) -> None:
-    """`optimize --scenario circle --max-iterations 5`: same gains and settling time."""
-    rust = _tuner(tuner_binary, fmu_file, "optimize --scenario circle --max-iterations 5 --quiet")
-    python = report_json(tune(fmu, SCENARIOS["circle"], Settings(max_iterations=5)))
-    assert python["stop"] == rust["stop"]
-    assert (python["iterations"], python["evaluations"]) == (
-        rust["iterations"],
-        rust["evaluations"],
+def _close(a: Any, b: Any) -> bool:
+    """Equal, or for floats within 1e-6 relative (the agreement docs/OPTIMIZER.md demands)."""
+    if isinstance(a, float) and isinstance(b, (int, float)):
+        return a == b or abs(a - b) <= 1e-6 * max(abs(a), abs(b))
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_close(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+@pytest.mark.parametrize(
+    ("scenario", "max_iterations"),
+    [("circle", 5), ("circle", 100), ("spiral", 100), ("parabolic", 100)],
+)
+def test_optimiser_matches_the_rust_tuner(
+    fmu: WmrFmu,
+    fmu_file: Path,
+    tuner_binary: Path,
+    tmp_path: Path,
+    scenario: str,
+    max_iterations: int,
+) -> None:
+    """Same iterates, stop, schemes 1 and 2 (gains, settling time) as `wmr-tuner optimize`."""
+    rust_log = tmp_path / "rust.jsonl"
+    rust = _tuner(
+        tuner_binary,
+        fmu_file,
+        f"optimize --scenario {scenario} --max-iterations {max_iterations} --quiet"
+        f" --log {rust_log}",
     )
-    for scheme in ("scheme1", "scheme2"):
+    python = report_json(tune(fmu, SCENARIOS[scenario], Settings(max_iterations=max_iterations)))
+
+    theirs_log = [json.loads(line) for line in rust_log.read_text().splitlines()]
+    assert len(python["log"]) == len(theirs_log)
+    for ours, theirs in zip(python["log"], theirs_log):
+        assert ours.keys() == theirs.keys()
+        for key in ours:
+            assert _close(ours[key], theirs[key]), (ours["iteration"], key, ours, theirs)
+
+    for key in ("stop", "iterations", "evaluations", "failed_runs"):
+        assert python[key] == rust[key], key
+    for scheme in ("start", "scheme1", "scheme2"):
         ours, theirs = python[scheme], rust[scheme]
         assert (ours is None) == (theirs is None), scheme
         if ours is None:
             continue
-        for a, b in zip(ours["gains"], theirs["gains"], strict=True):
-            assert _relative_gap(a, b) <= 1e-6, (scheme, ours["gains"], theirs["gains"])
-        ts_a, ts_b = ours["metrics"]["settling_time"], theirs["metrics"]["settling_time"]
-        assert _relative_gap(ts_a, ts_b) <= 1e-6, (scheme, ts_a, ts_b)
-        assert ours["keeps_limits"] == theirs["keeps_limits"]
+        assert _close(ours["gains"], theirs["gains"]), (scheme, ours["gains"], theirs["gains"])
+        ts_ours, ts_theirs = ours["metrics"]["settling_time"], theirs["metrics"]["settling_time"]
+        assert _close(ts_ours, ts_theirs), (scheme, ts_ours, ts_theirs)
+        assert ours["keeps_limits"] == theirs["keeps_limits"], scheme

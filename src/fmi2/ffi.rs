@@ -707,3 +707,47 @@ model_exchange_only! {
     fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize);
     fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize);
 }
+
+#[cfg(test)]
+mod tests {
+    use std::cell::RefCell;
+    use std::rc::Rc;
+
+    use super::*;
+    use crate::fmi2::state_machine::MachineState;
+
+    #[derive(Clone, Default)]
+    struct Collector(Rc<RefCell<Vec<(Status, String)>>>);
+
+    impl LogSink for Collector {
+        fn log(&self, _: &str, status: Status, _: &str, message: &str) {
+            self.0.borrow_mut().push((status, message.to_owned()));
+        }
+    }
+
+    #[test]
+    fn a_panic_becomes_fatal_with_a_message_and_the_instance_can_still_be_freed() {
+        let log = Collector::default();
+        let instance = Instance::new("panicky", Box::new(log.clone()), false);
+        let c = Box::into_raw(Box::new(instance)).cast::<c_void>();
+        let result: Result<(), Status> =
+            with_instance(c, Function::Reset, |_| panic!("deliberate test panic"));
+        assert_eq!(result, Err(Status::Fatal));
+        assert!(log
+            .0
+            .borrow()
+            .iter()
+            .any(|(s, m)| *s == Status::Fatal && m.contains("deliberate test panic")));
+        // SAFETY: `c` is the live instance made above.
+        let state = unsafe { (*c.cast::<Instance>()).machine_state() };
+        assert_eq!(state, MachineState::Fatal);
+        // SAFETY: as above.
+        assert_eq!(
+            unsafe { fmi2Reset(c) },
+            Status::Error as fmi2Status,
+            "nothing but free after Fatal"
+        );
+        // SAFETY: freed once.
+        unsafe { fmi2FreeInstance(c) };
+    }
+}

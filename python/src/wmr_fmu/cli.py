@@ -74,7 +74,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     sim = commands.add_parser("simulate", help="run one scenario with fmpy.simulate_fmu")
     _add_common(sim)
-    sim.add_argument("--controller", choices=sorted(CONTROLLERS), default="model_based")
+    sim.add_argument(
+        "--controller",
+        # Also the Rust tuner's spelling (model-based).
+        type=lambda name: name.replace("-", "_"),
+        choices=sorted(CONTROLLERS),
+        default="model_based",
+    )
     sim.add_argument(
         "--gains",
         type=_parse_gains,

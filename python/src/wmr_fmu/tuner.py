@@ -89,7 +89,9 @@ class FmuEvaluator:
         """Full runs of each gain vector, in order."""
         batch = [{**self._base, **gains_parameters(g)} for g in gains_batch]
         if self._pool is not None:
-            return list(self._pool.map(_run_in_worker, batch))
+            # One chunk per worker: a run takes about a millisecond, so round trips dominate.
+            chunk = -(-len(batch) // self.workers)
+            return list(self._pool.map(_run_in_worker, batch, chunksize=chunk))
         assert self._runner is not None
         return [self._runner.run(p) for p in batch]
 

@@ -1,0 +1,522 @@
+//! SVG figures in the manner of the paper's Figures 2–10, drawn with plotters' SVG backend.
+//!
+//! Without the `ttf` feature plotters estimates text extents itself and the SVG backend emits
+//! `<text>` elements that the browser renders, so no system fonts or fontconfig are needed.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::anyhow;
+use plotters::coord::combinators::WithKeyPoints;
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{ScenarioRuns, SchemeKind};
+use crate::paper;
+use crate::presets::Scenario;
+use crate::series::Sample;
+
+/// At most this many points per curve; min/max per bucket keeps every spike.
+const MAX_POINTS: usize = 1600;
+
+const FONT: &str = "sans-serif";
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// A time-series panel: which signal, its axis label, and whether every scheme sets the axis.
+struct Panel {
+    title: &'static str,
+    y_label: &'static str,
+    value: fn(&Sample) -> f64,
+    /// Only schemes that [`SchemeKind::sets_torque_axis`] choose the y range (others clip).
+    torque_axis: bool,
+}
+
+/// File names and captions of one scenario's figures.
+pub fn scenario_figure_names(scenario: Scenario) -> Vec<(String, String)> {
+    let (a, b) = paper::figure_numbers(scenario);
+    let s = scenario.name();
+    vec![
+        (
+            format!("{s}_errors.svg"),
+            format!("Position errors xe, ye, θe ({s}; cf. the paper's Fig. {a}(a)–(c))"),
+        ),
+        (
+            format!("{s}_trajectory.svg"),
+            format!("Trajectories and the reference ({s}; cf. Fig. {a}(d))"),
+        ),
+        (
+            format!("{s}_velocities.svg"),
+            format!("Linear and angular velocity ({s}; cf. Fig. {b}(a)–(b))"),
+        ),
+        (
+            format!("{s}_torques.svg"),
+            format!(
+                "Wheel torques ({s}; cf. Fig. {b}(c)–(d)); the axis fits the model-based \
+                 schemes, the baselines' peaks of hundreds of N·m are clipped (see the table)"
+            ),
+        ),
+    ]
+}
+
+/// File names and captions of the averaged bar charts.
+pub fn bar_figure_names() -> Vec<(String, String)> {
+    vec![
+        (
+            "fig8_position_errors.svg".to_owned(),
+            "Mean over the three trajectories of the maximum position errors (cf. Fig. 8); \
+             black ticks: the paper's values"
+                .to_owned(),
+        ),
+        (
+            "fig9_velocities_settling.svg".to_owned(),
+            "Mean of the maximum velocities and of the settling time (cf. Fig. 9); black ticks: \
+             the paper's values"
+                .to_owned(),
+        ),
+        (
+            "fig10_torques.svg".to_owned(),
+            "Mean of the maximum torques, log scale (cf. Fig. 10); black ticks: the paper's values"
+                .to_owned(),
+        ),
+    ]
+}
+
+/// The four time-series figures of a scenario.
+pub fn scenario_figures(dir: &Path, sr: &ScenarioRuns) -> anyhow::Result<Vec<PathBuf>> {
+    let names = scenario_figure_names(sr.scenario);
+    let path = |i: usize| dir.join(&names[i].0);
+    let s = sr.scenario.name();
+    let errors = [
+        Panel { title: "(a) xe", y_label: "xe [m]", value: |p| p.xe, torque_axis: false },
+        Panel { title: "(b) ye", y_label: "ye [m]", value: |p| p.ye, torque_axis: false },
+        Panel { title: "(c) θe", y_label: "θe [rad]", value: |p| p.thetae, torque_axis: false },
+    ];
+    time_panels(&path(0), &format!("{s}: position errors"), &errors, sr)?;
+    trajectory(&path(1), &format!("{s}: trajectories"), sr)?;
+    let velocities = [
+        Panel { title: "(a) v", y_label: "v [m/s]", value: |p| p.v, torque_axis: false },
+        Panel { title: "(b) ω", y_label: "ω [rad/s]", value: |p| p.w, torque_axis: false },
+    ];
+    time_panels(&path(2), &format!("{s}: velocities"), &velocities, sr)?;
+    let torques = [
+        Panel { title: "(c) τ1", y_label: "τ1 [N·m]", value: |p| p.tau1, torque_axis: true },
+        Panel { title: "(d) τ2", y_label: "τ2 [N·m]", value: |p| p.tau2, torque_axis: true },
+    ];
+    time_panels(&path(3), &format!("{s}: wheel torques"), &torques, sr)?;
+    Ok((0..4).map(path).collect())
+}
+
+fn svg_error<E: std::fmt::Debug>(path: &Path) -> impl FnOnce(E) -> anyhow::Error + '_ {
+    move |e| anyhow!("cannot draw {}: {e:?}", path.display())
+}
+
+/// Stacked panels of signals against time, one curve per scheme.
+fn time_panels(path: &Path, title: &str, panels: &[Panel], sr: &ScenarioRuns) -> anyhow::Result<()> {
+    let height = 80 + 260 * panels.len() as u32;
+    let root = SVGBackend::new(path, (960, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(svg_error(path))?;
+    let root = root
+        .titled(title, (FONT, 22))
+        .map_err(svg_error(path))?;
+    let areas = root.split_evenly((panels.len(), 1));
+    let stop = sr.stop_time;
+    for (i, (panel, area)) in panels.iter().zip(&areas).enumerate() {
+        draw_panel(area, panel, sr, stop, i == 0).map_err(svg_error(path))?;
+    }
+    root.present().map_err(svg_error(path))?;
+    Ok(())
+}
+
+fn draw_panel(
+    area: &Area,
+    panel: &Panel,
+    sr: &ScenarioRuns,
+    stop: f64,
+    legend: bool,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let (lo, hi) = y_range(sr.runs.iter().filter(|r| !panel.torque_axis || r.kind.sets_torque_axis()).flat_map(|r| r.samples.iter().map(panel.value)));
+    let mut chart = ChartBuilder::on(area)
+        .caption(panel.title, (FONT, 16))
+        .margin(8)
+        .x_label_area_size(32)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..stop, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(panel.y_label)
+        .label_style((FONT, 13))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    for run in &sr.runs {
+        let (color, dashed) = run.kind.style();
+        let points = decimate(
+            run.samples
+                .iter()
+                .map(|s| (s.t, (panel.value)(s).clamp(lo, hi)))
+                .collect(),
+        );
+        let style = ShapeStyle::from(color).stroke_width(if dashed { 1 } else { 2 });
+        let series = if dashed {
+            chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?
+        } else {
+            chart.draw_series(LineSeries::new(points, style))?
+        };
+        series
+            .label(run.kind.label())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .label_font((FONT, 13))
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// The xy paths of every scheme with the reference, on equal axes.
+fn trajectory(path: &Path, title: &str, sr: &ScenarioRuns) -> anyhow::Result<()> {
+    let root = SVGBackend::new(path, (820, 860)).into_drawing_area();
+    root.fill(&WHITE).map_err(svg_error(path))?;
+    let reference: Vec<(f64, f64)> = sr
+        .runs
+        .first()
+        .map(|r| r.samples.iter().map(|s| (s.xd, s.yd)).collect())
+        .unwrap_or_default();
+    let all = sr
+        .runs
+        .iter()
+        .flat_map(|r| r.samples.iter().map(|s| (s.x, s.y)))
+        .chain(reference.iter().copied());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for (x, y) in all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    // Equal scales so a circle looks like one.
+    let span = (x1 - x0).max(y1 - y0).max(1e-6) * 1.08;
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let draw = || -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FONT, 22))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(
+                (cx - span / 2.0)..(cx + span / 2.0),
+                (cy - span / 2.0)..(cy + span / 2.0),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m]")
+            .y_desc("y [m]")
+            .label_style((FONT, 13))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                decimate(reference.clone()),
+                8,
+                5,
+                BLACK.stroke_width(2),
+            ))?
+            .label("Reference")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        for run in &sr.runs {
+            let (color, dashed) = run.kind.style();
+            let points = decimate(run.samples.iter().map(|s| (s.x, s.y)).collect());
+            let style = ShapeStyle::from(color).stroke_width(if dashed { 1 } else { 2 });
+            let series = if dashed {
+                chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?
+            } else {
+                chart.draw_series(LineSeries::new(points, style))?
+            };
+            series.label(run.kind.label()).legend(move |(x, y)| {
+                PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+        }
+        if let Some(first) = sr.runs.first().and_then(|r| r.samples.first()) {
+            chart.draw_series(std::iter::once(Circle::new((first.x, first.y), 5, BLACK.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .label_font((FONT, 13))
+            .draw()?;
+        root.present()
+    };
+    draw().map_err(svg_error(path))
+}
+
+/// A group of bars: the metric's name, our mean per scheme, the paper's mean per scheme.
+struct BarGroup {
+    name: &'static str,
+    ours: Vec<f64>,
+    paper: Vec<f64>,
+}
+
+/// The paper's five schemes (the reference row has no paper value and is left out).
+const BAR_SCHEMES: [SchemeKind; 5] = [
+    SchemeKind::Backstepping,
+    SchemeKind::SlidingMode,
+    SchemeKind::ModelBased,
+    SchemeKind::Scheme1,
+    SchemeKind::Scheme2,
+];
+
+/// Means over the scenarios of one table column, per scheme.
+fn group(name: &'static str, column: usize, scenarios: &[ScenarioRuns]) -> BarGroup {
+    let mut ours = Vec::new();
+    let mut theirs = Vec::new();
+    for kind in BAR_SCHEMES {
+        let values: Vec<f64> = scenarios
+            .iter()
+            .filter_map(|sr| sr.run(kind).map(|r| r.metrics.table_row()[column]))
+            .collect();
+        // A scheme missing in some scenario has no meaningful mean.
+        ours.push(if values.len() == scenarios.len() && !values.is_empty() {
+            values.iter().sum::<f64>() / values.len() as f64
+        } else {
+            f64::NAN
+        });
+        let index = kind.paper_index().expect("the bar schemes are the paper's");
+        let paper_values: Vec<f64> = scenarios
+            .iter()
+            .map(|sr| paper::table(sr.scenario)[index].1[column])
+            .collect();
+        theirs.push(paper_values.iter().sum::<f64>() / paper_values.len().max(1) as f64);
+    }
+    BarGroup {
+        name,
+        ours,
+        paper: theirs,
+    }
+}
+
+/// Figures 8–10: the averaged maxima.
+pub fn bar_figures(dir: &Path, scenarios: &[ScenarioRuns]) -> anyhow::Result<Vec<PathBuf>> {
+    let names = bar_figure_names();
+    let paths: Vec<PathBuf> = names.iter().map(|(f, _)| dir.join(f)).collect();
+
+    let fig8 = [
+        group("x_em [m]", 0, scenarios),
+        group("y_em [m]", 1, scenarios),
+        group("θ_em [rad]", 2, scenarios),
+    ];
+    bar_chart(&paths[0], "Mean maximum position errors", &[("", &fig8[..], false)])?;
+
+    let velocities = [group("v_m [m/s]", 3, scenarios), group("ω_m [rad/s]", 4, scenarios)];
+    let settling = [group("t_s [s]", 7, scenarios)];
+    bar_chart(
+        &paths[1],
+        "Mean maximum velocities and settling time",
+        &[("(a) velocities", &velocities[..], false), ("(b) settling time", &settling[..], false)],
+    )?;
+
+    let torques = [group("τ1ma [N·m]", 5, scenarios), group("τ2ma [N·m]", 6, scenarios)];
+    bar_chart(&paths[2], "Mean maximum torques", &[("", &torques[..], true)])?;
+    Ok(paths)
+}
+
+/// Side-by-side panels `(title, groups, log scale)` of grouped bars.
+fn bar_chart(path: &Path, title: &str, panels: &[(&str, &[BarGroup], bool)]) -> anyhow::Result<()> {
+    let root = SVGBackend::new(path, (520 * panels.len() as u32 + 240, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(svg_error(path))?;
+    let root = root.titled(title, (FONT, 22)).map_err(svg_error(path))?;
+    let (plots, legend) = root.split_horizontally(520 * panels.len() as u32);
+    let areas = plots.split_evenly((1, panels.len()));
+    for ((panel_title, groups, log), area) in panels.iter().zip(&areas) {
+        if *log {
+            draw_log_bars(area, panel_title, groups).map_err(svg_error(path))?;
+        } else {
+            draw_linear_bars(area, panel_title, groups).map_err(svg_error(path))?;
+        }
+    }
+    draw_bar_legend(&legend).map_err(svg_error(path))?;
+    root.present().map_err(svg_error(path))?;
+    Ok(())
+}
+
+fn draw_linear_bars(
+    area: &Area,
+    title: &str,
+    groups: &[BarGroup],
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let top = groups
+        .iter()
+        .flat_map(|g| g.ours.iter().chain(&g.paper))
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(*v))
+        .max(1e-9)
+        * 1.15;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 16))
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(group_axis(groups), 0.0..top)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_label_formatter(&|x| group_name(groups, *x))
+        .label_style((FONT, 14))
+        .draw()?;
+    draw_bars(&mut chart, groups, 0.0)
+}
+
+fn draw_log_bars(
+    area: &Area,
+    title: &str,
+    groups: &[BarGroup],
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let values = groups
+        .iter()
+        .flat_map(|g| g.ours.iter().chain(&g.paper))
+        .filter(|v| v.is_finite() && **v > 0.0);
+    let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+    let bottom = 10f64.powf(lo.min(1.0).log10().floor());
+    let top = 10f64.powf(hi.max(10.0).log10().ceil());
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 16))
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(group_axis(groups), (bottom..top).log_scale())?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_label_formatter(&|x| group_name(groups, *x))
+        .y_label_formatter(&|y| format!("{y}"))
+        .label_style((FONT, 14))
+        .draw()?;
+    draw_bars(&mut chart, groups, bottom)
+}
+
+/// Group `g` spans `[g, g + 1)`; its label sits at the centre.
+fn group_axis(groups: &[BarGroup]) -> WithKeyPoints<RangedCoordf64> {
+    let centres = (0..groups.len()).map(|g| g as f64 + 0.5).collect();
+    (0.0..groups.len() as f64).with_key_points(centres)
+}
+
+fn group_name(groups: &[BarGroup], x: f64) -> String {
+    let g = x.floor();
+    if (x - g - 0.5).abs() < 1e-9 && g >= 0.0 {
+        groups.get(g as usize).map_or(String::new(), |g| g.name.to_owned())
+    } else {
+        String::new()
+    }
+}
+
+/// Bars of one chart; `bottom` is where bars start (0, or the log axis' floor).
+fn draw_bars<X, Y>(
+    chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<X, Y>>,
+    groups: &[BarGroup],
+    bottom: f64,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let width = 0.8 / BAR_SCHEMES.len() as f64;
+    for (g, group) in groups.iter().enumerate() {
+        for (k, kind) in BAR_SCHEMES.iter().enumerate() {
+            let x0 = g as f64 + 0.1 + width * k as f64;
+            let x1 = x0 + width * 0.9;
+            let (color, _) = kind.style();
+            if group.ours[k].is_finite() {
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(x0, bottom), (x1, group.ours[k])],
+                    color.filled(),
+                )))?;
+            }
+            if group.paper[k].is_finite() {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    [(x0 - width * 0.05, group.paper[k]), (x1 + width * 0.05, group.paper[k])],
+                    BLACK.stroke_width(3),
+                )))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn draw_bar_legend(area: &Area) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    for (k, kind) in BAR_SCHEMES.iter().enumerate() {
+        let (color, _) = kind.style();
+        let y = 80 + 30 * k as i32;
+        area.draw(&Rectangle::new([(10, y), (30, y + 16)], color.filled()))?;
+        area.draw(&Text::new(kind.label(), (38, y + 2), (FONT, 14)))?;
+    }
+    let y = 80 + 30 * BAR_SCHEMES.len() as i32;
+    area.draw(&Rectangle::new([(8, y + 7), (32, y + 10)], BLACK.filled()))?;
+    area.draw(&Text::new("paper", (38, y + 2), (FONT, 14)))?;
+    Ok(())
+}
+
+/// A padded range covering every finite value.
+fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.06).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+/// Keeps the first and last point and, per bucket, the minimum and maximum in time order.
+fn decimate(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    if points.len() <= MAX_POINTS {
+        return points;
+    }
+    let bucket = points.len().div_ceil(MAX_POINTS / 2);
+    let mut out = Vec::with_capacity(MAX_POINTS + 2);
+    out.push(points[0]);
+    for chunk in points[1..points.len() - 1].chunks(bucket) {
+        let (mut imin, mut imax) = (0, 0);
+        for (i, p) in chunk.iter().enumerate() {
+            if p.1 < chunk[imin].1 {
+                imin = i;
+            }
+            if p.1 > chunk[imax].1 {
+                imax = i;
+            }
+        }
+        let (a, b) = if imin <= imax { (imin, imax) } else { (imax, imin) };
+        out.push(chunk[a]);
+        if b != a {
+            out.push(chunk[b]);
+        }
+    }
+    out.push(points[points.len() - 1]);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_spikes_and_ends() {
+        let mut points: Vec<(f64, f64)> = (0..8001).map(|j| (j as f64 * 0.01, 0.0)).collect();
+        points[1234].1 = 1000.0;
+        points[5000].1 = -3.0;
+        let out = decimate(points.clone());
+        assert!(out.len() <= MAX_POINTS + 2);
+        assert_eq!(out[0], points[0]);
+        assert_eq!(*out.last().unwrap(), points[8000]);
+        assert!(out.contains(&points[1234]));
+        assert!(out.contains(&points[5000]));
+        assert!(out.windows(2).all(|w| w[0].0 < w[1].0));
+    }
+}
