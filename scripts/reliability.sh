@@ -1,3 +1,78 @@
 #!/usr/bin/env bash
-# Placeholder until the reliability suite lands.
-exit 0
+# The reliability suite (docs/GUARANTEES.md): the reliability tests (parallel instances, also
+# through the packaged FMU; saved states; flat memory; logging; lifecycle), the lifecycle
+# tests under valgrind memcheck, and a bounded libFuzzer run of the C API with
+# AddressSanitizer. Installs valgrind and cargo-fuzz only when missing; safe to rerun.
+#
+#   FUZZ_SECONDS=600 scripts/reliability.sh   # a longer fuzzing run (default 60 s)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+FUZZ_SECONDS="${FUZZ_SECONDS:-60}"
+TARGET=fmi2_calls
+LOGS=target/reliability
+mkdir -p "$LOGS" "fuzz/corpus/$TARGET"
+
+step() { printf '\n==> reliability: %s\n' "$*"; }
+
+step "tools (installed only when missing)"
+if ! command -v valgrind >/dev/null 2>&1; then
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind
+fi
+if ! cargo fuzz --version >/dev/null 2>&1; then
+    cargo install cargo-fuzz --locked
+fi
+valgrind --version
+cargo fuzz --version
+
+step "reliability tests (the packaged-library test needs a current bundle: cheap when it is)"
+cargo xtask bundle
+tests=(reliability_concurrency reliability_states reliability_memory reliability_logging reliability_lifecycle)
+WMR_REQUIRE_FMU=1 cargo test -p wmr-fmi-harness --locked "${tests[@]/#/--test=}"
+
+step "valgrind memcheck: the lifecycle tests"
+lifecycle="$(cargo test -p wmr-fmi-harness --locked --test reliability_lifecycle --no-run \
+    --message-format=json 2>/dev/null |
+    grep -o '"executable":"[^"]*reliability_lifecycle-[^"]*"' | cut -d'"' -f4 | tail -n 1)"
+test -x "$lifecycle"
+valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1 \
+    "$lifecycle" --test-threads=1 >"$LOGS/valgrind.log" 2>&1 || {
+    cat "$LOGS/valgrind.log"
+    exit 1
+}
+grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind.log"
+
+step "fuzz crate: format and lints"
+cargo fmt --manifest-path fuzz/Cargo.toml -- --check
+cargo clippy --manifest-path fuzz/Cargo.toml --locked --quiet -- -D warnings
+
+# cargo-fuzz passes -Zsanitizer and other nightly flags; RUSTC_BOOTSTRAP lets the stable
+# toolchain accept them (the only toolchain there is).
+export RUSTC_BOOTSTRAP=1
+step "fuzz build with AddressSanitizer"
+sanitizer=address
+if ! (cd fuzz && cargo fuzz build "$TARGET" >"../$LOGS/fuzz-build.log" 2>&1); then
+    tail -n 30 "$LOGS/fuzz-build.log"
+    echo "WARNING: the AddressSanitizer build failed on this toolchain; fuzzing without a"
+    echo "sanitizer (panics, hangs and the oracles still count; valgrind covered memory above)"
+    sanitizer=none
+    (cd fuzz && cargo fuzz build --sanitizer none "$TARGET")
+fi
+
+step "fuzz $TARGET for ${FUZZ_SECONDS}s (sanitizer: $sanitizer; seeds in fuzz/seeds/$TARGET)"
+# libFuzzer's progress goes to a log; a crash, leak or hang (-timeout) fails the run.
+if ! (cd fuzz && cargo fuzz run --sanitizer "$sanitizer" "$TARGET" \
+    "corpus/$TARGET" "seeds/$TARGET" -- \
+    -max_total_time="$FUZZ_SECONDS" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    >"../$LOGS/fuzz.log" 2>&1); then
+    tail -n 80 "$LOGS/fuzz.log"
+    echo "FUZZING FAILED: reproducer in fuzz/artifacts/$TARGET/ (full log $LOGS/fuzz.log);"
+    echo "replay with: (cd fuzz && FMI2_FUZZ_TRACE=1 RUSTC_BOOTSTRAP=1 cargo fuzz run $TARGET <file>)"
+    exit 1
+fi
+grep -E '^(Done|stat::(number_of_executed_units|average_exec_per_sec|new_units_added|peak_rss_mb))' \
+    "$LOGS/fuzz.log"
+echo "corpus: $(find "fuzz/corpus/$TARGET" -type f | wc -l) inputs"
+
+step "reliability: all passed"

@@ -24,6 +24,8 @@ cargo test --workspace --locked
 
 step "Python interoperability tests (fmpy)"
 python="$(scripts/python-env.sh)"
+"$python" -m ruff format --check python
+"$python" -m ruff check python
 "$python" -m pytest python/tests -q
 
 step "reliability: fuzzing, valgrind, memory"

@@ -6,6 +6,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+import fmpy
 import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
@@ -82,11 +83,16 @@ def test_divergence_is_a_discard_and_fmpy_stops_cleanly(fmu: WmrFmu, runner: Run
     slave.terminate()
     slave.freeInstance()
 
-    # simulate_fmu treats Discard + terminated as the end of the run: partial, finite results.
-    result = fmu.simulate(DIVERGING, output_interval=0.01)
-    assert result["time"][-1] == pytest.approx(last_time)
-    for name in SIGNALS:
-        assert np.all(np.isfinite(result[name])), name
+    # simulate_fmu treats Discard + terminated as the end of the run: partial, finite results,
+    # both from the archive as fmpy opens it and through our wrapper, which keeps the message.
+    plain = fmpy.simulate_fmu(str(fmu.path), start_values=DIVERGING, output_interval=0.01)
+    messages: list[LogMessage] = []
+    result = fmu.simulate(DIVERGING, output_interval=0.01, messages=messages)
+    for run in (plain, result):
+        assert run["time"][-1] == pytest.approx(last_time)
+        for name in SIGNALS:
+            assert np.all(np.isfinite(run[name])), name
+    assert any(m.status == "Discard" and "diverged" in m.message for m in messages), messages
 
     # The optimiser's runner reports a failed evaluation and stays usable.
     failed = runner.run(DIVERGING)

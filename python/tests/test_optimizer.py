@@ -150,12 +150,12 @@ def test_direction_projects_out_near_active_constraints_in_order() -> None:
     grad_r1 = [1.0, 0.0, 0.0, 0.0, 0.0]
     grad_r2 = [1.0, 1.0, 0.0, 0.0, 0.0]
     # r1 near-active, r2 not: only ∇r1 is removed.
-    d = opt.direction(2, _point(opt, u, 0.96, 0.5), (grad_j, grad_r1, grad_r2))
+    d = opt.direction(2, _point(opt, u, 0.9995, 0.5), (grad_j, grad_r1, grad_r2))
     assert d == (0.0, 1.0, 0.0, 0.0, 0.0)
     # Both near-active: after ∇r1, the rest of ∇r2 is e_1, and nothing remains.
-    assert opt.direction(2, _point(opt, u, 0.96, 0.99), (grad_j, grad_r1, grad_r2)) is None
+    assert opt.direction(2, _point(opt, u, 0.9995, 0.9999), (grad_j, grad_r1, grad_r2)) is None
     # Below 1 − η nothing is projected.
-    d = opt.direction(2, _point(opt, u, 0.94, 0.94), (grad_j, grad_r1, grad_r2))
+    d = opt.direction(2, _point(opt, u, 0.998, 0.998), (grad_j, grad_r1, grad_r2))
     assert d == (1.0, 1.0, 0.0, 0.0, 0.0)
 
 

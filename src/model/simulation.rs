@@ -18,7 +18,7 @@ const DIVERGENCE_BOUND: f64 = 1e12;
 
 /// Why a run stopped.
 #[derive(Clone, Debug, PartialEq, Error, Serialize, Deserialize)]
-#[error("the run diverged at t = {time}: {quantity} = {value} is not finite or exceeds 1e12")]
+#[error("the run diverged after t = {time}: {quantity} = {value:.6e} is not finite or exceeds 1e12")]
 pub struct Divergence {
     /// Time of the last good sample.
     pub time: f64,
@@ -207,7 +207,7 @@ impl Simulation {
 
         let previous = std::mem::replace(&mut self.sample, next);
         self.control();
-        if let Some(divergence) = self.check(t_next) {
+        if let Some(divergence) = self.check() {
             self.sample = previous;
             self.diverged = Some(divergence.clone());
             return Err(divergence);
@@ -220,7 +220,8 @@ impl Simulation {
         Ok(())
     }
 
-    fn check(&self, t_next: f64) -> Option<Divergence> {
+    /// Called before the index moves on, so `self.time()` is the last good sample's time.
+    fn check(&self) -> Option<Divergence> {
         let s = &self.sample;
         let quantities = [
             ("x", s.pose.x),
@@ -238,7 +239,7 @@ impl Simulation {
             .into_iter()
             .find(|(_, value)| !value.is_finite() || value.abs() > DIVERGENCE_BOUND)
             .map(|(quantity, value)| Divergence {
-                time: t_next - self.params.step_size,
+                time: self.time(),
                 quantity: quantity.to_owned(),
                 value,
             })

@@ -165,4 +165,28 @@ mod tests {
         let cli = Cli::try_parse_from(["wmr-tuner", "optimize", "--scenario", "spiral"]).unwrap();
         assert!(matches!(cli.command, Command::Optimize(_)));
     }
+
+    #[test]
+    fn controllers_take_the_modeldescription_spelling_too() {
+        for (text, expected) in [
+            ("sliding-mode", Controller::SlidingMode),
+            ("sliding_mode", Controller::SlidingMode),
+            ("model_based", Controller::ModelBased),
+            ("backstepping", Controller::Backstepping),
+        ] {
+            let cli = Cli::try_parse_from([
+                "wmr-tuner",
+                "simulate",
+                "--scenario",
+                "circle",
+                "--controller",
+                text,
+            ])
+            .unwrap();
+            match cli.command {
+                Command::Simulate(args) => assert_eq!(args.controller, expected),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
 }

@@ -47,14 +47,14 @@ impl Default for Config {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Robot {
-    /// Mass [kg].
+    /// Mass, in kg.
     pub m: f64,
-    /// Yaw inertia [kg·m²].
+    /// Yaw inertia, in kg·m².
     #[serde(rename = "J")]
     pub j: f64,
-    /// Half the wheel track [m].
+    /// Half the wheel track, in m.
     pub l: f64,
-    /// Wheel radius [m].
+    /// Wheel radius, in m.
     pub r: f64,
 }
 
@@ -186,7 +186,7 @@ impl Gains {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Simulation {
-    /// Stop time `T` [s]; one study is one `fmi2DoStep(0, T)`.
+    /// Stop time `T`, in s; one study is one `fmi2DoStep(0, T)`.
     pub stop_time: f64,
     /// Settling band as a fraction of the initial error (MODEL.md §6).
     pub settling_band: f64,

@@ -8,21 +8,21 @@ use crate::optimizer::Evaluation;
 /// The `metrics.*` outputs at the end of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
-    /// `metrics.xe_max` = max |xe| [m].
+    /// `metrics.xe_max` = max |xe|, in m.
     pub xe_max: f64,
-    /// `metrics.ye_max` = max |ye| [m].
+    /// `metrics.ye_max` = max |ye|, in m.
     pub ye_max: f64,
-    /// `metrics.thetae_max` = max |θe| [rad].
+    /// `metrics.thetae_max` = max |θe|, in rad.
     pub thetae_max: f64,
-    /// `metrics.v_max` = max |v| [m/s].
+    /// `metrics.v_max` = max |v|, in m/s.
     pub v_max: f64,
-    /// `metrics.w_max` = max |ω| [rad/s].
+    /// `metrics.w_max` = max |ω|, in rad/s.
     pub w_max: f64,
-    /// `metrics.tau1_max` = max |τ1| [N·m].
+    /// `metrics.tau1_max` = max |τ1|, in N·m.
     pub tau1_max: f64,
-    /// `metrics.tau2_max` = max |τ2| [N·m].
+    /// `metrics.tau2_max` = max |τ2|, in N·m.
     pub tau2_max: f64,
-    /// `metrics.settling_time` [s]; the stop time when unsettled.
+    /// `metrics.settling_time`, in s; the stop time when unsettled.
     pub settling_time: f64,
     /// `metrics.band_ratio`: max |e| / band at the end (≤ 1 when settled).
     pub band_ratio: f64,

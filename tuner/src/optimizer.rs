@@ -52,7 +52,7 @@ impl Default for Settings {
     fn default() -> Self {
         Self {
             fd_step: 1e-3,
-            active_margin: 0.05,
+            active_margin: 1e-3,
             line_search_points: 4,
             armijo: 1e-4,
             s0: 0.1,
@@ -674,6 +674,21 @@ mod tests {
     /// An analytic stand-in for the FMU: `J` is a bowl in log coordinates with its free
     /// minimum at `target`, and `tau1 = a·k1·ρ1`, `tau2 = b·k3` grow with the gains, so the
     /// free minimum violates the torque limits whenever `a·target_k1·target_ρ1 > limit`.
+    /// `Σ (ln z_i − ln t_i)²`.
+    fn log_distance(z: &Vector, target: &Vector) -> f64 {
+        z.iter()
+            .zip(target)
+            .map(|(z, t)| (z.ln() - t.ln()).powi(2))
+            .sum()
+    }
+
+    /// Largest `|ln(a_i / b_i)|`.
+    fn max_log_ratio(a: &Vector, b: &Vector) -> f64 {
+        a.iter()
+            .zip(b)
+            .fold(0.0, |m, (a, b)| m.max((a / b).ln().abs()))
+    }
+
     struct Bowl {
         target: Vector,
         a: f64,
@@ -682,11 +697,7 @@ mod tests {
 
     impl Bowl {
         fn evaluate(&self, z: &Vector) -> Evaluation {
-            let mut j = 1.0;
-            for i in 0..DIM {
-                let e = z[i].ln() - self.target[i].ln();
-                j += e * e;
-            }
+            let j = 1.0 + log_distance(z, &self.target);
             Evaluation::new(j, 1.0, self.a * z[0] * z[3], self.b * z[2])
         }
 
@@ -718,15 +729,8 @@ mod tests {
         };
         let outcome = run(&bowl, [2.0, 8.0, 10.0, 1.0, 1.0], [1.0, 1.0], &settings);
         let best = outcome.best.unwrap();
-        for i in 0..DIM {
-            let rel = (best.gains[i] / bowl.target[i]).ln().abs();
-            assert!(
-                rel < 1e-2,
-                "gain {i}: {} vs {}",
-                best.gains[i],
-                bowl.target[i]
-            );
-        }
+        let error = max_log_ratio(&best.gains, &bowl.target);
+        assert!(error < 1e-2, "{:?} vs {:?}", best.gains, bowl.target);
         assert!(matches!(
             outcome.stop,
             StopReason::Converged | StopReason::Stationary
@@ -739,11 +743,7 @@ mod tests {
     fn curved_problem() -> (impl Fn(&Vector) -> Evaluation, f64, f64) {
         let target: Vector = [4.0, 3.0, 10.0, 2.0, 1.5];
         let evaluate = move |z: &Vector| {
-            let mut j = 1.0;
-            for i in 0..DIM {
-                let e = z[i].ln() - target[i].ln();
-                j += e * e;
-            }
+            let j = 1.0 + log_distance(z, &target);
             Evaluation::new(j, 1.0, 0.5 * (z[0] + z[3]), 0.0)
         };
         // On the boundary ρ1 = 4 − k1; golden-section search for the best k1.
@@ -789,17 +789,14 @@ mod tests {
             best.evaluation.settling_time
         );
         let expected = [k1, 3.0, 10.0, 4.0 - k1, 1.5];
-        for i in 0..DIM {
-            let rel = (best.gains[i] / expected[i] - 1.0).abs();
-            assert!(rel < 5e-3, "gain {i}: {} vs {}", best.gains[i], expected[i]);
-        }
+        let error = max_log_ratio(&best.gains, &expected);
+        assert!(error < 5e-3, "{:?} vs {expected:?}", best.gains);
     }
 
     #[test]
-    fn default_margin_stops_feasible_inside_the_band() {
-        // With the default η = 0.05 the projection removes every component towards a
-        // constraint once r ≥ 0.95, so the search slides along the band instead of reaching
-        // the boundary: it must still end feasible, inside the band and better than the start.
+    fn default_margin_reaches_the_boundary_feasibly() {
+        // With the default η = 1e-3 the projection only engages next to the boundary, so the
+        // search ends on it (but never beyond it) close to the constrained optimum.
         let (evaluate, _, j_opt) = curved_problem();
         let limits = [2.0, 1.0];
         let outcome = optimize(
@@ -811,10 +808,10 @@ mod tests {
         .unwrap();
         let best = outcome.best.unwrap();
         let r1 = best.evaluation.tau1_max / limits[0];
-        assert!((0.95..=1.0).contains(&r1), "r1 = {r1}");
+        assert!((0.99..=1.0).contains(&r1), "r1 = {r1}");
         let j = best.evaluation.settling_time;
         assert!(j < outcome.start.evaluation.settling_time);
-        assert!(j - j_opt < 0.05, "J = {j}, optimum {j_opt}");
+        assert!(j - j_opt < 0.02, "J = {j}, optimum {j_opt}");
     }
 
     #[test]
@@ -955,9 +952,9 @@ mod tests {
         assert_eq!(sizes, [1, 10, 4]);
         assert_eq!(outcome.evaluations, 15);
         let u0 = [2.0f64, 8.0, 10.0, 1.0, 1.0].map(f64::ln);
-        for i in 0..DIM {
-            assert_eq!(batches[1][2 * i][i], (u0[i] + 1e-3).exp());
-            assert_eq!(batches[1][2 * i + 1][i], (u0[i] - 1e-3).exp());
+        for (i, u) in u0.iter().enumerate() {
+            assert_eq!(batches[1][2 * i][i], (u + 1e-3).exp(), "+ of gain {i}");
+            assert_eq!(batches[1][2 * i + 1][i], (u - 1e-3).exp(), "− of gain {i}");
         }
     }
 

@@ -291,10 +291,13 @@ class WmrFmu:
 
 
 def final_metrics(result: np.ndarray) -> dict[str, float | bool | int]:
-    """The metrics in the last row of a `simulate_fmu` result, as plain Python values."""
+    """The metrics in the last row of a `simulate_fmu` result, as plain Python values.
+
+    Metrics are running values, so the last sample holds the run's figures of merit; the
+    result must have recorded them (`WmrFmu.simulate`'s default output does).
+    """
     last = result[-1]
-    names = REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS
-    return {name: last[name].item() for name in names if name in result.dtype.names}
+    return {name: last[name].item() for name in REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS}
 
 
 class Runner:

@@ -26,7 +26,7 @@ class Settings:
     """The tunables of docs/OPTIMIZER.md, with its defaults."""
 
     fd_step: float = 1e-3
-    active_margin: float = 0.05
+    active_margin: float = 1e-3
     line_search_points: int = 4
     armijo: float = 1e-4
     s0: float = 0.1

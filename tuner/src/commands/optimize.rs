@@ -73,7 +73,7 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
 }
 
 /// The human summary (also used by `reproduce`).
-pub fn print_summary(t: &Tuning) {
+pub(super) fn print_summary(t: &Tuning) {
     println!(
         "{}: torque limits {} / {} N·m, model-based controller",
         t.scenario, t.torque_limits[0], t.torque_limits[1]
@@ -87,13 +87,14 @@ pub fn print_summary(t: &Tuning) {
         print_scheme("scheme 2", s);
     }
     println!(
-        "  stopped: {} after {} iterations, {} simulations in {:.2} s ({:.0} simulations/s, {} threads){}",
+        "  stopped: {} after {} iterations, {} simulations in {:.2} s ({:.0} simulations/s on {} thread{}){}",
         t.stop,
         t.iterations,
         t.evaluations,
         t.elapsed.as_secs_f64(),
         t.evaluations_per_second(),
         t.threads,
+        if t.threads == 1 { "" } else { "s" },
         if t.failed_runs > 0 {
             format!(", {} failed runs", t.failed_runs)
         } else {

@@ -25,8 +25,10 @@ pub enum Controller {
     /// Kanayama backstepping with a deadbeat velocity servo.
     Backstepping,
     /// Fast terminal sliding mode with a deadbeat velocity servo.
+    #[value(alias = "sliding_mode")]
     SlidingMode,
     /// The paper's model-based controller with velocity limits (the one being tuned).
+    #[value(alias = "model_based")]
     ModelBased,
 }
 

@@ -153,9 +153,9 @@ pub fn write_all(out: &Path, reproduction: &Reproduction) -> anyhow::Result<Vec<
         write(&csv, &tables::csv(sr))?;
         written.extend([md, csv]);
         for run in &sr.runs {
-            let path = out
-                .join("series")
-                .join(format!("{}_{}.csv", sr.scenario.name(), run.kind.key()));
+            let path =
+                out.join("series")
+                    .join(format!("{}_{}.csv", sr.scenario.name(), run.kind.key()));
             let file = std::fs::File::create(&path)
                 .with_context(|| format!("cannot create {}", path.display()))?;
             series::write_csv(&run.samples, file)
@@ -164,7 +164,10 @@ pub fn write_all(out: &Path, reproduction: &Reproduction) -> anyhow::Result<Vec<
         }
         written.extend(plots::scenario_figures(&out.join("figures"), sr)?);
     }
-    written.extend(plots::bar_figures(&out.join("figures"), &reproduction.scenarios)?);
+    written.extend(plots::bar_figures(
+        &out.join("figures"),
+        &reproduction.scenarios,
+    )?);
     let summary = out.join("tables").join("summary.csv");
     write(&summary, &tables::summary_csv(&reproduction.scenarios))?;
     written.push(summary);

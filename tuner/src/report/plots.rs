@@ -6,8 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::anyhow;
-use plotters::coord::combinators::WithKeyPoints;
-use plotters::coord::types::RangedCoordf64;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -28,8 +27,9 @@ struct Panel {
     title: &'static str,
     y_label: &'static str,
     value: fn(&Sample) -> f64,
-    /// Only schemes that [`SchemeKind::sets_torque_axis`] choose the y range (others clip).
-    torque_axis: bool,
+    /// Only schemes that [`SchemeKind::sets_torque_axis`] choose the y range (others clip),
+    /// and the torque limit of this wheel is drawn at ±limit.
+    limit: Option<f64>,
 }
 
 /// File names and captions of one scenario's figures.
@@ -65,13 +65,13 @@ pub fn bar_figure_names() -> Vec<(String, String)> {
         (
             "fig8_position_errors.svg".to_owned(),
             "Mean over the three trajectories of the maximum position errors (cf. Fig. 8); \
-             black ticks: the paper's values"
+             black ticks: the paper's values; a log axis where values span more than 30×"
                 .to_owned(),
         ),
         (
             "fig9_velocities_settling.svg".to_owned(),
             "Mean of the maximum velocities and of the settling time (cf. Fig. 9); black ticks: \
-             the paper's values"
+             the paper's values; a log axis where values span more than 30×"
                 .to_owned(),
         ),
         (
@@ -88,20 +88,55 @@ pub fn scenario_figures(dir: &Path, sr: &ScenarioRuns) -> anyhow::Result<Vec<Pat
     let path = |i: usize| dir.join(&names[i].0);
     let s = sr.scenario.name();
     let errors = [
-        Panel { title: "(a) xe", y_label: "xe [m]", value: |p| p.xe, torque_axis: false },
-        Panel { title: "(b) ye", y_label: "ye [m]", value: |p| p.ye, torque_axis: false },
-        Panel { title: "(c) θe", y_label: "θe [rad]", value: |p| p.thetae, torque_axis: false },
+        Panel {
+            title: "(a) xe",
+            y_label: "xe [m]",
+            value: |p| p.xe,
+            limit: None,
+        },
+        Panel {
+            title: "(b) ye",
+            y_label: "ye [m]",
+            value: |p| p.ye,
+            limit: None,
+        },
+        Panel {
+            title: "(c) θe",
+            y_label: "θe [rad]",
+            value: |p| p.thetae,
+            limit: None,
+        },
     ];
     time_panels(&path(0), &format!("{s}: position errors"), &errors, sr)?;
     trajectory(&path(1), &format!("{s}: trajectories"), sr)?;
     let velocities = [
-        Panel { title: "(a) v", y_label: "v [m/s]", value: |p| p.v, torque_axis: false },
-        Panel { title: "(b) ω", y_label: "ω [rad/s]", value: |p| p.w, torque_axis: false },
+        Panel {
+            title: "(a) v",
+            y_label: "v [m/s]",
+            value: |p| p.v,
+            limit: None,
+        },
+        Panel {
+            title: "(b) ω",
+            y_label: "ω [rad/s]",
+            value: |p| p.w,
+            limit: None,
+        },
     ];
     time_panels(&path(2), &format!("{s}: velocities"), &velocities, sr)?;
     let torques = [
-        Panel { title: "(c) τ1", y_label: "τ1 [N·m]", value: |p| p.tau1, torque_axis: true },
-        Panel { title: "(d) τ2", y_label: "τ2 [N·m]", value: |p| p.tau2, torque_axis: true },
+        Panel {
+            title: "(c) τ1",
+            y_label: "τ1 [N·m]",
+            value: |p| p.tau1,
+            limit: Some(sr.limits[0]),
+        },
+        Panel {
+            title: "(d) τ2",
+            y_label: "τ2 [N·m]",
+            value: |p| p.tau2,
+            limit: Some(sr.limits[1]),
+        },
     ];
     time_panels(&path(3), &format!("{s}: wheel torques"), &torques, sr)?;
     Ok((0..4).map(path).collect())
@@ -112,13 +147,16 @@ fn svg_error<E: std::fmt::Debug>(path: &Path) -> impl FnOnce(E) -> anyhow::Error
 }
 
 /// Stacked panels of signals against time, one curve per scheme.
-fn time_panels(path: &Path, title: &str, panels: &[Panel], sr: &ScenarioRuns) -> anyhow::Result<()> {
+fn time_panels(
+    path: &Path,
+    title: &str,
+    panels: &[Panel],
+    sr: &ScenarioRuns,
+) -> anyhow::Result<()> {
     let height = 80 + 260 * panels.len() as u32;
     let root = SVGBackend::new(path, (960, height)).into_drawing_area();
     root.fill(&WHITE).map_err(svg_error(path))?;
-    let root = root
-        .titled(title, (FONT, 22))
-        .map_err(svg_error(path))?;
+    let root = root.titled(title, (FONT, 22)).map_err(svg_error(path))?;
     let areas = root.split_evenly((panels.len(), 1));
     let stop = sr.stop_time;
     for (i, (panel, area)) in panels.iter().zip(&areas).enumerate() {
@@ -135,10 +173,19 @@ fn draw_panel(
     stop: f64,
     legend: bool,
 ) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
-    let (lo, hi) = y_range(sr.runs.iter().filter(|r| !panel.torque_axis || r.kind.sets_torque_axis()).flat_map(|r| r.samples.iter().map(panel.value)));
+    let torque_axis = panel.limit.is_some();
+    let limits = panel.limit.into_iter().flat_map(|l| [l, -l]);
+    let (lo, hi) = y_range(
+        sr.runs
+            .iter()
+            .filter(|r| !torque_axis || r.kind.sets_torque_axis())
+            .flat_map(|r| r.samples.iter().map(panel.value))
+            .chain(limits),
+    );
     let mut chart = ChartBuilder::on(area)
         .caption(panel.title, (FONT, 16))
         .margin(8)
+        .margin_right(28)
         .x_label_area_size(32)
         .y_label_area_size(64)
         .build_cartesian_2d(0.0..stop, lo..hi)?;
@@ -167,6 +214,15 @@ fn draw_panel(
             .label(run.kind.label())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
     }
+    if let Some(limit) = panel.limit {
+        let line =
+            |level: f64| DashedLineSeries::new([(0.0, level), (stop, level)], 10, 6, BLACK.into());
+        chart
+            .draw_series(line(limit))?
+            .label("torque limit ±τm")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
+        chart.draw_series(line(-limit))?;
+    }
     if legend {
         chart
             .configure_series_labels()
@@ -193,7 +249,12 @@ fn trajectory(path: &Path, title: &str, sr: &ScenarioRuns) -> anyhow::Result<()>
         .iter()
         .flat_map(|r| r.samples.iter().map(|s| (s.x, s.y)))
         .chain(reference.iter().copied());
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for (x, y) in all {
         x0 = x0.min(x);
         x1 = x1.max(x);
@@ -243,7 +304,11 @@ fn trajectory(path: &Path, title: &str, sr: &ScenarioRuns) -> anyhow::Result<()>
             });
         }
         if let Some(first) = sr.runs.first().and_then(|r| r.samples.first()) {
-            chart.draw_series(std::iter::once(Circle::new((first.x, first.y), 5, BLACK.filled())))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (first.x, first.y),
+                5,
+                BLACK.filled(),
+            )))?;
         }
         chart
             .configure_series_labels()
@@ -312,22 +377,54 @@ pub fn bar_figures(dir: &Path, scenarios: &[ScenarioRuns]) -> anyhow::Result<Vec
         group("y_em [m]", 1, scenarios),
         group("θ_em [rad]", 2, scenarios),
     ];
-    bar_chart(&paths[0], "Mean maximum position errors", &[("", &fig8[..], false)])?;
+    bar_chart(
+        &paths[0],
+        "Mean maximum position errors",
+        &[("", &fig8[..], false)],
+    )?;
 
-    let velocities = [group("v_m [m/s]", 3, scenarios), group("ω_m [rad/s]", 4, scenarios)];
+    let velocities = [
+        group("v_m [m/s]", 3, scenarios),
+        group("ω_m [rad/s]", 4, scenarios),
+    ];
     let settling = [group("t_s [s]", 7, scenarios)];
     bar_chart(
         &paths[1],
         "Mean maximum velocities and settling time",
-        &[("(a) velocities", &velocities[..], false), ("(b) settling time", &settling[..], false)],
+        &[
+            ("(a) velocities", &velocities[..], false),
+            ("(b) settling time", &settling[..], false),
+        ],
     )?;
 
-    let torques = [group("τ1ma [N·m]", 5, scenarios), group("τ2ma [N·m]", 6, scenarios)];
-    bar_chart(&paths[2], "Mean maximum torques", &[("", &torques[..], true)])?;
+    let torques = [
+        group("τ1ma [N·m]", 5, scenarios),
+        group("τ2ma [N·m]", 6, scenarios),
+    ];
+    bar_chart(
+        &paths[2],
+        "Mean maximum torques",
+        &[("", &torques[..], true)],
+    )?;
     Ok(paths)
 }
 
-/// Side-by-side panels `(title, groups, log scale)` of grouped bars.
+/// Values spanning more than this factor get a log axis, or the small bars would vanish.
+const LOG_AXIS_SPAN: f64 = 30.0;
+
+fn wide_range(groups: &[BarGroup]) -> bool {
+    let (lo, hi) = groups
+        .iter()
+        .flat_map(|g| g.ours.iter().chain(&g.paper))
+        .filter(|v| v.is_finite() && **v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        });
+    hi / lo > LOG_AXIS_SPAN
+}
+
+/// Side-by-side panels `(title, groups, log scale)` of grouped bars; a panel whose values
+/// span a wide range gets a log axis anyway.
 fn bar_chart(path: &Path, title: &str, panels: &[(&str, &[BarGroup], bool)]) -> anyhow::Result<()> {
     let root = SVGBackend::new(path, (520 * panels.len() as u32 + 240, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(svg_error(path))?;
@@ -335,7 +432,7 @@ fn bar_chart(path: &Path, title: &str, panels: &[(&str, &[BarGroup], bool)]) -> 
     let (plots, legend) = root.split_horizontally(520 * panels.len() as u32);
     let areas = plots.split_evenly((1, panels.len()));
     for ((panel_title, groups, log), area) in panels.iter().zip(&areas) {
-        if *log {
+        if *log || wide_range(groups) {
             draw_log_bars(area, panel_title, groups).map_err(svg_error(path))?;
         } else {
             draw_linear_bars(area, panel_title, groups).map_err(svg_error(path))?;
@@ -382,9 +479,11 @@ fn draw_log_bars(
         .iter()
         .flat_map(|g| g.ours.iter().chain(&g.paper))
         .filter(|v| v.is_finite() && **v > 0.0);
-    let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
-    let bottom = 10f64.powf(lo.min(1.0).log10().floor());
-    let top = 10f64.powf(hi.max(10.0).log10().ceil());
+    let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+        (lo.min(*v), hi.max(*v))
+    });
+    let bottom = 10f64.powf(lo.log10().floor());
+    let top = 10f64.powf(hi.log10().ceil()).max(bottom * 10.0);
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 16))
         .margin(10)
@@ -401,16 +500,38 @@ fn draw_log_bars(
     draw_bars(&mut chart, groups, bottom)
 }
 
-/// Group `g` spans `[g, g + 1)`; its label sits at the centre.
-fn group_axis(groups: &[BarGroup]) -> WithKeyPoints<RangedCoordf64> {
-    let centres = (0..groups.len()).map(|g| g as f64 + 0.5).collect();
-    (0.0..groups.len() as f64).with_key_points(centres)
+/// Group `g` spans `[g, g + 1)`; its label (the only tick) sits at the centre.
+fn group_axis(groups: &[BarGroup]) -> GroupAxis {
+    GroupAxis(groups.len())
+}
+
+/// A categorical x axis with one tick per group centre.
+struct GroupAxis(usize);
+
+impl Ranged for GroupAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        let span = f64::from(limit.1 - limit.0);
+        limit.0 + (value / self.0.max(1) as f64 * span).round() as i32
+    }
+
+    fn key_points<H: KeyPointHint>(&self, _hint: H) -> Vec<f64> {
+        (0..self.0).map(|g| g as f64 + 0.5).collect()
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        0.0..self.0 as f64
+    }
 }
 
 fn group_name(groups: &[BarGroup], x: f64) -> String {
     let g = x.floor();
     if (x - g - 0.5).abs() < 1e-9 && g >= 0.0 {
-        groups.get(g as usize).map_or(String::new(), |g| g.name.to_owned())
+        groups
+            .get(g as usize)
+            .map_or(String::new(), |g| g.name.to_owned())
     } else {
         String::new()
     }
@@ -440,7 +561,7 @@ where
             }
             if group.paper[k].is_finite() {
                 chart.draw_series(std::iter::once(PathElement::new(
-                    [(x0 - width * 0.05, group.paper[k]), (x1 + width * 0.05, group.paper[k])],
+                    [(x0, group.paper[k]), (x1, group.paper[k])],
                     BLACK.stroke_width(3),
                 )))?;
             }
@@ -466,7 +587,9 @@ fn draw_bar_legend(area: &Area) -> Result<(), DrawingAreaErrorKind<std::io::Erro
 fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
@@ -492,7 +615,11 @@ fn decimate(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
                 imax = i;
             }
         }
-        let (a, b) = if imin <= imax { (imin, imax) } else { (imax, imin) };
+        let (a, b) = if imin <= imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
         out.push(chunk[a]);
         if b != a {
             out.push(chunk[b]);

@@ -73,7 +73,8 @@ fn rows(sr: &ScenarioRuns) -> Vec<Row> {
 fn cell(value: Option<f64>, signed: bool) -> String {
     match value {
         None => "—".to_owned(),
-        Some(v) if signed => format!("{v:+.3}"),
+        // Round first so a tiny negative difference prints as +0.000, not -0.000.
+        Some(v) if signed => format!("{:+.3}", (v * 1000.0).round() / 1000.0 + 0.0),
         Some(v) => format!("{v:.3}"),
     }
 }
@@ -98,9 +99,13 @@ pub fn markdown(sr: &ScenarioRuns) -> String {
         let signed = row.source != "ours" && row.source != "paper";
         let label = if row.source == "ours" { row.scheme } else { "" };
         let values: Vec<String> = row.values.iter().map(|v| cell(*v, signed)).collect();
-        out.push_str(&format!("| {label} | {} | {} |\n", row.source, values.join(" | ")));
+        out.push_str(&format!(
+            "| {label} | {} | {} |\n",
+            row.source,
+            values.join(" | ")
+        ));
     }
-    out.push_str("\n");
+    out.push('\n');
     out.push_str(&details_markdown(sr));
     out
 }

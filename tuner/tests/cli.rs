@@ -1,0 +1,255 @@
+//! End-to-end tests of the command line against the packaged FMU.
+
+mod common;
+
+use common::{tuner, tuner_ok};
+use serde_json::Value;
+
+fn json(text: &str) -> Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}):\n{text}"))
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn optimize_on_a_small_budget_keeps_the_limit_and_beats_the_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("iterations.csv");
+    let out = tuner_ok(&[
+        "optimize",
+        "--scenario",
+        "circle",
+        "--max-iterations",
+        "5",
+        "--quiet",
+        "--json",
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    let result = json(&out);
+    let limits = &result["torque_limits"];
+    let s1 = &result["scheme1"];
+    let m1 = &s1["metrics"];
+    assert_eq!(s1["keeps_limits"], true, "{result:#}");
+    assert!(f(&m1["tau1_max"]) <= f(&limits[0]));
+    assert!(f(&m1["tau2_max"]) <= f(&limits[1]));
+    let start = f(&result["start"]["metrics"]["settling_time"]);
+    assert!(
+        f(&m1["settling_time"]) < start,
+        "scheme 1 t_s {} is not below the default gains' {start}",
+        m1["settling_time"]
+    );
+    assert_eq!(result["iterations"], 5);
+    // Scheme 2 is scheme 1 rounded to one decimal.
+    for (a, b) in s1["gains"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(result["scheme2"]["gains"].as_array().unwrap())
+    {
+        assert!((f(a) - f(b)).abs() <= 0.05 + 1e-12, "{a} vs {b}");
+        assert!(((f(b) * 10.0).round() - f(b) * 10.0).abs() < 1e-9);
+    }
+
+    let text = std::fs::read_to_string(&log).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + 6, "header and iterations 0..=5:\n{text}");
+    assert!(lines[0].starts_with("iteration,phase,event,k1,k2,k3,rho1,rho2"));
+    assert!(lines[1].starts_with("0,"));
+}
+
+#[test]
+fn thread_count_does_not_change_any_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |threads: &str| {
+        let log = dir.path().join(format!("it{threads}.jsonl"));
+        let out = tuner_ok(&[
+            "optimize",
+            "--scenario",
+            "spiral",
+            "--max-iterations",
+            "6",
+            "--threads",
+            threads,
+            "--quiet",
+            "--json",
+            "--log",
+            log.to_str().unwrap(),
+        ]);
+        let mut result = json(&out);
+        // Wall time and the pool size are the only fields allowed to differ.
+        let object = result.as_object_mut().unwrap();
+        assert_eq!(
+            object.remove("threads").unwrap(),
+            threads.parse::<u64>().unwrap()
+        );
+        object.remove("elapsed");
+        (result, std::fs::read_to_string(log).unwrap())
+    };
+    let (one, log_one) = run("1");
+    let (two, log_two) = run("2");
+    assert_eq!(one, two);
+    assert_eq!(log_one, log_two);
+}
+
+#[test]
+fn simulate_writes_the_time_series_and_prints_metrics() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let out = tuner_ok(&[
+        "simulate",
+        "--scenario",
+        "circle",
+        "--controller",
+        "backstepping",
+        "--out",
+        csv.to_str().unwrap(),
+        "--json",
+    ]);
+    let report = json(&out);
+    assert_eq!(report["controller"], "backstepping");
+    assert_eq!(report["samples"], 8001);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,x,y,theta,xd,yd,thetad,xe,ye,thetae,v,w,tau1,tau2"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 8001);
+    assert_eq!(rows[0][0], 0.0);
+    assert_eq!(rows[8000][0], 80.0);
+    // The metrics are the maxima of the written signals.
+    let peak = |col: usize| rows.iter().map(|r| r[col].abs()).fold(0.0, f64::max);
+    let m = &report["metrics"];
+    assert!((peak(7) - f(&m["xe_max"])).abs() < 1e-12);
+    assert!((peak(10) - f(&m["v_max"])).abs() < 1e-12);
+    assert!(
+        f(&m["tau1_max"]) > 100.0,
+        "the deadbeat baseline makes large torques"
+    );
+}
+
+#[test]
+fn simulate_accepts_gains_and_a_config_file() {
+    let out = tuner_ok(&[
+        "simulate",
+        "--config",
+        "tuner/configs/parabolic.toml",
+        "--gains",
+        "16.7,12.3,25.1,13.4,20.4",
+    ]);
+    assert!(out.contains("scenario parabolic"), "{out}");
+    assert!(out.contains("16.700000"), "{out}");
+}
+
+#[test]
+fn reproduce_writes_tables_series_figures_and_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("results");
+    tuner_ok(&[
+        "reproduce",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--max-iterations",
+        "3",
+        "--quiet",
+    ]);
+    for file in [
+        "report.md",
+        "index.html",
+        "tables/table1_circle.md",
+        "tables/table2_spiral.csv",
+        "tables/table3_parabolic.csv",
+        "tables/summary.csv",
+        "series/circle_backstepping.csv",
+        "series/spiral_scheme1.csv",
+        "series/parabolic_paper_scheme1_gains.csv",
+        "figures/circle_errors.svg",
+        "figures/spiral_trajectory.svg",
+        "figures/parabolic_torques.svg",
+        "figures/fig8_position_errors.svg",
+        "figures/fig9_velocities_settling.svg",
+        "figures/fig10_torques.svg",
+        "logs/circle_iterations.csv",
+    ] {
+        let path = out_dir.join(file);
+        assert!(path.is_file(), "{} missing", path.display());
+    }
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(report.contains("Table 1: circle"));
+    assert!(report.contains("Why the numbers differ from the paper"));
+    assert!(report.contains("figures/fig10_torques.svg"));
+    let html = std::fs::read_to_string(out_dir.join("index.html")).unwrap();
+    assert!(html.contains("<img src=\"figures/circle_errors.svg\""));
+    let svg = std::fs::read_to_string(out_dir.join("figures/circle_errors.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("<text"),
+        "text is SVG <text>"
+    );
+    let table = std::fs::read_to_string(out_dir.join("tables/table1_circle.csv")).unwrap();
+    assert!(table.contains("Backstepping,paper,0.706,0.062,0.871,3.504,0.1,678.668,1069.739,17.05"));
+    assert!(table.contains("Paper's scheme 1 gains (reference),ours,"));
+}
+
+#[test]
+fn a_bad_config_is_rejected_before_any_simulation() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("bad.toml");
+    std::fs::write(&config, "[limits]\nv_cm2 = 1.6\n").unwrap();
+    let out = tuner(&[
+        "--fmu",
+        "/nonexistent.fmu",
+        "optimize",
+        "--config",
+        config.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn bad_gains_on_the_command_line_are_rejected_with_the_rule() {
+    let out = tuner(&[
+        "optimize",
+        "--scenario",
+        "circle",
+        "--gains",
+        "2,0.5,10,1,1",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("gains.k2 = 0.5 must be in [1, 1000]"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_missing_fmu_says_how_to_build_it() {
+    let out = tuner(&[
+        "--fmu",
+        "/nonexistent/WmrTracking.fmu",
+        "simulate",
+        "--scenario",
+        "circle",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("cargo xtask bundle"), "{stderr}");
+    assert!(stderr.contains("/nonexistent/WmrTracking.fmu"), "{stderr}");
+}
+
+#[test]
+fn usage_errors_exit_with_two() {
+    let out = tuner(&["optimize", "--scenario", "ellipse"]);
+    assert_eq!(out.status.code(), Some(2));
+}
