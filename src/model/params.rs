@@ -51,30 +51,30 @@ impl ReferenceSource {
 /// Robot inertial and geometric data (MODEL.md §1).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Robot {
-    /// Mass [kg].
+    /// Mass (kg).
     pub m: f64,
-    /// Yaw inertia [kg·m²].
+    /// Yaw inertia (kg·m²).
     pub j: f64,
-    /// Half the wheel track [m].
+    /// Half the wheel track (m).
     pub l: f64,
-    /// Wheel radius [m].
+    /// Wheel radius (m).
     pub r: f64,
 }
 
 /// Velocity and torque limits (eq. 2 and problem 33).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Limits {
-    /// Outer speed limit [m/s].
+    /// Outer speed limit (m/s).
     pub v_cm1: f64,
-    /// Inner speed threshold [m/s].
+    /// Inner speed threshold (m/s).
     pub v_cm2: f64,
-    /// Outer turn-rate limit [rad/s].
+    /// Outer turn-rate limit (rad/s).
     pub w_cm1: f64,
-    /// Inner turn-rate threshold [rad/s].
+    /// Inner turn-rate threshold (rad/s).
     pub w_cm2: f64,
-    /// Torque limit of wheel 1 [N·m].
+    /// Torque limit of wheel 1 (N·m).
     pub tau1_max: f64,
-    /// Torque limit of wheel 2 [N·m].
+    /// Torque limit of wheel 2 (N·m).
     pub tau2_max: f64,
 }
 
@@ -146,34 +146,34 @@ pub struct SlidingModeGains {
 pub struct ReferenceParams {
     /// Internal profile or inputs.
     pub source: ReferenceSource,
-    /// vd at t = 0 [m/s].
+    /// vd at t = 0 (m/s).
     pub vd0: f64,
-    /// vd slope [m/s²].
+    /// vd slope (m/s²).
     pub vd1: f64,
-    /// ωd at t = 0 [rad/s].
+    /// ωd at t = 0 (rad/s).
     pub wd0: f64,
-    /// ωd slope [rad/s²].
+    /// ωd slope (rad/s²).
     pub wd1: f64,
-    /// xd(0) [m].
+    /// xd(0) (m).
     pub xd0: f64,
-    /// yd(0) [m].
+    /// yd(0) (m).
     pub yd0: f64,
-    /// θd(0) [rad].
+    /// θd(0) (rad).
     pub thetad0: f64,
 }
 
 /// The robot's state at t = 0.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct InitialState {
-    /// x(0) [m].
+    /// x(0) (m).
     pub x0: f64,
-    /// y(0) [m].
+    /// y(0) (m).
     pub y0: f64,
-    /// θ(0) [rad].
+    /// θ(0) (rad).
     pub theta0: f64,
-    /// v(0) [m/s].
+    /// v(0) (m/s).
     pub v0: f64,
-    /// ω(0) [rad/s].
+    /// ω(0) (rad/s).
     pub w0: f64,
 }
 
@@ -196,7 +196,7 @@ pub struct Params {
     pub reference: ReferenceParams,
     /// Initial state.
     pub initial: InitialState,
-    /// Fixed Euler step [s].
+    /// Fixed Euler step (s).
     pub step_size: f64,
     /// Settling band as a fraction of the initial error.
     pub settling_band: f64,

@@ -8,11 +8,11 @@ use super::params::Robot;
 /// Planar pose; the heading is measured from the y axis, as in the paper.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
-    /// x [m].
+    /// x (m).
     pub x: f64,
-    /// y [m].
+    /// y (m).
     pub y: f64,
-    /// θ [rad].
+    /// θ (rad).
     pub theta: f64,
 }
 
@@ -43,7 +43,7 @@ impl Pose {
     }
 }
 
-/// Wheel torques [N·m].
+/// Wheel torques (N·m).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Torques {
     /// Wheel 1.

@@ -8,13 +8,13 @@ use super::params::ReferenceParams;
 /// Reference velocities and their time derivatives at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceVelocity {
-    /// vd [m/s].
+    /// vd (m/s).
     pub vd: f64,
-    /// ωd [rad/s].
+    /// ωd (rad/s).
     pub wd: f64,
-    /// v̇d [m/s²].
+    /// v̇d (m/s²).
     pub vd_dot: f64,
-    /// ω̇d [rad/s²].
+    /// ω̇d (rad/s²).
     pub wd_dot: f64,
 }
 

@@ -10,11 +10,11 @@ use super::plant::Pose;
 /// `[xe, ye, θe]` with θe wrapped to (−π, π].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TrackingError {
-    /// Longitudinal error [m].
+    /// Longitudinal error (m).
     pub xe: f64,
-    /// Lateral error [m].
+    /// Lateral error (m).
     pub ye: f64,
-    /// Heading error [rad].
+    /// Heading error (rad).
     pub thetae: f64,
 }
 
