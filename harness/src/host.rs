@@ -104,6 +104,13 @@ impl Harness {
         Self { log, callbacks }
     }
 
+    /// The callbacks struct this host passes to fmi2Instantiate, for hosts that call the C
+    /// functions themselves (the fuzzer, tests of the packaged library). It lives as long as
+    /// the harness, and so must every instance made with it.
+    pub fn callbacks_ptr(&self) -> *const fmi2CallbackFunctions {
+        &*self.callbacks
+    }
+
     /// Every message so far.
     pub fn records(&self) -> Vec<Record> {
         self.log.lock().unwrap_or_else(|e| e.into_inner()).clone()
@@ -225,6 +232,28 @@ impl Instance<'_> {
         status(unsafe {
             ffi::fmi2SetDebugLogging(self.c, c_int::from(on), pointers.len(), pointers.as_ptr())
         })
+    }
+
+    /// fmi2SetDebugLogging with a chosen array: `None` passes a NULL array, a `None` entry a
+    /// NULL category pointer, and `n` may be below the array's length.
+    pub fn set_debug_logging_raw(
+        &self,
+        on: bool,
+        categories: Option<&[Option<&str>]>,
+        n: usize,
+    ) -> Status {
+        let owned: Option<Vec<Option<CString>>> = categories.map(|list| {
+            list.iter()
+                .map(|c| c.map(|c| CString::new(c).expect("no NUL")))
+                .collect()
+        });
+        let pointers: Option<Vec<*const c_char>> = owned.as_ref().map(|list| {
+            list.iter()
+                .map(|c| c.as_ref().map_or(null(), |c| c.as_ptr()))
+                .collect()
+        });
+        let array = fits(pointers.as_deref(), n);
+        status(unsafe { ffi::fmi2SetDebugLogging(self.c, c_int::from(on), n, array) })
     }
 
     pub fn setup_experiment(&self, start: f64, stop: Option<f64>) -> Status {
@@ -381,6 +410,15 @@ impl Instance<'_> {
 
     pub fn deserialize(&self, bytes: &[u8]) -> (Status, Option<State>) {
         let mut raw: fmi2FMUstate = null_mut();
+        let s = status(unsafe {
+            ffi::fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut raw)
+        });
+        (s, (!raw.is_null()).then_some(State(raw as usize)))
+    }
+
+    /// fmi2DeSerializeFMUstate into an existing state (updated in place on success).
+    pub fn deserialize_into(&self, bytes: &[u8], existing: State) -> (Status, Option<State>) {
+        let mut raw = existing.0 as fmi2FMUstate;
         let s = status(unsafe {
             ffi::fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut raw)
         });

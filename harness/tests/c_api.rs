@@ -115,10 +115,10 @@ fn communication_grid_does_not_change_the_result() {
         assert_eq!(instance.do_step(0.0, 80.0), Status::Ok);
         metrics(&instance)
     };
-    for h in [0.01, 0.05, 0.1, 0.25, 0.037] {
+    for h in [0.01f64, 0.05, 0.1, 0.25, 0.037] {
         let instance = host.instantiate("grid");
         instance.initialize(Some(80.0));
-        let n = (80.0 / h as f64).floor() as usize;
+        let n = (80.0 / h).floor() as usize;
         for i in 0..n {
             assert_eq!(instance.do_step(i as f64 * h, h), Status::Ok);
         }

@@ -574,7 +574,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     call(c, Function::GetDirectionalDerivative, |instance| {
-        instance.unsupported("fmi2GetDirectionalDerivative (providesDirectionalDerivative = false)")
+        instance.unsupported("providesDirectionalDerivative = false")
     })
 }
 
@@ -587,7 +587,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _value: *const fmi2Real,
 ) -> fmi2Status {
     call(c, Function::SetRealInputDerivatives, |instance| {
-        instance.unsupported("fmi2SetRealInputDerivatives (canInterpolateInputs = false)")
+        instance.unsupported("canInterpolateInputs = false")
     })
 }
 
@@ -600,7 +600,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _value: *mut fmi2Real,
 ) -> fmi2Status {
     call(c, Function::GetRealOutputDerivatives, |instance| {
-        instance.unsupported("fmi2GetRealOutputDerivatives (maxOutputDerivativeOrder = 0)")
+        instance.unsupported("maxOutputDerivativeOrder = 0")
     })
 }
 
@@ -619,7 +619,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     call(c, Function::CancelStep, |instance| {
-        instance.unsupported("fmi2CancelStep (canRunAsynchronuously = false)")
+        instance.unsupported("canRunAsynchronuously = false")
     })
 }
 

@@ -17,8 +17,9 @@ use crate::model::reference::ReferenceVelocity;
 use crate::model::simulation::Simulation;
 use crate::model::Summary;
 
-/// Largest relative-band buffer reserved up front (samples), whatever the stop time says.
-const MAX_RESERVED_SAMPLES: f64 = 1e7;
+/// Largest relative-band buffer reserved up front (samples): a longer run grows it instead of
+/// reserving memory it may never use.
+const MAX_RESERVED_SAMPLES: f64 = 1e5;
 
 /// Everything an FMU state captures (fmi2GetFMUstate) and serialises.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -258,6 +259,8 @@ impl Instance {
 
     /// fmi2ExitInitializationMode: validates every parameter and computes the first sample.
     pub fn exit_initialization_mode(&mut self) -> FmiResult {
+        // Built afresh, so a preview restored from an FMU state cannot carry over.
+        self.model.simulation = None;
         self.simulation()?;
         self.model.communication_time = self.model.start_time;
         self.model.last_successful_time = self.model.start_time;
@@ -519,6 +522,11 @@ impl Instance {
             ));
         }
         let target = current + step;
+        if target - current < 0.5 * step {
+            return error(format!(
+                "communicationStepSize = {step} is lost to rounding at t = {current}: the time cannot advance"
+            ));
+        }
         if let Some(stop) = self.model.stop_time {
             if target > stop + 1e-9 * stop.abs().max(1.0) {
                 return error(format!(
@@ -526,7 +534,16 @@ impl Instance {
                 ));
             }
         }
-        let outcome = self.simulation()?.advance_to(target);
+        let simulation = self.simulation()?;
+        let ahead = target - simulation.time();
+        let dt = simulation.params().step_size;
+        if ahead > step + dt * (1.0 + 1e-3) {
+            return error(format!(
+                "internal inconsistency: the run stands at t = {} but the communication time is {current}",
+                simulation.time()
+            ));
+        }
+        let outcome = simulation.advance_to(target);
         match outcome {
             Ok(()) => {
                 self.model.communication_time = target;

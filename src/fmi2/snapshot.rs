@@ -139,5 +139,19 @@ fn check(state: &ModelState) -> Result<(), DecodeError> {
     if !state.communication_time.is_finite() || !state.start_time.is_finite() {
         return inconsistent("the time is not finite".to_owned());
     }
+    // Only a StepComplete state can step: its run must stand within one step before the
+    // communication time, or fmi2DoStep would have to make up the difference.
+    if let (MachineState::StepComplete, Some(simulation)) = (state.machine, &state.simulation) {
+        let dt = simulation.params().step_size;
+        let tolerance = 1e-6 * dt + 1e-12 * state.communication_time.abs();
+        let lag = state.communication_time - simulation.time();
+        if !(-tolerance..dt + tolerance).contains(&lag) {
+            return inconsistent(format!(
+                "the run stands at t = {} but the communication time is {}",
+                simulation.time(),
+                state.communication_time
+            ));
+        }
+    }
     Ok(())
 }

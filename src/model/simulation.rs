@@ -18,7 +18,9 @@ const DIVERGENCE_BOUND: f64 = 1e12;
 
 /// Why a run stopped.
 #[derive(Clone, Debug, PartialEq, Error, Serialize, Deserialize)]
-#[error("the run diverged after t = {time}: {quantity} = {value:.6e} is not finite or exceeds 1e12")]
+#[error(
+    "the run diverged after t = {time}: {quantity} = {value:.6e} is not finite or exceeds 1e12"
+)]
 pub struct Divergence {
     /// Time of the last good sample.
     pub time: f64,
@@ -248,9 +250,10 @@ impl Simulation {
     /// Steps while the next sample lies at or before `target` (with a tolerance of a
     /// millionth of a step), so communication points off the grid hold the last sample.
     pub fn advance_to(&mut self, target: f64) -> Result<(), Divergence> {
-        let dt = self.params.step_size;
-        let tolerance = 1e-6 * dt;
-        while self.start_time + (self.index + 1) as f64 * dt <= target + tolerance {
+        // The last index is computed once: a loop on `start + (j+1)·dt <= target` would never
+        // end where adding dt no longer changes a huge start time.
+        let last = ((target - self.start_time) / self.params.step_size + 1e-6).floor();
+        while (self.index as f64) < last {
             self.step()?;
         }
         Ok(())

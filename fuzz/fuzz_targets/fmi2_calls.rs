@@ -1,0 +1,1317 @@
+//! libFuzzer target `fmi2_calls`: the input bytes are a program of FMI 2.0 calls against the
+//! exported C API, with up to four instances alive at once: instantiation with right and
+//! wrong arguments, the whole lifecycle, getters and setters with random value references,
+//! values (NaN, infinities, subnormals), lengths and NULL arrays, steps at random points,
+//! FMU states (get, set, free, serialize, deserialize, with corrupted and forged bytes),
+//! status queries, debug logging with random categories, unsupported and Model Exchange
+//! functions, and NULL components.
+//!
+//! Oracles (each a panic, which libFuzzer reports as a crash):
+//! - every status is an `fmi2Status` (0..=4); fmi2Pending never (steps are synchronous),
+//!   fmi2Discard only from fmi2DoStep, fmi2Fatal never (this FMU returns it only after it
+//!   caught a panic, i.e. after a bug);
+//! - fmi2Instantiate returns non-NULL exactly for valid arguments, and that pointer works;
+//! - a NULL array with a non-zero length, a NULL component or out-pointer is fmi2Error;
+//! - after any fmi2Error the instance is in state Error until fmi2Reset or fmi2SetFMUstate;
+//! - a successful getter writes every element (a sentinel never survives), Booleans are 0/1;
+//! - every state serialises, its bytes deserialise into any instance and re-serialise to the
+//!   same bytes; a truncation, extension or single burst (<= 32 bits) in them is rejected,
+//!   and bytes whose checksum does not match are never accepted;
+//! - every message reaches the host's printf-style logger in a declared category;
+//! - AddressSanitizer and LeakSanitizer: no invalid access, no leak once all is freed.
+//!
+//! Only lengths that match real buffers are passed (or NULL with a length), so the FMU is
+//! never blamed for the host's undefined behaviour.
+//!
+#![no_main]
+
+use std::ffi::{c_char, c_int, CString};
+use std::ptr::{null, null_mut};
+use std::sync::OnceLock;
+
+use libfuzzer_sys::fuzz_target;
+use wmr_fmi_harness::Harness;
+use wmr_tracking::fmi2::ffi::{self, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate};
+use wmr_tracking::fmi2::logging::CATEGORIES;
+use wmr_tracking::fmi2::variables::{Var, VARIABLES};
+
+const OK: c_int = 0;
+const DISCARD: c_int = 2;
+const ERROR: c_int = 3;
+const FATAL: c_int = 4;
+
+const SLOTS: usize = 4;
+/// Simulated seconds one input may request in total, so that no input runs for long.
+const TIME_BUDGET: f64 = 100.0;
+/// The smallest internal step size the fuzzer sets (smaller ones only slow it down).
+const MIN_STEP_SIZE: f64 = 1e-3;
+/// Serialised states kept for later deserialisation.
+const POOL: usize = 8;
+/// Layout of a serialised state (snapshot.rs): magic, version, GUID, length, CRC-32, payload.
+const LENGTH_AT: usize = 4 + 4 + 38;
+const CRC_AT: usize = LENGTH_AT + 4;
+const HEADER_LEN: usize = CRC_AT + 4;
+
+/// Whether to print every call and its status (FMI2_FUZZ_TRACE=1), to read a reproducer.
+fn tracing() -> bool {
+    static TRACE: OnceLock<bool> = OnceLock::new();
+    *TRACE.get_or_init(|| std::env::var_os("FMI2_FUZZ_TRACE").is_some())
+}
+
+/// The input, read front to back; zeros once it runs out.
+struct Bytes<'a>(&'a [u8]);
+
+impl<'a> Bytes<'a> {
+    fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    fn u8(&mut self) -> u8 {
+        match self.0.split_first() {
+            Some((b, rest)) => {
+                self.0 = rest;
+                *b
+            }
+            None => 0,
+        }
+    }
+
+    fn u16(&mut self) -> u16 {
+        u16::from_le_bytes([self.u8(), self.u8()])
+    }
+
+    fn u32(&mut self) -> u32 {
+        u32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
+    }
+
+    fn u64(&mut self) -> u64 {
+        u64::from(self.u32()) | (u64::from(self.u32()) << 32)
+    }
+
+    fn bool(&mut self) -> bool {
+        self.u8() & 1 == 1
+    }
+
+    fn take(&mut self, n: usize) -> &'a [u8] {
+        let (head, rest) = self.0.split_at(n.min(self.0.len()));
+        self.0 = rest;
+        head
+    }
+
+    /// A Real: mostly plausible magnitudes, often a special value, sometimes any bit pattern.
+    fn real(&mut self) -> f64 {
+        match self.u8() % 16 {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => f64::NEG_INFINITY,
+            3 => 0.0,
+            4 => -0.0,
+            5 => f64::MAX,
+            6 => f64::MIN_POSITIVE,
+            7 => 5e-324,
+            8 => f64::from_bits(self.u64()),
+            9 => -f64::from(self.u16()) / 100.0,
+            _ => f64::from(self.u16()) / 1000.0,
+        }
+    }
+
+    /// A value reference: 0, every variable, a few past the end, or any u32.
+    fn vr(&mut self) -> u32 {
+        match self.u8() {
+            255 => self.u32(),
+            b => u32::from(b) % (VARIABLES.len() as u32 + 3),
+        }
+    }
+}
+
+/// Checks a status against what any call may return; `Discard` only where allowed.
+fn legal(function: &str, raw: c_int, may_discard: bool) -> c_int {
+    assert!(
+        (0..=4).contains(&raw),
+        "{function} returned {raw}: not an fmi2Status, or fmi2Pending (5) from a synchronous FMU"
+    );
+    assert_ne!(
+        raw, FATAL,
+        "{function} returned fmi2Fatal: the FMU caught a panic"
+    );
+    if !may_discard {
+        assert_ne!(raw, DISCARD, "{function} returned fmi2Discard");
+    }
+    raw
+}
+
+fn check(function: &str, raw: c_int) -> c_int {
+    legal(function, raw, false)
+}
+
+/// A call that must fail whatever the instance's state.
+fn must_fail(function: &str, raw: c_int) {
+    assert_eq!(check(function, raw), ERROR, "{function} must be fmi2Error");
+}
+
+/// An FMU state the fuzzer holds, and what it knows of it.
+#[derive(Clone, Copy)]
+struct Saved {
+    handle: usize,
+    /// The communication point it holds, when known.
+    time: Option<f64>,
+    /// Whether it is in state Error, when known.
+    poisoned: Option<bool>,
+    /// Decoded from bytes with a fixed-up checksum.
+    forged: bool,
+}
+
+/// Serialised bytes and what they hold.
+struct Blob {
+    bytes: Vec<u8>,
+    meta: Meta,
+}
+
+/// What the fuzzer knows of a state: (time, poisoned, forged).
+type Meta = (Option<f64>, Option<bool>, bool);
+
+/// A live instance and the fuzzer's shadow of it.
+struct Live {
+    c: fmi2Component,
+    time: Option<f64>,
+    poisoned: Option<bool>,
+    states: Vec<Saved>,
+    /// Holds a forged state (re-sealed bytes, which may describe an impossible state).
+    forged: bool,
+}
+
+impl Live {
+    fn result(&mut self, raw: c_int) -> c_int {
+        if raw == ERROR {
+            self.poisoned = Some(true);
+        }
+        raw
+    }
+
+    /// Calls that the Error state forbids must fail there.
+    fn forbidden_when_poisoned(&self, function: &str, raw: c_int) {
+        if self.poisoned == Some(true) {
+            assert_eq!(raw, ERROR, "{function} must be fmi2Error in state Error");
+        }
+    }
+}
+
+struct Fuzz<'a> {
+    input: Bytes<'a>,
+    logger: &'a Harness,
+    silent: &'a Harness,
+    slots: [Option<Live>; SLOTS],
+    pool: Vec<Blob>,
+    budget: f64,
+}
+
+fn c_string(bytes: &[u8]) -> CString {
+    CString::new(
+        bytes
+            .iter()
+            .copied()
+            .filter(|b| *b != 0)
+            .collect::<Vec<u8>>(),
+    )
+    .expect("NULs removed")
+}
+
+impl Fuzz<'_> {
+    /// A slot index, or None for a NULL component.
+    fn pick(&mut self) -> Option<usize> {
+        let i = usize::from(self.input.u8() % (SLOTS as u8 + 1));
+        (i < SLOTS).then_some(i)
+    }
+
+    /// The component of a slot: NULL when the slot is empty or for `None`.
+    fn component(&self, slot: Option<usize>) -> fmi2Component {
+        slot.and_then(|i| self.slots[i].as_ref())
+            .map_or(null_mut(), |l| l.c)
+    }
+
+    /// Records the result of a call on `slot`; a NULL component must give fmi2Error.
+    fn done(&mut self, slot: Option<usize>, function: &str, raw: c_int) -> c_int {
+        if tracing() {
+            eprintln!("{function} on slot {slot:?} -> {raw}");
+        }
+        let raw = legal(function, raw, function == "fmi2DoStep");
+        match slot.and_then(|i| self.slots[i].as_mut()) {
+            Some(live) => live.result(raw),
+            None => {
+                assert_eq!(raw, ERROR, "{function} with a NULL component");
+                raw
+            }
+        }
+    }
+
+    fn live(&mut self, slot: Option<usize>) -> Option<&mut Live> {
+        slot.and_then(|i| self.slots[i].as_mut())
+    }
+
+    fn run(&mut self) {
+        while !self.input.is_empty() {
+            match self.input.u8() % 24 {
+                0 => self.instantiate(),
+                1 => self.free_instance(),
+                2 => self.setup_experiment(),
+                3..=5 => self.lifecycle(),
+                6 => self.get_real(),
+                7 => self.set_real(),
+                8 => self.get_integer(),
+                9 => self.set_integer(),
+                10 => self.get_boolean(),
+                11 => self.set_boolean(),
+                12 => self.strings(),
+                13 | 14 => self.do_step(),
+                15 => self.get_state(),
+                16 => self.set_state(),
+                17 => self.free_state(),
+                18 => self.serialize(),
+                19 => self.deserialize(),
+                20 => self.status_query(),
+                21 => self.debug_logging(),
+                22 => self.unsupported(),
+                _ => self.forged(),
+            }
+        }
+        for i in 0..SLOTS {
+            self.free_slot(i);
+        }
+        for record in self.logger.records() {
+            assert!(
+                CATEGORIES.contains(&record.category.as_str()),
+                "a message in undeclared category {record:?}"
+            );
+            assert!((0..=4).contains(&record.status), "{record:?}");
+        }
+    }
+
+    fn free_slot(&mut self, i: usize) {
+        if let Some(live) = self.slots[i].take() {
+            // SAFETY: a live component this target got from fmi2Instantiate, freed once.
+            unsafe { ffi::fmi2FreeInstance(live.c) };
+        }
+    }
+
+    fn instantiate(&mut self) {
+        let slot = usize::from(self.input.u8()) % SLOTS;
+        self.free_slot(slot);
+        let name: Option<CString> = match self.input.u8() % 6 {
+            0 => Some(c_string(b"robot")),
+            1 => Some(c_string("robot %n%s%x 100% ünïcødé".as_bytes())),
+            2 => Some(c_string(b"")),
+            3 => None,
+            4 => {
+                let n = usize::from(self.input.u8() % 24);
+                Some(c_string(self.input.take(n)))
+            }
+            _ => Some(c_string(&[b'%'; 300])),
+        };
+        let fmu_type = match self.input.u8() % 4 {
+            0 | 1 => 1,
+            2 => 0,
+            _ => self.input.u32() as c_int,
+        };
+        let guid: Option<CString> = match self.input.u8() % 4 {
+            0 | 1 => Some(c_string(wmr_tracking::GUID.as_bytes())),
+            2 => Some(c_string(b"{00000000-0000-0000-0000-000000000000}%s")),
+            _ => None,
+        };
+        let callbacks: *const fmi2CallbackFunctions = match self.input.u8() % 3 {
+            0 => self.logger.callbacks_ptr(),
+            1 => self.silent.callbacks_ptr(),
+            _ => null(),
+        };
+        let logging_on = c_int::from(self.input.bool());
+        let valid = name.as_ref().is_some_and(|n| !n.as_bytes().is_empty())
+            && fmu_type == 1
+            && guid.as_deref() == Some(c_string(wmr_tracking::GUID.as_bytes()).as_c_str())
+            && !callbacks.is_null();
+        // SAFETY: every pointer is NULL or a live NUL-terminated string / callbacks struct
+        // that outlives the instance (the harnesses outlive every slot).
+        let c = unsafe {
+            if tracing() {
+                eprintln!("fmi2Instantiate({name:?}, {fmu_type}, {guid:?}) into slot {slot}");
+            }
+            ffi::fmi2Instantiate(
+                name.as_ref().map_or(null(), |n| n.as_ptr()),
+                fmu_type,
+                guid.as_ref().map_or(null(), |g| g.as_ptr()),
+                c"file:///nonexistent".as_ptr(),
+                callbacks,
+                0,
+                logging_on,
+            )
+        };
+        assert_eq!(
+            !c.is_null(),
+            valid,
+            "fmi2Instantiate returned {c:?} for name {name:?}, type {fmu_type}, GUID {guid:?}, \
+             callbacks {callbacks:?}"
+        );
+        if c.is_null() {
+            return;
+        }
+        // A usable instance: an empty fmi2SetReal is allowed right after instantiation.
+        // SAFETY: a fresh component; NULL arrays with length 0.
+        let raw = unsafe { ffi::fmi2SetReal(c, null(), 0, null()) };
+        assert_eq!(check("fmi2SetReal", raw), OK, "a fresh instance works");
+        self.slots[slot] = Some(Live {
+            c,
+            time: Some(0.0),
+            poisoned: Some(false),
+            states: Vec::new(),
+            forged: false,
+        });
+    }
+
+    fn free_instance(&mut self) {
+        match self.pick() {
+            Some(i) => self.free_slot(i),
+            // SAFETY: NULL is a no-op by contract.
+            None => unsafe { ffi::fmi2FreeInstance(null_mut()) },
+        }
+    }
+
+    fn setup_experiment(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let tolerance_defined = c_int::from(self.input.bool());
+        let tolerance = self.input.real();
+        #[allow(unused_mut)]
+        let start = self.input.real();
+        let stop_defined = self.input.bool();
+        let stop = match self.input.u8() % 3 {
+            0 => self.input.real(),
+            _ => start + f64::from(self.input.u16()) / 100.0,
+        };
+        // SAFETY: a live or NULL component; no pointers.
+        let raw = unsafe {
+            ffi::fmi2SetupExperiment(
+                c,
+                tolerance_defined,
+                tolerance,
+                start,
+                c_int::from(stop_defined),
+                stop,
+            )
+        };
+        let raw = self.done(slot, "fmi2SetupExperiment", raw);
+        if let Some(live) = self.live(slot) {
+            live.forbidden_when_poisoned("fmi2SetupExperiment", raw);
+            if raw == OK {
+                live.time = Some(start);
+            }
+        }
+    }
+
+    fn lifecycle(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let which = self.input.u8() % 4;
+        // SAFETY: a live or NULL component; no pointers.
+        let (function, raw) = unsafe {
+            match which {
+                0 => (
+                    "fmi2EnterInitializationMode",
+                    ffi::fmi2EnterInitializationMode(c),
+                ),
+                1 => (
+                    "fmi2ExitInitializationMode",
+                    ffi::fmi2ExitInitializationMode(c),
+                ),
+                2 => ("fmi2Terminate", ffi::fmi2Terminate(c)),
+                _ => ("fmi2Reset", ffi::fmi2Reset(c)),
+            }
+        };
+        let raw = self.done(slot, function, raw);
+        if let Some(live) = self.live(slot) {
+            if which == 3 {
+                assert_eq!(raw, OK, "fmi2Reset is allowed in every state but Fatal");
+                live.poisoned = Some(false);
+                live.forged = false;
+                live.time = Some(0.0);
+            } else {
+                live.forbidden_when_poisoned(function, raw);
+            }
+        }
+    }
+
+    /// A value-reference array of a random length, or NULL (possibly with a length).
+    fn vrs(&mut self) -> (Option<Vec<u32>>, usize) {
+        let n = usize::from(self.input.u8() % 6);
+        let vrs: Vec<u32> = (0..n).map(|_| self.input.vr()).collect();
+        match self.input.u8() % 8 {
+            0 => (None, n),
+            1 => (None, 0),
+            _ => (Some(vrs), n),
+        }
+    }
+
+    /// NULL or the array; a NULL with a non-zero length must fail.
+    fn null_with_length(&self, arrays: &[bool], n: usize) -> bool {
+        n > 0 && arrays.iter().any(|present| !present)
+    }
+
+    fn get_real(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (vrs, n) = self.vrs();
+        let with_values = !self.input.is_empty() && !self.input.u8().is_multiple_of(8);
+        const SENTINEL: u64 = 0x7ff4_dead_beef_0001;
+        let mut values = vec![f64::from_bits(SENTINEL); n];
+        // SAFETY: every non-NULL array holds `n` elements.
+        let raw = unsafe {
+            ffi::fmi2GetReal(
+                c,
+                vrs.as_ref().map_or(null(), |v| v.as_ptr()),
+                n,
+                if with_values {
+                    values.as_mut_ptr()
+                } else {
+                    null_mut()
+                },
+            )
+        };
+        let raw = self.done(slot, "fmi2GetReal", raw);
+        if self.null_with_length(&[vrs.is_some(), with_values], n) {
+            assert_eq!(raw, ERROR, "fmi2GetReal with a NULL array of length {n}");
+        }
+        if raw == OK && with_values {
+            assert!(
+                values.iter().all(|v| v.to_bits() != SENTINEL),
+                "fmi2GetReal returned OK without writing every value"
+            );
+        }
+    }
+
+    fn set_real(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (vrs, n) = self.vrs();
+        let with_values = !self.input.u8().is_multiple_of(8);
+        let mut values: Vec<f64> = (0..n).map(|_| self.input.real()).collect();
+        // Tiny internal steps only make the fuzzer slow (many steps per call).
+        if let Some(vrs) = &vrs {
+            for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                if *vr == Var::StepSize as u32 && *value > 0.0 && *value < MIN_STEP_SIZE {
+                    *value = MIN_STEP_SIZE;
+                }
+            }
+        }
+        // SAFETY: every non-NULL array holds `n` elements.
+        let raw = unsafe {
+            ffi::fmi2SetReal(
+                c,
+                vrs.as_ref().map_or(null(), |v| v.as_ptr()),
+                n,
+                if with_values { values.as_ptr() } else { null() },
+            )
+        };
+        let raw = self.done(slot, "fmi2SetReal", raw);
+        if self.null_with_length(&[vrs.is_some(), with_values], n) {
+            assert_eq!(raw, ERROR, "fmi2SetReal with a NULL array of length {n}");
+        }
+        if values.iter().any(|v| !v.is_finite()) {
+            assert_eq!(raw, ERROR, "fmi2SetReal of a non-finite value");
+        }
+        if let Some(live) = self.live(slot) {
+            live.forbidden_when_poisoned("fmi2SetReal", raw);
+        }
+    }
+
+    fn get_integer(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (vrs, n) = self.vrs();
+        let with_values = !self.input.u8().is_multiple_of(8);
+        const SENTINEL: i32 = i32::MIN + 7;
+        let mut values = vec![SENTINEL; n];
+        // SAFETY: every non-NULL array holds `n` elements.
+        let raw = unsafe {
+            ffi::fmi2GetInteger(
+                c,
+                vrs.as_ref().map_or(null(), |v| v.as_ptr()),
+                n,
+                if with_values {
+                    values.as_mut_ptr()
+                } else {
+                    null_mut()
+                },
+            )
+        };
+        let raw = self.done(slot, "fmi2GetInteger", raw);
+        if self.null_with_length(&[vrs.is_some(), with_values], n) {
+            assert_eq!(raw, ERROR, "fmi2GetInteger with a NULL array of length {n}");
+        }
+        if raw == OK && with_values {
+            assert!(values.iter().all(|v| *v != SENTINEL), "unwritten Integer");
+        }
+    }
+
+    fn set_integer(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (vrs, n) = self.vrs();
+        let with_values = !self.input.u8().is_multiple_of(8);
+        let values: Vec<i32> = (0..n)
+            .map(|_| match self.input.u8() % 4 {
+                0 => self.input.u32() as i32,
+                _ => i32::from(self.input.u8() % 5),
+            })
+            .collect();
+        // SAFETY: every non-NULL array holds `n` elements.
+        let raw = unsafe {
+            ffi::fmi2SetInteger(
+                c,
+                vrs.as_ref().map_or(null(), |v| v.as_ptr()),
+                n,
+                if with_values { values.as_ptr() } else { null() },
+            )
+        };
+        let raw = self.done(slot, "fmi2SetInteger", raw);
+        if self.null_with_length(&[vrs.is_some(), with_values], n) {
+            assert_eq!(raw, ERROR, "fmi2SetInteger with a NULL array of length {n}");
+        }
+        if let Some(live) = self.live(slot) {
+            live.forbidden_when_poisoned("fmi2SetInteger", raw);
+        }
+    }
+
+    fn get_boolean(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (vrs, n) = self.vrs();
+        let with_values = !self.input.u8().is_multiple_of(8);
+        let mut values = vec![-7; n];
+        // SAFETY: every non-NULL array holds `n` elements.
+        let raw = unsafe {
+            ffi::fmi2GetBoolean(
+                c,
+                vrs.as_ref().map_or(null(), |v| v.as_ptr()),
+                n,
+                if with_values {
+                    values.as_mut_ptr()
+                } else {
+                    null_mut()
+                },
+            )
+        };
+        let raw = self.done(slot, "fmi2GetBoolean", raw);
+        if self.null_with_length(&[vrs.is_some(), with_values], n) {
+            assert_eq!(raw, ERROR, "fmi2GetBoolean with a NULL array of length {n}");
+        }
+        if raw == OK && with_values {
+            assert!(
+                values.iter().all(|v| *v == 0 || *v == 1),
+                "fmi2GetBoolean wrote {values:?}: not fmi2False/fmi2True"
+            );
+        }
+    }
+
+    fn set_boolean(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (vrs, n) = self.vrs();
+        let with_values = !self.input.u8().is_multiple_of(8);
+        let values: Vec<c_int> = (0..n).map(|_| c_int::from(self.input.u8()) - 1).collect();
+        // SAFETY: every non-NULL array holds `n` elements.
+        let raw = unsafe {
+            ffi::fmi2SetBoolean(
+                c,
+                vrs.as_ref().map_or(null(), |v| v.as_ptr()),
+                n,
+                if with_values { values.as_ptr() } else { null() },
+            )
+        };
+        let raw = self.done(slot, "fmi2SetBoolean", raw);
+        if self.null_with_length(&[vrs.is_some(), with_values], n) {
+            assert_eq!(raw, ERROR, "fmi2SetBoolean with a NULL array of length {n}");
+        }
+        if let Some(live) = self.live(slot) {
+            live.forbidden_when_poisoned("fmi2SetBoolean", raw);
+        }
+    }
+
+    /// fmi2GetString / fmi2SetString: there are no String variables, so any non-empty call fails.
+    fn strings(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (vrs, n) = self.vrs();
+        let with_values = !self.input.u8().is_multiple_of(8);
+        let set = self.input.bool();
+        let mut values: Vec<*const c_char> = vec![c"%s%n".as_ptr(); n];
+        let vr_ptr = vrs.as_ref().map_or(null(), |v| v.as_ptr());
+        // SAFETY: every non-NULL array holds `n` elements, every string is NUL-terminated.
+        let (function, raw) = unsafe {
+            if set {
+                let v = if with_values { values.as_ptr() } else { null() };
+                ("fmi2SetString", ffi::fmi2SetString(c, vr_ptr, n, v))
+            } else {
+                let v = if with_values {
+                    values.as_mut_ptr()
+                } else {
+                    null_mut()
+                };
+                ("fmi2GetString", ffi::fmi2GetString(c, vr_ptr, n, v))
+            }
+        };
+        let raw = self.done(slot, function, raw);
+        if n > 0 {
+            assert_eq!(
+                raw, ERROR,
+                "{function} of {n} values: this FMU has no Strings"
+            );
+        }
+    }
+
+    fn do_step(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let mut known = self.live(slot).and_then(|l| l.time);
+        // A forged or restored state of unknown time: ask for it (this may fail, and then
+        // the step fails too, as the instance cannot be in StepComplete).
+        if known.is_none() && !c.is_null() && self.input.bool() {
+            let mut t = f64::NAN;
+            // SAFETY: a live component and a writable out-pointer.
+            let raw = unsafe { ffi::fmi2GetRealStatus(c, 2, &mut t) };
+            if self.done(slot, "fmi2GetRealStatus", raw) == OK {
+                known = Some(t);
+            }
+        }
+        let now = known.unwrap_or(0.0);
+        let current = match self.input.u8() % 8 {
+            0 => self.input.real(),
+            1 => now + 1e-12,
+            _ => now,
+        };
+        let mut h = match self.input.u8() % 8 {
+            0 => self.input.real(),
+            1 => 0.1,
+            2 => 1.0,
+            3 => f64::from(self.input.u16()) / 1000.0,
+            4 => -0.01,
+            _ => 0.01,
+        };
+        if h.is_finite() && h > 0.0 {
+            h = h.min(self.budget.max(MIN_STEP_SIZE));
+            self.budget -= h;
+        }
+        let stop_marker = self.input.bool();
+        // SAFETY: a live or NULL component; no pointers.
+        let raw = unsafe { ffi::fmi2DoStep(c, current, h, c_int::from(stop_marker)) };
+        let raw = self.done(slot, "fmi2DoStep", raw);
+        if let Some(live) = self.live(slot) {
+            live.forbidden_when_poisoned("fmi2DoStep", raw);
+            if raw == OK {
+                live.time = Some(current + h);
+            }
+        }
+        if !h.is_finite() || h <= 0.0 || !current.is_finite() {
+            assert_eq!(raw, ERROR, "fmi2DoStep({current}, {h})");
+        }
+    }
+
+    /// One of this instance's states, another instance's, a freed or made-up one, or NULL.
+    fn handle(&mut self, slot: Option<usize>) -> (usize, Option<Saved>) {
+        let choice = self.input.u8();
+        let own: Vec<Saved> = self
+            .live(slot)
+            .map(|l| l.states.clone())
+            .unwrap_or_default();
+        match choice % 8 {
+            0 => (0, None),
+            1 => {
+                // Another slot's state: foreign here.
+                let other = usize::from(self.input.u8()) % SLOTS;
+                let foreign = self.slots[other]
+                    .as_ref()
+                    .filter(|_| Some(other) != slot)
+                    .and_then(|l| l.states.first())
+                    .map(|s| s.handle);
+                (foreign.unwrap_or(1), None)
+            }
+            2 => {
+                let h = self.input.u64() as usize;
+                let own = own.iter().find(|s| s.handle == h).copied();
+                (h, own)
+            }
+            _ if own.is_empty() => (0, None),
+            _ => {
+                let s = own[usize::from(choice) % own.len()];
+                (s.handle, Some(s))
+            }
+        }
+    }
+
+    fn get_state(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (existing, own) = match self.input.u8() % 4 {
+            0 => self.handle(slot),
+            _ => (0, None),
+        };
+        let null_out = self.input.u8().is_multiple_of(16);
+        let mut raw_state = existing as fmi2FMUstate;
+        // SAFETY: a live or NULL component; the out-pointer is NULL or a local.
+        let raw =
+            unsafe { ffi::fmi2GetFMUstate(c, if null_out { null_mut() } else { &mut raw_state }) };
+        let raw = self.done(slot, "fmi2GetFMUstate", raw);
+        let Some(live) = self.live(slot) else { return };
+        if null_out {
+            assert_eq!(raw, ERROR, "fmi2GetFMUstate(NULL)");
+            return;
+        }
+        if existing == 0 || own.is_some() {
+            assert_eq!(
+                raw, OK,
+                "fmi2GetFMUstate is allowed in every state but Fatal"
+            );
+        }
+        if raw != OK {
+            return;
+        }
+        let handle = raw_state as usize;
+        assert_ne!(handle, 0, "fmi2GetFMUstate gave OK and a NULL state");
+        let saved = Saved {
+            handle,
+            time: live.time,
+            poisoned: live.poisoned,
+            forged: live.forged,
+        };
+        match own {
+            Some(_) => {
+                assert_eq!(handle, existing, "an update in place keeps the handle");
+                let s = live
+                    .states
+                    .iter_mut()
+                    .find(|s| s.handle == handle)
+                    .expect("own state");
+                *s = saved;
+            }
+            None => live.states.push(saved),
+        }
+    }
+
+    fn set_state(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (handle, own) = self.handle(slot);
+        // SAFETY: a live or NULL component; the state is only looked up, never dereferenced.
+        let raw = unsafe { ffi::fmi2SetFMUstate(c, handle as fmi2FMUstate) };
+        let raw = self.done(slot, "fmi2SetFMUstate", raw);
+        let Some(live) = self.live(slot) else { return };
+        match own {
+            Some(saved) => {
+                assert_eq!(raw, OK, "fmi2SetFMUstate of an own state");
+                live.time = saved.time;
+                live.poisoned = saved.poisoned;
+                live.forged = saved.forged;
+            }
+            None => assert_eq!(raw, ERROR, "fmi2SetFMUstate of a foreign or NULL state"),
+        }
+    }
+
+    fn free_state(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (handle, own) = self.handle(slot);
+        let null_pointer = self.input.u8().is_multiple_of(16);
+        let mut raw_state = handle as fmi2FMUstate;
+        // SAFETY: a live or NULL component; the pointer is NULL or a local.
+        let raw = unsafe {
+            ffi::fmi2FreeFMUstate(
+                c,
+                if null_pointer {
+                    null_mut()
+                } else {
+                    &mut raw_state
+                },
+            )
+        };
+        let raw = self.done(slot, "fmi2FreeFMUstate", raw);
+        let Some(live) = self.live(slot) else { return };
+        if null_pointer {
+            assert_eq!(raw, ERROR, "fmi2FreeFMUstate(NULL)");
+        } else if handle == 0 {
+            assert_eq!(raw, OK, "freeing a NULL state is a no-op");
+        } else if own.is_some() {
+            assert_eq!(raw, OK, "fmi2FreeFMUstate of an own state");
+            assert!(raw_state.is_null(), "a freed state's slot is set to NULL");
+            live.states.retain(|s| s.handle != handle);
+        } else {
+            assert_eq!(raw, ERROR, "fmi2FreeFMUstate of a foreign state");
+        }
+    }
+
+    fn serialize(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (handle, own) = self.handle(slot);
+        let null_size = self.input.u8().is_multiple_of(16);
+        let mut size = usize::MAX;
+        // SAFETY: a live or NULL component; the out-pointer is NULL or a local.
+        let raw = unsafe {
+            ffi::fmi2SerializedFMUstateSize(
+                c,
+                handle as fmi2FMUstate,
+                if null_size { null_mut() } else { &mut size },
+            )
+        };
+        let raw = self.done(slot, "fmi2SerializedFMUstateSize", raw);
+        if c.is_null() {
+            return;
+        }
+        if null_size {
+            assert_eq!(raw, ERROR, "fmi2SerializedFMUstateSize(NULL size)");
+            return;
+        }
+        match own {
+            Some(_) => assert_eq!(raw, OK, "the size of an own state"),
+            None => assert_eq!(raw, ERROR, "the size of a foreign state"),
+        }
+        let exact = raw == OK;
+        let size = if exact {
+            size
+        } else {
+            usize::from(self.input.u8())
+        };
+        let variant = self.input.u8() % 8;
+        let length = match variant {
+            0 => size + 1,
+            1 => size.saturating_sub(1),
+            _ => size,
+        };
+        let mut buffer = vec![0u8; length];
+        let null_buffer = variant == 2 && length > 0;
+        // SAFETY: the buffer holds `length` bytes, or is NULL.
+        let raw = unsafe {
+            ffi::fmi2SerializeFMUstate(
+                c,
+                handle as fmi2FMUstate,
+                if null_buffer {
+                    null_mut()
+                } else {
+                    buffer.as_mut_ptr().cast()
+                },
+                length,
+            )
+        };
+        let raw = self.done(slot, "fmi2SerializeFMUstate", raw);
+        if !exact || null_buffer || length != size {
+            assert_eq!(raw, ERROR, "fmi2SerializeFMUstate into a wrong buffer");
+            return;
+        }
+        assert_eq!(raw, OK, "fmi2SerializeFMUstate of an own state");
+        let saved = own.expect("exact size means own");
+        if self.pool.len() == POOL {
+            self.pool.remove(0);
+        }
+        self.pool.push(Blob {
+            bytes: buffer,
+            meta: (saved.time, saved.poisoned, saved.forged),
+        });
+    }
+
+    /// Deserialises `bytes` into `slot`, as a new state or over an own one: the status, the
+    /// state on success, and whether every other argument was valid.
+    fn deserialize_bytes(
+        &mut self,
+        slot: Option<usize>,
+        bytes: Option<&[u8]>,
+        n: usize,
+        meta: Meta,
+    ) -> (c_int, Option<usize>, bool) {
+        let c = self.component(slot);
+        let (existing, own) = match self.input.u8() % 4 {
+            0 => self.handle(slot),
+            _ => (0, None),
+        };
+        let null_out = self.input.u8().is_multiple_of(16);
+        let mut raw_state = existing as fmi2FMUstate;
+        // SAFETY: `bytes` holds `n` bytes or is NULL; the out-pointer is NULL or a local.
+        let raw = unsafe {
+            ffi::fmi2DeSerializeFMUstate(
+                c,
+                bytes.map_or(null(), |b| b.as_ptr().cast()),
+                n,
+                if null_out { null_mut() } else { &mut raw_state },
+            )
+        };
+        let raw = self.done(slot, "fmi2DeSerializeFMUstate", raw);
+        let Some(live) = self.live(slot) else {
+            return (raw, None, false);
+        };
+        if null_out || (bytes.is_none() && n > 0) || (existing != 0 && own.is_none()) {
+            assert_eq!(
+                raw, ERROR,
+                "fmi2DeSerializeFMUstate with a bad pointer or state"
+            );
+            return (raw, None, false);
+        }
+        if raw == OK {
+            let handle = raw_state as usize;
+            assert_ne!(
+                handle, 0,
+                "fmi2DeSerializeFMUstate gave OK and a NULL state"
+            );
+            let saved = Saved {
+                handle,
+                time: meta.0,
+                poisoned: meta.1,
+                forged: meta.2,
+            };
+            match own {
+                Some(_) => {
+                    assert_eq!(handle, existing, "an update in place keeps the handle");
+                    let s = live
+                        .states
+                        .iter_mut()
+                        .find(|s| s.handle == handle)
+                        .expect("own");
+                    *s = saved;
+                }
+                None => live.states.push(saved),
+            }
+            (raw, Some(handle), true)
+        } else {
+            assert_eq!(
+                raw_state as usize, existing,
+                "a failed deserialisation changes nothing"
+            );
+            (raw, None, true)
+        }
+    }
+
+    fn deserialize(&mut self) {
+        let slot = self.pick();
+        if self.pool.is_empty() || self.input.u8().is_multiple_of(8) {
+            // NULL bytes, with or without a length.
+            let n = usize::from(self.input.u8() % 2) * 60;
+            self.deserialize_bytes(slot, None, n, (None, None, false));
+            return;
+        }
+        let blob = &self.pool[usize::from(self.input.u8()) % self.pool.len()];
+        let (original, meta) = (blob.bytes.clone(), blob.meta);
+        let mut bytes = original.clone();
+        // Mutations CRC-32 and the header checks always catch (a burst stays in one field).
+        let detectable = match self.input.u8() % 8 {
+            0 => {
+                let at = usize::from(self.input.u16()) % bytes.len();
+                bytes.truncate(at);
+                true
+            }
+            1 => {
+                let n = 1 + usize::from(self.input.u8() % 64);
+                let extra = self.input.take(n).to_vec();
+                bytes.extend(extra);
+                bytes.push(0);
+                true
+            }
+            2 | 3 => {
+                let at = usize::from(self.input.u16()) % bytes.len();
+                let end = match at {
+                    _ if at < CRC_AT => CRC_AT,
+                    _ if at < HEADER_LEN => HEADER_LEN,
+                    _ => bytes.len(),
+                };
+                let width = (1 + usize::from(self.input.u8() % 4)).min(end - at);
+                let mut pattern: Vec<u8> = self.input.take(width).to_vec();
+                pattern.resize(width, 0);
+                if pattern.iter().all(|b| *b == 0) {
+                    pattern[0] = 1;
+                }
+                for (byte, p) in bytes[at..at + width].iter_mut().zip(pattern) {
+                    *byte ^= p;
+                }
+                true
+            }
+            4 => {
+                // Several scattered changes: may (with odds 2^-32) collide.
+                for _ in 0..1 + self.input.u8() % 8 {
+                    let at = usize::from(self.input.u16()) % bytes.len();
+                    bytes[at] = self.input.u8();
+                }
+                false
+            }
+            _ => false, // unmodified
+        };
+        let changed = bytes != original;
+        let (raw, handle, clean) = self.deserialize_bytes(slot, Some(&bytes), bytes.len(), meta);
+        if !clean {
+            return;
+        }
+        if !changed {
+            let handle = handle.expect("intact bytes of a state always deserialise");
+            self.roundtrip(slot, handle, &bytes);
+        } else if detectable {
+            assert_eq!(raw, ERROR, "corrupted serialized state accepted");
+        } else if raw == OK {
+            let crc_ok = bytes.len() >= HEADER_LEN
+                && crc32fast::hash(&bytes[HEADER_LEN..]).to_le_bytes() == bytes[CRC_AT..HEADER_LEN];
+            assert!(crc_ok, "bytes with a wrong checksum were accepted");
+        }
+    }
+
+    /// The state `handle` of `slot`, just deserialised from `bytes`, re-serialises to them.
+    fn roundtrip(&mut self, slot: Option<usize>, handle: usize, bytes: &[u8]) {
+        let c = self.component(slot);
+        let mut size = 0usize;
+        // SAFETY: a live component, an own state, a local out-pointer, a buffer of `size`.
+        let again = unsafe {
+            let raw = ffi::fmi2SerializedFMUstateSize(c, handle as fmi2FMUstate, &mut size);
+            assert_eq!(check("fmi2SerializedFMUstateSize", raw), OK);
+            let mut again = vec![0u8; size];
+            let raw = ffi::fmi2SerializeFMUstate(
+                c,
+                handle as fmi2FMUstate,
+                again.as_mut_ptr().cast(),
+                size,
+            );
+            assert_eq!(check("fmi2SerializeFMUstate", raw), OK);
+            again
+        };
+        assert!(
+            again == bytes,
+            "a deserialised state re-serialises to different bytes"
+        );
+    }
+
+    /// Payload mutations with the length and CRC fixed up: the decoder and its consistency
+    /// checks see states that pass the checksum.
+    fn forged(&mut self) {
+        let slot = self.pick();
+        if self.pool.is_empty() {
+            return;
+        }
+        let blob = &self.pool[usize::from(self.input.u8()) % self.pool.len()];
+        let mut bytes = blob.bytes.clone();
+        for _ in 0..1 + self.input.u8() % 4 {
+            let payload = bytes.len() - HEADER_LEN;
+            match self.input.u8() % 4 {
+                0 if payload > 0 => {
+                    let at = HEADER_LEN + usize::from(self.input.u16()) % payload;
+                    bytes[at] = self.input.u8();
+                }
+                1 if payload > 8 => {
+                    // An f64 field: overwrite eight bytes with a special value.
+                    let at = HEADER_LEN + usize::from(self.input.u16()) % (payload - 7);
+                    let v = self.input.real();
+                    bytes[at..at + 8].copy_from_slice(&v.to_le_bytes());
+                }
+                2 => {
+                    let n = usize::from(self.input.u8() % 16);
+                    let extra = self.input.take(n).to_vec();
+                    bytes.extend(extra);
+                }
+                _ => {
+                    let keep = HEADER_LEN + usize::from(self.input.u16()) % (payload + 1);
+                    bytes.truncate(keep);
+                }
+            }
+        }
+        let length = (bytes.len() - HEADER_LEN) as u32;
+        bytes[LENGTH_AT..CRC_AT].copy_from_slice(&length.to_le_bytes());
+        let crc = crc32fast::hash(&bytes[HEADER_LEN..]);
+        bytes[CRC_AT..HEADER_LEN].copy_from_slice(&crc.to_le_bytes());
+        self.deserialize_bytes(slot, Some(&bytes), bytes.len(), (None, None, true));
+    }
+
+    fn status_query(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let kind = match self.input.u8() % 8 {
+            7 => self.input.u32() as c_int,
+            k => c_int::from(k) - 1,
+        };
+        let null_value = self.input.u8().is_multiple_of(8);
+        let which = self.input.u8() % 5;
+        let (mut status, mut real, mut integer, mut boolean) = (-7, f64::NAN, -7, -7);
+        let mut string: *const c_char = null();
+        // SAFETY: a live or NULL component; every out-pointer is NULL or a local.
+        let (function, raw) = unsafe {
+            match which {
+                0 => (
+                    "fmi2GetStatus",
+                    ffi::fmi2GetStatus(c, kind, if null_value { null_mut() } else { &mut status }),
+                ),
+                1 => (
+                    "fmi2GetRealStatus",
+                    ffi::fmi2GetRealStatus(
+                        c,
+                        kind,
+                        if null_value { null_mut() } else { &mut real },
+                    ),
+                ),
+                2 => (
+                    "fmi2GetIntegerStatus",
+                    ffi::fmi2GetIntegerStatus(
+                        c,
+                        kind,
+                        if null_value { null_mut() } else { &mut integer },
+                    ),
+                ),
+                3 => (
+                    "fmi2GetBooleanStatus",
+                    ffi::fmi2GetBooleanStatus(
+                        c,
+                        kind,
+                        if null_value { null_mut() } else { &mut boolean },
+                    ),
+                ),
+                _ => (
+                    "fmi2GetStringStatus",
+                    ffi::fmi2GetStringStatus(
+                        c,
+                        kind,
+                        if null_value { null_mut() } else { &mut string },
+                    ),
+                ),
+            }
+        };
+        let raw = self.done(slot, function, raw);
+        if let Some(live) = self.live(slot) {
+            live.forbidden_when_poisoned(function, raw);
+        }
+        match which {
+            // No asynchronous steps: these have nothing to report.
+            0 | 2 | 4 => assert_eq!(raw, ERROR, "{function} on a synchronous FMU"),
+            1 if raw == OK => {
+                assert!(!null_value && kind == 2 && real.is_finite(), "{function}")
+            }
+            3 if raw == OK => assert!(
+                !null_value && kind == 3 && (boolean == 0 || boolean == 1),
+                "{function}"
+            ),
+            _ => {}
+        }
+    }
+
+    fn debug_logging(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let on = c_int::from(self.input.bool());
+        let n = usize::from(self.input.u8() % 5);
+        let owned: Vec<Option<CString>> = (0..n)
+            .map(|_| match self.input.u8() % 10 {
+                k @ 0..=5 => Some(c_string(CATEGORIES[usize::from(k)].as_bytes())),
+                6 => Some(c_string("%n%s%x ünï 100%".as_bytes())),
+                7 => Some(c_string(b"")),
+                8 => None,
+                _ => {
+                    let n = usize::from(self.input.u8() % 16);
+                    Some(c_string(self.input.take(n)))
+                }
+            })
+            .collect();
+        let pointers: Vec<*const c_char> = owned
+            .iter()
+            .map(|c| c.as_ref().map_or(null(), |c| c.as_ptr()))
+            .collect();
+        let null_array = self.input.u8().is_multiple_of(8);
+        // SAFETY: the array holds `n` pointers, each NULL or NUL-terminated, or is NULL.
+        let raw = unsafe {
+            ffi::fmi2SetDebugLogging(
+                c,
+                on,
+                n,
+                if null_array {
+                    null()
+                } else {
+                    pointers.as_ptr()
+                },
+            )
+        };
+        let raw = self.done(slot, "fmi2SetDebugLogging", raw);
+        if c.is_null() {
+            return;
+        }
+        let declared = owned.iter().all(|c| {
+            c.as_ref()
+                .is_some_and(|c| CATEGORIES.iter().any(|d| d.as_bytes() == c.as_bytes()))
+        });
+        if (null_array && n > 0) || !declared {
+            assert_eq!(
+                raw, ERROR,
+                "fmi2SetDebugLogging with a NULL or unknown category"
+            );
+        } else {
+            assert_eq!(raw, OK, "fmi2SetDebugLogging of declared categories");
+        }
+    }
+
+    /// Capabilities this FMU does not have, and Model Exchange functions: always fmi2Error.
+    fn unsupported(&mut self) {
+        let slot = self.pick();
+        let c = self.component(slot);
+        let (vr, order, mut value) = ([1u32], [1i32], [0.0f64]);
+        let mut flag = 0;
+        // SAFETY: a live or NULL component; arrays of one element with length 1, or NULL.
+        let (function, raw) = unsafe {
+            match self.input.u8() % 10 {
+                0 => (
+                    "fmi2GetDirectionalDerivative",
+                    ffi::fmi2GetDirectionalDerivative(
+                        c,
+                        vr.as_ptr(),
+                        1,
+                        vr.as_ptr(),
+                        1,
+                        value.as_ptr(),
+                        value.as_mut_ptr(),
+                    ),
+                ),
+                1 => (
+                    "fmi2SetRealInputDerivatives",
+                    ffi::fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, order.as_ptr(), null()),
+                ),
+                2 => (
+                    "fmi2GetRealOutputDerivatives",
+                    ffi::fmi2GetRealOutputDerivatives(
+                        c,
+                        vr.as_ptr(),
+                        1,
+                        order.as_ptr(),
+                        value.as_mut_ptr(),
+                    ),
+                ),
+                3 => ("fmi2CancelStep", ffi::fmi2CancelStep(c)),
+                4 => ("fmi2EnterEventMode", ffi::fmi2EnterEventMode(c)),
+                5 => ("fmi2SetTime", ffi::fmi2SetTime(c, f64::NAN)),
+                6 => (
+                    "fmi2GetDerivatives",
+                    ffi::fmi2GetDerivatives(c, value.as_mut_ptr(), 1),
+                ),
+                7 => (
+                    "fmi2CompletedIntegratorStep",
+                    ffi::fmi2CompletedIntegratorStep(c, 0, &mut flag, null_mut()),
+                ),
+                8 => (
+                    "fmi2GetContinuousStates",
+                    ffi::fmi2GetContinuousStates(c, null_mut(), 0),
+                ),
+                _ => (
+                    "fmi2NewDiscreteStates",
+                    ffi::fmi2NewDiscreteStates(c, null_mut()),
+                ),
+            }
+        };
+        self.done(slot, function, raw);
+        must_fail(function, raw);
+    }
+}
+
+fuzz_target!(|data: &[u8]| {
+    // The two hosts outlive every instance (freed at the end of `run`).
+    let logger = Harness::new(true);
+    let silent = Harness::new(false);
+    let mut fuzz = Fuzz {
+        input: Bytes(data),
+        logger: &logger,
+        silent: &silent,
+        slots: [None, None, None, None],
+        pool: Vec::new(),
+        budget: TIME_BUDGET,
+    };
+    fuzz.run();
+});
