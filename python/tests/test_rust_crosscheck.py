@@ -1,4 +1,5 @@
-"""The Python side against the Rust `wmr-tuner`: two drivers, one FMU, the same numbers.
+"""The Python side against the Rust `wmr-tuner`: two drivers, one FMU, the same numbers
+(the gradient method, and the multi-start global method built on it).
 
 Skipped (with the reason) only when the tuner binary is not built; the FMU itself is
 required as everywhere else.
@@ -15,9 +16,10 @@ from typing import Any
 import pytest
 
 from wmr_fmu.fmu import Runner, WmrFmu
+from wmr_fmu.global_search import GlobalSettings
 from wmr_fmu.optimizer import Settings
 from wmr_fmu.scenarios import CONTROLLERS, SCENARIOS
-from wmr_fmu.tuner import report_json, scenario_parameters, tune
+from wmr_fmu.tuner import global_report_json, report_json, scenario_parameters, tune, tune_global
 
 CASES = list(itertools.product(sorted(SCENARIOS), sorted(CONTROLLERS)))
 
@@ -100,3 +102,36 @@ def test_optimiser_matches_the_rust_tuner(
         ts_ours, ts_theirs = ours["metrics"]["settling_time"], theirs["metrics"]["settling_time"]
         assert _close(ts_ours, ts_theirs), (scheme, ts_ours, ts_theirs)
         assert ours["keeps_limits"] == theirs["keeps_limits"], scheme
+
+
+@pytest.mark.parametrize(
+    ("scenario", "budget", "seed"), [("circle", 400, 3), ("parabolic", 600, 2)]
+)
+def test_multistart_matches_the_rust_tuner(
+    fmu: WmrFmu, fmu_file: Path, tuner_binary: Path, scenario: str, budget: int, seed: int
+) -> None:
+    """The same SplitMix64 starts, gradient runs, candidates and global scheme (docs/OPTIMIZER.md,
+    "Global methods"); CMA-ES is not compared, its two libraries differ."""
+    rust = _tuner(
+        tuner_binary,
+        fmu_file,
+        f"optimize --scenario {scenario} --method multistart --budget {budget} --seed {seed}"
+        " --quiet",
+    )["global"]
+    python = global_report_json(
+        tune_global(
+            fmu, SCENARIOS[scenario], "multistart", GlobalSettings(budget=budget, seed=seed)
+        )
+    )["global"]
+    for key in ("evaluations", "reference_evaluations", "total_evaluations", "source"):
+        assert python[key] == rust[key], key
+    assert len(python["runs"]) == len(rust["runs"]) > 0
+    for ours, theirs in zip(python["runs"], rust["runs"]):
+        for key in ("kind", "index", "steps", "evaluations", "stop"):
+            assert ours[key] == theirs[key], (key, ours, theirs)
+        assert _close(ours["start"], theirs["start"]), (ours["start"], theirs["start"])
+    assert [c["source"] for c in python["candidates"]] == [c["source"] for c in rust["candidates"]]
+    assert _close(python["scheme"]["gains"], rust["scheme"]["gains"])
+    assert _close(
+        python["scheme"]["metrics"]["settling_time"], rust["scheme"]["metrics"]["settling_time"]
+    )

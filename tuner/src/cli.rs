@@ -1,15 +1,19 @@
-//! The command line: `simulate`, `optimize` and `reproduce`.
+//! The command line: `simulate`, `optimize` and `reproduce`, and the flag rules clap cannot
+//! express.
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::error::ErrorKind;
+use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 
 use crate::config::{Config, ConfigError, Gains};
 use crate::fmu::Controller;
+use crate::global::{GlobalMethod, GlobalSettings};
 use crate::presets::Scenario;
 
 /// Tunes the WmrTracking FMU's model-based controller for the shortest settling time under
-/// torque limits (the paper's Algorithm 1), and reproduces the paper's tables and figures.
+/// torque limits (the paper's Algorithm 1, or global methods on top of it), and reproduces the
+/// paper's tables and figures.
 #[derive(Debug, Parser)]
 #[command(name = "wmr-tuner", version, about, long_about = None)]
 pub struct Cli {
@@ -22,13 +26,40 @@ pub struct Cli {
     pub command: Command,
 }
 
+impl Cli {
+    /// The rules clap cannot express: `--budget` and `--seed` only go with a global method.
+    pub fn validate(&self) -> Result<(), clap::Error> {
+        if let Command::Optimize(args) = &self.command {
+            if args.method == Method::Gradient {
+                for (flag, given) in [
+                    ("--budget", args.global.budget.is_some()),
+                    ("--seed", args.global.seed.is_some()),
+                ] {
+                    if given {
+                        return Err(Cli::command().error(
+                            ErrorKind::ArgumentConflict,
+                            format!(
+                                "{flag} applies to the global methods only: add \
+                                 --method multistart or --method cmaes"
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Simulate one run, write its time series as CSV and print its metrics.
     Simulate(SimulateArgs),
-    /// Run Algorithm 1 and report optimal schemes 1 and 2.
+    /// Run Algorithm 1 and report optimal schemes 1 and 2; with --method multistart|cmaes, a
+    /// global method on top of it and its global scheme.
     Optimize(OptimizeArgs),
-    /// Run the paper's five schemes on its three scenarios and write tables, plots and a report.
+    /// Run the paper's five schemes and the global scheme on its three scenarios and write
+    /// tables, plots and a report.
     Reproduce(ReproduceArgs),
 }
 
@@ -73,10 +104,64 @@ pub struct SimulateArgs {
     pub json: bool,
 }
 
+/// How `optimize` tunes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// The paper's local gradient descent (Algorithm 1, docs/OPTIMIZER.md): scheme 1.
+    Gradient,
+    /// The gradient method from the start plus seeded random starts, each a full gradient run.
+    #[value(alias = "multi-start")]
+    Multistart,
+    /// CMA-ES on the penalised objective, then a gradient polish, on top of the gradient run.
+    #[value(alias = "cma-es")]
+    Cmaes,
+}
+
+impl Method {
+    /// The global method, or `None` for the gradient method.
+    pub fn global(self) -> Option<GlobalMethod> {
+        match self {
+            Method::Gradient => None,
+            Method::Multistart => Some(GlobalMethod::Multistart),
+            Method::Cmaes => Some(GlobalMethod::Cmaes),
+        }
+    }
+}
+
+/// The global methods' flags.
+#[derive(Debug, Args)]
+pub struct GlobalArgs {
+    /// Simulations a global method may run beyond the gradient run from the start
+    /// [default: 3000].
+    #[arg(long, value_name = "N", value_parser = parse_budget)]
+    pub budget: Option<usize>,
+    /// Seed of a global method's random choices; the same seed gives the same result
+    /// [default: 1].
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+}
+
+impl GlobalArgs {
+    /// The global settings with these flags applied.
+    pub fn settings(&self) -> GlobalSettings {
+        let defaults = GlobalSettings::default();
+        GlobalSettings {
+            budget: self.budget.unwrap_or(defaults.budget),
+            seed: self.seed.unwrap_or(defaults.seed),
+            ..defaults
+        }
+    }
+}
+
 #[derive(Debug, Args)]
 pub struct OptimizeArgs {
     #[command(flatten)]
     pub study: Study,
+    /// The tuning method.
+    #[arg(long, value_enum, default_value_t = Method::Gradient)]
+    pub method: Method,
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// Start gains instead of the config's.
     #[arg(long, value_name = "K1,K2,K3,RHO1,RHO2", value_parser = parse_gains)]
     pub gains: Option<Gains>,
@@ -92,7 +177,8 @@ pub struct OptimizeArgs {
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Log every iteration to this file (.csv or .jsonl).
+    /// Log every iteration (a global method: every generation and iteration) to this file
+    /// (.csv or .jsonl).
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
 }
@@ -111,6 +197,21 @@ pub struct ReproduceArgs {
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
+    /// Budget and seed of both global methods (the "global scheme" row).
+    #[command(flatten)]
+    pub global: GlobalArgs,
+}
+
+/// Parses `--budget`: a whole number of simulations, at least 1.
+pub fn parse_budget(text: &str) -> Result<usize, String> {
+    let n: usize = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a whole number of simulations"))?;
+    if n == 0 {
+        return Err("the budget must be at least 1 simulation".to_owned());
+    }
+    Ok(n)
 }
 
 /// Parses `k1,k2,k3,rho1,rho2`; the range checks are the config's, applied later.
@@ -135,7 +236,6 @@ pub fn parse_gains(text: &str) -> Result<Gains, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::CommandFactory;
 
     #[test]
     fn cli_is_well_formed() {
@@ -148,6 +248,73 @@ mod tests {
         assert_eq!(g.to_array(), [2.662, 8.8, 11.5, 0.3, 1.6]);
         assert!(parse_gains("1,2,3").unwrap_err().contains("got 3"));
         assert!(parse_gains("1,2,x,4,5").unwrap_err().contains("`x`"));
+    }
+
+    #[test]
+    fn methods_budget_and_seed_parse() {
+        let cli = Cli::try_parse_from([
+            "wmr-tuner",
+            "optimize",
+            "--scenario",
+            "circle",
+            "--method",
+            "cma-es",
+            "--budget",
+            "500",
+            "--seed",
+            "7",
+        ])
+        .unwrap();
+        cli.validate().unwrap();
+        let Command::Optimize(args) = cli.command else {
+            panic!("not optimize")
+        };
+        assert_eq!(args.method, Method::Cmaes);
+        let settings = args.global.settings();
+        assert_eq!((settings.budget, settings.seed), (500, 7));
+        let default =
+            Cli::try_parse_from(["wmr-tuner", "optimize", "--scenario", "circle"]).unwrap();
+        let Command::Optimize(args) = default.command else {
+            panic!("not optimize")
+        };
+        assert_eq!(args.method, Method::Gradient);
+    }
+
+    #[test]
+    fn bad_budgets_are_rejected_with_the_rule() {
+        for (budget, message) in [
+            ("0", "at least 1 simulation"),
+            ("2.5", "not a whole number"),
+            ("many", "not a whole number"),
+        ] {
+            let err = Cli::try_parse_from([
+                "wmr-tuner",
+                "optimize",
+                "--scenario",
+                "circle",
+                "--method",
+                "cmaes",
+                "--budget",
+                budget,
+            ])
+            .unwrap_err();
+            assert!(err.to_string().contains(message), "{budget}: {err}");
+        }
+    }
+
+    #[test]
+    fn budget_and_seed_need_a_global_method() {
+        for flag in [["--budget", "100"], ["--seed", "3"]] {
+            let cli = Cli::try_parse_from(
+                ["wmr-tuner", "optimize", "--scenario", "circle"]
+                    .into_iter()
+                    .chain(flag),
+            )
+            .unwrap();
+            let err = cli.validate().unwrap_err();
+            assert_eq!(err.kind(), ErrorKind::ArgumentConflict);
+            assert!(err.to_string().contains("--method cmaes"), "{err}");
+        }
     }
 
     #[test]

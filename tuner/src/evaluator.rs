@@ -19,6 +19,8 @@ pub struct BatchEvaluator<'a> {
     pool: rayon::ThreadPool,
     failures: AtomicUsize,
     first_failure: Mutex<Option<RunError>>,
+    /// The failure [`BatchEvaluator::evaluate_one`] keeps, with its gains.
+    unordered_failure: Mutex<Option<(Vector, RunError)>>,
 }
 
 impl<'a> BatchEvaluator<'a> {
@@ -39,6 +41,7 @@ impl<'a> BatchEvaluator<'a> {
             pool,
             failures: AtomicUsize::new(0),
             first_failure: Mutex::new(None),
+            unordered_failure: Mutex::new(None),
         })
     }
 
@@ -62,25 +65,73 @@ impl<'a> BatchEvaluator<'a> {
     pub fn evaluate(&self, points: &[Vector]) -> Vec<Evaluation> {
         self.run(points)
             .into_iter()
-            .map(|result| match result {
-                Ok(metrics) => metrics.evaluation(),
-                Err(error) => {
-                    self.failures.fetch_add(1, Ordering::Relaxed);
-                    let mut first = self.first_failure.lock().unwrap_or_else(|e| e.into_inner());
-                    first.get_or_insert(error);
-                    Evaluation::failure()
-                }
-            })
+            .map(|result| self.record(result))
             .collect()
     }
 
-    /// Failed runs so far, and the first one's error.
+    /// One run on the calling thread, as [`BatchEvaluator::evaluate`] reports it: the global
+    /// methods call this from inside [`BatchEvaluator::pool`].
+    ///
+    /// Such runs finish in any order, so the failure kept for the report is the one with the
+    /// smallest gains (compared component by component), which no thread count can change.
+    pub fn evaluate_one(&self, gains: &Vector) -> Evaluation {
+        match self.fmu.run(self.experiment, gains) {
+            Ok(metrics) => metrics.evaluation(),
+            Err(error) => {
+                self.failures.fetch_add(1, Ordering::Relaxed);
+                let mut kept = self
+                    .unordered_failure
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner());
+                let smaller = kept.as_ref().is_none_or(|(g, _)| {
+                    gains
+                        .iter()
+                        .zip(g)
+                        .map(|(a, b)| a.total_cmp(b))
+                        .find(|o| o.is_ne())
+                        .is_some_and(|o| o.is_lt())
+                });
+                if smaller {
+                    *kept = Some((*gains, error));
+                }
+                Evaluation::failure()
+            }
+        }
+    }
+
+    /// The thread pool the batches run on.
+    pub fn pool(&self) -> &rayon::ThreadPool {
+        &self.pool
+    }
+
+    /// A run's result as the optimiser sees it, counting a failure.
+    fn record(&self, result: Result<Metrics, RunError>) -> Evaluation {
+        match result {
+            Ok(metrics) => metrics.evaluation(),
+            Err(error) => {
+                self.failures.fetch_add(1, Ordering::Relaxed);
+                let mut first = self.first_failure.lock().unwrap_or_else(|e| e.into_inner());
+                first.get_or_insert(error);
+                Evaluation::failure()
+            }
+        }
+    }
+
+    /// Failed runs so far, and the first one's error (or, for runs through
+    /// [`BatchEvaluator::evaluate_one`] only, the one it kept).
     pub fn failures(&self) -> (usize, Option<RunError>) {
         let first = self
             .first_failure
             .lock()
             .unwrap_or_else(|e| e.into_inner())
-            .clone();
+            .clone()
+            .or_else(|| {
+                self.unordered_failure
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .as_ref()
+                    .map(|(_, e)| e.clone())
+            });
         (self.failures.load(Ordering::Relaxed), first)
     }
 }

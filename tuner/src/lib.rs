@@ -11,6 +11,8 @@ pub mod commands;
 pub mod config;
 pub mod evaluator;
 pub mod fmu;
+pub mod global;
+pub mod global_tuning;
 pub mod iteration_log;
 pub mod metrics;
 pub mod optimizer;

@@ -8,6 +8,9 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     let cli = wmr_tuner::cli::Cli::parse();
+    if let Err(error) = cli.validate() {
+        error.exit();
+    }
     match wmr_tuner::commands::run(cli) {
         Ok(code) => code,
         Err(error) => {

@@ -220,6 +220,8 @@ pub enum StopReason {
     Infeasible,
     /// The iteration budget ran out.
     MaxIterations,
+    /// The next iteration would have exceeded the evaluation cap of [`optimize_with_budget`].
+    Budget,
 }
 
 impl std::fmt::Display for StopReason {
@@ -229,6 +231,7 @@ impl std::fmt::Display for StopReason {
             StopReason::Converged => "converged",
             StopReason::Infeasible => "infeasible",
             StopReason::MaxIterations => "max_iterations",
+            StopReason::Budget => "budget",
         })
     }
 }
@@ -280,6 +283,9 @@ pub enum OptimizeError {
     /// The evaluation function returned the wrong number of results.
     #[error("the evaluation function returned {got} results for {expected} points")]
     BatchSize { expected: usize, got: usize },
+    /// [`optimize_with_budget`] was given no evaluation at all.
+    #[error("the evaluation cap must allow at least the start point (got 0)")]
+    ZeroBudget,
 }
 
 /// Checks a settings block; the same rules the config validation reports with field names.
@@ -349,9 +355,16 @@ struct Evaluator<F> {
     evaluate: F,
     limits: [f64; 2],
     count: usize,
+    /// Evaluation cap ([`optimize_with_budget`]); `usize::MAX` for [`optimize`].
+    cap: usize,
 }
 
 impl<F: FnMut(&[Vector]) -> Vec<Evaluation>> Evaluator<F> {
+    /// Whether `n` more evaluations stay within the cap.
+    fn affords(&self, n: usize) -> bool {
+        n <= self.cap - self.count
+    }
+
     /// Evaluates points given in log coordinates, as one batch, results in input order.
     fn batch(&mut self, us: &[Vector]) -> Result<Vec<Probe>, OptimizeError> {
         let gains: Vec<Vector> = us.iter().map(exp).collect();
@@ -386,6 +399,44 @@ pub fn optimize<F, O>(
     problem: &Problem,
     settings: &Settings,
     evaluate: F,
+    observe: O,
+) -> Result<Outcome, OptimizeError>
+where
+    F: FnMut(&[Vector]) -> Vec<Evaluation>,
+    O: FnMut(&Iteration),
+{
+    run_capped(problem, settings, usize::MAX, evaluate, observe)
+}
+
+/// [`optimize`] with at most `max_evaluations` simulations, the start included.
+///
+/// The search is exactly [`optimize`]'s until the next iteration's batches (a gradient when one
+/// is due, then a line search) would go past the cap; it then stops with
+/// [`StopReason::Budget`] before evaluating them, so no evaluation is wasted on an iteration
+/// that cannot finish. The global methods run their gradient searches through this.
+pub fn optimize_with_budget<F, O>(
+    problem: &Problem,
+    settings: &Settings,
+    max_evaluations: usize,
+    evaluate: F,
+    observe: O,
+) -> Result<Outcome, OptimizeError>
+where
+    F: FnMut(&[Vector]) -> Vec<Evaluation>,
+    O: FnMut(&Iteration),
+{
+    if max_evaluations == 0 {
+        return Err(OptimizeError::ZeroBudget);
+    }
+    run_capped(problem, settings, max_evaluations, evaluate, observe)
+}
+
+/// The body of [`optimize`] and [`optimize_with_budget`]; `cap = usize::MAX` never binds.
+fn run_capped<F, O>(
+    problem: &Problem,
+    settings: &Settings,
+    cap: usize,
+    evaluate: F,
     mut observe: O,
 ) -> Result<Outcome, OptimizeError>
 where
@@ -410,6 +461,7 @@ where
         evaluate,
         limits: problem.torque_limits,
         count: 0,
+        cap,
     };
 
     let mut current = evaluator.batch(&[problem.start.map(f64::ln)])?[0];
@@ -447,6 +499,10 @@ where
     let stop = loop {
         if iteration >= settings.max_iterations {
             break StopReason::MaxIterations;
+        }
+        let due = if gradients.is_some() { 0 } else { 2 * DIM };
+        if !evaluator.affords(due + settings.line_search_points) {
+            break StopReason::Budget;
         }
         let grad = match gradients {
             Some(grad) => grad,
@@ -978,6 +1034,65 @@ mod tests {
         assert_eq!(outcome.stop, StopReason::MaxIterations);
         assert_eq!(outcome.evaluations, 1);
         assert_eq!(outcome.best.unwrap().gains, outcome.start.gains);
+    }
+
+    #[test]
+    fn an_unreached_evaluation_cap_changes_nothing() {
+        let (evaluate, _, _) = curved_problem();
+        let problem = Problem::new([1.0, 1.5, 10.0, 1.0, 1.0], [2.0, 1.0]);
+        let mut free_log = Vec::new();
+        let free = optimize(
+            &problem,
+            &Settings::default(),
+            |p: &[Vector]| p.iter().map(&evaluate).collect(),
+            |it: &Iteration| free_log.push(*it),
+        )
+        .unwrap();
+        let mut capped_log = Vec::new();
+        let capped = optimize_with_budget(
+            &problem,
+            &Settings::default(),
+            free.evaluations,
+            |p: &[Vector]| p.iter().map(&evaluate).collect(),
+            |it: &Iteration| capped_log.push(*it),
+        )
+        .unwrap();
+        assert_eq!(free, capped);
+        assert_eq!(free_log, capped_log);
+    }
+
+    #[test]
+    fn the_evaluation_cap_stops_before_an_iteration_that_cannot_finish() {
+        let (evaluate, _, _) = curved_problem();
+        let problem = Problem::new([1.0, 1.5, 10.0, 1.0, 1.0], [2.0, 1.0]);
+        for cap in [1, 14, 15, 16, 30, 100] {
+            let mut used = 0;
+            let outcome = optimize_with_budget(
+                &problem,
+                &Settings::default(),
+                cap,
+                |p: &[Vector]| {
+                    used += p.len();
+                    p.iter().map(&evaluate).collect()
+                },
+                |_: &Iteration| {},
+            )
+            .unwrap();
+            assert_eq!(outcome.stop, StopReason::Budget, "cap {cap}");
+            assert_eq!(used, outcome.evaluations);
+            assert!(used <= cap, "cap {cap}: {used}");
+            // Whatever is left could not pay for the next batch (a line search at least).
+            assert!(cap - used < 2 * DIM + 4, "cap {cap}: {used}");
+        }
+        let err = optimize_with_budget(
+            &problem,
+            &Settings::default(),
+            0,
+            |p: &[Vector]| p.iter().map(&evaluate).collect(),
+            |_: &Iteration| {},
+        )
+        .unwrap_err();
+        assert_eq!(err, OptimizeError::ZeroBudget);
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! The optimiser's progress bar: iteration, current settling time and peak torques.
+//! The progress bars: the gradient method's (iteration, current settling time and peak
+//! torques) and a global search's (simulations against the budget, best settling time).
 //!
 //! It draws on stderr and only on a terminal (indicatif's default), so piped output, `--json`
 //! and CI logs stay clean.
@@ -7,6 +8,7 @@ use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::global::{self, GlobalMethod, Stage};
 use crate::optimizer::Iteration;
 
 /// A bar for one optimisation study, or nothing when quiet.
@@ -48,6 +50,64 @@ impl Progress {
                 self.limits[1],
                 it.evaluations
             ));
+        }
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// A bar for one global search: simulations against the budget, and the best so far.
+pub struct SearchProgress {
+    bar: Option<ProgressBar>,
+    method: GlobalMethod,
+}
+
+impl SearchProgress {
+    /// `label` prefixes the bar (the scenario name).
+    pub fn new(label: &str, method: GlobalMethod, budget: usize, quiet: bool) -> Self {
+        let bar = (!quiet).then(|| {
+            let bar = ProgressBar::new(budget as u64);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{prefix:>9} [{bar:24}] {pos:>5}/{len} sims  {msg}  ({elapsed})",
+                )
+                .expect("the template is valid")
+                .progress_chars("=> "),
+            );
+            bar.set_prefix(label.to_owned());
+            bar.enable_steady_tick(Duration::from_millis(200));
+            bar
+        });
+        Self { bar, method }
+    }
+
+    /// Shows one progress record.
+    pub fn update(&self, p: &global::Progress) {
+        if let Some(bar) = &self.bar {
+            let what = match (p.stage, self.method) {
+                (Stage::Reference, _) => format!("gradient from the start, it {}", p.step),
+                (Stage::Polish, _) => format!("polish, it {}", p.step),
+                (Stage::Explore, GlobalMethod::Cmaes) => {
+                    format!("CMA-ES run {}, gen {}", p.run, p.step)
+                }
+                (Stage::Explore, GlobalMethod::Multistart) => {
+                    format!("start {}, it {}", p.run, p.step)
+                }
+            };
+            let best = if p.best_settling_time.is_finite() {
+                format!("best t_s {:.3} s", p.best_settling_time)
+            } else {
+                "nothing feasible yet".to_owned()
+            };
+            if p.stage != Stage::Reference {
+                bar.set_position(p.evaluations as u64);
+            }
+            bar.set_message(format!("{what}  {best}"));
         }
     }
 

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::config::Config;
 use crate::evaluator::BatchEvaluator;
-use crate::fmu::{Controller, Fmu};
+use crate::fmu::{Controller, Experiment, Fmu};
 use crate::metrics::Metrics;
 use crate::optimizer::{self, Iteration, Outcome, Problem, StopReason, Vector};
 
@@ -51,7 +51,8 @@ impl Tuning {
     }
 }
 
-fn seconds<S: serde::Serializer>(d: &Duration, s: S) -> Result<S::Ok, S::Error> {
+/// Serialises a duration as seconds.
+pub(crate) fn seconds<S: serde::Serializer>(d: &Duration, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_f64(d.as_secs_f64())
 }
 
@@ -77,16 +78,7 @@ pub fn tune(
     )?;
     let elapsed = started.elapsed();
 
-    let resimulate = |gains: Vector| -> anyhow::Result<Scheme> {
-        let metrics = fmu
-            .run(&experiment, &gains)
-            .with_context(|| format!("re-simulating gains {gains:?}"))?;
-        Ok(Scheme {
-            gains,
-            keeps_limits: metrics.keeps_limits(limits),
-            metrics,
-        })
-    };
+    let resimulate = |gains: Vector| resimulate(fmu, &experiment, gains, limits);
     let start = resimulate(outcome.start.gains).context("the start gains cannot be simulated")?;
     let scheme1 = outcome
         .best
@@ -119,5 +111,22 @@ pub fn tune(
         first_failure: first_failure.map(|e| e.to_string()),
         threads: evaluator.threads(),
         elapsed,
+    })
+}
+
+/// Runs `gains` once more for the report, with its full metrics.
+pub(crate) fn resimulate(
+    fmu: &Fmu,
+    experiment: &Experiment,
+    gains: Vector,
+    limits: [f64; 2],
+) -> anyhow::Result<Scheme> {
+    let metrics = fmu
+        .run(experiment, &gains)
+        .with_context(|| format!("re-simulating gains {gains:?}"))?;
+    Ok(Scheme {
+        gains,
+        keeps_limits: metrics.keeps_limits(limits),
+        metrics,
     })
 }

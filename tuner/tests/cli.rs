@@ -157,6 +157,8 @@ fn reproduce_writes_tables_series_figures_and_report() {
         out_dir.to_str().unwrap(),
         "--max-iterations",
         "3",
+        "--budget",
+        "40",
         "--quiet",
     ]);
     for file in [
@@ -176,6 +178,11 @@ fn reproduce_writes_tables_series_figures_and_report() {
         "figures/fig9_velocities_settling.svg",
         "figures/fig10_torques.svg",
         "logs/circle_iterations.csv",
+        "logs/spiral_cmaes.csv",
+        "logs/parabolic_multistart.csv",
+        "tables/global.md",
+        "tables/global.csv",
+        "series/circle_global_scheme.csv",
     ] {
         let path = out_dir.join(file);
         assert!(path.is_file(), "{} missing", path.display());
@@ -194,6 +201,160 @@ fn reproduce_writes_tables_series_figures_and_report() {
     let table = std::fs::read_to_string(out_dir.join("tables/table1_circle.csv")).unwrap();
     assert!(table.contains("Backstepping,paper,0.706,0.062,0.871,3.504,0.1,678.668,1069.739,17.05"));
     assert!(table.contains("Paper's scheme 1 gains (reference),ours,"));
+    assert!(table.contains("Global scheme,ours,"));
+    assert!(report.contains("## Global methods"));
+    assert!(report.contains("global scheme against the paper"));
+    let global = std::fs::read_to_string(out_dir.join("tables/global.csv")).unwrap();
+    assert!(global.starts_with("scenario,method,settling_time"));
+    // Gradient, multi-start, CMA-ES, the global scheme and the paper, per scenario.
+    assert_eq!(global.lines().count(), 1 + 3 * 5, "{global}");
+}
+
+/// `optimize --method M --json` on a small budget, as JSON.
+fn global_run(method: &str, scenario: &str, extra: &[&str]) -> Value {
+    let mut args = vec![
+        "optimize",
+        "--scenario",
+        scenario,
+        "--method",
+        method,
+        "--quiet",
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    json(&tuner_ok(&args))
+}
+
+#[test]
+fn global_methods_are_never_worse_than_the_gradient_method_and_keep_the_limits() {
+    for method in ["cmaes", "multistart"] {
+        for scenario in ["circle", "parabolic"] {
+            let result = global_run(method, scenario, &["--budget", "150", "--seed", "4"]);
+            let limits = [
+                f(&result["torque_limits"][0]),
+                f(&result["torque_limits"][1]),
+            ];
+            let gradient = &result["scheme1"]["metrics"];
+            let global = &result["global"];
+            let scheme = &global["scheme"];
+            let m = &scheme["metrics"];
+            assert_eq!(result["method"], method);
+            assert_eq!(
+                scheme["keeps_limits"], true,
+                "{method} {scenario}: {global:#}"
+            );
+            // The exact test, no tolerance.
+            assert!(f(&m["tau1_max"]) <= limits[0]);
+            assert!(f(&m["tau2_max"]) <= limits[1]);
+            assert!(f(&scheme["gains"][1]) >= 1.0, "k2 >= 1");
+            let objective = |m: &Value| f(&m["settling_time"]) + f(&m["band_ratio"]).max(1.0).ln();
+            assert!(
+                objective(m) <= objective(gradient),
+                "{method} {scenario}: {} > {}",
+                objective(m),
+                objective(gradient)
+            );
+            let spent = global["evaluations"].as_u64().unwrap();
+            assert!(
+                spent <= 150,
+                "{method}: {spent} simulations for a budget of 150"
+            );
+            assert_eq!(
+                global["total_evaluations"].as_u64().unwrap(),
+                spent + result["evaluations"].as_u64().unwrap()
+            );
+            assert_eq!(global["candidates"][0]["source"]["kind"], "gradient");
+        }
+    }
+}
+
+#[test]
+fn a_global_search_is_reproducible_and_independent_of_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    for method in ["cmaes", "multistart"] {
+        let run = |threads: &str, seed: &str| {
+            let log = dir.path().join(format!("{method}{threads}{seed}.csv"));
+            let mut result = global_run(
+                method,
+                "spiral",
+                &[
+                    "--budget",
+                    "120",
+                    "--seed",
+                    seed,
+                    "--threads",
+                    threads,
+                    "--log",
+                    log.to_str().unwrap(),
+                ],
+            );
+            // Wall time and the pool size are the only fields allowed to differ.
+            for key in ["threads", "elapsed"] {
+                result.as_object_mut().unwrap().remove(key);
+                result["global"].as_object_mut().unwrap().remove(key);
+            }
+            (result, std::fs::read_to_string(log).unwrap())
+        };
+        let (one, log_one) = run("1", "9");
+        let (two, log_two) = run("2", "9");
+        assert_eq!(one, two, "{method}");
+        assert_eq!(log_one, log_two, "{method}");
+        assert!(log_one.starts_with("stage,run,step,evaluations"));
+        assert!(log_one
+            .lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("reference,0,0,"));
+        let (other, _) = run("2", "10");
+        assert_ne!(one["global"]["runs"], other["global"]["runs"], "{method}");
+    }
+}
+
+#[test]
+fn a_zero_budget_is_a_usage_error() {
+    let out = tuner(&[
+        "optimize",
+        "--scenario",
+        "circle",
+        "--method",
+        "cmaes",
+        "--budget",
+        "0",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("the budget must be at least 1 simulation"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn budget_without_a_global_method_is_a_usage_error() {
+    let out = tuner(&["optimize", "--scenario", "circle", "--budget", "100"]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--method multistart or --method cmaes"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn the_human_summary_names_the_global_scheme_and_its_cost() {
+    let out = tuner_ok(&[
+        "optimize",
+        "--scenario",
+        "circle",
+        "--method",
+        "multistart",
+        "--budget",
+        "60",
+        "--quiet",
+    ]);
+    assert!(out.contains("scheme 1"), "{out}");
+    assert!(out.contains("global"), "{out}");
+    assert!(out.contains("(budget 60, seed 1)"), "{out}");
 }
 
 #[test]

@@ -1,4 +1,5 @@
-"""fmpy driver for the WmrTracking FMU: simulation, Algorithm 1 gain tuning and plots.
+"""fmpy driver for the WmrTracking FMU: simulation, Algorithm 1 gain tuning, global tuning
+(multi-start and CMA-ES) and plots.
 
 The FMU (built by `cargo xtask bundle`) is the model; this package only drives it, so the
 Python and Rust sides always simulate the same thing. See docs/OPTIMIZER.md for the tuning
@@ -6,9 +7,10 @@ algorithm, which `wmr_fmu.optimizer` implements operation for operation.
 """
 
 from .fmu import Runner, RunResult, WmrFmu, final_metrics, locate_fmu
+from .global_search import GlobalResult, GlobalSettings
 from .optimizer import Optimizer, Outcome, Result, Settings, round_scheme2
 from .scenarios import CONTROLLERS, GAIN_NAMES, PAPER_GAINS, SCENARIOS, Scenario
-from .tuner import FmuEvaluator, TuningReport, scenario_parameters, tune
+from .tuner import FmuEvaluator, GlobalReport, TuningReport, scenario_parameters, tune, tune_global
 
 __all__ = [
     "CONTROLLERS",
@@ -16,6 +18,9 @@ __all__ = [
     "PAPER_GAINS",
     "SCENARIOS",
     "FmuEvaluator",
+    "GlobalReport",
+    "GlobalResult",
+    "GlobalSettings",
     "Optimizer",
     "Outcome",
     "Result",
@@ -30,4 +35,5 @@ __all__ = [
     "round_scheme2",
     "scenario_parameters",
     "tune",
+    "tune_global",
 ]

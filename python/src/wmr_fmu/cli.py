@@ -1,7 +1,8 @@
 """`python -m wmr_fmu {simulate,optimize}`: the FMU driven from the command line through fmpy.
 
 Progress goes to stderr and results to stdout (`--json` makes stdout one JSON document), so
-the output can be piped while a long tuning run still shows where it is.
+the output can be piped while a long tuning run still shows where it is. `optimize --method
+multistart|cmaes` runs a global method on top of the gradient method (docs/OPTIMIZER.md).
 """
 
 from __future__ import annotations
@@ -18,10 +19,31 @@ import fmpy.util
 from fmpy.fmi1 import FMICallException
 
 from .fmu import LogMessage, WmrFmu, final_metrics, locate_fmu
+from .global_search import GlobalSettings, Progress
 from .optimizer import IterationRecord, Settings
 from .plotting import plot_runs, plot_tuning
 from .scenarios import CONTROLLERS, GAIN_NAMES, PAPER_GAINS, SCENARIOS, gains_parameters
-from .tuner import TuningReport, record_json, report_json, scenario_parameters, tune
+from .tuner import (
+    GlobalReport,
+    TuningReport,
+    global_report_json,
+    progress_json,
+    record_json,
+    reference_progress,
+    report_json,
+    scenario_parameters,
+    tune,
+    tune_global,
+)
+
+#: `--method` spellings, the Rust tuner's aliases included.
+_METHODS = {
+    "gradient": "gradient",
+    "multistart": "multistart",
+    "multi-start": "multistart",
+    "cmaes": "cmaes",
+    "cma-es": "cmaes",
+}
 
 
 def _finite_or_none(value: Any) -> Any:
@@ -58,6 +80,37 @@ def _parse_gains(text: str) -> tuple[float, ...]:
             f"expected 5 comma-separated gains k1,k2,k3,rho1,rho2, got {len(values)}"
         )
     return values
+
+
+def _parse_budget(text: str) -> int:
+    """`--budget`: a whole number of simulations, at least 1 (the Rust tuner's rule)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"`{text}` is not a whole number of simulations") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError("the budget must be at least 1 simulation")
+    return n
+
+
+def _parse_seed(text: str) -> int:
+    """`--seed`: an unsigned 64-bit integer, as the Rust tuner takes it."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"`{text}` is not a whole number") from None
+    if not 0 <= n < 2**64:
+        raise argparse.ArgumentTypeError("the seed must be in 0..2^64")
+    return n
+
+
+def _parse_method(text: str) -> str:
+    try:
+        return _METHODS[text]
+    except KeyError:
+        raise argparse.ArgumentTypeError(
+            f"invalid method {text!r} (choose from gradient, multistart, cmaes)"
+        ) from None
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
@@ -111,6 +164,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     opt.add_argument("--max-iterations", type=int, default=Settings.max_iterations)
     opt.add_argument(
+        "--method",
+        type=_parse_method,
+        default="gradient",
+        metavar="{gradient,multistart,cmaes}",
+        help="the paper's gradient descent (default), or a global method on top of it",
+    )
+    opt.add_argument(
+        "--budget",
+        type=_parse_budget,
+        metavar="N",
+        help=f"simulations a global method may run beyond the gradient run "
+        f"(default {GlobalSettings.budget})",
+    )
+    opt.add_argument(
+        "--seed",
+        type=_parse_seed,
+        metavar="S",
+        help=f"seed of a global method's random choices (default {GlobalSettings.seed})",
+    )
+    opt.add_argument(
         "--workers",
         type=int,
         default=1,
@@ -120,7 +193,8 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument(
         "--log",
         metavar="FILE",
-        help="write the iteration log: CSV, or JSON Lines if FILE ends in .jsonl",
+        help="write the iteration log (a global method: its search log): CSV, or JSON Lines "
+        "if FILE ends in .jsonl",
     )
     return parser
 
@@ -266,7 +340,150 @@ def _print_summary(report: TuningReport) -> None:
         )
 
 
+class _SearchPrinter:
+    """Global-search progress on stderr: a line when a run starts or the best improves."""
+
+    def __init__(self, method: str) -> None:
+        self._method = method
+        self._last: tuple[str, int] | None = None
+        self._best = float("inf")
+
+    def __call__(self, p: Progress) -> None:
+        if (p.stage, p.run) == self._last and not p.best_objective < self._best:
+            return
+        self._last = (p.stage, p.run)
+        self._best = min(self._best, p.best_objective)
+        best = (
+            f"best t_s = {p.best_settling_time:.4f} s"
+            if math.isfinite(p.best_settling_time)
+            else "nothing feasible yet"
+        )
+        print(
+            f"{self._method} {p.stage:<8} run {p.run:3d} step {p.step:4d}"
+            f"  evals {p.evaluations:5d}/{p.budget}  {best}",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
+def _write_search_log(path: str, records: Sequence[Progress]) -> None:
+    """A global search's log in the Rust tuner's columns: CSV, or JSON Lines for `.jsonl`."""
+    with open(path, "w", newline="") as f:
+        if path.endswith((".jsonl", ".ndjson")):
+            for p in records:
+                f.write(json.dumps(_finite_or_none(progress_json(p))) + "\n")
+            return
+        writer = csv.writer(f)
+        writer.writerow(
+            [
+                "stage",
+                "run",
+                "step",
+                "evaluations",
+                "budget",
+                "current",
+                "best_objective",
+                "best_settling_time",
+                "k1",
+                "k2",
+                "k3",
+                "rho1",
+                "rho2",
+            ]
+        )
+        for p in records:
+            gains = ["" for _ in GAIN_NAMES] if p.best_gains is None else map(repr, p.best_gains)
+            writer.writerow(
+                [
+                    p.stage,
+                    p.run,
+                    p.step,
+                    p.evaluations,
+                    p.budget,
+                    *map(repr, (p.current, p.best_objective, p.best_settling_time)),
+                    *gains,
+                ]
+            )
+
+
+def _print_global(report: GlobalReport) -> None:
+    result = report.result
+    print(
+        f"{result.method}: {result.evaluations} evaluations (budget {result.settings.budget},"
+        f" seed {result.settings.seed}) on top of the gradient run's"
+        f" {result.reference_evaluations}, {result.total_evaluations} in all,"
+        f" in {report.elapsed:.1f} s"
+    )
+    if report.failed_runs:
+        print(f"{report.failed_runs} runs failed (J = +inf); first: {report.first_failure}")
+    scheme = report.scheme
+    if scheme is None or result.best is None:
+        print("   global: none (no feasible point found)")
+        return
+    m = scheme.run.metrics
+    gains = ", ".join(repr(g) for g in scheme.gains)
+    print(f"   global: gains [{gains}] (found by {result.best.source})")
+    print(
+        f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
+        f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
+        f" (limit {report.gradient.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+    )
+
+
+def _optimize_global(args: argparse.Namespace) -> int:
+    scenario = SCENARIOS[args.scenario]
+    settings = Settings(max_iterations=args.max_iterations)
+    defaults = GlobalSettings()
+    global_settings = GlobalSettings(
+        budget=defaults.budget if args.budget is None else args.budget,
+        seed=defaults.seed if args.seed is None else args.seed,
+    )
+    printer = None if args.quiet else _SearchPrinter(args.method)
+    records: list[Progress] = []
+
+    def on_iteration(record: IterationRecord) -> None:
+        p = reference_progress(record, global_settings.budget)
+        records.append(p)
+        if printer is not None:
+            printer(p)
+
+    def on_progress(p: Progress) -> None:
+        records.append(p)
+        if printer is not None:
+            printer(p)
+
+    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+        report = tune_global(
+            fmu,
+            scenario,
+            args.method,
+            global_settings,
+            settings,
+            args.workers,
+            on_iteration=on_iteration,
+            on_progress=on_progress,
+            start=args.gains,
+        )
+    if args.log:
+        _write_search_log(args.log, records)
+    if args.json:
+        _print_json(global_report_json(report))
+    else:
+        _print_summary(report.gradient)
+        _print_global(report)
+    if report.scheme is None:
+        print(
+            f"no gains keeping the torque limits were found by the gradient method or"
+            f" {args.method}",
+            file=sys.stderr,
+        )
+        return 3
+    return 0
+
+
 def _optimize(args: argparse.Namespace) -> int:
+    if args.method != "gradient":
+        return _optimize_global(args)
     scenario = SCENARIOS[args.scenario]
     settings = Settings(max_iterations=args.max_iterations)
     with WmrFmu(locate_fmu(args.fmu)) as fmu:
@@ -313,7 +530,16 @@ def _optimize(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code, as the Rust tuner's: 1 error, 2 bad usage (argparse),
     3 no gains keeping the torque limits were found."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "optimize" and args.method == "gradient":
+        for flag in ("budget", "seed"):
+            if getattr(args, flag) is not None:
+                # argparse exits with 2, the Rust tuner's code for bad usage.
+                parser.error(
+                    f"--{flag} applies to the global methods only: add --method multistart"
+                    " or --method cmaes"
+                )
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
     except FileNotFoundError as exc:

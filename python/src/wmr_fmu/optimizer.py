@@ -123,7 +123,8 @@ class Result:
     """How the search ended and where.
 
     `stop` is one of `converged` (phase 2, step below s_min), `stationary` (projected
-    direction zero), `max_iterations`, or `infeasible` (phase 1 gave up; `best` is None).
+    direction zero), `max_iterations`, `infeasible` (phase 1 gave up; `best` is None), or
+    `budget` (the next iteration would have gone past `max_evaluations`).
     """
 
     stop: str
@@ -174,9 +175,10 @@ class Optimizer:
         if len(outcomes) != len(points):
             raise RuntimeError(f"evaluator returned {len(outcomes)} results for {len(points)}")
         self.evaluations += len(points)
-        return [self._point(u, z, o) for u, z, o in zip(points, zetas, outcomes)]
+        return [self.point(u, z, o) for u, z, o in zip(points, zetas, outcomes)]
 
-    def _point(self, u: Vector, zeta: Vector, outcome: Outcome) -> Point:
+    def point(self, u: Vector, zeta: Vector, outcome: Outcome) -> Point:
+        """The evaluated point `u` (simulated at gains `zeta`) with J, r1, r2, feasibility."""
         if outcome.failed:
             return Point(u, zeta, outcome, math.inf, math.inf, math.inf, False)
         objective = outcome.settling_time + math.log(max(1.0, outcome.band_ratio))
@@ -252,9 +254,18 @@ class Optimizer:
             return None
         return tuple(x / largest for x in d)
 
-    def run(self, start: Sequence[float]) -> Result:
-        """Minimise from the gains `start` (ζ, not ln ζ)."""
+    def run(self, start: Sequence[float], max_evaluations: int | None = None) -> Result:
+        """Minimise from the gains `start` (ζ, not ln ζ).
+
+        With `max_evaluations` the search is the same until the next iteration's batches (a
+        gradient when one is due, then a line search) would go past that many simulations, the
+        start included; it then stops with `budget` before running them (the Rust twin's
+        `optimize_with_budget`). The global methods run their gradient searches this way.
+        """
         cfg = self.settings
+        if max_evaluations is not None and max_evaluations < 1:
+            raise ValueError("the evaluation cap must allow at least the start point (got 0)")
+        cap = math.inf if max_evaluations is None else max_evaluations
         for i, (z, lo, hi) in enumerate(zip(start, cfg.lower, cfg.upper)):
             if not lo <= z <= hi:
                 raise ValueError(f"start gain {i} = {z} is outside its box [{lo}, {hi}]")
@@ -268,6 +279,10 @@ class Optimizer:
         stop = "max_iterations"
         iteration = 0
         while iteration < cfg.max_iterations:
+            due = 0 if grads is not None else 2 * len(current.u)
+            if self.evaluations + due + cfg.line_search_points > cap:
+                stop = "budget"
+                break
             if grads is None:
                 grads = self.gradients(current.u)
             d = self.direction(phase, current, grads)

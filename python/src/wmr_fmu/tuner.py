@@ -3,7 +3,8 @@
 `FmuEvaluator` turns a batch of gain vectors into `Outcome`s, serially or in a process pool
 (each worker loads the shared library once and runs one instance per evaluation); results
 come back in request order, so the worker count never changes them. `tune` runs the
-optimiser from the paper's gains and re-simulates schemes 1 and 2 for the report.
+optimiser from the paper's gains and re-simulates schemes 1 and 2 for the report;
+`tune_global` adds a global method on top of it and re-simulates its global scheme.
 """
 
 from __future__ import annotations
@@ -16,10 +17,12 @@ from multiprocessing import get_context
 from typing import Any
 
 from .fmu import Runner, RunResult, WmrFmu
+from .global_search import Candidate, GlobalResult, GlobalSettings, Progress, RunSummary, explore
 from .optimizer import (
     IterationRecord,
     Optimizer,
     Outcome,
+    Point,
     Result,
     Settings,
     Vector,
@@ -244,4 +247,167 @@ def report_json(report: TuningReport) -> dict[str, Any]:
         "workers": report.workers,
         "elapsed": report.elapsed,
         "log": [record_json(r) for r in result.log],
+    }
+
+
+@dataclass(frozen=True)
+class GlobalReport:
+    """A global method on top of a gradient tuning from the same start."""
+
+    gradient: TuningReport
+    result: GlobalResult
+    #: The global scheme (the best candidate, gradient result included), re-simulated.
+    scheme: Scheme | None
+    failed_runs: int
+    first_failure: str | None
+    workers: int
+    elapsed: float
+
+
+def tune_global(
+    fmu: WmrFmu,
+    scenario: Scenario,
+    method: str,
+    global_settings: GlobalSettings = GlobalSettings(),
+    settings: Settings = Settings(),
+    workers: int = 1,
+    on_iteration: Callable[[IterationRecord], None] | None = None,
+    on_progress: Callable[[Progress], None] | None = None,
+    start: Vector = PAPER_GAINS,
+) -> GlobalReport:
+    """`tune` from `start`, then the global search `method` on top of its result."""
+    gradient = tune(fmu, scenario, settings, workers, on_iteration, start)
+    limits = (scenario.tau_max, scenario.tau_max)
+    with FmuEvaluator(fmu, scenario_parameters(scenario), workers) as evaluator:
+        started = time.perf_counter()
+        result = explore(
+            method,
+            evaluator,
+            limits,
+            start,
+            gradient.result.best,
+            gradient.result.evaluations,
+            settings,
+            global_settings,
+            on_progress,
+        )
+        elapsed = time.perf_counter() - started
+        scheme = None
+        if result.best is not None:
+            scheme = _resimulate(evaluator, scenario, result.best.point.zeta)
+            if outcome_of(scheme.run) != result.best.point.outcome:
+                raise RuntimeError(
+                    f"the FMU is not deterministic: the global scheme re-simulated to "
+                    f"{outcome_of(scheme.run)}, the search saw {result.best.point.outcome}"
+                )
+        return GlobalReport(
+            gradient=gradient,
+            result=result,
+            scheme=scheme,
+            failed_runs=evaluator.failed_runs,
+            first_failure=evaluator.first_failure,
+            workers=evaluator.workers,
+            elapsed=elapsed,
+        )
+
+
+def _source_json(source: str) -> dict[str, Any]:
+    """`start 3` → {"kind": "start", "index": 3}, as the Rust tuner tags its sources."""
+    kind, _, index = source.partition(" ")
+    return {"kind": kind, "index": int(index)} if index else {"kind": kind}
+
+
+def _point_json(point: Point | None) -> dict[str, Any] | None:
+    if point is None:
+        return None
+    o = point.outcome
+    return {
+        "gains": list(point.zeta),
+        "evaluation": {
+            "failed": o.failed,
+            "settling_time": o.settling_time,
+            "band_ratio": o.band_ratio,
+            "tau1_max": o.tau1_max,
+            "tau2_max": o.tau2_max,
+        },
+    }
+
+
+def _candidate_json(c: Candidate) -> dict[str, Any]:
+    return {"source": _source_json(c.source), "point": _point_json(c.point)}
+
+
+def _run_json(r: RunSummary) -> dict[str, Any]:
+    return {
+        "kind": r.kind,
+        "index": r.index,
+        "start": list(r.start),
+        "population": r.population,
+        "steps": r.steps,
+        "evaluations": r.evaluations,
+        "stop": r.stop,
+        "best": _point_json(r.best),
+    }
+
+
+def progress_json(p: Progress) -> dict[str, Any]:
+    """One progress record as the Rust tuner's `Progress` serialises it."""
+    return {
+        "stage": p.stage,
+        "run": p.run,
+        "step": p.step,
+        "evaluations": p.evaluations,
+        "budget": p.budget,
+        "current": p.current,
+        "best_objective": p.best_objective,
+        "best_settling_time": p.best_settling_time,
+        "best_gains": None if p.best_gains is None else list(p.best_gains),
+    }
+
+
+def reference_progress(record: IterationRecord, budget: int) -> Progress:
+    """A gradient iteration of the reference run as a search log record (stage `reference`)."""
+    feasible = record.phase == 2
+    return Progress(
+        stage="reference",
+        run=0,
+        step=record.iteration,
+        evaluations=record.evaluations,
+        budget=budget,
+        current=record.objective,
+        best_objective=record.objective if feasible else float("inf"),
+        best_settling_time=record.settling_time if feasible else float("inf"),
+        best_gains=record.zeta if feasible else None,
+    )
+
+
+def global_report_json(report: GlobalReport) -> dict[str, Any]:
+    """The gradient report's fields, then `method` and `global`, with the Rust tuner's names."""
+    result = report.result
+    cfg = result.settings
+    return {
+        **report_json(report.gradient),
+        "method": result.method,
+        "global": {
+            "method": result.method,
+            "settings": {
+                "budget": cfg.budget,
+                "seed": cfg.seed,
+                "sigma0": cfg.sigma0,
+                "population": cfg.population,
+                "tol_fun_hist": cfg.tol_fun_hist,
+                "spread": cfg.spread,
+            },
+            "scheme": _scheme_json(report.scheme),
+            "source": None if result.best is None else _source_json(result.best.source),
+            "evaluations": result.evaluations,
+            "reference_evaluations": result.reference_evaluations,
+            "total_evaluations": result.total_evaluations,
+            "runs": [_run_json(r) for r in result.runs],
+            "candidates": [_candidate_json(c) for c in result.candidates],
+            "failed_runs": report.failed_runs,
+            "first_failure": report.first_failure,
+            "workers": report.workers,
+            "elapsed": report.elapsed,
+        },
     }

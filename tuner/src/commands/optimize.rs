@@ -1,21 +1,35 @@
 //! `wmr-tuner optimize`: Algorithm 1 on one scenario, with progress, an iteration log and a
-//! human or JSON summary of the start gains and optimal schemes 1 and 2.
+//! human or JSON summary of the start gains and optimal schemes 1 and 2; with `--method
+//! multistart|cmaes`, a global method on top of it and its global scheme.
 
 use std::cell::RefCell;
 use std::process::ExitCode;
 
 use anyhow::Context;
+use serde::Serialize;
 
 use super::{gains_text, load_fmu, with_overrides};
 use crate::cli::OptimizeArgs;
-use crate::iteration_log::IterationLog;
+use crate::config::Config;
+use crate::fmu::Fmu;
+use crate::global::{GlobalMethod, Progress as SearchRecord, Stage};
+use crate::global_tuning::{tune_global, GlobalTuning};
+use crate::iteration_log::{IterationLog, LogRecord, ProgressLog, RecordLog};
 use crate::optimizer::Iteration;
-use crate::progress::Progress;
+use crate::progress::{Progress, SearchProgress};
 use crate::tuning::{tune, Scheme, Tuning};
 
 pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
     let config = with_overrides(args.study.load()?, args.gains, args.max_iterations)?;
     let fmu = load_fmu(fmu_flag)?;
+    match args.method.global() {
+        None => run_gradient(args, &config, &fmu),
+        Some(method) => run_global(args, &config, &fmu, method),
+    }
+}
+
+/// The gradient method alone: schemes 1 and 2.
+fn run_gradient(args: &OptimizeArgs, config: &Config, fmu: &Fmu) -> anyhow::Result<ExitCode> {
     let limits = [config.limits.tau1_max, config.limits.tau2_max];
     let log = args
         .log
@@ -31,8 +45,8 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
     );
     let log_error = RefCell::new(None);
     let result = tune(
-        &fmu,
-        &config,
+        fmu,
+        config,
         args.threads.map(usize::from),
         |it: &Iteration| {
             progress.update(it);
@@ -45,14 +59,7 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
     );
     progress.finish();
     let tuning = result?;
-    if let Some(e) = log_error.into_inner() {
-        return Err(e).context("cannot write the iteration log");
-    }
-    if let (Some(log), Some(path)) = (log, &args.log) {
-        log.into_inner()
-            .finish()
-            .with_context(|| format!("cannot write {}", path.display()))?;
-    }
+    finish_log::<Iteration>(log, log_error.into_inner(), args)?;
 
     if args.json {
         println!("{}", serde_json::to_string_pretty(&tuning)?);
@@ -70,6 +77,152 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The JSON report of a global method: the gradient tuning's fields, then the global search.
+#[derive(Serialize)]
+struct GlobalReport<'a> {
+    #[serde(flatten)]
+    gradient: &'a Tuning,
+    method: GlobalMethod,
+    global: &'a GlobalTuning,
+}
+
+/// A global method on top of the gradient method from the same start.
+fn run_global(
+    args: &OptimizeArgs,
+    config: &Config,
+    fmu: &Fmu,
+    method: GlobalMethod,
+) -> anyhow::Result<ExitCode> {
+    let settings = args.global.settings();
+    let threads = args.threads.map(usize::from);
+    let log = args
+        .log
+        .as_deref()
+        .map(ProgressLog::create)
+        .transpose()?
+        .map(RefCell::new);
+    let log_error = RefCell::new(None);
+    let write = |record: &SearchRecord| {
+        if let Some(log) = &log {
+            if let Err(e) = log.borrow_mut().write(record) {
+                log_error.borrow_mut().get_or_insert(e);
+            }
+        }
+    };
+
+    let bar = SearchProgress::new(&config.name, method, settings.budget, args.quiet);
+    let gradient = tune(fmu, config, threads, |it: &Iteration| {
+        let record = reference_record(it, settings.budget);
+        bar.update(&record);
+        write(&record);
+    });
+    let gradient = match gradient {
+        Ok(gradient) => gradient,
+        Err(e) => {
+            bar.finish();
+            return Err(e);
+        }
+    };
+    let global = tune_global(fmu, config, &gradient, method, &settings, threads, |p| {
+        bar.update(p);
+        write(p);
+    });
+    bar.finish();
+    let global = global?;
+    finish_log(log, log_error.into_inner(), args)?;
+
+    if args.json {
+        let report = GlobalReport {
+            gradient: &gradient,
+            method,
+            global: &global,
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_summary(&gradient);
+        print_global(&global);
+        if let Some(path) = &args.log {
+            println!("search log written to {}", path.display());
+        }
+    }
+    if global.scheme.is_none() {
+        eprintln!(
+            "error: no gains keeping the torque limits were found by the gradient method or {}",
+            method.label()
+        );
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A gradient iteration of the reference run as a search log record.
+fn reference_record(it: &Iteration, budget: usize) -> SearchRecord {
+    let feasible = it.phase == 2;
+    SearchRecord {
+        stage: Stage::Reference,
+        run: 0,
+        step: it.iteration,
+        evaluations: it.evaluations,
+        budget,
+        current: it.objective,
+        best_objective: if feasible {
+            it.objective
+        } else {
+            f64::INFINITY
+        },
+        best_settling_time: if feasible {
+            it.settling_time
+        } else {
+            f64::INFINITY
+        },
+        best_gains: feasible.then_some(it.gains),
+    }
+}
+
+/// Reports a write error seen during the search, else flushes the log.
+fn finish_log<R: LogRecord>(
+    log: Option<RefCell<RecordLog<R>>>,
+    error: Option<std::io::Error>,
+    args: &OptimizeArgs,
+) -> anyhow::Result<()> {
+    if let Some(e) = error {
+        return Err(e).context("cannot write the log");
+    }
+    if let (Some(log), Some(path)) = (log, &args.log) {
+        log.into_inner()
+            .finish()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// The global search's lines of the human summary (also used by `reproduce`).
+pub(super) fn print_global(g: &GlobalTuning) {
+    match (&g.scheme, &g.source) {
+        (Some(s), Some(source)) => {
+            print_scheme("global", s);
+            println!("  {:<12} {} (found by {source})", "", g.method.label());
+        }
+        _ => println!("  global       none: no feasible point"),
+    }
+    println!(
+        "  {}: {} simulations (budget {}, seed {}) on top of the gradient run's {}, {} in all, \
+         in {:.2} s{}",
+        g.method.label(),
+        g.evaluations,
+        g.settings.budget,
+        g.settings.seed,
+        g.reference_evaluations,
+        g.total_evaluations,
+        g.elapsed.as_secs_f64(),
+        if g.failed_runs > 0 {
+            format!(", {} failed runs", g.failed_runs)
+        } else {
+            String::new()
+        }
+    );
 }
 
 /// The human summary (also used by `reproduce`).

@@ -1,5 +1,6 @@
 //! `wmr-tuner reproduce`: the paper's five schemes (plus its reported scheme 1 gains as a
-//! reference) on its three scenarios, written as tables, time series, figures and a report.
+//! reference, and the global scheme of both global methods) on its three scenarios, written as
+//! tables, time series, figures and a report.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -7,16 +8,20 @@ use std::time::Instant;
 use anyhow::Context;
 use rayon::prelude::*;
 
-use super::{load_fmu, optimize::print_summary, with_overrides};
+use super::optimize::{print_global, print_summary};
+use super::{load_fmu, with_overrides};
 use crate::cli::ReproduceArgs;
+use crate::config::Config;
 use crate::evaluator::default_threads;
 use crate::fmu::{Controller, Fmu};
-use crate::iteration_log::IterationLog;
+use crate::global::GlobalMethod;
+use crate::global_tuning::{tune_global, GlobalTuning};
+use crate::iteration_log::{IterationLog, ProgressLog};
 use crate::paper;
 use crate::presets::Scenario;
-use crate::progress::Progress;
+use crate::progress::{Progress, SearchProgress};
 use crate::report::{self, Reproduction, ScenarioRuns, SchemeKind, SchemeRun};
-use crate::tuning::tune;
+use crate::tuning::{tune, Tuning};
 
 pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
     let fmu = load_fmu(fmu_flag)?;
@@ -33,6 +38,9 @@ pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::
         let runs = study(&fmu, scenario, args, threads, &pool, &logs)?;
         if !args.quiet {
             print_summary(&runs.tuning);
+            for g in &runs.global {
+                print_global(g);
+            }
         }
         scenarios.push(runs);
     }
@@ -59,6 +67,16 @@ pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::
     });
     if !all_met {
         eprintln!("warning: in some scenario scheme 1 does not both keep the torque limits and settle faster than the default gains; see the report");
+    }
+    for sr in &reproduction.scenarios {
+        let (reached, sentence) = report::global_verdict(sr);
+        if !reached {
+            eprintln!(
+                "note: {}: the global scheme {}",
+                sr.scenario,
+                sentence.replace("**", "")
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -96,6 +114,10 @@ fn study(
     }
     log.finish()
         .with_context(|| format!("cannot write {}", log_path.display()))?;
+    let global = GlobalMethod::ALL
+        .into_iter()
+        .map(|method| global_study(fmu, &config, &tuning, method, args, threads, logs))
+        .collect::<anyhow::Result<Vec<_>>>()?;
 
     let default_gains = config.gains.to_array();
     let mut plan: Vec<(SchemeKind, Controller, [f64; 5])> = vec![
@@ -126,6 +148,16 @@ fn study(
         Controller::ModelBased,
         paper::scheme1_gains(scenario),
     ));
+    let mut best: Option<(f64, [f64; 5])> = None;
+    for s in global.iter().filter_map(|g| g.scheme.as_ref()) {
+        let j = s.metrics.evaluation().objective();
+        if best.is_none_or(|(b, _)| j < b) {
+            best = Some((j, s.gains));
+        }
+    }
+    if let Some((_, gains)) = best {
+        plan.push((SchemeKind::GlobalScheme, Controller::ModelBased, gains));
+    }
 
     let runs = pool.install(|| {
         plan.par_iter()
@@ -153,5 +185,37 @@ fn study(
         stop_time: config.simulation.stop_time,
         runs,
         tuning,
+        global,
     })
+}
+
+/// One global method on one scenario, on top of its gradient tuning, logged under `logs/`.
+fn global_study(
+    fmu: &Fmu,
+    config: &Config,
+    tuning: &Tuning,
+    method: GlobalMethod,
+    args: &ReproduceArgs,
+    threads: usize,
+    logs: &std::path::Path,
+) -> anyhow::Result<GlobalTuning> {
+    let settings = args.global.settings();
+    let log_path = logs.join(format!("{}_{}.csv", config.name, method.name()));
+    let mut log = ProgressLog::create(&log_path)?;
+    let mut log_error = None;
+    let bar = SearchProgress::new(&config.name, method, settings.budget, args.quiet);
+    let global = tune_global(fmu, config, tuning, method, &settings, Some(threads), |p| {
+        bar.update(p);
+        if let Err(e) = log.write(p) {
+            log_error.get_or_insert(e);
+        }
+    });
+    bar.finish();
+    let global = global.with_context(|| format!("{} on the {} scenario", method, config.name))?;
+    if let Some(e) = log_error {
+        return Err(e).with_context(|| format!("cannot write {}", log_path.display()));
+    }
+    log.finish()
+        .with_context(|| format!("cannot write {}", log_path.display()))?;
+    Ok(global)
 }

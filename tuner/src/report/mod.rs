@@ -1,8 +1,9 @@
 //! The outputs of `reproduce`: what was run (the data model below) and where it is written —
-//! Tables 1–3 as Markdown and CSV beside the paper's values, one time-series CSV per scenario
-//! and scheme, SVG figures in the manner of the paper's Figures 2–10, and `report.md` /
-//! `index.html` linking everything.
+//! Tables 1–3 as Markdown and CSV beside the paper's values, the global methods' comparison,
+//! one time-series CSV per scenario and scheme, SVG figures in the manner of the paper's
+//! Figures 2–10, and `report.md` / `index.html` linking everything.
 
+mod global;
 mod pages;
 mod plots;
 mod tables;
@@ -14,6 +15,7 @@ use anyhow::Context;
 use plotters::style::RGBColor;
 
 use crate::fmu::Controller;
+use crate::global_tuning::GlobalTuning;
 use crate::metrics::Metrics;
 use crate::presets::Scenario;
 use crate::series::{self, Sample};
@@ -29,17 +31,20 @@ pub enum SchemeKind {
     Scheme2,
     /// The paper's reported scheme 1 gains, simulated through the FMU (an extra reference row).
     PaperScheme1,
+    /// The best of the gradient method and the global methods from the same start (issue 6).
+    GlobalScheme,
 }
 
 impl SchemeKind {
-    /// The five schemes of the paper's tables, then the reference row.
-    pub const ALL: [SchemeKind; 6] = [
+    /// The five schemes of the paper's tables, the reference row, then the global scheme.
+    pub const ALL: [SchemeKind; 7] = [
         SchemeKind::Backstepping,
         SchemeKind::SlidingMode,
         SchemeKind::ModelBased,
         SchemeKind::Scheme1,
         SchemeKind::Scheme2,
         SchemeKind::PaperScheme1,
+        SchemeKind::GlobalScheme,
     ];
 
     /// File-name-safe identifier.
@@ -51,6 +56,7 @@ impl SchemeKind {
             SchemeKind::Scheme1 => "scheme1",
             SchemeKind::Scheme2 => "scheme2",
             SchemeKind::PaperScheme1 => "paper_scheme1_gains",
+            SchemeKind::GlobalScheme => "global_scheme",
         }
     }
 
@@ -63,10 +69,12 @@ impl SchemeKind {
             SchemeKind::Scheme1 => "Optimal scheme 1",
             SchemeKind::Scheme2 => "Optimal scheme 2",
             SchemeKind::PaperScheme1 => "Paper's scheme 1 gains (reference)",
+            SchemeKind::GlobalScheme => "Global scheme",
         }
     }
 
-    /// The paper's row for this scheme, if it has one (the reference row has none).
+    /// The paper's row for this scheme, if it has one (the reference row and the global
+    /// scheme have none).
     pub fn paper_index(self) -> Option<usize> {
         match self {
             SchemeKind::Backstepping => Some(0),
@@ -74,7 +82,16 @@ impl SchemeKind {
             SchemeKind::ModelBased => Some(2),
             SchemeKind::Scheme1 => Some(3),
             SchemeKind::Scheme2 => Some(4),
-            SchemeKind::PaperScheme1 => None,
+            SchemeKind::PaperScheme1 | SchemeKind::GlobalScheme => None,
+        }
+    }
+
+    /// The paper's row this scheme is compared with in the tables: its own, or for the global
+    /// scheme the paper's best (scheme 1).
+    pub fn compared_with(self) -> Option<usize> {
+        match self {
+            SchemeKind::GlobalScheme => Some(3),
+            other => other.paper_index(),
         }
     }
 
@@ -87,6 +104,7 @@ impl SchemeKind {
             SchemeKind::Scheme1 => (RGBColor(213, 94, 0), false),
             SchemeKind::Scheme2 => (RGBColor(204, 121, 167), false),
             SchemeKind::PaperScheme1 => (RGBColor(110, 110, 110), true),
+            SchemeKind::GlobalScheme => (RGBColor(86, 180, 233), false),
         }
     }
 
@@ -116,15 +134,37 @@ pub struct ScenarioRuns {
     pub scenario: Scenario,
     pub limits: [f64; 2],
     pub stop_time: f64,
-    /// In [`SchemeKind::ALL`] order; schemes 1 and 2 are missing if no feasible point was found.
+    /// In [`SchemeKind::ALL`] order; schemes 1 and 2 (and the global scheme) are missing if no
+    /// feasible point was found.
     pub runs: Vec<SchemeRun>,
     pub tuning: Tuning,
+    /// The global methods from the same start, in [`crate::global::GlobalMethod::ALL`] order.
+    pub global: Vec<GlobalTuning>,
 }
 
 impl ScenarioRuns {
     /// The run of a scheme, if it exists.
     pub fn run(&self, kind: SchemeKind) -> Option<&SchemeRun> {
         self.runs.iter().find(|r| r.kind == kind)
+    }
+
+    /// The global method whose scheme is the global scheme: the lowest `J`, the first on a tie.
+    pub fn global_winner(&self) -> Option<&GlobalTuning> {
+        let mut best: Option<(&GlobalTuning, f64)> = None;
+        for g in &self.global {
+            if let Some(s) = &g.scheme {
+                let j = s.metrics.evaluation().objective();
+                if best.is_none_or(|(_, b)| j < b) {
+                    best = Some((g, j));
+                }
+            }
+        }
+        best.map(|(g, _)| g)
+    }
+
+    /// Simulations behind the global scheme: the gradient run and every global method's.
+    pub fn global_evaluations(&self) -> usize {
+        self.tuning.evaluations + self.global.iter().map(|g| g.evaluations).sum::<usize>()
     }
 }
 
@@ -135,6 +175,12 @@ pub struct Reproduction {
     pub fmu_guid: String,
     pub scenarios: Vec<ScenarioRuns>,
     pub elapsed: Duration,
+}
+
+/// Whether the global scheme of a scenario matches or beats the paper's scheme 1, with the
+/// report's sentence saying so (and why not, when it does not).
+pub fn global_verdict(sr: &ScenarioRuns) -> (bool, String) {
+    global::verdict(sr)
 }
 
 /// Writes every output under `out`; returns the files written, report first.
@@ -171,6 +217,11 @@ pub fn write_all(out: &Path, reproduction: &Reproduction) -> anyhow::Result<Vec<
     let summary = out.join("tables").join("summary.csv");
     write(&summary, &tables::summary_csv(&reproduction.scenarios))?;
     written.push(summary);
+    let global_md = out.join("tables").join("global.md");
+    write(&global_md, &global::markdown(&reproduction.scenarios))?;
+    let global_csv = out.join("tables").join("global.csv");
+    write(&global_csv, &global::csv(&reproduction.scenarios))?;
+    written.extend([global_md, global_csv]);
 
     let report = out.join("report.md");
     write(&report, &pages::markdown(reproduction))?;

@@ -2,9 +2,21 @@
 //! numbers differ from the paper's.
 
 use super::{
-    bar_figure_files, scenario_figure_files, tables, Reproduction, ScenarioRuns, SchemeKind,
+    bar_figure_files, global, scenario_figure_files, tables, Reproduction, ScenarioRuns, SchemeKind,
 };
 use crate::paper;
+
+/// What the global methods are, before their table.
+const GLOBAL_INTRO: &str = "The paper's gradient descent stops in the first local optimum it \
+    meets; the paper names global optimisation as future work. From the same default gains, \
+    `reproduce` also runs two global methods (`docs/OPTIMIZER.md`, \"Global methods\") under \
+    exactly the same constraints (the exact `tau_max <= limit` test, `k2 >= 1`, positive gains): \
+    a **multi-start** of the gradient method from seeded random points around the defaults, and \
+    **CMA-ES** on a penalised objective in log coordinates followed by a gradient polish. Each \
+    builds on the gradient run from the defaults and returns the best feasible point it knows, \
+    so it can never do worse than scheme 1. \"Simulations\" counts every FMU run: the gradient \
+    run's, plus the global method's (at most its budget). The **global scheme** is the best of \
+    all of them, and the row the paper's tables gain.";
 
 /// Why our numbers are not the paper's (MODEL.md), as Markdown list items.
 const DIFFERENCES: &[&str] = &[
@@ -32,7 +44,7 @@ const DIFFERENCES: &[&str] = &[
      near-active torque constraints, an Armijo line search that accepts only feasible points, \
      and the objective t_s + ln(max(1, band ratio)) so an unsettled run still has a slope. \
      Gradient descent stops in a local optimum, so optimal schemes found from the same start \
-     by another method can differ a lot.",
+     by another method can differ a lot: the global scheme shows how much.",
     "**The paper's own figures.** Some cannot all hold at once (for example a 1.14 s settling \
      time of θe from −0.87 rad with ω_m = 0.085 rad/s in Table 3). The reference row \
      \"Paper's scheme 1 gains\" runs the paper's reported gains through our FMU: where it does \
@@ -77,6 +89,15 @@ fn summary_lines(sr: &ScenarioRuns) -> Vec<String> {
     lines.push(format!(
         "paper's scheme 1 gains through our FMU: {}",
         describe(SchemeKind::PaperScheme1)
+    ));
+    lines.push(format!(
+        "global scheme (best of the gradient method, multi-start and CMA-ES; {} simulations): {}",
+        sr.global_evaluations(),
+        describe(SchemeKind::GlobalScheme)
+    ));
+    lines.push(format!(
+        "global scheme against the paper: {}",
+        global::verdict(sr).1
     ));
     let t = &sr.tuning;
     lines.push(format!(
@@ -123,6 +144,7 @@ pub fn markdown(r: &Reproduction) -> String {
     ));
     out.push_str(
         "Contents: [summary](#summary) · [tables](#tables) · [figures](#figures) · \
+                  [global methods](#global-methods) · \
                   [why the numbers differ](#why-the-numbers-differ-from-the-paper) · \
                   [files](#files) · [browser view](index.html)\n\n",
     );
@@ -142,12 +164,19 @@ pub fn markdown(r: &Reproduction) -> String {
     out.push_str(
         "Each scheme has our row, the paper's row and the difference. \"Paper's scheme 1 gains \
          (reference)\" is not in the paper's tables: it is the paper's reported scheme 1 gains \
-         simulated through our FMU. CSV versions are under `tables/`.\n\n",
+         simulated through our FMU. \"Global scheme\" is not in them either: the best of the \
+         gradient method and the global methods from the same default gains (see \
+         [global methods](#global-methods)), set against the paper's scheme 1. CSV versions are \
+         under `tables/`.\n\n",
     );
     for sr in &r.scenarios {
         out.push_str(&tables::markdown(sr));
         out.push('\n');
     }
+    out.push_str("## Global methods\n\n");
+    out.push_str(GLOBAL_INTRO);
+    out.push_str(" CSV: `tables/global.csv`.\n\n");
+    out.push_str(&global::markdown(&r.scenarios));
     out.push_str("## Figures\n\n");
     for sr in &r.scenarios {
         out.push_str(&format!("### {}\n\n", sr.scenario.name()));
@@ -172,10 +201,17 @@ pub fn markdown(r: &Reproduction) -> String {
         "- `tables/summary.csv`: one line per scenario and scheme, with gains and flags\n",
     );
     out.push_str(
+        "- `tables/global.{md,csv}`: the global methods against the gradient method and the paper\n",
+    );
+    out.push_str(
         "- `series/<scenario>_<scheme>.csv`: every time series \
                   (t x y theta xd yd thetad xe ye thetae v w tau1 tau2)\n",
     );
     out.push_str("- `logs/<scenario>_iterations.csv`: every optimiser iteration\n");
+    out.push_str(
+        "- `logs/<scenario>_<multistart|cmaes>.csv`: every generation and iteration of the \
+         global searches\n",
+    );
     out.push_str("- `figures/*.svg`: the figures above\n");
     out
 }
@@ -219,6 +255,9 @@ pub fn html(r: &Reproduction) -> String {
         ));
         out.push_str(&tables::html(sr));
     }
+    out.push_str("<h2>Global methods</h2>\n");
+    out.push_str(&format!("<p>{}</p>\n", inline_markdown(GLOBAL_INTRO)));
+    out.push_str(&global::html(&r.scenarios));
     out.push_str("<h2>Figures</h2>\n");
     for sr in &r.scenarios {
         out.push_str(&format!("<h3>{}</h3>\n", sr.scenario.name()));
@@ -247,7 +286,7 @@ fn figure(file: &str, caption: &str) -> String {
 }
 
 /// Escapes text and renders the `**bold**` and `` `code` `` of the summary lines.
-fn inline_markdown(text: &str) -> String {
+pub(super) fn inline_markdown(text: &str) -> String {
     let mut out = String::new();
     let mut bold = false;
     let mut code = false;

@@ -30,10 +30,40 @@ pub fn file_stem(scenario: Scenario) -> String {
     format!("table{}_{}", paper::table_number(scenario), scenario.name())
 }
 
+/// What a table row holds.
+#[derive(Clone, Copy, PartialEq)]
+enum Source {
+    Ours,
+    /// The paper's row, with its label (the global scheme is set against scheme 1).
+    Paper(&'static str),
+    /// Ours − paper.
+    Difference,
+}
+
+impl Source {
+    /// The label in the Markdown and HTML tables.
+    fn label(self) -> &'static str {
+        match self {
+            Source::Ours => "ours",
+            Source::Paper(label) => label,
+            Source::Difference => "ours − paper",
+        }
+    }
+
+    /// The CSV spelling.
+    fn key(self) -> &'static str {
+        match self {
+            Source::Ours => "ours",
+            Source::Paper(_) => "paper",
+            Source::Difference => "difference",
+        }
+    }
+}
+
 /// One table row: scheme label, source, eight values.
 struct Row {
     scheme: &'static str,
-    source: &'static str,
+    source: Source,
     values: [Option<f64>; 8],
 }
 
@@ -42,16 +72,21 @@ fn rows(sr: &ScenarioRuns) -> Vec<Row> {
     let mut rows = Vec::new();
     for kind in SchemeKind::ALL {
         let ours = sr.run(kind).map(|r| r.metrics.table_row());
-        let theirs = kind.paper_index().map(|i| paper_rows[i].1);
         rows.push(Row {
             scheme: kind.label(),
-            source: "ours",
+            source: Source::Ours,
             values: ours.map_or([None; 8], |v| v.map(Some)),
         });
-        if let Some(theirs) = theirs {
+        if let Some(index) = kind.compared_with() {
+            let theirs = paper_rows[index].1;
+            let label = if kind.paper_index() == Some(index) {
+                "paper"
+            } else {
+                "paper, scheme 1"
+            };
             rows.push(Row {
                 scheme: kind.label(),
-                source: "paper",
+                source: Source::Paper(label),
                 values: theirs.map(Some),
             });
             let mut diff = [None; 8];
@@ -62,7 +97,7 @@ fn rows(sr: &ScenarioRuns) -> Vec<Row> {
             }
             rows.push(Row {
                 scheme: kind.label(),
-                source: "ours − paper",
+                source: Source::Difference,
                 values: diff,
             });
         }
@@ -96,12 +131,16 @@ pub fn markdown(sr: &ScenarioRuns) -> String {
     out.push_str(&format!("| scheme | source | {} |\n", COLUMNS.join(" | ")));
     out.push_str(&format!("|---|---|{}\n", "---:|".repeat(8)));
     for row in rows(sr) {
-        let signed = row.source != "ours" && row.source != "paper";
-        let label = if row.source == "ours" { row.scheme } else { "" };
+        let signed = row.source == Source::Difference;
+        let label = if row.source == Source::Ours {
+            row.scheme
+        } else {
+            ""
+        };
         let values: Vec<String> = row.values.iter().map(|v| cell(*v, signed)).collect();
         out.push_str(&format!(
             "| {label} | {} | {} |\n",
-            row.source,
+            row.source.label(),
             values.join(" | ")
         ));
     }
@@ -137,11 +176,7 @@ fn details_markdown(sr: &ScenarioRuns) -> String {
 pub fn csv(sr: &ScenarioRuns) -> String {
     let mut out = format!("scheme,source,{}\n", CSV_COLUMNS.join(","));
     for row in rows(sr) {
-        let source = match row.source {
-            "ours" => "ours",
-            "paper" => "paper",
-            _ => "difference",
-        };
+        let source = row.source.key();
         let values: Vec<String> = row
             .values
             .iter()
@@ -160,17 +195,21 @@ pub fn html(sr: &ScenarioRuns) -> String {
     }
     out.push_str("</tr></thead>\n<tbody>\n");
     for row in rows(sr) {
-        let signed = row.source != "ours" && row.source != "paper";
+        let signed = row.source == Source::Difference;
         let class = match row.source {
-            "ours" => "ours",
-            "paper" => "paper",
-            _ => "diff",
+            Source::Ours => "ours",
+            Source::Paper(_) => "paper",
+            Source::Difference => "diff",
         };
-        let label = if row.source == "ours" { row.scheme } else { "" };
+        let label = if row.source == Source::Ours {
+            row.scheme
+        } else {
+            ""
+        };
         out.push_str(&format!(
             "<tr class=\"{class}\"><td>{}</td><td>{}</td>",
             escape(label),
-            escape(row.source)
+            escape(row.source.label())
         ));
         for v in row.values {
             out.push_str(&format!("<td>{}</td>", cell(v, signed)));
