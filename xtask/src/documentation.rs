@@ -1,7 +1,7 @@
 //! `documentation/index.html` inside the FMU: what it is, the equations in brief, and the
 //! variables, rendered from the same table as modelDescription.xml.
 
-use wmr_tracking::fmi2::variables::{Causality, Kind, VARIABLES};
+use wmr_tracking::fmi2::variables::{Causality, Kind, Variable, VARIABLES};
 
 fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
@@ -9,13 +9,21 @@ fn escape(text: &str) -> String {
         .replace('>', "&gt;")
 }
 
-fn row(name: &str, causality: Causality, kind: &Kind, description: &str) -> String {
-    let causality = match causality {
+/// The columns both tables show: causality, type, start value and unit ("" when none).
+struct Columns {
+    causality: &'static str,
+    ty: &'static str,
+    start: String,
+    unit: &'static str,
+}
+
+fn columns(v: &Variable) -> Columns {
+    let causality = match v.causality {
         Causality::Parameter => "parameter",
         Causality::Input => "input",
         Causality::Output => "output",
     };
-    let (ty, start, unit) = match kind {
+    let (ty, start, unit) = match &v.kind {
         Kind::Real { start, unit, .. } => {
             ("Real", start.map(|s| format!("{s}")), unit.unwrap_or(""))
         }
@@ -26,21 +34,30 @@ fn row(name: &str, causality: Causality, kind: &Kind, description: &str) -> Stri
             start,
         } => (*declared_type, Some(start.to_string()), ""),
     };
+    Columns {
+        causality,
+        ty,
+        start: start.unwrap_or_default(),
+        unit: if unit == "1" { "" } else { unit },
+    }
+}
+
+fn row(v: &Variable) -> String {
+    let c = columns(v);
     format!(
-        "<tr><td><code>{}</code></td><td>{causality}</td><td>{ty}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-        escape(name),
-        start.unwrap_or_default(),
-        escape(unit),
-        escape(description)
+        "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+        escape(v.name),
+        c.causality,
+        c.ty,
+        c.start,
+        escape(c.unit),
+        escape(v.description)
     )
 }
 
 /// The page.
 pub fn index_html() -> String {
-    let rows: String = VARIABLES
-        .iter()
-        .map(|v| row(v.name, v.causality, &v.kind, v.description))
-        .collect();
+    let rows: String = VARIABLES.iter().map(row).collect();
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>WmrTracking FMU</title>
@@ -86,27 +103,14 @@ pub fn readme_table() -> String {
         "| name | causality | type | start | unit | description |\n|---|---|---|---|---|---|\n",
     );
     for v in VARIABLES {
-        let causality = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let (ty, start, unit) = match &v.kind {
-            Kind::Real { start, unit, .. } => {
-                ("Real", start.map(|s| format!("{s}")), unit.unwrap_or(""))
-            }
-            Kind::Integer { start } => ("Integer", start.map(|s| s.to_string()), ""),
-            Kind::Boolean { start } => ("Boolean", start.map(|s| s.to_string()), ""),
-            Kind::Enumeration {
-                declared_type,
-                start,
-            } => (*declared_type, Some(start.to_string()), ""),
-        };
-        let unit = if unit == "1" { "" } else { unit };
+        let c = columns(v);
         table.push_str(&format!(
-            "| `{}` | {causality} | {ty} | {} | {unit} | {} |\n",
+            "| `{}` | {} | {} | {} | {} | {} |\n",
             v.name,
-            start.unwrap_or_default(),
+            c.causality,
+            c.ty,
+            c.start,
+            c.unit,
             v.description.replace('|', "\\|")
         ));
     }
