@@ -730,3 +730,24 @@ fn debug_logging_is_honoured() {
     );
     let _ = vr_of("gains.k1");
 }
+
+#[test]
+fn every_variable_reads_with_the_getter_of_its_type() {
+    let host = Harness::default();
+    let i = host.instantiate("all");
+    i.initialize(Some(80.0));
+    assert_eq!(i.do_step(0.0, 10.0), Status::Ok);
+    for v in VARIABLES {
+        let vr = v.value_reference();
+        let status = match v.kind {
+            Kind::Real { .. } => {
+                let (status, value) = i.get_reals(&[vr]);
+                assert!(value[0].is_finite(), "{}", v.name);
+                status
+            }
+            Kind::Integer { .. } | Kind::Enumeration { .. } => i.get_integers(&[vr]).0,
+            Kind::Boolean { .. } => i.get_booleans(&[vr]).0,
+        };
+        assert_eq!(status, Status::Ok, "{}", v.name);
+    }
+}
