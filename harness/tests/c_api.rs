@@ -338,12 +338,11 @@ fn bad_input_is_an_error_that_names_it() {
     let host = Harness::default();
     let i = host.instantiate("bad");
     let s = i.set_real_raw(None, 2, None);
-    rejected(&host, &i, s, &["vr is NULL", "length is 2"]);
+    rejected(&host, s, &["vr is NULL", "length is 2"]);
 
     let i = host.instantiate("bad");
     rejected(
         &host,
-        &i,
         i.set_reals(&[9999], &[1.0]),
         &["value reference 9999"],
     );
@@ -351,7 +350,6 @@ fn bad_input_is_an_error_that_names_it() {
     let i = host.instantiate("bad");
     rejected(
         &host,
-        &i,
         i.set_reals(&[vr(Var::Controller)], &[1.0]),
         &["controller", "Enumeration", "not a Real"],
     );
@@ -359,7 +357,6 @@ fn bad_input_is_an_error_that_names_it() {
     let i = host.instantiate("bad");
     rejected(
         &host,
-        &i,
         i.set_reals(&[vr(Var::K1)], &[f64::NAN]),
         &["gains.k1 = NaN", "not finite"],
     );
@@ -367,7 +364,6 @@ fn bad_input_is_an_error_that_names_it() {
     let i = host.instantiate("bad");
     rejected(
         &host,
-        &i,
         i.set_integers(&[vr(Var::Controller)], &[7]),
         &["controller = 7", "ControllerKind"],
     );
@@ -375,7 +371,6 @@ fn bad_input_is_an_error_that_names_it() {
     let i = host.instantiate("bad");
     rejected(
         &host,
-        &i,
         i.set_reals(&[vr(Var::X)], &[1.0]),
         &["(x)", "output"],
     );
@@ -384,7 +379,6 @@ fn bad_input_is_an_error_that_names_it() {
     i.initialize(Some(80.0));
     rejected(
         &host,
-        &i,
         i.set_reals(&[vr(Var::K2)], &[3.0]),
         &["gains.k2", "fixed parameter", "after initialisation"],
     );
@@ -399,7 +393,6 @@ fn bad_input_is_an_error_that_names_it() {
     i.enter_initialization_mode();
     rejected(
         &host,
-        &i,
         i.exit_initialization_mode(),
         &["limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5"],
     );
@@ -419,79 +412,55 @@ fn bad_input_is_an_error_that_names_it() {
         assert_eq!(i.set_reals(&[vr(var)], &[value]), Status::Ok);
         i.setup_experiment(0.0, None);
         i.enter_initialization_mode();
-        rejected(&host, &i, i.exit_initialization_mode(), &[rule]);
+        rejected(&host, i.exit_initialization_mode(), &[rule]);
     }
 
     let i = host.instantiate("bad");
     i.initialize(Some(10.0));
     rejected(
         &host,
-        &i,
         i.do_step(1.0, 1.0),
         &["currentCommunicationPoint = 1", "current time 0"],
     );
     let i = host.instantiate("bad");
     i.initialize(Some(10.0));
-    rejected(
-        &host,
-        &i,
-        i.do_step(0.0, -1.0),
-        &["communicationStepSize = -1"],
-    );
+    rejected(&host, i.do_step(0.0, -1.0), &["communicationStepSize = -1"]);
     let i = host.instantiate("bad");
     i.initialize(Some(10.0));
-    rejected(&host, &i, i.do_step(0.0, 11.0), &["beyond stopTime = 10"]);
+    rejected(&host, i.do_step(0.0, 11.0), &["beyond stopTime = 10"]);
     let i = host.instantiate("bad");
     rejected(
         &host,
-        &i,
         i.setup_experiment(5.0, Some(1.0)),
         &["stopTime = 1", "startTime = 5"],
     );
     let i = host.instantiate("bad");
     rejected(
         &host,
-        &i,
         i.set_debug_logging(true, &["logBogus"]),
         &["logBogus", "not declared"],
     );
 
     let i = host.instantiate("bad");
     i.initialize(None);
-    rejected(&host, &i, i.get_strings(&[vr(Var::X)]), &["not a String"]);
+    rejected(&host, i.get_strings(&[vr(Var::X)]), &["not a String"]);
     let i = host.instantiate("bad");
     i.initialize(None);
     rejected(
         &host,
-        &i,
         i.directional_derivative(),
         &["providesDirectionalDerivative"],
     );
     let i = host.instantiate("bad");
-    rejected(
-        &host,
-        &i,
-        i.set_input_derivatives(),
-        &["canInterpolateInputs"],
-    );
+    rejected(&host, i.set_input_derivatives(), &["canInterpolateInputs"]);
     let i = host.instantiate("bad");
     i.initialize(None);
-    rejected(
-        &host,
-        &i,
-        i.cancel_step(),
-        &["fmi2CancelStep", "not allowed"],
-    );
+    rejected(&host, i.cancel_step(), &["fmi2CancelStep", "not allowed"]);
     let i = host.instantiate("bad");
     i.initialize(None);
-    rejected(&host, &i, i.get_status(0), &["asynchronously"]);
+    rejected(&host, i.get_status(0), &["asynchronously"]);
     let i = host.instantiate("bad");
-    rejected(
-        &host,
-        &i,
-        i.set_time(1.0),
-        &["fmi2SetTime", "Model Exchange"],
-    );
+    rejected(&host, i.set_time(1.0), &["fmi2SetTime", "Model Exchange"]);
 }
 
 #[test]

@@ -12,7 +12,7 @@ import csv
 import json
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import fmpy.util
@@ -271,43 +271,50 @@ def _progress(record: IterationRecord) -> None:
     )
 
 
-def _write_log(path: str, log: Sequence[IterationRecord]) -> None:
-    """The iteration log in the Rust tuner's formats: `.csv`, or JSON Lines for `.jsonl`."""
+def _write_rows(
+    path: str, json_rows: Iterable[dict], header: list[str], csv_rows: Iterable[list]
+) -> None:
+    """A log in the Rust tuner's formats: JSON Lines for `.jsonl`/`.ndjson`, else CSV."""
     with open(path, "w", newline="") as f:
         if path.endswith((".jsonl", ".ndjson")):
-            for r in log:
-                f.write(json.dumps(_finite_or_none(record_json(r))) + "\n")
+            for row in json_rows:
+                f.write(json.dumps(_finite_or_none(row)) + "\n")
             return
         writer = csv.writer(f)
-        writer.writerow(
-            [
-                "iteration",
-                "phase",
-                "event",
-                "k1",
-                "k2",
-                "k3",
-                "rho1",
-                "rho2",
-                "objective",
-                "settling_time",
-                "r1",
-                "r2",
-                "step",
-                "evaluations",
-            ]
-        )
-        for r in log:
-            writer.writerow(
-                [
-                    r.iteration,
-                    r.phase,
-                    r.event,
-                    *map(repr, r.zeta),
-                    *map(repr, (r.objective, r.settling_time, r.r1, r.r2, r.step)),
-                    r.evaluations,
-                ]
-            )
+        writer.writerow(header)
+        writer.writerows(csv_rows)
+
+
+def _write_log(path: str, log: Sequence[IterationRecord]) -> None:
+    """The iteration log, in the Rust tuner's columns."""
+    header = [
+        "iteration",
+        "phase",
+        "event",
+        "k1",
+        "k2",
+        "k3",
+        "rho1",
+        "rho2",
+        "objective",
+        "settling_time",
+        "r1",
+        "r2",
+        "step",
+        "evaluations",
+    ]
+    rows = (
+        [
+            r.iteration,
+            r.phase,
+            r.event,
+            *map(repr, r.zeta),
+            *map(repr, (r.objective, r.settling_time, r.r1, r.r2, r.step)),
+            r.evaluations,
+        ]
+        for r in log
+    )
+    _write_rows(path, (record_json(r) for r in log), header, rows)
 
 
 def _print_summary(report: TuningReport) -> None:
@@ -367,43 +374,35 @@ class _SearchPrinter:
 
 
 def _write_search_log(path: str, records: Sequence[Progress]) -> None:
-    """A global search's log in the Rust tuner's columns: CSV, or JSON Lines for `.jsonl`."""
-    with open(path, "w", newline="") as f:
-        if path.endswith((".jsonl", ".ndjson")):
-            for p in records:
-                f.write(json.dumps(_finite_or_none(progress_json(p))) + "\n")
-            return
-        writer = csv.writer(f)
-        writer.writerow(
-            [
-                "stage",
-                "run",
-                "step",
-                "evaluations",
-                "budget",
-                "current",
-                "best_objective",
-                "best_settling_time",
-                "k1",
-                "k2",
-                "k3",
-                "rho1",
-                "rho2",
-            ]
-        )
-        for p in records:
-            gains = ["" for _ in GAIN_NAMES] if p.best_gains is None else map(repr, p.best_gains)
-            writer.writerow(
-                [
-                    p.stage,
-                    p.run,
-                    p.step,
-                    p.evaluations,
-                    p.budget,
-                    *map(repr, (p.current, p.best_objective, p.best_settling_time)),
-                    *gains,
-                ]
-            )
+    """A global search's log, in the Rust tuner's columns."""
+    header = [
+        "stage",
+        "run",
+        "step",
+        "evaluations",
+        "budget",
+        "current",
+        "best_objective",
+        "best_settling_time",
+        "k1",
+        "k2",
+        "k3",
+        "rho1",
+        "rho2",
+    ]
+    rows = (
+        [
+            p.stage,
+            p.run,
+            p.step,
+            p.evaluations,
+            p.budget,
+            *map(repr, (p.current, p.best_objective, p.best_settling_time)),
+            *(["" for _ in GAIN_NAMES] if p.best_gains is None else map(repr, p.best_gains)),
+        ]
+        for p in records
+    )
+    _write_rows(path, (progress_json(p) for p in records), header, rows)
 
 
 def _print_global(report: GlobalReport) -> None:
