@@ -323,14 +323,13 @@ fn instantiation_is_checked() {
     );
 }
 
-fn rejected(host: &Harness, instance: &Instance, status: Status, parts: &[&str]) {
+fn rejected(host: &Harness, status: Status, parts: &[&str]) {
     assert_eq!(status, Status::Error, "expected an error naming {parts:?}");
     assert!(
         host.logged(parts),
         "no message with {parts:?} in {:#?}",
         host.records()
     );
-    let _ = instance;
 }
 
 #[test]
