@@ -28,7 +28,7 @@ cargo fuzz --version
 
 step "reliability tests (the packaged-library test needs a current bundle: cheap when it is)"
 cargo xtask bundle
-tests=(reliability_concurrency reliability_states reliability_memory reliability_logging reliability_lifecycle)
+tests=(reliability_concurrency reliability_states reliability_memory reliability_logging reliability_lifecycle reliability_address_space)
 WMR_REQUIRE_FMU=1 cargo test -p wmr-fmi-harness --locked "${tests[@]/#/--test=}"
 
 step "valgrind memcheck: the lifecycle tests"
