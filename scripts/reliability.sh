@@ -13,9 +13,10 @@ TARGET=fmi2_calls
 LOGS=target/reliability
 mkdir -p "$LOGS" "fuzz/corpus/$TARGET"
 
-step() { printf '\n==> reliability: %s\n' "$*"; }
+# shellcheck source=lib/steps.sh
+source scripts/lib/steps.sh
 
-step "tools (installed only when missing)"
+step "reliability: tools (installed only when missing)"
 if ! command -v valgrind >/dev/null 2>&1; then
     apt-get update -qq
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind
@@ -26,13 +27,14 @@ fi
 valgrind --version
 cargo fuzz --version
 
-step "reliability tests (the packaged-library test needs a current bundle: cheap when it is)"
+step "reliability: reliability tests (the packaged-library test needs a current bundle: cheap when it is)"
 cargo xtask bundle
 tests=(reliability_concurrency reliability_states reliability_memory reliability_logging reliability_lifecycle reliability_address_space)
-WMR_REQUIRE_FMU=1 cargo test -p wmr-fmi-harness --locked "${tests[@]/#/--test=}"
+# --workspace (with --test) resolves the features as scripts/test.sh did: nothing rebuilds.
+WMR_REQUIRE_FMU=1 cargo test --workspace --locked --profile checked "${tests[@]/#/--test=}"
 
-step "valgrind memcheck: the lifecycle tests"
-lifecycle="$(cargo test -p wmr-fmi-harness --locked --test reliability_lifecycle --no-run \
+step "reliability: valgrind memcheck: the lifecycle tests"
+lifecycle="$(cargo test --workspace --locked --profile checked --test reliability_lifecycle --no-run \
     --message-format=json 2>/dev/null |
     grep -o '"executable":"[^"]*reliability_lifecycle-[^"]*"' | cut -d'"' -f4 | tail -n 1)"
 test -x "$lifecycle"
@@ -43,14 +45,14 @@ valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exi
 }
 grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind.log"
 
-step "fuzz crate: format and lints"
+step "reliability: fuzz crate: format and lints"
 cargo fmt --manifest-path fuzz/Cargo.toml -- --check
 cargo clippy --manifest-path fuzz/Cargo.toml --locked --quiet -- -D warnings
 
 # cargo-fuzz passes -Zsanitizer and other nightly flags; RUSTC_BOOTSTRAP lets the stable
 # toolchain accept them (the only toolchain there is).
 export RUSTC_BOOTSTRAP=1
-step "fuzz build with AddressSanitizer"
+step "reliability: fuzz build with AddressSanitizer"
 sanitizer=address
 if ! (cd fuzz && cargo fuzz build "$TARGET" >"../$LOGS/fuzz-build.log" 2>&1); then
     tail -n 30 "$LOGS/fuzz-build.log"
@@ -60,7 +62,7 @@ if ! (cd fuzz && cargo fuzz build "$TARGET" >"../$LOGS/fuzz-build.log" 2>&1); th
     (cd fuzz && cargo fuzz build --sanitizer none "$TARGET")
 fi
 
-step "fuzz $TARGET for ${FUZZ_SECONDS}s (sanitizer: $sanitizer; seeds in fuzz/seeds/$TARGET)"
+step "reliability: fuzz $TARGET for ${FUZZ_SECONDS}s (sanitizer: $sanitizer; seeds in fuzz/seeds/$TARGET)"
 # libFuzzer's progress goes to a log; a crash, leak or hang (-timeout) fails the run.
 if ! (cd fuzz && cargo fuzz run --sanitizer "$sanitizer" "$TARGET" \
     "corpus/$TARGET" "seeds/$TARGET" -- \
@@ -75,4 +77,4 @@ grep -E '^(Done|stat::(number_of_executed_units|average_exec_per_sec|new_units_a
     "$LOGS/fuzz.log"
 echo "corpus: $(find "fuzz/corpus/$TARGET" -type f | wc -l) inputs"
 
-step "reliability: all passed"
+steps_done "reliability: all passed"

@@ -3,14 +3,21 @@
 # study (Tables 1-3, Figures 2-10) through the packaged FMU into results/.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+# shellcheck source=lib/steps.sh
+source scripts/lib/steps.sh
+# shellcheck source=lib/python-env-background.sh
+source scripts/lib/python-env-background.sh
 out="${1:-results}"
 
+step "system dependencies"
 scripts/install-system-deps.sh
-echo "==> package the FMU"
+python_env_start
+step "package the FMU, build the tuner (the Python venv is made meanwhile)"
 cargo xtask bundle
-echo "==> validate it with fmpy"
-python="$(scripts/python-env.sh)"
-"$python" - target/fmu/WmrTracking.fmu <<'PY'
+cargo build --release --locked -p wmr-tuner
+step "validate it with fmpy"
+python_env_wait
+"$PYTHON_ENV" - target/fmu/WmrTracking.fmu <<'PY'
 import sys
 from fmpy.validation import validate_fmu
 problems = validate_fmu(sys.argv[1])
@@ -19,6 +26,7 @@ for problem in problems:
 sys.exit(1 if problems else 0)
 PY
 echo "fmpy validate: no problems"
-echo "==> reproduce the paper's study through the FMU"
+step "reproduce the paper's study through the FMU"
 cargo run --release --locked -p wmr-tuner -- reproduce --out "$out"
-echo "==> done: open $out/report.md (or $out/index.html in a browser)"
+steps_done "done"
+echo "open $out/report.md (or $out/index.html in a browser)"

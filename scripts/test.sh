@@ -2,31 +2,42 @@
 # Runs every test of the project on a fresh machine: installs what is missing (libclang for
 # the fmi crate's bindgen, the Python venv with fmpy), checks formatting, lints and docs,
 # packages the FMU, then runs the Rust tests (model, in-process C API, packaged FMU through
-# the fmi crate, tuner end to end) and the Python interoperability suite (fmpy).
+# the fmi crate, tuner end to end), the Python interoperability suite (fmpy) and the
+# reliability suite (valgrind, fuzzing). Each step prints how long it took.
+#
+# The Rust tests build in the `checked` profile (Cargo.toml): release-built dependencies
+# shared with the packaged FMU and the tuner, debug assertions on for the project's crates.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+# shellcheck source=lib/steps.sh
+source scripts/lib/steps.sh
+# shellcheck source=lib/python-env-background.sh
+source scripts/lib/python-env-background.sh
 
-step() { printf '\n==> %s\n' "$*"; }
-
+step "system dependencies, and the test of their detection"
+scripts/tests/libclang-detection.sh
 scripts/install-system-deps.sh
+python_env_start
 
 step "format, lints, docs"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
 
-step "package the FMU"
+step "package the FMU, build the release tuner"
 cargo xtask bundle
+cargo build --release --locked -p wmr-tuner
 
 step "Rust tests"
-cargo build --release --locked -p wmr-tuner
-cargo test --workspace --locked
+cargo test --workspace --locked --profile checked
 
 step "Python interoperability tests (fmpy)"
-python="$(scripts/python-env.sh)"
-"$python" -m ruff format --check python
-"$python" -m ruff check python
-"$python" -m pytest python/tests -q
+python_env_wait
+"$PYTHON_ENV" -m ruff format --check python
+"$PYTHON_ENV" -m ruff check python
+"$PYTHON_ENV" -m pytest python/tests -q
 
 step "reliability: fuzzing, valgrind, memory"
 scripts/reliability.sh
+
+steps_done "all tests passed"

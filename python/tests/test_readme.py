@@ -1,0 +1,40 @@
+"""The README's first fmpy example: it runs as printed and prints what the README shows."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+from pathlib import Path
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def readme_blocks(language: str) -> list[str]:
+    text = README.read_text(encoding="utf-8")
+    return re.findall(rf"```{language}\n(.*?)```", text, flags=re.DOTALL)
+
+
+def test_readme_fmpy_example_prints_what_the_readme_shows(fmu_file) -> None:
+    snippet = readme_blocks("python")[0]
+    shown = readme_blocks("text")[0]
+    assert '"target/fmu/WmrTracking.fmu"' in snippet
+    snippet = snippet.replace('"target/fmu/WmrTracking.fmu"', repr(str(fmu_file)))
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(snippet, "README.md", "exec"), {})
+    assert out.getvalue() == shown
+
+
+def test_readme_example_is_a_run_that_settles_within_the_limits() -> None:
+    shown = readme_blocks("text")[0]
+    match = re.search(r"settled: (\w+), settling time ([\d.]+) s", shown)
+    assert match, shown
+    assert match.group(1) == "True"
+    assert float(match.group(2)) < 80.0
+    peaks = re.search(
+        r"peak torques ([\d.]+) / ([\d.]+) N·m, torque limits \(2 N·m\) kept: (\w+)", shown
+    )
+    assert peaks, shown
+    assert max(float(peaks.group(1)), float(peaks.group(2))) <= 2.0
+    assert peaks.group(3) == "True"
