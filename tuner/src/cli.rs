@@ -1,5 +1,4 @@
-//! The command line: `simulate`, `optimize` and `reproduce`, and the flag rules clap cannot
-//! express.
+//! The command line: `simulate` and `optimize`, and the flag rules clap cannot express.
 
 use std::path::PathBuf;
 
@@ -12,8 +11,7 @@ use crate::global::{GlobalMethod, GlobalSettings};
 use crate::presets::Scenario;
 
 /// Tunes the WmrTracking FMU's model-based controller for the shortest settling time under
-/// torque limits (the paper's Algorithm 1, or global methods on top of it), and reproduces the
-/// paper's tables and figures.
+/// torque limits (the paper's Algorithm 1, or global methods on top of it).
 #[derive(Debug, Parser)]
 #[command(name = "wmr-tuner", version, about, long_about = None)]
 pub struct Cli {
@@ -58,9 +56,6 @@ pub enum Command {
     /// Run Algorithm 1 and report optimal schemes 1 and 2; with --method multistart|cmaes, a
     /// global method on top of it and its global scheme.
     Optimize(OptimizeArgs),
-    /// Run the paper's five schemes and the global scheme on its three scenarios and write
-    /// tables, plots and a report.
-    Reproduce(ReproduceArgs),
 }
 
 /// Which study: a built-in scenario or a config file.
@@ -181,25 +176,6 @@ pub struct OptimizeArgs {
     /// (.csv or .jsonl).
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
-}
-
-#[derive(Debug, Args)]
-pub struct ReproduceArgs {
-    /// Output directory.
-    #[arg(long, value_name = "DIR", default_value = "results")]
-    pub out: PathBuf,
-    /// Iteration budget instead of the presets' (100).
-    #[arg(long, value_name = "N")]
-    pub max_iterations: Option<usize>,
-    /// Simulation threads [default: all cores]. Results do not depend on it.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
-    pub threads: Option<u16>,
-    /// No progress bars.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Budget and seed of both global methods (the "global scheme" row).
-    #[command(flatten)]
-    pub global: GlobalArgs,
 }
 
 /// Parses `--budget`: a whole number of simulations, at least 1.

@@ -1,7 +1,8 @@
 //! `wmr-tuner`: drives the packaged WmrTracking FMU (FMI 2.0 Co-Simulation) like any FMI tool
 //! would, to tune the paper's model-based tracking controller for the shortest settling time
-//! under torque limits (Algorithm 1, `docs/OPTIMIZER.md`) and to reproduce the paper's tables
-//! and figures.
+//! under torque limits (Algorithm 1, `docs/OPTIMIZER.md`), on the paper's scenarios or a
+//! user's own robot. The paper's study (its tables and figures) is the `wmr-study` crate, built
+//! on this library.
 //!
 //! The crate talks to the model only through the FMU file: it never links the model crate.
 #![forbid(unsafe_code)]
@@ -16,9 +17,7 @@ pub mod global_tuning;
 pub mod iteration_log;
 pub mod metrics;
 pub mod optimizer;
-pub mod paper;
 pub mod presets;
 pub mod progress;
-pub mod report;
 pub mod series;
 pub mod tuning;

@@ -147,69 +147,6 @@ fn simulate_accepts_gains_and_a_config_file() {
     assert!(out.contains("16.700000"), "{out}");
 }
 
-#[test]
-fn reproduce_writes_tables_series_figures_and_report() {
-    let dir = tempfile::tempdir().unwrap();
-    let out_dir = dir.path().join("results");
-    tuner_ok(&[
-        "reproduce",
-        "--out",
-        out_dir.to_str().unwrap(),
-        "--max-iterations",
-        "3",
-        "--budget",
-        "40",
-        "--quiet",
-    ]);
-    for file in [
-        "report.md",
-        "index.html",
-        "tables/table1_circle.md",
-        "tables/table2_spiral.csv",
-        "tables/table3_parabolic.csv",
-        "tables/summary.csv",
-        "series/circle_backstepping.csv",
-        "series/spiral_scheme1.csv",
-        "series/parabolic_paper_scheme1_gains.csv",
-        "figures/circle_errors.svg",
-        "figures/spiral_trajectory.svg",
-        "figures/parabolic_torques.svg",
-        "figures/fig8_position_errors.svg",
-        "figures/fig9_velocities_settling.svg",
-        "figures/fig10_torques.svg",
-        "logs/circle_iterations.csv",
-        "logs/spiral_cmaes.csv",
-        "logs/parabolic_multistart.csv",
-        "tables/global.md",
-        "tables/global.csv",
-        "series/circle_global_scheme.csv",
-    ] {
-        let path = out_dir.join(file);
-        assert!(path.is_file(), "{} missing", path.display());
-    }
-    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
-    assert!(report.contains("Table 1: circle"));
-    assert!(report.contains("Why the numbers differ from the paper"));
-    assert!(report.contains("figures/fig10_torques.svg"));
-    let html = std::fs::read_to_string(out_dir.join("index.html")).unwrap();
-    assert!(html.contains("<img src=\"figures/circle_errors.svg\""));
-    let svg = std::fs::read_to_string(out_dir.join("figures/circle_errors.svg")).unwrap();
-    assert!(
-        svg.starts_with("<svg") && svg.contains("<text"),
-        "text is SVG <text>"
-    );
-    let table = std::fs::read_to_string(out_dir.join("tables/table1_circle.csv")).unwrap();
-    assert!(table.contains("Backstepping,paper,0.706,0.062,0.871,3.504,0.1,678.668,1069.739,17.05"));
-    assert!(table.contains("Paper's scheme 1 gains (reference),ours,"));
-    assert!(table.contains("Global scheme,ours,"));
-    assert!(report.contains("## Global methods"));
-    assert!(report.contains("global scheme against the paper"));
-    let global = std::fs::read_to_string(out_dir.join("tables/global.csv")).unwrap();
-    assert!(global.starts_with("scenario,method,settling_time"));
-    // Gradient, multi-start, CMA-ES, the global scheme and the paper, per scenario.
-    assert_eq!(global.lines().count(), 1 + 3 * 5, "{global}");
-}
-
 /// `optimize --method M --json` on a small budget, as JSON.
 fn global_run(method: &str, scenario: &str, extra: &[&str]) -> Value {
     let mut args = vec![

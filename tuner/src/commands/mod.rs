@@ -1,7 +1,7 @@
-//! The subcommands, and what they share: loading the FMU and applying overrides to a config.
+//! The subcommands, and what they share (also with other drivers such as `wmr-study`): loading
+//! the FMU, applying overrides to a config and the human summary of a tuning.
 
 mod optimize;
-mod reproduce;
 mod simulate;
 
 use std::process::ExitCode;
@@ -12,24 +12,25 @@ use crate::cli::{Cli, Command};
 use crate::config::{Config, ConfigError, Gains};
 use crate::fmu::{locate, Fmu};
 
+pub use optimize::{print_global, print_summary};
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Simulate(args) => simulate::run(&args, cli.fmu.as_deref()),
         Command::Optimize(args) => optimize::run(&args, cli.fmu.as_deref()),
-        Command::Reproduce(args) => reproduce::run(&args, cli.fmu.as_deref()),
     }
 }
 
 /// Finds and loads the FMU.
-fn load_fmu(flag: Option<&std::path::Path>) -> anyhow::Result<Fmu> {
+pub fn load_fmu(flag: Option<&std::path::Path>) -> anyhow::Result<Fmu> {
     let path = locate(flag)?;
     Fmu::load(&path).with_context(|| format!("loading {}", path.display()))
 }
 
 /// Applies command-line overrides and validates the result again, so an override is held to
 /// the same rules (and the same messages) as a config file.
-fn with_overrides(
+pub fn with_overrides(
     mut config: Config,
     gains: Option<Gains>,
     max_iterations: Option<usize>,

@@ -198,8 +198,8 @@ fn finish_log<R: LogRecord>(
     Ok(())
 }
 
-/// The global search's lines of the human summary (also used by `reproduce`).
-pub(super) fn print_global(g: &GlobalTuning) {
+/// The global search's lines of the human summary.
+pub fn print_global(g: &GlobalTuning) {
     match (&g.scheme, &g.source) {
         (Some(s), Some(source)) => {
             print_scheme("global", s);
@@ -225,8 +225,8 @@ pub(super) fn print_global(g: &GlobalTuning) {
     );
 }
 
-/// The human summary (also used by `reproduce`).
-pub(super) fn print_summary(t: &Tuning) {
+/// The human summary of a gradient tuning.
+pub fn print_summary(t: &Tuning) {
     println!(
         "{}: torque limits {} / {} N·m, model-based controller",
         t.scenario, t.torque_limits[0], t.torque_limits[1]

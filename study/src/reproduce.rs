@@ -1,6 +1,7 @@
-//! `wmr-tuner reproduce`: the paper's five schemes (plus its reported scheme 1 gains as a
-//! reference, and the global scheme of both global methods) on its three scenarios, written as
-//! tables, time series, figures and a report.
+//! `wmr-study reproduce`: the paper's five schemes (plus its reported scheme 1 gains as a
+//! reference, and the global scheme of both global methods) on its three scenarios, tuned and
+//! simulated by the `wmr-tuner` library, then written as tables, time series, figures and a
+//! report.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -8,20 +9,21 @@ use std::time::Instant;
 use anyhow::Context;
 use rayon::prelude::*;
 
-use super::optimize::{print_global, print_summary};
-use super::{load_fmu, with_overrides};
+use wmr_tuner::commands::{load_fmu, print_global, print_summary, with_overrides};
+use wmr_tuner::config::Config;
+use wmr_tuner::evaluator::default_threads;
+use wmr_tuner::fmu::{Controller, Fmu};
+use wmr_tuner::global::GlobalMethod;
+use wmr_tuner::global_tuning::{tune_global, GlobalTuning};
+use wmr_tuner::iteration_log::{IterationLog, ProgressLog};
+use wmr_tuner::presets::Scenario;
+use wmr_tuner::progress::{Progress, SearchProgress};
+use wmr_tuner::tuning::{tune, Tuning};
+
 use crate::cli::ReproduceArgs;
-use crate::config::Config;
-use crate::evaluator::default_threads;
-use crate::fmu::{Controller, Fmu};
-use crate::global::GlobalMethod;
-use crate::global_tuning::{tune_global, GlobalTuning};
-use crate::iteration_log::{IterationLog, ProgressLog};
 use crate::paper;
-use crate::presets::Scenario;
-use crate::progress::{Progress, SearchProgress};
-use crate::report::{self, Reproduction, ScenarioRuns, SchemeKind, SchemeRun};
-use crate::tuning::{tune, Tuning};
+use crate::report;
+use crate::runs::{Reproduction, ScenarioRuns, SchemeKind, SchemeRun};
 
 pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
     let fmu = load_fmu(fmu_flag)?;
@@ -51,25 +53,24 @@ pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::
         elapsed: started.elapsed(),
     };
     let written = report::write_all(&args.out, &reproduction)?;
+    // Besides the report's files, each scenario logged its gradient run and each global method.
+    let logs = reproduction.scenarios.len() * (1 + GlobalMethod::ALL.len());
     println!(
         "wrote {} files under {} in {:.1} s; start with {}",
-        written.len() + 3,
+        written.len() + logs,
         args.out.display(),
         reproduction.elapsed.as_secs_f64(),
         written[0].display()
     );
-    let all_met = reproduction.scenarios.iter().all(|sr| {
-        matches!(
-            (sr.run(SchemeKind::Scheme1), sr.run(SchemeKind::ModelBased)),
-            (Some(s1), Some(mb)) if s1.keeps_limits && s1.metrics.settled
-                && (!mb.metrics.settled || s1.metrics.settling_time < mb.metrics.settling_time)
-        )
-    });
+    let all_met = reproduction
+        .scenarios
+        .iter()
+        .all(|sr| sr.scheme1_improves() == Some(true));
     if !all_met {
         eprintln!("warning: in some scenario scheme 1 does not both keep the torque limits and settle faster than the default gains; see the report");
     }
     for sr in &reproduction.scenarios {
-        let (reached, sentence) = report::global_verdict(sr);
+        let (reached, sentence) = report::global::verdict(sr);
         if !reached {
             eprintln!(
                 "note: {}: the global scheme {}",

@@ -1,7 +1,7 @@
 //! What the paper reports (MODEL.md §8), as data for the side-by-side tables: Tables 1–3 and
 //! the optimal scheme 1 parameters. A comparison, not a test oracle.
 
-use crate::presets::Scenario;
+use wmr_tuner::presets::Scenario;
 
 /// A row of the paper's tables: the scheme's name as printed and the eight columns
 /// `x_em y_em θ_em v_m ω_m τ1ma τ2ma t_s`.
@@ -136,7 +136,7 @@ const TABLE_3: [PaperRow; 5] = [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::optimizer::round_gains;
+    use wmr_tuner::optimizer::round_gains;
 
     #[test]
     fn scheme1_torque_hits_the_preset_limit() {

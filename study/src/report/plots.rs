@@ -10,10 +10,11 @@ use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{ScenarioRuns, SchemeKind};
+use wmr_tuner::presets::Scenario;
+use wmr_tuner::series::Sample;
+
 use crate::paper;
-use crate::presets::Scenario;
-use crate::series::Sample;
+use crate::runs::{ScenarioRuns, SchemeKind};
 
 /// At most this many points per curve; min/max per bucket keeps every spike.
 const MAX_POINTS: usize = 1600;
@@ -21,6 +22,19 @@ const MAX_POINTS: usize = 1600;
 const FONT: &str = "sans-serif";
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// A scheme's colour (a colour-blind-safe palette), and whether its line is dashed.
+fn style(kind: SchemeKind) -> (RGBColor, bool) {
+    match kind {
+        SchemeKind::Backstepping => (RGBColor(0, 114, 178), false),
+        SchemeKind::SlidingMode => (RGBColor(230, 159, 0), false),
+        SchemeKind::ModelBased => (RGBColor(0, 158, 115), false),
+        SchemeKind::Scheme1 => (RGBColor(213, 94, 0), false),
+        SchemeKind::Scheme2 => (RGBColor(204, 121, 167), false),
+        SchemeKind::PaperScheme1 => (RGBColor(110, 110, 110), true),
+        SchemeKind::GlobalScheme => (RGBColor(86, 180, 233), false),
+    }
+}
 
 /// A time-series panel: which signal, its axis label, and whether every scheme sets the axis.
 struct Panel {
@@ -197,7 +211,7 @@ fn draw_panel(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()?;
     for run in &sr.runs {
-        let (color, dashed) = run.kind.style();
+        let (color, dashed) = style(run.kind);
         let points = decimate(
             run.samples
                 .iter()
@@ -291,7 +305,7 @@ fn trajectory(path: &Path, title: &str, sr: &ScenarioRuns) -> anyhow::Result<()>
             .label("Reference")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
         for run in &sr.runs {
-            let (color, dashed) = run.kind.style();
+            let (color, dashed) = style(run.kind);
             let points = decimate(run.samples.iter().map(|s| (s.x, s.y)).collect());
             let style = ShapeStyle::from(color).stroke_width(if dashed { 1 } else { 2 });
             let series = if dashed {
@@ -552,7 +566,7 @@ where
         for (k, kind) in BAR_SCHEMES.iter().enumerate() {
             let x0 = g as f64 + 0.1 + width * k as f64;
             let x1 = x0 + width * 0.9;
-            let (color, _) = kind.style();
+            let (color, _) = style(*kind);
             if group.ours[k].is_finite() {
                 chart.draw_series(std::iter::once(Rectangle::new(
                     [(x0, bottom), (x1, group.ours[k])],
@@ -572,7 +586,7 @@ where
 
 fn draw_bar_legend(area: &Area) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
     for (k, kind) in BAR_SCHEMES.iter().enumerate() {
-        let (color, _) = kind.style();
+        let (color, _) = style(*kind);
         let y = 80 + 30 * k as i32;
         area.draw(&Rectangle::new([(10, y), (30, y + 16)], color.filled()))?;
         area.draw(&Text::new(kind.label(), (38, y + 2), (FONT, 14)))?;

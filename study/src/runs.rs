@@ -1,25 +1,14 @@
-//! The outputs of `reproduce`: what was run (the data model below) and where it is written —
-//! Tables 1–3 as Markdown and CSV beside the paper's values, the global methods' comparison,
-//! one time-series CSV per scenario and scheme, SVG figures in the manner of the paper's
-//! Figures 2–10, and `report.md` / `index.html` linking everything.
+//! What the study ran: every scheme on every scenario, the tunings behind them, and the
+//! schemes' names and order in the tables.
 
-mod global;
-mod pages;
-mod plots;
-mod tables;
-
-use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use anyhow::Context;
-use plotters::style::RGBColor;
-
-use crate::fmu::Controller;
-use crate::global_tuning::GlobalTuning;
-use crate::metrics::Metrics;
-use crate::presets::Scenario;
-use crate::series::{self, Sample};
-use crate::tuning::Tuning;
+use wmr_tuner::fmu::Controller;
+use wmr_tuner::global_tuning::GlobalTuning;
+use wmr_tuner::metrics::Metrics;
+use wmr_tuner::presets::Scenario;
+use wmr_tuner::series::Sample;
+use wmr_tuner::tuning::Tuning;
 
 /// The schemes of a scenario, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,19 +84,6 @@ impl SchemeKind {
         }
     }
 
-    /// Plot colour (a colour-blind-safe palette), and whether the line is dashed.
-    pub fn style(self) -> (RGBColor, bool) {
-        match self {
-            SchemeKind::Backstepping => (RGBColor(0, 114, 178), false),
-            SchemeKind::SlidingMode => (RGBColor(230, 159, 0), false),
-            SchemeKind::ModelBased => (RGBColor(0, 158, 115), false),
-            SchemeKind::Scheme1 => (RGBColor(213, 94, 0), false),
-            SchemeKind::Scheme2 => (RGBColor(204, 121, 167), false),
-            SchemeKind::PaperScheme1 => (RGBColor(110, 110, 110), true),
-            SchemeKind::GlobalScheme => (RGBColor(86, 180, 233), false),
-        }
-    }
-
     /// The baselines' deadbeat servo makes hundreds of N·m at t = 0 (MODEL.md §5); they are
     /// left out when choosing a torque axis, or the model-based curves would be flat lines.
     pub fn sets_torque_axis(self) -> bool {
@@ -138,7 +114,8 @@ pub struct ScenarioRuns {
     /// feasible point was found.
     pub runs: Vec<SchemeRun>,
     pub tuning: Tuning,
-    /// The global methods from the same start, in [`crate::global::GlobalMethod::ALL`] order.
+    /// The global methods from the same start, in [`wmr_tuner::global::GlobalMethod::ALL`]
+    /// order.
     pub global: Vec<GlobalTuning>,
 }
 
@@ -166,6 +143,18 @@ impl ScenarioRuns {
     pub fn global_evaluations(&self) -> usize {
         self.tuning.evaluations + self.global.iter().map(|g| g.evaluations).sum::<usize>()
     }
+
+    /// Whether scheme 1 keeps the limits and settles faster than the default gains (the
+    /// outcome the paper claims); `None` without both runs.
+    pub fn scheme1_improves(&self) -> Option<bool> {
+        let s1 = self.run(SchemeKind::Scheme1)?;
+        let mb = self.run(SchemeKind::ModelBased)?;
+        Some(
+            s1.keeps_limits
+                && s1.metrics.settled
+                && (!mb.metrics.settled || s1.metrics.settling_time < mb.metrics.settling_time),
+        )
+    }
 }
 
 /// The whole reproduction.
@@ -175,79 +164,4 @@ pub struct Reproduction {
     pub fmu_guid: String,
     pub scenarios: Vec<ScenarioRuns>,
     pub elapsed: Duration,
-}
-
-/// Whether the global scheme of a scenario matches or beats the paper's scheme 1, with the
-/// report's sentence saying so (and why not, when it does not).
-pub fn global_verdict(sr: &ScenarioRuns) -> (bool, String) {
-    global::verdict(sr)
-}
-
-/// Writes every output under `out`; returns the files written, report first.
-pub fn write_all(out: &Path, reproduction: &Reproduction) -> anyhow::Result<Vec<PathBuf>> {
-    let mut written = Vec::new();
-    for dir in ["tables", "series", "figures"] {
-        let dir = out.join(dir);
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    for sr in &reproduction.scenarios {
-        let stem = tables::file_stem(sr.scenario);
-        let md = out.join("tables").join(format!("{stem}.md"));
-        write(&md, &tables::markdown(sr))?;
-        let csv = out.join("tables").join(format!("{stem}.csv"));
-        write(&csv, &tables::csv(sr))?;
-        written.extend([md, csv]);
-        for run in &sr.runs {
-            let path =
-                out.join("series")
-                    .join(format!("{}_{}.csv", sr.scenario.name(), run.kind.key()));
-            let file = std::fs::File::create(&path)
-                .with_context(|| format!("cannot create {}", path.display()))?;
-            series::write_csv(&run.samples, file)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            written.push(path);
-        }
-        written.extend(plots::scenario_figures(&out.join("figures"), sr)?);
-    }
-    written.extend(plots::bar_figures(
-        &out.join("figures"),
-        &reproduction.scenarios,
-    )?);
-    let summary = out.join("tables").join("summary.csv");
-    write(&summary, &tables::summary_csv(&reproduction.scenarios))?;
-    written.push(summary);
-    let global_md = out.join("tables").join("global.md");
-    write(&global_md, &global::markdown(&reproduction.scenarios))?;
-    let global_csv = out.join("tables").join("global.csv");
-    write(&global_csv, &global::csv(&reproduction.scenarios))?;
-    written.extend([global_md, global_csv]);
-
-    let report = out.join("report.md");
-    write(&report, &pages::markdown(reproduction))?;
-    let index = out.join("index.html");
-    write(&index, &pages::html(reproduction))?;
-    written.insert(0, index);
-    written.insert(0, report);
-    Ok(written)
-}
-
-fn write(path: &Path, text: &str) -> anyhow::Result<()> {
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
-}
-
-/// The figure files of a scenario, relative to the output directory, with their captions.
-pub fn scenario_figure_files(scenario: Scenario) -> Vec<(String, String)> {
-    plots::scenario_figure_names(scenario)
-        .into_iter()
-        .map(|(file, caption)| (format!("figures/{file}"), caption))
-        .collect()
-}
-
-/// The bar-chart files, relative to the output directory, with their captions.
-pub fn bar_figure_files() -> Vec<(String, String)> {
-    plots::bar_figure_names()
-        .into_iter()
-        .map(|(file, caption)| (format!("figures/{file}"), caption))
-        .collect()
 }

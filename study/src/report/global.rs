@@ -2,11 +2,13 @@
 //! settling time each method reached from the paper's default gains, the simulations it spent,
 //! and whether the global scheme matches or beats the paper's reported scheme 1.
 
-use super::tables::escape;
-use super::{ScenarioRuns, SchemeKind};
-use crate::global_tuning::GlobalTuning;
-use crate::metrics::Metrics;
+use wmr_tuner::global_tuning::GlobalTuning;
+use wmr_tuner::metrics::Metrics;
+
+use crate::page::Block;
 use crate::paper;
+use crate::runs::{ScenarioRuns, SchemeKind};
+use crate::table::{Cell, Column, Format, Table};
 
 /// Settling times this close to the paper's count as equal: it prints two decimals.
 const MATCH: f64 = 0.005;
@@ -177,137 +179,104 @@ pub fn verdict(sr: &ScenarioRuns) -> (bool, String) {
     )
 }
 
-fn number(value: Option<f64>, digits: usize) -> String {
-    value.map_or("—".to_owned(), |v| format!("{v:.digits$}"))
+fn gains_text(gains: [f64; 5]) -> String {
+    let parts: Vec<String> = gains.iter().map(|x| format!("{x:.4}")).collect();
+    format!("[{}]", parts.join(", "))
 }
 
-fn yes_no(value: Option<bool>, yes: &str, no: &str) -> String {
-    value.map_or("—".to_owned(), |v| if v { yes } else { no }.to_owned())
-}
-
-fn gains_text(gains: Option<[f64; 5]>) -> String {
-    gains.map_or("—".to_owned(), |g| {
-        let parts: Vec<String> = g.iter().map(|x| format!("{x:.4}")).collect();
-        format!("[{}]", parts.join(", "))
-    })
-}
-
-/// Table header, shared by Markdown and HTML.
-const HEADER: [&str; 7] = [
-    "method",
-    "t_s [s]",
-    "τ1ma / τ2ma [N·m]",
-    "limits",
-    "simulations",
-    "found by",
-    "gains [k1, k2, k3, ρ1, ρ2]",
-];
-
-fn cells(line: &Line) -> [String; 7] {
-    let ts = match (line.settling_time, line.settled) {
-        (Some(t), Some(false)) => format!("{t:.3} (unsettled)"),
-        (t, _) => number(t, 3),
-    };
-    let torques = line
-        .torques
-        .map_or("—".to_owned(), |[a, b]| format!("{a:.3} / {b:.3}"));
-    let parts: Vec<String> = line.simulations.iter().map(usize::to_string).collect();
-    let simulations = match parts.len() {
-        0 => "not reported".to_owned(),
-        1 => parts[0].clone(),
-        _ => format!("{} = {}", parts.join(" + "), total(line)),
-    };
-    [
-        line.method.clone(),
-        ts,
-        torques,
-        yes_no(line.keeps_limits, "kept", "exceeded"),
-        simulations,
-        line.found_by.clone(),
-        gains_text(line.gains),
-    ]
-}
-
-/// The comparison for every scenario, as Markdown.
-pub fn markdown(scenarios: &[ScenarioRuns]) -> String {
-    let mut out = String::new();
-    for sr in scenarios {
-        out.push_str(&format!("### {}\n\n", title(sr)));
-        out.push_str(&format!("| {} |\n", HEADER.join(" | ")));
-        out.push_str("|---|---:|---:|---|---:|---|---|\n");
-        for line in lines(sr) {
-            out.push_str(&format!("| {} |\n", cells(&line).join(" | ")));
+/// One scenario's comparison. The pages combine what the CSV keeps apart (both torques, the
+/// simulations as a sum, the gains as a vector), so those columns come in pairs of views.
+pub fn table(sr: &ScenarioRuns) -> Table {
+    let mut table = Table::new(vec![
+        Column::new("method", "method"),
+        Column::new("t_s [s]", "settling_time").right(),
+        Column::csv("settled"),
+        Column::page("τ1ma / τ2ma [N·m]").right(),
+        Column::csv("tau1_max"),
+        Column::csv("tau2_max"),
+        Column::new("limits", "keeps_limits"),
+        Column::page("simulations").right(),
+        Column::csv("gradient_simulations"),
+        Column::csv("global_simulations"),
+        Column::csv("total_simulations"),
+        Column::new("found by", "found_by"),
+        Column::page("gains [k1, k2, k3, ρ1, ρ2]"),
+        Column::csv("k1"),
+        Column::csv("k2"),
+        Column::csv("k3"),
+        Column::csv("rho1"),
+        Column::csv("rho2"),
+    ]);
+    for line in lines(sr) {
+        let mut settling_time = Cell::fixed(line.settling_time, 3);
+        if let (Some(t), Some(false)) = (line.settling_time, line.settled) {
+            settling_time = settling_time.shown(format!("{t:.3} (unsettled)"));
         }
-        out.push_str(&format!("\nGlobal scheme: {}.\n\n", verdict(sr).1));
+        let [tau1, tau2] = line.torques.map_or([None; 2], |t| t.map(Some));
+        let torques = line.torques.map_or_else(Cell::missing, |[a, b]| {
+            Cell::text(format!("{a:.3} / {b:.3}"))
+        });
+        let parts: Vec<String> = line.simulations.iter().map(usize::to_string).collect();
+        let simulations = Cell::text(match parts.len() {
+            0 => "not reported".to_owned(),
+            1 => parts[0].clone(),
+            _ => format!("{} = {}", parts.join(" + "), total(&line)),
+        });
+        let (gradient, global, all) = match line.simulations.split_first() {
+            Some((g, rest)) => (
+                Cell::count(*g),
+                Cell::count(rest.iter().sum()),
+                Cell::count(total(&line)),
+            ),
+            None => (Cell::missing(), Cell::missing(), Cell::missing()),
+        };
+        let flag = |value: Option<bool>, yes, no| {
+            value.map_or_else(Cell::missing, |v| Cell::flag(v, yes, no))
+        };
+        let gains = line.gains.map_or([None; 5], |g| g.map(Some));
+        let cells = [
+            Cell::text(line.method),
+            settling_time,
+            flag(line.settled, "yes", "no"),
+            torques,
+            Cell::fixed(tau1, 3),
+            Cell::fixed(tau2, 3),
+            flag(line.keeps_limits, "kept", "exceeded"),
+            simulations,
+            gradient,
+            global,
+            all,
+            Cell::text(line.found_by),
+            line.gains
+                .map_or_else(Cell::missing, |g| Cell::text(gains_text(g))),
+        ]
+        .into_iter()
+        .chain(gains.map(|g| g.map_or_else(Cell::missing, |g| Cell::number(g, Format::Full))))
+        .collect();
+        table.push(cells);
     }
-    out
+    table
 }
 
-/// The comparison for every scenario, as HTML.
-pub fn html(scenarios: &[ScenarioRuns]) -> String {
-    let mut out = String::new();
-    for sr in scenarios {
-        out.push_str(&format!(
-            "<h3>{}</h3>\n<table>\n<thead><tr>",
-            escape(&title(sr))
-        ));
-        for h in HEADER {
-            out.push_str(&format!("<th>{}</th>", escape(h)));
-        }
-        out.push_str("</tr></thead>\n<tbody>\n");
-        for line in lines(sr) {
-            out.push_str("<tr>");
-            for c in cells(&line) {
-                out.push_str(&format!("<td>{}</td>", escape(&c)));
-            }
-            out.push_str("</tr>\n");
-        }
-        out.push_str("</tbody>\n</table>\n");
-        out.push_str(&format!(
-            "<p>Global scheme: {}.</p>\n",
-            super::pages::inline_markdown(&verdict(sr).1)
-        ));
-    }
-    out
+/// Every scenario's comparison in one table, for `tables/global.csv`.
+pub fn all_scenarios(scenarios: &[ScenarioRuns]) -> Table {
+    Table::stack(
+        Column::csv("scenario"),
+        scenarios
+            .iter()
+            .map(|sr| (Cell::text(sr.scenario.name()), table(sr))),
+    )
 }
 
-/// The comparison as CSV, one line per scenario and method, full precision.
-pub fn csv(scenarios: &[ScenarioRuns]) -> String {
-    let mut out = String::from(
-        "scenario,method,settling_time,settled,tau1_max,tau2_max,keeps_limits,\
-         gradient_simulations,global_simulations,total_simulations,found_by,k1,k2,k3,rho1,rho2\n",
-    );
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+/// The comparison of every scenario with its verdict: `tables/global.md` and the report's.
+pub fn blocks(scenarios: &[ScenarioRuns]) -> Vec<Block> {
+    let mut blocks = Vec::new();
     for sr in scenarios {
-        for line in lines(sr) {
-            let gains = line.gains.map_or(vec![String::new(); 5], |g| {
-                g.iter().map(|x| x.to_string()).collect()
-            });
-            let [t1, t2] = line.torques.map_or([None; 2], |t| t.map(Some));
-            let (gradient, global) = match line.simulations.split_first() {
-                Some((g, rest)) => (g.to_string(), rest.iter().sum::<usize>().to_string()),
-                None => (String::new(), String::new()),
-            };
-            let all = if line.simulations.is_empty() {
-                String::new()
-            } else {
-                total(&line).to_string()
-            };
-            out.push_str(&format!(
-                "{},\"{}\",{},{},{},{},{},{gradient},{global},{all},\"{}\",{}\n",
-                sr.scenario.name(),
-                line.method,
-                opt(line.settling_time),
-                line.settled.map_or(String::new(), |b| b.to_string()),
-                opt(t1),
-                opt(t2),
-                line.keeps_limits.map_or(String::new(), |b| b.to_string()),
-                line.found_by,
-                gains.join(",")
-            ));
-        }
+        blocks.push(Block::Heading(3, title(sr)));
+        blocks.push(Block::Table(table(sr)));
+        blocks.push(Block::Prose(format!("Global scheme: {}.", verdict(sr).1)));
     }
-    out
+    blocks
 }
 
 fn total(line: &Line) -> usize {
@@ -327,12 +296,14 @@ fn title(sr: &ScenarioRuns) -> String {
 mod tests {
     use std::time::Duration;
 
+    use wmr_tuner::fmu::Controller;
+    use wmr_tuner::optimizer::StopReason;
+    use wmr_tuner::presets::Scenario;
+    use wmr_tuner::tuning::{Scheme, Tuning};
+
     use super::*;
-    use crate::fmu::Controller;
-    use crate::optimizer::StopReason;
-    use crate::presets::Scenario;
-    use crate::report::SchemeRun;
-    use crate::tuning::{Scheme, Tuning};
+    use crate::page;
+    use crate::runs::SchemeRun;
 
     fn metrics(settling_time: f64, tau: [f64; 2]) -> Metrics {
         Metrics {
@@ -416,7 +387,7 @@ mod tests {
     #[test]
     fn the_table_has_a_line_per_method_and_numeric_simulations() {
         let sr = parabolic(1.094);
-        let md = markdown(std::slice::from_ref(&sr));
+        let md = page::markdown(&blocks(std::slice::from_ref(&sr)));
         assert!(
             md.contains("| Gradient method (scheme 1) | 26.500 |"),
             "{md}"
@@ -425,7 +396,7 @@ mod tests {
             md.contains("| Paper's scheme 1 (reported) | 1.140 |"),
             "{md}"
         );
-        let csv = csv(&[sr]);
+        let csv = all_scenarios(&[sr]).csv();
         let gradient = csv.lines().nth(1).unwrap();
         assert!(gradient.contains(",173,0,173,"), "{gradient}");
     }

@@ -1,0 +1,163 @@
+//! End-to-end tests of `wmr-study reproduce` against the packaged FMU.
+
+mod common;
+
+use common::{study, study_ok};
+
+#[test]
+fn reproduce_writes_tables_series_figures_and_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("results");
+    study_ok(&[
+        "reproduce",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--max-iterations",
+        "3",
+        "--budget",
+        "40",
+        "--quiet",
+    ]);
+    for file in [
+        "report.md",
+        "index.html",
+        "tables/table1_circle.md",
+        "tables/table2_spiral.csv",
+        "tables/table3_parabolic.csv",
+        "tables/summary.csv",
+        "series/circle_backstepping.csv",
+        "series/spiral_scheme1.csv",
+        "series/parabolic_paper_scheme1_gains.csv",
+        "figures/circle_errors.svg",
+        "figures/spiral_trajectory.svg",
+        "figures/parabolic_torques.svg",
+        "figures/fig8_position_errors.svg",
+        "figures/fig9_velocities_settling.svg",
+        "figures/fig10_torques.svg",
+        "logs/circle_iterations.csv",
+        "logs/spiral_cmaes.csv",
+        "logs/parabolic_multistart.csv",
+        "tables/global.md",
+        "tables/global.csv",
+        "series/circle_global_scheme.csv",
+    ] {
+        let path = out_dir.join(file);
+        assert!(path.is_file(), "{} missing", path.display());
+    }
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(report.contains("Table 1: circle"));
+    assert!(report.contains("Why the numbers differ from the paper"));
+    assert!(report.contains("figures/fig10_torques.svg"));
+    let html = std::fs::read_to_string(out_dir.join("index.html")).unwrap();
+    assert!(html.contains("<img src=\"figures/circle_errors.svg\""));
+    let svg = std::fs::read_to_string(out_dir.join("figures/circle_errors.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("<text"),
+        "text is SVG <text>"
+    );
+    let table = std::fs::read_to_string(out_dir.join("tables/table1_circle.csv")).unwrap();
+    assert!(table.contains("Backstepping,paper,0.706,0.062,0.871,3.504,0.1,678.668,1069.739,17.05"));
+    assert!(table.contains("Paper's scheme 1 gains (reference),ours,"));
+    assert!(table.contains("Global scheme,ours,"));
+    assert!(report.contains("## Global methods"));
+    assert!(report.contains("global scheme against the paper"));
+    let global = std::fs::read_to_string(out_dir.join("tables/global.csv")).unwrap();
+    assert!(global.starts_with("scenario,method,settling_time"));
+    // Gradient, multi-start, CMA-ES, the global scheme and the paper, per scenario.
+    assert_eq!(global.lines().count(), 1 + 3 * 5, "{global}");
+}
+
+#[test]
+fn the_html_page_has_every_table_and_escapes_its_text() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("results");
+    let stdout = study_ok(&[
+        "reproduce",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--max-iterations",
+        "2",
+        "--budget",
+        "20",
+        "--threads",
+        "1",
+        "--quiet",
+    ]);
+    // The count printed is the files on disk, logs included.
+    let on_disk = count_files(&out_dir);
+    assert!(
+        stdout.contains(&format!("wrote {on_disk} files under")),
+        "{on_disk} files on disk: {stdout}"
+    );
+    let html = std::fs::read_to_string(out_dir.join("index.html")).unwrap();
+    // Per scenario: the comparison, the details and the global methods' table.
+    assert_eq!(html.matches("<table>").count(), 9, "{html}");
+    assert!(html.contains("<tr class=\"diff\"><td></td><td>ours − paper</td>"));
+    assert!(html.contains("<h2 id=\"why-the-numbers-differ-from-the-paper\">"));
+    assert!(html.contains("<a href=\"#why-the-numbers-differ-from-the-paper\">"));
+    assert!(html.contains("Paper&#39;s scheme 1 gains (reference)"));
+    assert!(!html.contains("**"), "Markdown left unrendered in the HTML");
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(
+        report.contains("| Backstepping | ours | 0.706 |"),
+        "{report}"
+    );
+    assert!(report.contains("|  | ours − paper | "), "{report}");
+    // The CSV names the scheme on every row and keeps full precision.
+    let table = std::fs::read_to_string(out_dir.join("tables/table3_parabolic.csv")).unwrap();
+    let rows: Vec<&str> = table.lines().collect();
+    assert_eq!(
+        rows[0],
+        "scheme,source,x_em,y_em,theta_em,v_m,w_m,tau1ma,tau2ma,t_s"
+    );
+    assert!(rows[2].starts_with("Backstepping,paper,0.706,0.07,0.871,3.496,0.01,"));
+    assert!(rows[3].starts_with("Backstepping,difference,"));
+    let summary = std::fs::read_to_string(out_dir.join("tables/summary.csv")).unwrap();
+    assert!(
+        summary.lines().skip(1).all(|l| l.split(',').count() == 20),
+        "{summary}"
+    );
+    // A field holding a comma is quoted.
+    let global = std::fs::read_to_string(out_dir.join("tables/global.csv")).unwrap();
+    assert!(
+        global.contains(",\"multi-start (budget 20, seed 1)\","),
+        "{global}"
+    );
+}
+
+fn count_files(dir: &std::path::Path) -> usize {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|entry| {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                count_files(&path)
+            } else {
+                1
+            }
+        })
+        .sum()
+}
+
+#[test]
+fn reproduce_without_an_fmu_says_how_to_build_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = study(&[
+        "--fmu",
+        "/nonexistent/WmrTracking.fmu",
+        "reproduce",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("cargo xtask bundle"), "{stderr}");
+}
+
+#[test]
+fn usage_errors_exit_with_two() {
+    for args in [&["reproduce", "--budget", "0"][..], &["optimize"][..]] {
+        let out = study(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+    }
+}
