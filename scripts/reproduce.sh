@@ -20,5 +20,5 @@ sys.exit(1 if problems else 0)
 PY
 echo "fmpy validate: no problems"
 echo "==> reproduce the paper's study through the FMU"
-cargo run --release --locked -p wmr-tuner -- reproduce --out "$out"
+cargo run --release --locked -p wmr-study -- reproduce --out "$out"
 echo "==> done: open $out/report.md (or $out/index.html in a browser)"

@@ -2,7 +2,7 @@
 # Runs every test of the project on a fresh machine: installs what is missing (libclang for
 # the fmi crate's bindgen, the Python venv with fmpy), checks formatting, lints and docs,
 # packages the FMU, then runs the Rust tests (model, in-process C API, packaged FMU through
-# the fmi crate, tuner end to end) and the Python interoperability suite (fmpy).
+# the fmi crate, tuner and study end to end) and the Python interoperability suite (fmpy).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 

@@ -67,7 +67,10 @@ pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::
         .iter()
         .all(|sr| sr.scheme1_improves() == Some(true));
     if !all_met {
-        eprintln!("warning: in some scenario scheme 1 does not both keep the torque limits and settle faster than the default gains; see the report");
+        eprintln!(
+            "warning: in some scenario scheme 1 does not both keep the torque limits and settle \
+             faster than the default gains; see the report"
+        );
     }
     for sr in &reproduction.scenarios {
         let (reached, sentence) = report::global::verdict(sr);

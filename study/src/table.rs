@@ -472,10 +472,8 @@ mod tests {
             ),
             "{html}"
         );
-        assert!(
-            html.contains("<tr><td>line\nbreak</td><td class=\"num\">—</td><td>exceeded</td></tr>"),
-            "{html}"
-        );
+        let second = "<tr><td>line\nbreak</td><td class=\"num\">—</td><td>exceeded</td></tr>";
+        assert!(html.contains(second), "{html}");
         assert!(!html.contains("ok"), "a CSV-only column leaked: {html}");
     }
 

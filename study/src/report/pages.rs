@@ -13,14 +13,15 @@ pub const TITLE: &str = "Reproduction of the paper's Tables 1â€“3 and Figures 2â
 /// What the global methods are, before their table.
 const GLOBAL_INTRO: &str = "The paper's gradient descent stops in the first local optimum it \
     meets; the paper names global optimisation as future work. From the same default gains, \
-    `wmr-study reproduce` also runs two global methods (`docs/OPTIMIZER.md`, \"Global methods\") under \
-    exactly the same constraints (the exact `tau_max <= limit` test, `k2 >= 1`, positive gains): \
-    a **multi-start** of the gradient method from seeded random points around the defaults, and \
-    **CMA-ES** on a penalised objective in log coordinates followed by a gradient polish. Each \
-    builds on the gradient run from the defaults and returns the best feasible point it knows, \
-    so it can never do worse than scheme 1. \"Simulations\" counts every FMU run: the gradient \
-    run's, plus the global method's (at most its budget). The **global scheme** is the best of \
-    all of them, and the row the paper's tables gain.";
+    `wmr-study reproduce` also runs two global methods (`docs/OPTIMIZER.md`, \"Global \
+    methods\") under exactly the same constraints (the exact `tau_max <= limit` test, \
+    `k2 >= 1`, positive gains): a **multi-start** of the gradient method from seeded random \
+    points around the defaults, and **CMA-ES** on a penalised objective in log coordinates \
+    followed by a gradient polish. Each builds on the gradient run from the defaults and \
+    returns the best feasible point it knows, so it can never do worse than scheme 1. \
+    \"Simulations\" counts every FMU run: the gradient run's, plus the global method's (at most \
+    its budget). The **global scheme** is the best of all of them, and the row the paper's \
+    tables gain.";
 
 /// Why our numbers are not the paper's (MODEL.md), as Markdown list items.
 const DIFFERENCES: &[&str] = &[
