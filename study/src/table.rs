@@ -18,7 +18,7 @@ enum Show {
 
 /// Horizontal alignment on the pages.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Align {
+enum Align {
     Left,
     Right,
 }
@@ -68,7 +68,7 @@ impl Column {
 
 /// What a cell holds, as the CSV writes it.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Value {
+enum Value {
     /// No value: empty in the CSV, a dash on the pages.
     Missing,
     Text(String),
