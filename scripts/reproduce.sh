@@ -12,9 +12,9 @@ out="${1:-results}"
 step "system dependencies"
 scripts/install-system-deps.sh
 python_env_start
-step "package the FMU, build the tuner (the Python venv is made meanwhile)"
+step "package the FMU, build the study (the Python venv is made meanwhile)"
 cargo xtask bundle
-cargo build --release --locked -p wmr-tuner
+cargo build --release --locked -p wmr-study
 step "validate it with fmpy"
 python_env_wait
 "$PYTHON_ENV" - target/fmu/WmrTracking.fmu <<'PY'
@@ -27,6 +27,6 @@ sys.exit(1 if problems else 0)
 PY
 echo "fmpy validate: no problems"
 step "reproduce the paper's study through the FMU"
-cargo run --release --locked -p wmr-tuner -- reproduce --out "$out"
+cargo run --release --locked -p wmr-study -- reproduce --out "$out"
 steps_done "done"
 echo "open $out/report.md (or $out/index.html in a browser)"
