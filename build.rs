@@ -1,14 +1,14 @@
-//! Generates modelDescription.xml from the variable table in `src/fmi2/variables.rs`, and the
+//! Generates modelDescription.xml from the declarations in `src/variables.rs`, and the
 //! deterministic GUID (a UUID v5 of the description without it).
 
-#[path = "src/fmi2/variables.rs"]
+#[path = "src/variables.rs"]
 mod variables;
 
 use std::io::Cursor;
 
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
-use variables::{Causality, Kind, ENUM_TYPES, UNITS, VARIABLES};
+use variables::{table, Causality, Fmu, Kind, Variable, ENUM_TYPES, UNITS};
 
 /// Namespace for the GUID: any fixed UUID works; this one is the project's.
 const GUID_NAMESPACE: uuid::Uuid = uuid::uuid!("6f0c2d4e-8a51-4a0e-9a63-2b7d1c9e4f10");
@@ -58,7 +58,9 @@ fn real(value: f64) -> String {
     format!("{value:?}")
 }
 
-fn model_description(guid: &str) -> String {
+fn model_description(fmu: Fmu, guid: &str) -> String {
+    let identifier = fmu.model_identifier();
+    let variables: Vec<Variable> = table(fmu).collect();
     let mut w = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
         .unwrap();
@@ -68,7 +70,7 @@ fn model_description(guid: &str) -> String {
         "fmiModelDescription",
         &[
             ("fmiVersion", s("2.0")),
-            ("modelName", s("WmrTracking")),
+            ("modelName", s(identifier)),
             ("guid", s(guid)),
             (
                 "description",
@@ -89,7 +91,7 @@ fn model_description(guid: &str) -> String {
         &mut w,
         "CoSimulation",
         &[
-            ("modelIdentifier", s("WmrTracking")),
+            ("modelIdentifier", s(identifier)),
             ("needsExecutionTool", s("false")),
             ("canHandleVariableCommunicationStepSize", s("true")),
             ("canInterpolateInputs", s("false")),
@@ -161,13 +163,7 @@ fn model_description(guid: &str) -> String {
     );
 
     open(&mut w, "ModelVariables", &[]);
-    for (index, v) in VARIABLES.iter().enumerate() {
-        assert_eq!(
-            v.value_reference() as usize,
-            index + 1,
-            "{} is out of order",
-            v.name
-        );
+    for v in &variables {
         let (causality, variability) = match (v.causality, v.kind) {
             (Causality::Parameter, _) => ("parameter", "fixed"),
             (Causality::Input, _) => ("input", "continuous"),
@@ -239,7 +235,8 @@ fn model_description(guid: &str) -> String {
     }
     close(&mut w, "ModelVariables");
 
-    let outputs: Vec<String> = VARIABLES
+    // ModelStructure refers to variables by their 1-based position in ModelVariables.
+    let outputs: Vec<String> = variables
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
@@ -261,14 +258,14 @@ fn model_description(guid: &str) -> String {
 }
 
 fn main() {
-    println!("cargo:rerun-if-changed=src/fmi2/variables.rs");
+    println!("cargo:rerun-if-changed=src/variables.rs");
     println!("cargo:rerun-if-changed=build.rs");
-    let placeholder = model_description("");
+    let placeholder = model_description(Fmu::Tracking, "");
     let guid = format!(
         "{{{}}}",
         uuid::Uuid::new_v5(&GUID_NAMESPACE, placeholder.as_bytes())
     );
-    let xml = model_description(&guid);
+    let xml = model_description(Fmu::Tracking, &guid);
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     std::fs::write(std::path::Path::new(&out).join("modelDescription.xml"), xml)
         .expect("OUT_DIR is writable");

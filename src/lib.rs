@@ -7,8 +7,9 @@
 
 pub mod fmi2;
 pub mod model;
+pub mod variables;
 
-/// The generated modelDescription.xml (build.rs writes it from [`fmi2::variables`]).
+/// The generated modelDescription.xml (build.rs writes it from [`variables`]).
 pub const MODEL_DESCRIPTION: &str = include_str!(concat!(env!("OUT_DIR"), "/modelDescription.xml"));
 
 /// The FMU's GUID: a UUID v5 of the model description without it, so it is deterministic.

@@ -11,8 +11,8 @@ use super::logging::{CategoryFilter, LogSink, CATEGORIES};
 use super::snapshot;
 use super::state_machine::{Function, MachineState};
 use super::status::{error, Failure, FmiResult, Status};
-use super::variables::{variable, Causality, Kind, Var, Variable, ENUM_TYPES};
-use crate::model::params::{ControllerKind, Params, ReferenceSource};
+use super::variables::{variable, Causality, Kind, Value, Variable, ENUM_TYPES};
+use crate::model::params::Params;
 use crate::model::reference::ReferenceVelocity;
 use crate::model::simulation::Simulation;
 use crate::model::Summary;
@@ -38,18 +38,7 @@ pub struct ModelState {
 impl ModelState {
     fn new() -> Self {
         let params = Params::default();
-        let mut inputs = ReferenceVelocity::default();
-        for v in super::variables::VARIABLES {
-            if let (
-                Some(field),
-                Kind::Real {
-                    start: Some(start), ..
-                },
-            ) = (access::real_input(&mut inputs, v.var), v.kind)
-            {
-                *field = start;
-            }
-        }
+        let inputs = access::start_inputs();
         Self {
             machine: MachineState::Instantiated,
             params,
@@ -293,11 +282,20 @@ impl Instance {
                     ((stop - m.start_time) / m.params.step_size).ceil() + 1.0
                 })
                 .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
+            let params = m.params;
             let simulation =
-                Simulation::new(m.params, m.start_time, m.inputs, capacity).map_err(|e| {
+                Simulation::new(params, m.start_time, m.inputs, capacity).map_err(|first| {
+                    // Every broken rule at once, so a host can fix them in one go.
+                    let all = params.violations();
+                    let message = if all.len() > 1 {
+                        let each: Vec<String> = all.iter().map(ToString::to_string).collect();
+                        format!("invalid parameters: {}", each.join("; "))
+                    } else {
+                        format!("invalid parameter: {first}")
+                    };
                     Failure {
                         status: Status::Error,
-                        message: format!("invalid parameter: {e}"),
+                        message,
                     }
                 })?;
             m.simulation = Some(simulation);
@@ -310,6 +308,26 @@ impl Instance {
         Ok((*simulation.sample(), simulation.summary()))
     }
 
+    /// The value of `v` now; `outputs` caches the current sample and metrics per call.
+    fn value(
+        &mut self,
+        v: &Variable,
+        outputs: &mut Option<(crate::model::simulation::Sample, Summary)>,
+    ) -> FmiResult<Value> {
+        let value = match v.causality {
+            Causality::Parameter => self.model.params.slot(v.var).map(|slot| slot.get()),
+            Causality::Input => access::input(&mut self.model.inputs, v.var).map(|slot| slot.get()),
+            Causality::Output => {
+                if outputs.is_none() {
+                    *outputs = Some(self.outputs()?);
+                }
+                let (sample, summary) = outputs.as_ref().expect("just computed");
+                access::output(sample, summary, v.var)
+            }
+        };
+        Ok(value.expect("every declared variable has a place"))
+    }
+
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> FmiResult {
         let mut outputs = None;
@@ -318,53 +336,42 @@ impl Instance {
             if !matches!(v.kind, Kind::Real { .. }) {
                 return wrong_type(v, "a Real", "fmi2GetReal");
             }
-            *value = match v.causality {
-                Causality::Parameter => *access::real_parameter(&mut self.model.params, v.var)
-                    .expect("table and access agree"),
-                Causality::Input => *access::real_input(&mut self.model.inputs, v.var)
-                    .expect("table and access agree"),
-                Causality::Output => {
-                    if outputs.is_none() {
-                        outputs = Some(self.outputs()?);
-                    }
-                    let (sample, summary) = outputs.as_ref().expect("just computed");
-                    access::real_output(sample, summary, v.var).expect("table and access agree")
-                }
+            let Value::Real(x) = self.value(v, &mut outputs)? else {
+                unreachable!("a Real variable has a Real place")
             };
+            *value = x;
         }
         Ok(())
     }
 
     /// fmi2GetInteger (Integer and Enumeration variables).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> FmiResult {
+        let mut outputs = None;
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(*vr)?;
-            *value = match v.var {
-                Var::Controller => self.model.params.controller as i32,
-                Var::ReferenceSource => self.model.params.reference.source as i32,
-                Var::GuardSteps => {
-                    let steps = self.outputs()?.1.guard_steps;
-                    i32::try_from(steps).unwrap_or(i32::MAX)
-                }
-                _ => return wrong_type(v, "an Integer or Enumeration", "fmi2GetInteger"),
+            if !matches!(v.kind, Kind::Integer { .. } | Kind::Enumeration { .. }) {
+                return wrong_type(v, "an Integer or Enumeration", "fmi2GetInteger");
+            }
+            let Value::Integer(i) = self.value(v, &mut outputs)? else {
+                unreachable!("an Integer variable has an Integer place")
             };
+            *value = i;
         }
         Ok(())
     }
 
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> FmiResult {
+        let mut outputs = None;
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(*vr)?;
-            *value = match v.var {
-                Var::ActuatorSaturation => self.model.params.actuator_saturation,
-                Var::Settled | Var::TorqueLimitExceeded => {
-                    let (_, summary) = self.outputs()?;
-                    access::boolean_output(&self.model.params, &summary, v.var)
-                        .expect("table and access agree")
-                }
-                _ => return wrong_type(v, "a Boolean", "fmi2GetBoolean"),
+            if !matches!(v.kind, Kind::Boolean { .. }) {
+                return wrong_type(v, "a Boolean", "fmi2GetBoolean");
+            }
+            let Value::Boolean(b) = self.value(v, &mut outputs)? else {
+                unreachable!("a Boolean variable has a Boolean place")
             };
+            *value = b;
         }
         Ok(())
     }
@@ -417,6 +424,17 @@ impl Instance {
         }
     }
 
+    /// Stores a value already checked to fit `v` (type, causality, state, range).
+    fn assign(&mut self, v: &Variable, value: Value) {
+        let slot = match v.causality {
+            Causality::Parameter => self.model.params.slot_mut(v.var),
+            Causality::Input => access::input(&mut self.model.inputs, v.var),
+            Causality::Output => None,
+        };
+        let stored = slot.is_some_and(|slot| slot.set(value));
+        debug_assert!(stored, "{} was checked before it was stored", v.name);
+    }
+
     /// fmi2SetReal: all values are checked before any is applied.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
         for (vr, value) in vrs.iter().zip(values) {
@@ -432,14 +450,8 @@ impl Instance {
         let mut parameters = false;
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(*vr)?;
-            let field = match v.causality {
-                Causality::Parameter => {
-                    parameters = true;
-                    access::real_parameter(&mut self.model.params, v.var)
-                }
-                _ => access::real_input(&mut self.model.inputs, v.var),
-            };
-            *field.expect("checked above") = *value;
+            parameters |= v.causality == Causality::Parameter;
+            self.assign(v, Value::Real(*value));
         }
         self.changed(parameters);
         Ok(())
@@ -474,16 +486,7 @@ impl Instance {
             }
         }
         for (vr, value) in vrs.iter().zip(values) {
-            match lookup(*vr)?.var {
-                Var::Controller => {
-                    self.model.params.controller =
-                        ControllerKind::from_index(*value).expect("checked")
-                }
-                _ => {
-                    self.model.params.reference.source =
-                        ReferenceSource::from_index(*value).expect("checked")
-                }
-            }
+            self.assign(lookup(*vr)?, Value::Integer(*value));
         }
         self.changed(true);
         Ok(())
@@ -493,7 +496,7 @@ impl Instance {
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> FmiResult {
         for vr in vrs {
             let v = lookup(*vr)?;
-            if v.var != Var::ActuatorSaturation {
+            if !matches!(v.kind, Kind::Boolean { .. }) {
                 if v.causality == Causality::Output {
                     return error(format!("{} is an output and cannot be set", describe(v)));
                 }
@@ -501,9 +504,14 @@ impl Instance {
             }
             self.settable(v)?;
         }
-        if let Some(value) = values.last() {
-            self.model.params.actuator_saturation = *value;
-            self.changed(true);
+        let mut parameters = false;
+        for (vr, value) in vrs.iter().zip(values) {
+            let v = lookup(*vr)?;
+            parameters |= v.causality == Causality::Parameter;
+            self.assign(v, Value::Boolean(*value));
+        }
+        if !vrs.is_empty() {
+            self.changed(parameters);
         }
         Ok(())
     }

@@ -1,4 +1,4 @@
-//! The FMI 2.0 Co-Simulation layer: the variable table, the call-sequence rules, a safe
+//! The FMI 2.0 Co-Simulation layer: the access to the declared variables, the call-sequence rules, a safe
 //! instance, the serialised-state format, and the thin `extern "C"` boundary.
 
 pub mod access;
@@ -8,4 +8,5 @@ pub mod logging;
 pub mod snapshot;
 pub mod state_machine;
 pub mod status;
-pub mod variables;
+/// The declarations, as the FMI layer has always named them.
+pub use crate::variables;

@@ -59,6 +59,8 @@ pub struct Summary {
     pub band_ratio: f64,
     /// Steps where the velocity guard bit.
     pub guard_steps: u32,
+    /// Some peak torque so far exceeds its limit.
+    pub torque_limit_exceeded: bool,
 }
 
 fn ratio(value: f64, band: f64) -> f64 {
@@ -125,6 +127,7 @@ impl Metrics {
         error: &TrackingError,
         torques: &Torques,
         guarded: bool,
+        torque_limits: [f64; 2],
     ) -> Summary {
         let position_band = self.fraction * self.xe_max.max(self.ye_max);
         let heading_band = self.fraction * self.thetae_max;
@@ -134,14 +137,17 @@ impl Metrics {
         let band_ratio = ratio(error.xe.abs(), self.xe.band(position_band))
             .max(ratio(error.ye.abs(), self.ye.band(position_band)))
             .max(ratio(error.thetae.abs(), self.thetae.band(heading_band)));
+        let tau1_max = self.tau1_committed.max(torques.tau1.abs());
+        let tau2_max = self.tau2_committed.max(torques.tau2.abs());
         Summary {
+            torque_limit_exceeded: tau1_max > torque_limits[0] || tau2_max > torque_limits[1],
             xe_max: self.xe_max,
             ye_max: self.ye_max,
             thetae_max: self.thetae_max,
             v_max: self.v_max,
             w_max: self.w_max,
-            tau1_max: self.tau1_committed.max(torques.tau1.abs()),
-            tau2_max: self.tau2_committed.max(torques.tau2.abs()),
+            tau1_max,
+            tau2_max,
             settling_time: settling_xe
                 .time
                 .max(settling_ye.time)

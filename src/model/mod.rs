@@ -9,9 +9,11 @@ pub mod model_based;
 pub mod params;
 pub mod plant;
 pub mod reference;
+pub mod rules;
 pub mod settling;
 pub mod simulation;
 pub mod sliding_mode;
+pub mod slots;
 pub mod tracking_error;
 
 pub use metrics::Summary;

@@ -1,9 +1,12 @@
-//! The model's parameters as named fields, their paper defaults and presets, and validation
-//! with messages that name the value and the rule it breaks.
+//! The model's parameters as named fields, their declared defaults (`crate::variables`) and
+//! the paper's scenarios; validation is in `rules`, the access by declaration in `slots`.
 #![forbid(unsafe_code)]
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+
+use super::rules;
+use crate::variables::{Slot, Value, VARIABLES};
 
 /// Which tracking controller drives the robot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -29,12 +32,26 @@ impl ControllerKind {
 }
 
 /// Where the reference velocities come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ReferenceSource {
     /// `vd = vd0 + vd1·t`, `ωd = ωd0 + ωd1·t`.
+    #[default]
     Internal = 1,
     /// Fed from outside (FMU inputs), with their derivatives.
     Inputs = 2,
+}
+
+impl Slot for ControllerKind {
+    fn get(&self) -> Value {
+        Value::Integer(*self as i32)
+    }
+
+    fn set(&mut self, value: Value) -> bool {
+        match value {
+            Value::Integer(i) => Self::from_index(i).map(|kind| *self = kind).is_some(),
+            _ => false,
+        }
+    }
 }
 
 impl ReferenceSource {
@@ -48,8 +65,23 @@ impl ReferenceSource {
     }
 }
 
+impl Slot for ReferenceSource {
+    fn get(&self) -> Value {
+        Value::Integer(*self as i32)
+    }
+
+    fn set(&mut self, value: Value) -> bool {
+        match value {
+            Value::Integer(i) => Self::from_index(i).map(|source| *self = source).is_some(),
+            _ => false,
+        }
+    }
+}
+
 /// Robot inertial and geometric data (MODEL.md §1).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is all zeros, a placeholder: the declared start values are [`Params::default`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Robot {
     /// Mass (kg).
     pub m: f64,
@@ -62,7 +94,9 @@ pub struct Robot {
 }
 
 /// Velocity and torque limits (eq. 2 and problem 33).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is all zeros, a placeholder: the declared start values are [`Params::default`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Limits {
     /// Outer speed limit (m/s).
     pub v_cm1: f64,
@@ -79,7 +113,9 @@ pub struct Limits {
 }
 
 /// Gains of the model-based controller: the decision vector ζ of the optimiser.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is all zeros, a placeholder: the declared start values are [`Params::default`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ModelBasedGains {
     /// k1 > 0.
     pub k1: f64,
@@ -112,7 +148,9 @@ impl ModelBasedGains {
 }
 
 /// Gains of the backstepping baseline.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is all zeros, a placeholder: the declared start values are [`Params::default`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BacksteppingGains {
     /// Kx = Ky.
     pub c1: f64,
@@ -121,7 +159,9 @@ pub struct BacksteppingGains {
 }
 
 /// Gains of the fast terminal sliding-mode baseline.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is all zeros, a placeholder: the declared start values are [`Params::default`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SlidingModeGains {
     /// Linear reaching gain of s1.
     pub alpha1: f64,
@@ -142,7 +182,9 @@ pub struct SlidingModeGains {
 }
 
 /// The reference trajectory (eq. 3).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is all zeros, a placeholder: the declared start values are [`Params::default`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceParams {
     /// Internal profile or inputs.
     pub source: ReferenceSource,
@@ -163,7 +205,9 @@ pub struct ReferenceParams {
 }
 
 /// The robot's state at t = 0.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is all zeros, a placeholder: the declared start values are [`Params::default`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct InitialState {
     /// x(0) (m).
     pub x0: f64,
@@ -216,63 +260,28 @@ pub enum Scenario {
 }
 
 impl Default for Params {
-    /// The paper's defaults, circle scenario.
+    /// The declared start values (the paper's defaults, circle scenario).
     fn default() -> Self {
-        Self {
+        let mut params = Self {
             controller: ControllerKind::ModelBased,
-            gains: ModelBasedGains {
-                k1: 2.0,
-                k2: 8.0,
-                k3: 10.0,
-                rho1: 1.0,
-                rho2: 1.0,
-            },
-            backstepping: BacksteppingGains { c1: 5.0, c2: 5.0 },
-            sliding_mode: SlidingModeGains {
-                alpha1: 2.0,
-                alpha2: 2.0,
-                beta1: 1.0,
-                beta2: 1.0,
-                p1: 83.0,
-                p2: 83.0,
-                q1: 85.0,
-                q2: 85.0,
-            },
-            limits: Limits {
-                v_cm1: 1.5,
-                v_cm2: 1.3,
-                w_cm1: 1.0,
-                w_cm2: 0.8,
-                tau1_max: 2.0,
-                tau2_max: 2.0,
-            },
-            robot: Robot {
-                m: 50.0,
-                j: 5.4,
-                l: 0.25,
-                r: 0.1,
-            },
-            reference: ReferenceParams {
-                source: ReferenceSource::Internal,
-                vd0: 0.2,
-                vd1: 0.0,
-                wd0: 0.1,
-                wd1: 0.0,
-                xd0: 0.0,
-                yd0: 0.0,
-                thetad0: -std::f64::consts::FRAC_PI_2,
-            },
-            initial: InitialState {
-                x0: -0.5,
-                y0: -0.5,
-                theta0: -0.7,
-                v0: 0.0,
-                w0: 0.0,
-            },
-            step_size: 0.01,
-            settling_band: 0.02,
+            gains: ModelBasedGains::default(),
+            backstepping: BacksteppingGains::default(),
+            sliding_mode: SlidingModeGains::default(),
+            limits: Limits::default(),
+            robot: Robot::default(),
+            reference: ReferenceParams::default(),
+            initial: InitialState::default(),
+            step_size: 0.0,
+            settling_band: 0.0,
             actuator_saturation: false,
+        };
+        for v in VARIABLES {
+            if let (Some(slot), Some(start)) = (params.slot_mut(v.var), v.start()) {
+                let stored = slot.set(start);
+                debug_assert!(stored, "{}: the start value fits the field", v.name);
+            }
         }
+        params
     }
 }
 
@@ -294,129 +303,19 @@ impl Params {
         params
     }
 
-    /// Checks every rule the equations need; the error names the value and the rule.
+    /// Checks every rule the declarations give; the error names the value and the rule
+    /// (the first of [`Params::violations`]).
     pub fn validate(&self) -> Result<(), ParamError> {
-        let all = [
-            ("gains.k1", self.gains.k1),
-            ("gains.k2", self.gains.k2),
-            ("gains.k3", self.gains.k3),
-            ("gains.rho1", self.gains.rho1),
-            ("gains.rho2", self.gains.rho2),
-            ("backstepping.c1", self.backstepping.c1),
-            ("backstepping.c2", self.backstepping.c2),
-            ("sliding_mode.alpha1", self.sliding_mode.alpha1),
-            ("sliding_mode.alpha2", self.sliding_mode.alpha2),
-            ("sliding_mode.beta1", self.sliding_mode.beta1),
-            ("sliding_mode.beta2", self.sliding_mode.beta2),
-            ("sliding_mode.p1", self.sliding_mode.p1),
-            ("sliding_mode.p2", self.sliding_mode.p2),
-            ("sliding_mode.q1", self.sliding_mode.q1),
-            ("sliding_mode.q2", self.sliding_mode.q2),
-            ("limits.v_cm1", self.limits.v_cm1),
-            ("limits.v_cm2", self.limits.v_cm2),
-            ("limits.w_cm1", self.limits.w_cm1),
-            ("limits.w_cm2", self.limits.w_cm2),
-            ("limits.tau1_max", self.limits.tau1_max),
-            ("limits.tau2_max", self.limits.tau2_max),
-            ("robot.m", self.robot.m),
-            ("robot.J", self.robot.j),
-            ("robot.l", self.robot.l),
-            ("robot.r", self.robot.r),
-            ("step_size", self.step_size),
-            ("settling_band", self.settling_band),
-        ];
-        for (name, value) in all {
-            if !value.is_finite() {
-                return Err(ParamError::new(name, value, "must be finite"));
-            }
-            if value <= 0.0 {
-                return Err(ParamError::new(name, value, "must be positive"));
-            }
+        match self.violations().into_iter().next() {
+            Some(error) => Err(error),
+            None => Ok(()),
         }
-        let free = [
-            ("reference.vd0", self.reference.vd0),
-            ("reference.vd1", self.reference.vd1),
-            ("reference.wd0", self.reference.wd0),
-            ("reference.wd1", self.reference.wd1),
-            ("reference.xd0", self.reference.xd0),
-            ("reference.yd0", self.reference.yd0),
-            ("reference.thetad0", self.reference.thetad0),
-            ("initial.x0", self.initial.x0),
-            ("initial.y0", self.initial.y0),
-            ("initial.theta0", self.initial.theta0),
-            ("initial.v0", self.initial.v0),
-            ("initial.w0", self.initial.w0),
-        ];
-        for (name, value) in free {
-            if !value.is_finite() {
-                return Err(ParamError::new(name, value, "must be finite"));
-            }
-        }
-        if self.gains.k2 < 1.0 {
-            return Err(ParamError::new("gains.k2", self.gains.k2, "must be >= 1"));
-        }
-        let below = |inner: &'static str, a: f64, outer: &'static str, b: f64| {
-            if a < b {
-                Ok(())
-            } else {
-                Err(ParamError {
-                    name: inner,
-                    value: a,
-                    rule: format!("must be below {outer} = {b}"),
-                })
-            }
-        };
-        below(
-            "limits.v_cm2",
-            self.limits.v_cm2,
-            "limits.v_cm1",
-            self.limits.v_cm1,
-        )?;
-        below(
-            "limits.w_cm2",
-            self.limits.w_cm2,
-            "limits.w_cm1",
-            self.limits.w_cm1,
-        )?;
-        for (name, p, q) in [
-            (
-                "sliding_mode.p1 / sliding_mode.q1",
-                self.sliding_mode.p1,
-                self.sliding_mode.q1,
-            ),
-            (
-                "sliding_mode.p2 / sliding_mode.q2",
-                self.sliding_mode.p2,
-                self.sliding_mode.q2,
-            ),
-        ] {
-            if p / q > 1.0 {
-                return Err(ParamError::new(name, p / q, "must satisfy 0 < p/q <= 1"));
-            }
-        }
-        if self.settling_band >= 1.0 {
-            return Err(ParamError::new(
-                "settling_band",
-                self.settling_band,
-                "must be in (0, 1)",
-            ));
-        }
-        let model_based = self.controller == ControllerKind::ModelBased;
-        if model_based && self.initial.v0.abs() >= self.limits.v_cm1 {
-            return Err(ParamError {
-                name: "initial.v0",
-                value: self.initial.v0,
-                rule: format!("must satisfy |v0| < limits.v_cm1 = {}", self.limits.v_cm1),
-            });
-        }
-        if model_based && self.initial.w0.abs() >= self.limits.w_cm1 {
-            return Err(ParamError {
-                name: "initial.w0",
-                value: self.initial.w0,
-                rule: format!("must satisfy |w0| < limits.w_cm1 = {}", self.limits.w_cm1),
-            });
-        }
-        Ok(())
+    }
+
+    /// Every broken rule: each variable's own rules in declaration order, then the rules
+    /// between variables whose values passed their own.
+    pub fn violations(&self) -> Vec<ParamError> {
+        rules::violations(self)
     }
 }
 
@@ -424,8 +323,8 @@ impl Params {
 #[derive(Clone, Debug, PartialEq, Error)]
 #[error("{name} = {value} {rule}")]
 pub struct ParamError {
-    /// The variable's name, as in modelDescription.xml.
-    pub name: &'static str,
+    /// The variable's name, as in modelDescription.xml (or two of them, for a ratio).
+    pub name: String,
     /// The offending value.
     pub value: f64,
     /// The rule it breaks, as a phrase.
@@ -433,11 +332,11 @@ pub struct ParamError {
 }
 
 impl ParamError {
-    fn new(name: &'static str, value: f64, rule: &str) -> Self {
+    pub(crate) fn new(name: impl Into<String>, value: f64, rule: impl Into<String>) -> Self {
         Self {
-            name,
+            name: name.into(),
             value,
-            rule: rule.to_owned(),
+            rule: rule.into(),
         }
     }
 }

@@ -74,11 +74,7 @@ impl Simulation {
     ) -> Result<Self, ParamError> {
         params.validate()?;
         if !start_time.is_finite() {
-            return Err(ParamError {
-                name: "startTime",
-                value: start_time,
-                rule: "must be finite".to_owned(),
-            });
+            return Err(ParamError::new("startTime", start_time, "must be finite"));
         }
         let i = params.initial;
         let pose = Pose {
@@ -136,8 +132,14 @@ impl Simulation {
     /// The figures of merit over every sample so far, the current one included.
     pub fn summary(&self) -> Summary {
         let s = &self.sample;
-        self.metrics
-            .summary(self.time(), &s.error, &s.torques, s.guarded)
+        let limits = &self.params.limits;
+        self.metrics.summary(
+            self.time(),
+            &s.error,
+            &s.torques,
+            s.guarded,
+            [limits.tau1_max, limits.tau2_max],
+        )
     }
 
     /// Why the run stopped, if it diverged.

@@ -1,0 +1,515 @@
+//! The declaration of every model variable, one line each (Reference-FMUs' `config.h`).
+//!
+//! `declarations!` holds the table and hands it to a callback macro; each consumer turns the
+//! same lines into what it needs: this file the [`Var`] enum and [`VARIABLES`], build.rs the
+//! modelDescription.xml, `model::params` the defaults, the access and the validation, and
+//! `fmi2::access` the inputs and outputs. So a parameter is declared once.
+//!
+//! This file is also compiled into build.rs (`#[path]`), so it must stay plain data with no
+//! crate-internal imports.
+#![forbid(unsafe_code)]
+#![allow(dead_code, missing_docs, unused_macros, unused_imports)]
+
+/// The table. Columns:
+///
+/// - `Var = vr`: the enum variant and the value reference;
+/// - the name in modelDescription.xml;
+/// - `[T C P]`: the causality in each FMU ([`Fmu::ALL`] order: WmrTracking, WmrController,
+///   WmrPlant): `p` parameter, `i` input, `o` output, `_` not in that FMU;
+/// - the type with its start value and unit;
+/// - the validation rules ([`Rule`]), checked at fmi2ExitInitializationMode;
+/// - where the value lives: `params.…` (a field of `Params`), `inputs.…` (of the reference
+///   inputs), `sample.…` or `summary.…` (computed, read only);
+/// - the description.
+macro_rules! declarations {
+    ($callback:ident) => { $callback! {
+// Var                vr  name                             T C P    type                                rules                                             place                          description
+// Parameters: controller selection and gains.
+Controller          =  1, "controller",                    [p p _], enumeration("ControllerKind", 3),  [],                                               params.controller,             "Tracking controller";
+K1                  =  2, "gains.k1",                      [p p _], real(2.0, "1/s"),                  [Positive],                                       params.gains.k1,               "Model-based gain k1 > 0 (eq. 5)";
+K2                  =  3, "gains.k2",                      [p p _], real(8.0, "1"),                    [Positive, AtLeast(1.0)],                         params.gains.k2,               "Model-based gain k2 >= 1 (eq. 5)";
+K3                  =  4, "gains.k3",                      [p p _], real(10.0, "1"),                   [Positive],                                       params.gains.k3,               "Model-based gain k3 > 0 (eq. 5)";
+Rho1                =  5, "gains.rho1",                    [p p _], real(1.0, "1"),                    [Positive],                                       params.gains.rho1,             "Model-based gain rho1 > 0 (eq. 17)";
+Rho2                =  6, "gains.rho2",                    [p p _], real(1.0, "1"),                    [Positive],                                       params.gains.rho2,             "Model-based gain rho2 > 0 (eq. 17)";
+C1                  =  7, "backstepping.c1",               [p p _], real(5.0, "1/s"),                  [Positive],                                       params.backstepping.c1,        "Backstepping gain Kx = Ky";
+C2                  =  8, "backstepping.c2",               [p p _], real(5.0, "1"),                    [Positive],                                       params.backstepping.c2,        "Backstepping heading gain";
+Alpha1              =  9, "sliding_mode.alpha1",           [p p _], real(2.0, "1/s"),                  [Positive],                                       params.sliding_mode.alpha1,    "Sliding-mode linear gain of s1";
+Alpha2              = 10, "sliding_mode.alpha2",           [p p _], real(2.0, "1/s"),                  [Positive],                                       params.sliding_mode.alpha2,    "Sliding-mode linear gain of s2";
+Beta1               = 11, "sliding_mode.beta1",            [p p _], real(1.0, "1"),                    [Positive],                                       params.sliding_mode.beta1,     "Sliding-mode terminal gain of s1";
+Beta2               = 12, "sliding_mode.beta2",            [p p _], real(1.0, "1"),                    [Positive],                                       params.sliding_mode.beta2,     "Sliding-mode terminal gain of s2";
+P1                  = 13, "sliding_mode.p1",               [p p _], real(83.0, "1"),                   [Positive, RatioAtMost(Q1, 1.0, "0 < p/q <= 1")], params.sliding_mode.p1,        "Sliding-mode exponent numerator p1";
+P2                  = 14, "sliding_mode.p2",               [p p _], real(83.0, "1"),                   [Positive, RatioAtMost(Q2, 1.0, "0 < p/q <= 1")], params.sliding_mode.p2,        "Sliding-mode exponent numerator p2";
+Q1                  = 15, "sliding_mode.q1",               [p p _], real(85.0, "1"),                   [Positive],                                       params.sliding_mode.q1,        "Sliding-mode exponent denominator q1";
+Q2                  = 16, "sliding_mode.q2",               [p p _], real(85.0, "1"),                   [Positive],                                       params.sliding_mode.q2,        "Sliding-mode exponent denominator q2";
+// Parameters: limits.
+VCm1                = 17, "limits.v_cm1",                  [p p _], real(1.5, "m/s"),                  [Positive],                                       params.limits.v_cm1,           "Linear speed limit |v| < v_cm1";
+VCm2                = 18, "limits.v_cm2",                  [p p _], real(1.3, "m/s"),                  [Positive, Below(VCm1)],                          params.limits.v_cm2,           "Inner linear speed threshold v_cm2 < v_cm1";
+WCm1                = 19, "limits.w_cm1",                  [p p _], real(1.0, "rad/s"),                [Positive],                                       params.limits.w_cm1,           "Angular speed limit |w| < w_cm1";
+WCm2                = 20, "limits.w_cm2",                  [p p _], real(0.8, "rad/s"),                [Positive, Below(WCm1)],                          params.limits.w_cm2,           "Inner angular speed threshold w_cm2 < w_cm1";
+Tau1Max             = 21, "limits.tau1_max",               [p p _], real(2.0, "N.m"),                  [Positive],                                       params.limits.tau1_max,        "Torque limit of wheel 1";
+Tau2Max             = 22, "limits.tau2_max",               [p p _], real(2.0, "N.m"),                  [Positive],                                       params.limits.tau2_max,        "Torque limit of wheel 2";
+// Parameters: robot.
+Mass                = 23, "robot.m",                       [p p p], real(50.0, "kg"),                  [Positive],                                       params.robot.m,                "Robot mass";
+Inertia             = 24, "robot.J",                       [p p p], real(5.4, "kg.m2"),                [Positive],                                       params.robot.j,                "Robot yaw inertia";
+HalfTrack           = 25, "robot.l",                       [p p p], real(0.25, "m"),                   [Positive],                                       params.robot.l,                "Half the wheel track";
+WheelRadius         = 26, "robot.r",                       [p p p], real(0.1, "m"),                    [Positive],                                       params.robot.r,                "Wheel radius";
+// Parameters: reference.
+ReferenceSource     = 27, "reference.source",              [p p _], enumeration("ReferenceSource", 1), [],                                               params.reference.source,       "Reference velocities from the parameters below or from the inputs";
+Vd0                 = 28, "reference.vd0",                 [p p _], real(0.2, "m/s"),                  [],                                               params.reference.vd0,          "Reference speed at t = 0";
+Vd1                 = 29, "reference.vd1",                 [p p _], real(0.0, "m/s2"),                 [],                                               params.reference.vd1,          "Reference speed slope";
+Wd0                 = 30, "reference.wd0",                 [p p _], real(0.1, "rad/s"),                [],                                               params.reference.wd0,          "Reference turn rate at t = 0";
+Wd1                 = 31, "reference.wd1",                 [p p _], real(0.0, "rad/s2"),               [],                                               params.reference.wd1,          "Reference turn rate slope";
+Xd0                 = 32, "reference.xd0",                 [p p _], real(0.0, "m"),                    [],                                               params.reference.xd0,          "Reference x at t = 0";
+Yd0                 = 33, "reference.yd0",                 [p p _], real(0.0, "m"),                    [],                                               params.reference.yd0,          "Reference y at t = 0";
+Thetad0             = 34, "reference.thetad0",             [p p _], real(-FRAC_PI_2, "rad"),           [],                                               params.reference.thetad0,      "Reference heading at t = 0 (from the y axis)";
+// Parameters: initial state.
+X0                  = 35, "initial.x0",                    [p _ p], real(-0.5, "m"),                   [],                                               params.initial.x0,             "Robot x at t = 0";
+Y0                  = 36, "initial.y0",                    [p _ p], real(-0.5, "m"),                   [],                                               params.initial.y0,             "Robot y at t = 0";
+Theta0              = 37, "initial.theta0",                [p _ p], real(-0.7, "rad"),                 [],                                               params.initial.theta0,         "Robot heading at t = 0 (from the y axis)";
+V0                  = 38, "initial.v0",                    [p _ p], real(0.0, "m/s"),                  [AbsBelowWhen(VCm1, Controller, 3)],              params.initial.v0,             "Robot speed at t = 0";
+W0                  = 39, "initial.w0",                    [p _ p], real(0.0, "rad/s"),                [AbsBelowWhen(WCm1, Controller, 3)],              params.initial.w0,             "Robot turn rate at t = 0";
+// Parameters: simulation.
+StepSize            = 40, "step_size",                     [p p p], real(0.01, "s"),                   [Positive],                                       params.step_size,              "Fixed internal Euler step";
+SettlingBand        = 41, "settling_band",                 [p p _], real(0.02, "1"),                   [Positive, Fraction],                             params.settling_band,          "Settling band as a fraction of the initial error, in (0, 1)";
+ActuatorSaturation  = 42, "actuator_saturation",           [p _ _], boolean(false),                    [],                                               params.actuator_saturation,    "When true the plant clips the applied torques to the limits";
+// Inputs.
+InputVd             = 43, "input.vd",                      [i i _], real(0.2, "m/s"),                  [],                                               inputs.vd,                     "Reference speed when reference.source = inputs";
+InputWd             = 44, "input.wd",                      [i i _], real(0.1, "rad/s"),                [],                                               inputs.wd,                     "Reference turn rate when reference.source = inputs";
+InputVdDot          = 45, "input.vd_dot",                  [i i _], real(0.0, "m/s2"),                 [],                                               inputs.vd_dot,                 "Time derivative of input.vd";
+InputWdDot          = 46, "input.wd_dot",                  [i i _], real(0.0, "rad/s2"),               [],                                               inputs.wd_dot,                 "Time derivative of input.wd";
+// Outputs: signals.
+X                   = 47, "x",                             [o i o], output("m"),                       [],                                               sample.pose.x,                 "Robot x";
+Y                   = 48, "y",                             [o i o], output("m"),                       [],                                               sample.pose.y,                 "Robot y";
+Theta               = 49, "theta",                         [o i o], output("rad"),                     [],                                               sample.pose.theta,             "Robot heading (from the y axis)";
+Xd                  = 50, "xd",                            [o o _], output("m"),                       [],                                               sample.reference_pose.x,       "Reference x";
+Yd                  = 51, "yd",                            [o o _], output("m"),                       [],                                               sample.reference_pose.y,       "Reference y";
+Thetad              = 52, "thetad",                        [o o _], output("rad"),                     [],                                               sample.reference_pose.theta,   "Reference heading";
+Vd                  = 53, "vd",                            [o o _], output("m/s"),                     [],                                               sample.reference.vd,           "Reference speed in use";
+Wd                  = 54, "wd",                            [o o _], output("rad/s"),                   [],                                               sample.reference.wd,           "Reference turn rate in use";
+Xe                  = 55, "xe",                            [o o _], output("m"),                       [],                                               sample.error.xe,               "Longitudinal tracking error (robot frame)";
+Ye                  = 56, "ye",                            [o o _], output("m"),                       [],                                               sample.error.ye,               "Lateral tracking error (robot frame)";
+Thetae              = 57, "thetae",                        [o o _], output("rad"),                     [],                                               sample.error.thetae,           "Heading error, wrapped to (-pi, pi]";
+V                   = 58, "v",                             [o i o], output("m/s"),                     [],                                               sample.v,                      "Robot speed";
+W                   = 59, "w",                             [o i o], output("rad/s"),                   [],                                               sample.w,                      "Robot turn rate";
+Tau1                = 60, "tau1",                          [o o i], output("N.m"),                     [],                                               sample.torques.tau1,           "Commanded torque of wheel 1";
+Tau2                = 61, "tau2",                          [o o i], output("N.m"),                     [],                                               sample.torques.tau2,           "Commanded torque of wheel 2";
+// Outputs: metrics.
+XeMax               = 62, "metrics.xe_max",                [o o _], output("m"),                       [],                                               summary.xe_max,                "max |xe| so far";
+YeMax               = 63, "metrics.ye_max",                [o o _], output("m"),                       [],                                               summary.ye_max,                "max |ye| so far";
+ThetaeMax           = 64, "metrics.thetae_max",            [o o _], output("rad"),                     [],                                               summary.thetae_max,            "max |thetae| so far";
+VMax                = 65, "metrics.v_max",                 [o o _], output("m/s"),                     [],                                               summary.v_max,                 "max |v| so far";
+WMax                = 66, "metrics.w_max",                 [o o _], output("rad/s"),                   [],                                               summary.w_max,                 "max |w| so far";
+Tau1Peak            = 67, "metrics.tau1_max",              [o o _], output("N.m"),                     [],                                               summary.tau1_max,              "max |tau1| so far";
+Tau2Peak            = 68, "metrics.tau2_max",              [o o _], output("N.m"),                     [],                                               summary.tau2_max,              "max |tau2| so far";
+SettlingTime        = 69, "metrics.settling_time",         [o o _], output("s"),                       [],                                               summary.settling_time,         "Settling time max(ts_xe, ts_ye, ts_thetae); the current time while unsettled";
+SettlingTimeXe      = 70, "metrics.settling_time_xe",      [o o _], output("s"),                       [],                                               summary.settling_xe.time,      "Settling time of xe";
+SettlingTimeYe      = 71, "metrics.settling_time_ye",      [o o _], output("s"),                       [],                                               summary.settling_ye.time,      "Settling time of ye";
+SettlingTimeThetae  = 72, "metrics.settling_time_thetae",  [o o _], output("s"),                       [],                                               summary.settling_thetae.time,  "Settling time of thetae";
+BandRatio           = 73, "metrics.band_ratio",            [o o _], output("1"),                       [],                                               summary.band_ratio,            "max over xe, ye, thetae of |e| / band now (<= 1 inside every band)";
+Settled             = 74, "metrics.settled",               [o o _], boolean_output(),                  [],                                               summary.settled,               "All three errors are inside their bands now";
+TorqueLimitExceeded = 75, "metrics.torque_limit_exceeded", [o o _], boolean_output(),                  [],                                               summary.torque_limit_exceeded, "Some |tau_i| so far exceeded limits.tau_i_max";
+GuardSteps          = 76, "metrics.guard_steps",           [o o _], integer_output(),                  [],                                               summary.guard_steps,           "Steps where the discrete-time velocity guard limited the acceleration";
+    } };
+}
+pub(crate) use declarations;
+
+/// One FMU the declarations can describe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Fmu {
+    /// Controller and plant in one (the FMU built today).
+    Tracking,
+    /// The controller alone: the robot's state in, torques, errors and metrics out.
+    Controller,
+    /// The plant alone: torques in, the robot's state out.
+    Plant,
+}
+
+impl Fmu {
+    /// Every FMU, in the order of the table's `[T C P]` column.
+    pub const ALL: [Fmu; 3] = [Fmu::Tracking, Fmu::Controller, Fmu::Plant];
+
+    /// The model identifier (also the shared library's name).
+    pub const fn model_identifier(self) -> &'static str {
+        match self {
+            Fmu::Tracking => "WmrTracking",
+            Fmu::Controller => "WmrController",
+            Fmu::Plant => "WmrPlant",
+        }
+    }
+}
+
+/// FMI 2.0 causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+/// The FMI base type and, for parameters and inputs, the start value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    Real {
+        start: Option<f64>,
+        unit: Option<&'static str>,
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Integer {
+        start: Option<i32>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    Enumeration {
+        declared_type: &'static str,
+        start: i32,
+    },
+}
+
+/// A validation rule of a Real parameter. Every Real parameter must also be finite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rule {
+    /// `> 0` ("must be positive"); the description's `min` is 0.
+    Positive,
+    /// `>= bound` ("must be >= 1"); the description's `min` is the bound.
+    AtLeast(f64),
+    /// `< 1`, for a value also positive ("must be in (0, 1)").
+    Fraction,
+    /// `< other` ("must be below limits.v_cm1 = 1.5").
+    Below(Var),
+    /// `self / other <= max`, worded by the phrase ("must satisfy 0 < p/q <= 1").
+    RatioAtMost(Var, f64, &'static str),
+    /// `|self| < other` while the enumeration `when` has the item `value`.
+    AbsBelowWhen(Var, Var, i32),
+}
+
+impl Rule {
+    /// Whether the rule involves another variable (checked after every variable's own rules).
+    pub const fn other(&self) -> Option<Var> {
+        match *self {
+            Rule::Below(other) | Rule::RatioAtMost(other, ..) | Rule::AbsBelowWhen(other, ..) => {
+                Some(other)
+            }
+            _ => None,
+        }
+    }
+}
+
+/// A value of any FMI type this FMU has (Enumerations are Integers).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// One row of the table, as the monolithic FMU (WmrTracking) declares it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    pub var: Var,
+    pub name: &'static str,
+    pub causality: Causality,
+    pub kind: Kind,
+    pub rules: &'static [Rule],
+    pub description: &'static str,
+    /// The causality in each FMU of [`Fmu::ALL`], `None` where it is not a variable.
+    pub roles: [Option<Causality>; 3],
+}
+
+impl Variable {
+    pub fn value_reference(&self) -> u32 {
+        self.var as u32
+    }
+
+    /// The start value, if it has one.
+    pub fn start(&self) -> Option<Value> {
+        match self.kind {
+            Kind::Real { start, .. } => start.map(Value::Real),
+            Kind::Integer { start } => start.map(Value::Integer),
+            Kind::Boolean { start } => start.map(Value::Boolean),
+            Kind::Enumeration { start, .. } => Some(Value::Integer(start)),
+        }
+    }
+
+    /// This row as `fmu` declares it, if it is one of its variables: its causality there, and
+    /// no start value where it is an output.
+    pub fn in_fmu(&self, fmu: Fmu) -> Option<Variable> {
+        let causality = self.roles[fmu as usize]?;
+        let mut row = *self;
+        row.causality = causality;
+        if causality == Causality::Output {
+            row.kind = match row.kind {
+                Kind::Real { unit, min, max, .. } => Kind::Real {
+                    start: None,
+                    unit,
+                    min,
+                    max,
+                },
+                Kind::Integer { .. } => Kind::Integer { start: None },
+                Kind::Boolean { .. } => Kind::Boolean { start: None },
+                enumeration => enumeration,
+            };
+        }
+        Some(row)
+    }
+}
+
+/// The variables of `fmu`, in modelDescription order.
+pub fn table(fmu: Fmu) -> impl Iterator<Item = Variable> {
+    VARIABLES.iter().filter_map(move |v| v.in_fmu(fmu))
+}
+
+/// An enumeration type declared in `<TypeDefinitions>`: (name, description, items).
+pub struct EnumType {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub items: &'static [(&'static str, i32, &'static str)],
+}
+
+pub const ENUM_TYPES: &[EnumType] = &[
+    EnumType {
+        name: "ControllerKind",
+        description: "Which tracking controller drives the robot",
+        items: &[
+            (
+                "backstepping",
+                1,
+                "Kanayama kinematic backstepping with a deadbeat velocity servo",
+            ),
+            (
+                "sliding_mode",
+                2,
+                "Fast terminal sliding mode with a deadbeat velocity servo",
+            ),
+            (
+                "model_based",
+                3,
+                "The paper's model-based controller with velocity limits",
+            ),
+        ],
+    },
+    EnumType {
+        name: "ReferenceSource",
+        description: "Where the reference velocities come from",
+        items: &[
+            ("internal", 1, "vd = vd0 + vd1*t, wd = wd0 + wd1*t"),
+            (
+                "inputs",
+                2,
+                "The inputs input.vd, input.wd and their derivatives",
+            ),
+        ],
+    },
+];
+
+/// (name, kg, m, s, rad) exponents of each declared unit; "1" marks a dimensionless value.
+pub const UNITS: &[(&str, [i32; 4])] = &[
+    ("s", [0, 0, 1, 0]),
+    ("1/s", [0, 0, -1, 0]),
+    ("m", [0, 1, 0, 0]),
+    ("rad", [0, 0, 0, 1]),
+    ("m/s", [0, 1, -1, 0]),
+    ("rad/s", [0, 0, -1, 1]),
+    ("m/s2", [0, 1, -2, 0]),
+    ("rad/s2", [0, 0, -2, 1]),
+    ("N.m", [1, 2, -2, 0]),
+    ("kg", [1, 0, 0, 0]),
+    ("kg.m2", [1, 2, 0, 0]),
+];
+
+// The type column's constructors.
+
+const fn real(start: f64, unit: &'static str) -> Kind {
+    Kind::Real {
+        start: Some(start),
+        unit: Some(unit),
+        min: None,
+        max: None,
+    }
+}
+
+const fn output(unit: &'static str) -> Kind {
+    Kind::Real {
+        start: None,
+        unit: Some(unit),
+        min: None,
+        max: None,
+    }
+}
+
+const fn enumeration(declared_type: &'static str, start: i32) -> Kind {
+    Kind::Enumeration {
+        declared_type,
+        start,
+    }
+}
+
+const fn boolean(start: bool) -> Kind {
+    Kind::Boolean { start: Some(start) }
+}
+
+const fn boolean_output() -> Kind {
+    Kind::Boolean { start: None }
+}
+
+const fn integer_output() -> Kind {
+    Kind::Integer { start: None }
+}
+
+/// The description's `min`: the largest lower bound the rules give.
+const fn with_min(kind: Kind, rules: &[Rule]) -> Kind {
+    let Kind::Real {
+        start, unit, max, ..
+    } = kind
+    else {
+        return kind;
+    };
+    let mut min: Option<f64> = None;
+    let mut i = 0;
+    while i < rules.len() {
+        let bound = match rules[i] {
+            Rule::Positive | Rule::Fraction => Some(0.0),
+            Rule::AtLeast(bound) => Some(bound),
+            _ => None,
+        };
+        if let Some(b) = bound {
+            min = match min {
+                Some(m) if m >= b => Some(m),
+                _ => Some(b),
+            };
+        }
+        i += 1;
+    }
+    Kind::Real {
+        start,
+        unit,
+        min,
+        max,
+    }
+}
+
+/// Every declared variable is one of the monolithic FMU's.
+const fn monolithic(role: Option<Causality>) -> Causality {
+    match role {
+        Some(c) => c,
+        None => panic!("every declared variable belongs to WmrTracking"),
+    }
+}
+
+macro_rules! role {
+    (p) => {
+        Some(Causality::Parameter)
+    };
+    (i) => {
+        Some(Causality::Input)
+    };
+    (o) => {
+        Some(Causality::Output)
+    };
+    (_) => {
+        None
+    };
+}
+
+/// The callback that makes [`Var`] and [`VARIABLES`].
+macro_rules! define_variables {
+    ($( $var:ident = $vr:literal, $name:literal, [$t:tt $c:tt $p:tt], $kind:expr,
+        [$($rule:expr),*], $src:ident $(. $field:ident)+, $description:literal; )*) => {
+        /// A model variable; its value reference is `self as u32`.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        #[repr(u32)]
+        pub enum Var {
+            $( $var = $vr, )*
+        }
+
+        /// Every variable, in modelDescription order. Start values are the paper's circle
+        /// scenario.
+        pub const VARIABLES: &[Variable] = {
+            use std::f64::consts::FRAC_PI_2;
+            use Rule::*;
+            use Var::*;
+            &[ $( Variable {
+                var: Var::$var,
+                name: $name,
+                causality: monolithic(role!($t)),
+                kind: with_min($kind, &[$($rule),*]),
+                rules: &[$($rule),*],
+                description: $description,
+                roles: [role!($t), role!($c), role!($p)],
+            }, )* ]
+        };
+    };
+}
+
+declarations!(define_variables);
+
+/// The row of a value reference, if any.
+pub fn variable(value_reference: u32) -> Option<&'static Variable> {
+    // Rows are numbered from 1 in table order; a search finds any other numbering.
+    let index = value_reference.checked_sub(1).map(|i| i as usize);
+    index
+        .and_then(|i| VARIABLES.get(i))
+        .filter(|row| row.value_reference() == value_reference)
+        .or_else(|| {
+            VARIABLES
+                .iter()
+                .find(|row| row.value_reference() == value_reference)
+        })
+}
+
+/// The row of `var`.
+pub fn row(var: Var) -> &'static Variable {
+    variable(var as u32).expect("every Var is declared")
+}
+
+/// A place that holds a variable's value: read as a [`Value`], written from one.
+pub trait Slot {
+    /// The value, in its FMI type.
+    fn get(&self) -> Value;
+    /// Stores `value`; false (and nothing stored) when it is not of this slot's type or range.
+    fn set(&mut self, value: Value) -> bool;
+}
+
+impl Slot for f64 {
+    fn get(&self) -> Value {
+        Value::Real(*self)
+    }
+
+    fn set(&mut self, value: Value) -> bool {
+        match value {
+            Value::Real(x) => {
+                *self = x;
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+impl Slot for bool {
+    fn get(&self) -> Value {
+        Value::Boolean(*self)
+    }
+
+    fn set(&mut self, value: Value) -> bool {
+        match value {
+            Value::Boolean(b) => {
+                *self = b;
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// A count, reported as an FMI Integer that saturates at `i32::MAX`.
+impl Slot for u32 {
+    fn get(&self) -> Value {
+        Value::Integer(i32::try_from(*self).unwrap_or(i32::MAX))
+    }
+
+    fn set(&mut self, _: Value) -> bool {
+        false
+    }
+}
