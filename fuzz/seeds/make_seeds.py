@@ -11,7 +11,7 @@ import struct
 
 OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fmi2_calls")
 
-# Value references (src/fmi2/variables.rs, enum Var).
+# Value references (src/variables.rs, the vr column).
 CONTROLLER, C1, STEP_SIZE, INPUT_VD, X, XE_MAX, SETTLED, GUARD_STEPS = 1, 7, 40, 43, 47, 62, 74, 76
 
 

@@ -414,6 +414,21 @@ fn bad_input_is_an_error_that_names_it() {
         rejected(&host, i.exit_initialization_mode(), &[rule]);
     }
 
+    // Every broken rule at once, in declaration order.
+    let i = host.instantiate("bad");
+    let bad = [vr(Var::Mass), vr(Var::VCm2), vr(Var::SettlingBand)];
+    assert_eq!(i.set_reals(&bad, &[-1.0, 1.6, 1.5]), Status::Ok);
+    i.setup_experiment(0.0, None);
+    i.enter_initialization_mode();
+    rejected(
+        &host,
+        i.exit_initialization_mode(),
+        &[
+            "invalid parameters: robot.m = -1 must be positive; settling_band = 1.5 must be in \
+           (0, 1); limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5",
+        ],
+    );
+
     let i = host.instantiate("bad");
     i.initialize(Some(10.0));
     rejected(
