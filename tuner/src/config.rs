@@ -1,164 +1,102 @@
-//! The study configuration: a TOML file (or a built-in preset) describing the robot, its
-//! limits, the reference trajectory, the initial state, the start gains, the stop time and the
-//! optimiser settings, with validation that names the field, the value and the rule.
+//! The study configuration: a TOML file (or a built-in preset) that overrides some of the
+//! FMU's parameters and sets the tuner's own settings (name, stop time, optimiser).
 //!
-//! Every field has the paper's (circle scenario) value as its default, so a config file only
-//! needs the fields it changes; unknown fields are rejected so a typo cannot pass silently.
+//! The tuner keeps no copy of the model's parameters, defaults or rules: `[section] key = v`
+//! sets the FMU variable `section.key` (`[simulation]` holds the top-level ones such as
+//! `settling_band`), everything left out keeps the FMU's start value, and the FMU itself
+//! checks the values when it initialises (see [`crate::fmu::Fmu::experiment`], which also
+//! rejects a name that is not one of its parameters). Checked here: the syntax, the value
+//! types, and the tuner's own rules (its name, stop time, optimiser settings and gain box).
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
 
+/// The section of the tuner's own experiment settings; its other keys are FMU variables
+/// without a prefix.
+const SIMULATION: &str = "simulation";
+
 /// A whole study.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Config {
     /// Scenario name used in reports and file names.
     pub name: String,
-    pub robot: Robot,
-    pub limits: Limits,
-    pub reference: Reference,
-    pub initial: Initial,
-    pub gains: Gains,
-    pub simulation: Simulation,
+    /// Where the config came from (a path, or `configs/circle.toml` for a preset); it
+    /// prefixes every message about its values.
+    pub origin: String,
+    /// FMU parameters to set, by variable name; the rest keep their start values.
+    pub parameters: BTreeMap<String, Setting>,
+    /// Stop time `T`, in s; `None` takes the FMU's DefaultExperiment stopTime.
+    pub stop_time: Option<f64>,
+    /// The optimiser's settings (its own defaults, docs/OPTIMIZER.md).
     pub optimizer: optimizer::Settings,
 }
 
 impl Default for Config {
+    /// Sets nothing: every parameter at the FMU's start value.
     fn default() -> Self {
         Self {
             name: "custom".to_owned(),
-            robot: Robot::default(),
-            limits: Limits::default(),
-            reference: Reference::default(),
-            initial: Initial::default(),
-            gains: Gains::default(),
-            simulation: Simulation::default(),
+            origin: "the default config".to_owned(),
+            parameters: BTreeMap::new(),
+            stop_time: None,
             optimizer: optimizer::Settings::default(),
         }
     }
 }
 
-/// Robot of MODEL.md §1.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Robot {
-    /// Mass, in kg.
-    pub m: f64,
-    /// Yaw inertia, in kg·m².
-    #[serde(rename = "J")]
-    pub j: f64,
-    /// Half the wheel track, in m.
-    pub l: f64,
-    /// Wheel radius, in m.
-    pub r: f64,
+/// A value for an FMU variable as written in TOML; the FMU's type decides how it is set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Setting {
+    Number(f64),
+    /// An integer, also accepted for a Real.
+    Integer(i64),
+    Boolean(bool),
 }
 
-impl Default for Robot {
-    fn default() -> Self {
-        Self {
-            m: 50.0,
-            j: 5.4,
-            l: 0.25,
-            r: 0.1,
+impl Setting {
+    /// As a Real, if it is a number.
+    pub fn real(self) -> Option<f64> {
+        match self {
+            Setting::Number(x) => Some(x),
+            Setting::Integer(i) => Some(i as f64),
+            Setting::Boolean(_) => None,
+        }
+    }
+
+    fn to_toml(self) -> toml::Value {
+        match self {
+            Setting::Number(x) => toml::Value::Float(x),
+            Setting::Integer(i) => toml::Value::Integer(i),
+            Setting::Boolean(b) => toml::Value::Boolean(b),
         }
     }
 }
 
-/// Velocity limits (MODEL.md §4) and torque limits (§2).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Limits {
-    pub v_cm1: f64,
-    pub v_cm2: f64,
-    pub w_cm1: f64,
-    pub w_cm2: f64,
-    pub tau1_max: f64,
-    pub tau2_max: f64,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            v_cm1: 1.5,
-            v_cm2: 1.3,
-            w_cm1: 1.0,
-            w_cm2: 0.8,
-            tau1_max: 2.0,
-            tau2_max: 2.0,
+impl fmt::Display for Setting {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Setting::Number(x) => write!(f, "{x}"),
+            Setting::Integer(i) => write!(f, "{i}"),
+            Setting::Boolean(b) => write!(f, "{b}"),
         }
     }
 }
 
-/// Reference trajectory `vd = vd0 + vd1·t`, `ωd = wd0 + wd1·t` from `qd(0)` (MODEL.md §2).
+/// Gains `ζ = [k1, k2, k3, ρ1, ρ2]` of the model-based controller (the FMU's `gains.*`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Reference {
-    pub vd0: f64,
-    pub vd1: f64,
-    pub wd0: f64,
-    pub wd1: f64,
-    pub xd0: f64,
-    pub yd0: f64,
-    pub thetad0: f64,
-}
-
-impl Default for Reference {
-    fn default() -> Self {
-        Self {
-            vd0: 0.2,
-            vd1: 0.0,
-            wd0: 0.1,
-            wd1: 0.0,
-            xd0: 0.0,
-            yd0: 0.0,
-            thetad0: -std::f64::consts::FRAC_PI_2,
-        }
-    }
-}
-
-/// Initial robot state (MODEL.md §3).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Initial {
-    pub x0: f64,
-    pub y0: f64,
-    pub theta0: f64,
-    pub v0: f64,
-    pub w0: f64,
-}
-
-impl Default for Initial {
-    fn default() -> Self {
-        Self {
-            x0: -0.5,
-            y0: -0.5,
-            theta0: -0.7,
-            v0: 0.0,
-            w0: 0.0,
-        }
-    }
-}
-
-/// Gains `ζ = [k1, k2, k3, ρ1, ρ2]` of the model-based controller; the optimiser's start.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
 pub struct Gains {
     pub k1: f64,
     pub k2: f64,
     pub k3: f64,
     pub rho1: f64,
     pub rho2: f64,
-}
-
-impl Default for Gains {
-    fn default() -> Self {
-        Self::from_array([2.0, 8.0, 10.0, 1.0, 1.0])
-    }
 }
 
 impl Gains {
@@ -179,25 +117,6 @@ impl Gains {
     /// In the optimiser's vector order.
     pub fn to_array(self) -> Vector {
         [self.k1, self.k2, self.k3, self.rho1, self.rho2]
-    }
-}
-
-/// Run length and settling rule.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Simulation {
-    /// Stop time `T`, in s; one study is one `fmi2DoStep(0, T)`.
-    pub stop_time: f64,
-    /// Settling band as a fraction of the initial error (MODEL.md §6).
-    pub settling_band: f64,
-}
-
-impl Default for Simulation {
-    fn default() -> Self {
-        Self {
-            stop_time: 80.0,
-            settling_band: 0.02,
-        }
     }
 }
 
@@ -252,10 +171,44 @@ impl Config {
 
     /// Parses and validates TOML text; `origin` names it in error messages.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
+        let parse_error = |message: String| ConfigError::Parse {
             origin: origin.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
-        })?;
+            message,
+        };
+        let table: toml::Table = toml::from_str(text)
+            .map_err(|e: toml::de::Error| parse_error(e.to_string().trim_end().to_owned()))?;
+        let mut config = Config {
+            origin: origin.to_owned(),
+            ..Config::default()
+        };
+        for (key, value) in table {
+            match (key.as_str(), value) {
+                ("name", toml::Value::String(name)) => config.name = name,
+                ("name", other) => {
+                    return Err(parse_error(format!("name = {other} must be a string")))
+                }
+                ("optimizer", value) => {
+                    // Settings rejects unknown fields, naming them.
+                    config.optimizer = optimizer::Settings::deserialize(value)
+                        .map_err(|e| parse_error(format!("in [optimizer]: {e}")))?;
+                }
+                (SIMULATION, toml::Value::Table(entries)) => {
+                    for (key, value) in entries {
+                        if key == "stop_time" {
+                            let stop = setting(&key, &value).map_err(parse_error)?;
+                            config.stop_time = Some(stop.real().ok_or_else(|| {
+                                parse_error(format!(
+                                    "simulation.stop_time = {value} must be a number"
+                                ))
+                            })?);
+                        } else {
+                            config.add(String::new(), key, value).map_err(parse_error)?;
+                        }
+                    }
+                }
+                (_, value) => config.add(String::new(), key, value).map_err(parse_error)?,
+            }
+        }
         config
             .validate()
             .map_err(|violations| ConfigError::Invalid {
@@ -265,12 +218,84 @@ impl Config {
         Ok(config)
     }
 
-    /// The config as TOML (for `--json` echoes and shipped examples).
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("a Config always serialises")
+    /// Adds `prefix.key` (tables nest with dots) as FMU parameters.
+    fn add(&mut self, prefix: String, key: String, value: toml::Value) -> Result<(), String> {
+        let name = if prefix.is_empty() {
+            key
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match value {
+            toml::Value::Table(entries) => {
+                for (key, value) in entries {
+                    self.add(name.clone(), key, value)?;
+                }
+                Ok(())
+            }
+            value => {
+                let setting = setting(&name, &value)?;
+                self.set(&name, setting);
+                Ok(())
+            }
+        }
     }
 
-    /// Every broken rule, in field order; empty when the config is usable.
+    /// Sets the FMU variable `name`, replacing an earlier setting of it.
+    pub fn set(&mut self, name: &str, setting: Setting) {
+        self.parameters.insert(name.to_owned(), setting);
+    }
+
+    /// The setting of the FMU variable `name`, if the config sets it.
+    pub fn get(&self, name: &str) -> Option<Setting> {
+        self.parameters.get(name).copied()
+    }
+
+    /// The Real the config sets for `name`, if any.
+    pub fn real(&self, name: &str) -> Option<f64> {
+        self.get(name).and_then(Setting::real)
+    }
+
+    /// Sets all five start gains.
+    pub fn set_gains(&mut self, gains: Gains) {
+        for (name, value) in GAIN_VARIABLES.iter().zip(gains.to_array()) {
+            self.set(name, Setting::Number(value));
+        }
+    }
+
+    /// The config as TOML (the sections the file would have).
+    pub fn to_toml(&self) -> String {
+        let mut table = toml::Table::new();
+        table.insert("name".to_owned(), toml::Value::String(self.name.clone()));
+        let mut simulation = toml::Table::new();
+        if let Some(stop) = self.stop_time {
+            simulation.insert("stop_time".to_owned(), toml::Value::Float(stop));
+        }
+        for (name, setting) in &self.parameters {
+            let mut path: Vec<&str> = name.split('.').collect();
+            let last = path.pop().expect("split yields one part at least");
+            let mut place = if path.is_empty() {
+                &mut simulation
+            } else {
+                &mut table
+            };
+            for part in path {
+                place = place
+                    .entry(part.to_owned())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .expect("a prefix is a table");
+            }
+            place.insert(last.to_owned(), setting.to_toml());
+        }
+        if !simulation.is_empty() {
+            table.insert(SIMULATION.to_owned(), toml::Value::Table(simulation));
+        }
+        let optimizer = toml::Value::try_from(self.optimizer).expect("settings serialise");
+        table.insert("optimizer".to_owned(), optimizer);
+        toml::to_string(&table).expect("a Config always serialises")
+    }
+
+    /// The tuner's own rules, every broken one in order; the FMU checks its parameters.
     pub fn validate(&self) -> Result<(), Vec<Violation>> {
         let mut v = Rules::default();
         if self.name.trim().is_empty()
@@ -286,55 +311,11 @@ impl Config {
             );
         }
 
-        let r = &self.robot;
-        v.positive("robot.m", r.m);
-        v.positive("robot.J", r.j);
-        v.positive("robot.l", r.l);
-        v.positive("robot.r", r.r);
-
-        let l = &self.limits;
-        v.positive("limits.v_cm1", l.v_cm1);
-        v.positive("limits.v_cm2", l.v_cm2);
-        v.below("limits.v_cm2", l.v_cm2, "limits.v_cm1", l.v_cm1);
-        v.positive("limits.w_cm1", l.w_cm1);
-        v.positive("limits.w_cm2", l.w_cm2);
-        v.below("limits.w_cm2", l.w_cm2, "limits.w_cm1", l.w_cm1);
-        v.positive("limits.tau1_max", l.tau1_max);
-        v.positive("limits.tau2_max", l.tau2_max);
-
-        let re = &self.reference;
-        for (field, value) in [
-            ("reference.vd0", re.vd0),
-            ("reference.vd1", re.vd1),
-            ("reference.wd0", re.wd0),
-            ("reference.wd1", re.wd1),
-            ("reference.xd0", re.xd0),
-            ("reference.yd0", re.yd0),
-            ("reference.thetad0", re.thetad0),
-            ("initial.x0", self.initial.x0),
-            ("initial.y0", self.initial.y0),
-            ("initial.theta0", self.initial.theta0),
-            ("initial.v0", self.initial.v0),
-            ("initial.w0", self.initial.w0),
-        ] {
-            v.finite(field, value);
-        }
-        if self.initial.v0.abs() >= l.v_cm1 {
-            v.push(
-                "initial.v0",
-                num(self.initial.v0),
-                format!("must satisfy |v0| < limits.v_cm1 = {}", num(l.v_cm1)),
-            );
-        }
-        if self.initial.w0.abs() >= l.w_cm1 {
-            v.push(
-                "initial.w0",
-                num(self.initial.w0),
-                format!("must satisfy |w0| < limits.w_cm1 = {}", num(l.w_cm1)),
-            );
-        }
-
-        for (i, (name, value)) in Gains::NAMES.iter().zip(self.gains.to_array()).enumerate() {
+        // The optimiser's box (docs/OPTIMIZER.md), for the start gains the config sets.
+        for (i, name) in GAIN_VARIABLES.iter().enumerate() {
+            let Some(value) = self.real(name) else {
+                continue;
+            };
             let (lo, hi) = (optimizer::LOWER[i], optimizer::UPPER[i]);
             if !(lo..=hi).contains(&value) {
                 let rule = if i == 1 {
@@ -346,18 +327,12 @@ impl Config {
                 } else {
                     format!("must be in [{}, {}]", num(lo), num(hi))
                 };
-                v.push(format!("gains.{name}"), num(value), rule);
+                v.push(*name, num(value), rule);
             }
         }
 
-        let s = &self.simulation;
-        v.positive("simulation.stop_time", s.stop_time);
-        if !(s.settling_band > 0.0 && s.settling_band < 1.0) {
-            v.push(
-                "simulation.settling_band",
-                num(s.settling_band),
-                "must be in (0, 1)",
-            );
+        if let Some(stop) = self.stop_time {
+            v.positive("simulation.stop_time", stop);
         }
 
         let o = &self.optimizer;
@@ -394,6 +369,18 @@ impl Config {
     }
 }
 
+/// A TOML scalar as a setting of `name`.
+fn setting(name: &str, value: &toml::Value) -> Result<Setting, String> {
+    match value {
+        toml::Value::Float(x) => Ok(Setting::Number(*x)),
+        toml::Value::Integer(i) => Ok(Setting::Integer(*i)),
+        toml::Value::Boolean(b) => Ok(Setting::Boolean(*b)),
+        other => Err(format!(
+            "{name} = {other} must be a number or a boolean (an FMU parameter)"
+        )),
+    }
+}
+
 /// Collects violations.
 #[derive(Default)]
 struct Rules(Vec<Violation>);
@@ -405,12 +392,6 @@ impl Rules {
             value,
             rule: rule.into(),
         });
-    }
-
-    fn finite(&mut self, field: &str, value: f64) {
-        if !value.is_finite() {
-            self.push(field, num(value), "must be finite");
-        }
     }
 
     fn positive(&mut self, field: &str, value: f64) {
@@ -455,42 +436,55 @@ mod tests {
     }
 
     #[test]
-    fn empty_file_is_the_paper_circle_study() {
+    fn an_empty_file_sets_nothing() {
         let config = Config::from_toml("", "empty").unwrap();
-        assert_eq!(config, Config::default());
-        assert_eq!(config.limits.tau1_max, 2.0);
-        assert_eq!(config.gains.to_array(), [2.0, 8.0, 10.0, 1.0, 1.0]);
+        assert_eq!(
+            config,
+            Config {
+                origin: "empty".to_owned(),
+                ..Config::default()
+            }
+        );
+        assert!(config.parameters.is_empty());
+        assert_eq!(config.stop_time, None);
         assert_eq!(config.optimizer, optimizer::Settings::default());
     }
 
     #[test]
-    fn inner_limit_above_outer_names_both_fields() {
-        let message = errors("[limits]\nv_cm2 = 1.6\n");
-        assert!(
-            message.contains("limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5"),
-            "{message}"
-        );
-    }
-
-    #[test]
-    fn unknown_fields_are_rejected_with_their_name() {
-        let message = errors("[limits]\nv_cm3 = 1.0\n");
-        assert!(message.contains("v_cm3"), "{message}");
-        let message = errors("[robots]\nm = 1.0\n");
-        assert!(message.contains("robots"), "{message}");
+    fn sections_name_fmu_variables() {
+        let config = Config::from_toml(
+            "[limits]\nv_cm2 = 1.2\n[robot]\nJ = 6\n[simulation]\nstop_time = 40\n\
+             settling_band = 0.05\n[sub.deeper]\nx = true\n",
+            "t",
+        )
+        .unwrap();
+        let expected = [
+            ("limits.v_cm2", Setting::Number(1.2)),
+            ("robot.J", Setting::Integer(6)),
+            ("settling_band", Setting::Number(0.05)),
+            ("sub.deeper.x", Setting::Boolean(true)),
+        ];
+        let expected: BTreeMap<String, Setting> = expected
+            .into_iter()
+            .map(|(n, s)| (n.to_owned(), s))
+            .collect();
+        assert_eq!(config.parameters, expected);
+        assert_eq!(config.stop_time, Some(40.0));
+        assert_eq!(config.real("robot.J"), Some(6.0));
     }
 
     #[test]
     fn wrong_types_are_rejected() {
         let message = errors("[robot]\nm = \"heavy\"\n");
-        assert!(message.contains("m"), "{message}");
+        assert!(message.contains("robot.m"), "{message}");
         assert!(message.contains("test.toml"), "{message}");
     }
 
     #[test]
-    fn integers_are_accepted_for_reals() {
-        let config = Config::from_toml("[robot]\nm = 60\n", "int").unwrap();
-        assert_eq!(config.robot.m, 60.0);
+    fn unknown_optimizer_fields_are_rejected_with_their_name() {
+        let message = errors("[optimizer]\nfd_stpe = 1.0\n");
+        assert!(message.contains("fd_stpe"), "{message}");
+        assert!(message.contains("test.toml"), "{message}");
     }
 
     #[test]
@@ -503,30 +497,18 @@ mod tests {
     }
 
     #[test]
-    fn all_violations_are_listed() {
-        let message =
-            errors("[robot]\nm = -1\n[limits]\ntau2_max = 0\n[simulation]\nsettling_band = 1.5\n");
-        assert!(
-            message.contains("robot.m = -1 must be positive and finite"),
-            "{message}"
+    fn all_of_the_tuners_violations_are_listed() {
+        let message = errors(
+            "name = \"\"\n[gains]\nk1 = 0\n[simulation]\nstop_time = -1\n[optimizer]\narmijo = 2\n",
         );
-        assert!(
-            message.contains("limits.tau2_max = 0 must be positive"),
-            "{message}"
-        );
-        assert!(
-            message.contains("simulation.settling_band = 1.5 must be in (0, 1)"),
-            "{message}"
-        );
-    }
-
-    #[test]
-    fn non_finite_values_are_rejected() {
-        let message = errors("[reference]\nvd1 = nan\n");
-        assert!(
-            message.contains("reference.vd1 = NaN must be finite"),
-            "{message}"
-        );
+        for expected in [
+            "name = \"\" must be",
+            "gains.k1 = 0 must be in [0.001, 1000]",
+            "simulation.stop_time = -1 must be positive and finite",
+            "optimizer.armijo = 2 must be in (0, 1)",
+        ] {
+            assert!(message.contains(expected), "{expected}: {message}");
+        }
     }
 
     #[test]
@@ -550,7 +532,12 @@ mod tests {
 
     #[test]
     fn round_trips_through_toml() {
-        let config = Config::default();
+        let mut config = Config::from_toml(
+            "name = \"rt\"\nsettling_band = 0.05\n[limits]\nv_cm2 = 1.2\n[simulation]\nstop_time = 40\n",
+            "rt",
+        )
+        .unwrap();
+        config.set_gains(Gains::from_array([2.5, 8.0, 10.0, 1.0, 1.0]));
         assert_eq!(Config::from_toml(&config.to_toml(), "rt").unwrap(), config);
     }
 }

@@ -62,8 +62,7 @@ pub fn tune_global(
 ) -> anyhow::Result<GlobalTuning> {
     let experiment = fmu.experiment(config, Controller::ModelBased)?;
     let evaluator = BatchEvaluator::new(fmu, &experiment, threads)?;
-    let limits = [config.limits.tau1_max, config.limits.tau2_max];
-    let problem = Problem::new(config.gains.to_array(), limits);
+    let problem = Problem::new(experiment.start_gains, experiment.torque_limits);
     let reference = Reference {
         best: gradient.scheme1.as_ref().map(|s| Point {
             gains: s.gains,
@@ -88,7 +87,7 @@ pub fn tune_global(
     let scheme = outcome
         .best
         .map(|best| -> anyhow::Result<Scheme> {
-            let scheme = resimulate(fmu, &experiment, best.point.gains, limits)?;
+            let scheme = resimulate(fmu, &experiment, best.point.gains)?;
             // Runs are deterministic: the re-simulation must reproduce what the search saw.
             anyhow::ensure!(
                 scheme.metrics.evaluation() == best.point.evaluation,

@@ -45,9 +45,10 @@ impl Metrics {
         )
     }
 
-    /// Both peak torques within the limits, compared directly as the optimiser does.
-    pub fn keeps_limits(&self, limits: [f64; 2]) -> bool {
-        self.tau1_max <= limits[0] && self.tau2_max <= limits[1]
+    /// Both peak torques within the limits: the FMU's own verdict
+    /// (`metrics.torque_limit_exceeded`, the same direct comparison the optimiser makes).
+    pub fn keeps_limits(&self) -> bool {
+        !self.torque_limit_exceeded
     }
 
     /// The eight columns of the paper's Tables 1–3, in order:

@@ -143,7 +143,7 @@ mod tests {
         // MODEL.md §2: the presets' torque limits are the paper's scheme 1 peaks.
         for scenario in Scenario::ALL {
             let row = table(scenario)[3].1;
-            let limit = scenario.config().limits.tau2_max;
+            let limit = scenario.config().real("limits.tau2_max").unwrap();
             assert_eq!(row[5].max(row[6]), limit, "{scenario}");
         }
     }

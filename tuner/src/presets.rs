@@ -67,14 +67,19 @@ mod tests {
         for (scenario, [vd0, vd1, wd0, wd1, tau]) in table {
             let c = scenario.config();
             assert_eq!(c.name, scenario.name());
-            let r = c.reference;
+            let r = |name| c.real(name).unwrap();
             assert_eq!(
-                [r.vd0, r.vd1, r.wd0, r.wd1],
+                [
+                    r("reference.vd0"),
+                    r("reference.vd1"),
+                    r("reference.wd0"),
+                    r("reference.wd1")
+                ],
                 [vd0, vd1, wd0, wd1],
                 "{scenario}"
             );
             assert_eq!(
-                [c.limits.tau1_max, c.limits.tau2_max],
+                [r("limits.tau1_max"), r("limits.tau2_max")],
                 [tau, tau],
                 "{scenario}"
             );
@@ -82,26 +87,24 @@ mod tests {
     }
 
     #[test]
-    fn everything_else_is_the_paper_default() {
-        let default = Config::default();
+    fn presets_set_only_the_scenario_the_rest_is_the_fmus() {
         for scenario in Scenario::ALL {
             let c = scenario.config();
-            assert_eq!(c.robot, default.robot);
-            assert_eq!(c.initial, default.initial);
-            assert_eq!(c.gains, default.gains);
-            assert_eq!(c.simulation, default.simulation);
-            assert_eq!(c.optimizer, default.optimizer);
+            let names: Vec<&str> = c.parameters.keys().map(String::as_str).collect();
             assert_eq!(
+                names,
                 [
-                    c.limits.v_cm1,
-                    c.limits.v_cm2,
-                    c.limits.w_cm1,
-                    c.limits.w_cm2
+                    "limits.tau1_max",
+                    "limits.tau2_max",
+                    "reference.vd0",
+                    "reference.vd1",
+                    "reference.wd0",
+                    "reference.wd1"
                 ],
-                [1.5, 1.3, 1.0, 0.8]
+                "{scenario}"
             );
-            assert_eq!(c.reference.thetad0, -std::f64::consts::FRAC_PI_2);
-            assert_eq!([c.reference.xd0, c.reference.yd0], [0.0, 0.0]);
+            assert_eq!(c.stop_time, None, "{scenario}: the FMU's stop time");
+            assert_eq!(c.optimizer, crate::optimizer::Settings::default());
         }
     }
 }

@@ -26,7 +26,7 @@ pub struct Scheme {
 pub struct Tuning {
     pub scenario: String,
     pub torque_limits: [f64; 2],
-    /// The start gains (the paper's defaults unless the config says otherwise).
+    /// The start gains (the FMU's start values unless the config says otherwise).
     pub start: Scheme,
     /// Scheme 1: the optimiser's final feasible gains at full precision.
     pub scheme1: Option<Scheme>,
@@ -66,8 +66,8 @@ pub fn tune(
 ) -> anyhow::Result<Tuning> {
     let experiment = fmu.experiment(config, Controller::ModelBased)?;
     let evaluator = BatchEvaluator::new(fmu, &experiment, threads)?;
-    let limits = [config.limits.tau1_max, config.limits.tau2_max];
-    let problem = Problem::new(config.gains.to_array(), limits);
+    let limits = experiment.torque_limits;
+    let problem = Problem::new(experiment.start_gains, limits);
 
     let started = Instant::now();
     let outcome: Outcome = optimizer::optimize(
@@ -78,7 +78,7 @@ pub fn tune(
     )?;
     let elapsed = started.elapsed();
 
-    let resimulate = |gains: Vector| resimulate(fmu, &experiment, gains, limits);
+    let resimulate = |gains: Vector| resimulate(fmu, &experiment, gains);
     let start = resimulate(outcome.start.gains).context("the start gains cannot be simulated")?;
     let scheme1 = outcome
         .best
@@ -119,14 +119,13 @@ pub(crate) fn resimulate(
     fmu: &Fmu,
     experiment: &Experiment,
     gains: Vector,
-    limits: [f64; 2],
 ) -> anyhow::Result<Scheme> {
     let metrics = fmu
         .run(experiment, &gains)
         .with_context(|| format!("re-simulating gains {gains:?}"))?;
     Ok(Scheme {
         gains,
-        keeps_limits: metrics.keeps_limits(limits),
+        keeps_limits: metrics.keeps_limits(),
         metrics,
     })
 }

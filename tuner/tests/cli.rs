@@ -362,17 +362,24 @@ fn a_bad_config_is_rejected_before_any_simulation() {
     let dir = tempfile::tempdir().unwrap();
     let config = dir.path().join("bad.toml");
     std::fs::write(&config, "[limits]\nv_cm2 = 1.6\n").unwrap();
+    let fmu = common::fmu_path();
     let out = tuner(&[
         "--fmu",
-        "/nonexistent.fmu",
+        fmu.to_str().unwrap(),
         "optimize",
         "--config",
         config.to_str().unwrap(),
+        "--json",
     ]);
     assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty(), "no result: nothing ran");
+    // The FMU's rule, with the file it came from.
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5"),
+        stderr.contains(&format!(
+            "{}: limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5",
+            config.display()
+        )),
         "{stderr}"
     );
 }

@@ -28,14 +28,16 @@ fn load_fmu(flag: Option<&std::path::Path>) -> anyhow::Result<Fmu> {
 }
 
 /// Applies command-line overrides and validates the result again, so an override is held to
-/// the same rules (and the same messages) as a config file.
+/// the same rules (and the same messages) as a config file; the FMU checks them too, when the
+/// experiment is made.
 fn with_overrides(
     mut config: Config,
     gains: Option<Gains>,
     max_iterations: Option<usize>,
 ) -> Result<Config, ConfigError> {
     if let Some(gains) = gains {
-        config.gains = gains;
+        config.set_gains(gains);
+        config.origin = format!("{} with --gains", config.origin);
     }
     if let Some(n) = max_iterations {
         config.optimizer.max_iterations = n;

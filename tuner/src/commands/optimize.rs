@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::{gains_text, load_fmu, with_overrides};
 use crate::cli::OptimizeArgs;
 use crate::config::Config;
-use crate::fmu::Fmu;
+use crate::fmu::{Controller, Fmu};
 use crate::global::{GlobalMethod, Progress as SearchRecord, Stage};
 use crate::global_tuning::{tune_global, GlobalTuning};
 use crate::iteration_log::{IterationLog, LogRecord, ProgressLog, RecordLog};
@@ -30,7 +30,9 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
 
 /// The gradient method alone: schemes 1 and 2.
 fn run_gradient(args: &OptimizeArgs, config: &Config, fmu: &Fmu) -> anyhow::Result<ExitCode> {
-    let limits = [config.limits.tau1_max, config.limits.tau2_max];
+    let limits = fmu
+        .experiment(config, Controller::ModelBased)?
+        .torque_limits;
     let log = args
         .log
         .as_deref()

@@ -91,7 +91,8 @@ fn study(
     logs: &std::path::Path,
 ) -> anyhow::Result<ScenarioRuns> {
     let config = with_overrides(scenario.config(), None, args.max_iterations)?;
-    let limits = [config.limits.tau1_max, config.limits.tau2_max];
+    let experiment = fmu.experiment(&config, Controller::ModelBased)?;
+    let limits = experiment.torque_limits;
     let log_path = logs.join(format!("{}_iterations.csv", scenario.name()));
     let mut log = IterationLog::create(&log_path)?;
     let mut log_error = None;
@@ -119,7 +120,7 @@ fn study(
         .map(|method| global_study(fmu, &config, &tuning, method, args, threads, logs))
         .collect::<anyhow::Result<Vec<_>>>()?;
 
-    let default_gains = config.gains.to_array();
+    let default_gains = experiment.start_gains;
     let mut plan: Vec<(SchemeKind, Controller, [f64; 5])> = vec![
         (
             SchemeKind::Backstepping,
@@ -172,7 +173,7 @@ fn study(
                     kind,
                     controller,
                     gains: (controller == Controller::ModelBased).then_some(gains),
-                    keeps_limits: metrics.keeps_limits(limits),
+                    keeps_limits: metrics.keeps_limits(),
                     metrics,
                     samples,
                 })
@@ -182,7 +183,7 @@ fn study(
     Ok(ScenarioRuns {
         scenario,
         limits,
-        stop_time: config.simulation.stop_time,
+        stop_time: experiment.stop_time,
         runs,
         tuning,
         global,

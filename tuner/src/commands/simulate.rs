@@ -27,7 +27,7 @@ pub fn run(args: &SimulateArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
     let config = with_overrides(args.study.load()?, args.gains, None)?;
     let fmu = load_fmu(fmu_flag)?;
     let experiment = fmu.experiment(&config, args.controller)?;
-    let gains = config.gains.to_array();
+    let gains = experiment.start_gains;
     let (samples, metrics) = fmu
         .run_series(&experiment, &gains)
         .with_context(|| format!("simulating {} with {}", config.name, args.controller.name()))?;
@@ -41,13 +41,13 @@ pub fn run(args: &SimulateArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
         series::write_csv(&samples, file)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    let limits = [config.limits.tau1_max, config.limits.tau2_max];
+    let limits = experiment.torque_limits;
     let report = Report {
         scenario: &config.name,
         controller: args.controller,
         gains,
         torque_limits: limits,
-        keeps_limits: metrics.keeps_limits(limits),
+        keeps_limits: metrics.keeps_limits(),
         samples: samples.len(),
         metrics,
     };

@@ -52,6 +52,33 @@ pub fn clear() {
     MESSAGES.with(|m| m.borrow_mut().clear());
 }
 
+/// The FMU's reason for a failed call: its last error message without the level, the
+/// function name and the "invalid parameter" preamble, e.g.
+/// `limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5`; the error itself without one.
+pub fn rule(error: &super::RunError) -> String {
+    let messages = match error {
+        super::RunError::Call { messages, .. } | super::RunError::Diverged { messages, .. } => {
+            messages
+        }
+    };
+    let Some(last) = messages
+        .iter()
+        .rev()
+        .find_map(|m| m.strip_prefix("ERROR: "))
+    else {
+        return error.to_string();
+    };
+    let text = match last.split_once(": ") {
+        Some((function, rest)) if function.starts_with("fmi2") => rest,
+        _ => last,
+    };
+    ["invalid parameters: ", "invalid parameter: "]
+        .iter()
+        .find_map(|preamble| text.strip_prefix(preamble))
+        .unwrap_or(text)
+        .to_owned()
+}
+
 /// The messages of the current run on this thread.
 pub fn take() -> Vec<String> {
     MESSAGES.with(|m| std::mem::take(&mut *m.borrow_mut()))

@@ -1,9 +1,12 @@
 //! The packaged FMU, driven through the `fmi` crate like any FMI 2.0 importer would.
 //!
 //! [`Fmu::load`] extracts the archive once, parses its modelDescription.xml and resolves every
-//! variable the tuner uses by name (never by a hard-coded value reference). Each run then
-//! instantiates a fresh Co-Simulation instance, sets the parameters, runs to the stop time,
-//! reads the outputs and frees the instance, so runs are independent and can go in parallel.
+//! variable the tuner uses by name (never by a hard-coded value reference). The FMU is the
+//! authority on its parameters: [`Fmu::experiment`] takes every default from its start values
+//! and lets it check a config's values at initialisation. Each run then instantiates a fresh
+//! Co-Simulation instance, sets only what the config and the optimiser choose, runs to the
+//! stop time, reads the outputs and frees the instance, so runs are independent and can go in
+//! parallel.
 
 mod locate;
 pub mod messages;
@@ -12,15 +15,15 @@ mod parameters;
 use std::path::{Path, PathBuf};
 
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
-use fmi::fmi2::schema::ScalarVariableElement;
+use fmi::fmi2::schema::{Causality, ScalarVariableElement};
 use fmi::fmi2::{binding::Fmi2Binding, import::Fmi2Import, Fmi2Error};
 use fmi::traits::FmiImport;
 use thiserror::Error;
 
 pub use locate::{locate, locate_in, DEFAULT_RELATIVE, ENV_VAR};
-pub use parameters::{scenario_parameters, Controller, CONTROLLER_VARIABLE, GAIN_VARIABLES};
+pub use parameters::{Controller, CONTROLLER_VARIABLE, GAIN_VARIABLES, TORQUE_LIMIT_VARIABLES};
 
-use crate::config::Config;
+use crate::config::{Config, Setting};
 use crate::metrics::Metrics;
 use crate::optimizer::Vector;
 use crate::series::Sample;
@@ -69,6 +72,29 @@ pub enum FmuError {
         found: &'static str,
         expected: &'static str,
     },
+    #[error("FMU {path}: variable `{name}` has no start value")]
+    NoStart { path: PathBuf, name: String },
+    #[error("FMU {path} has no DefaultExperiment stopTime: set simulation.stop_time")]
+    NoStopTime { path: PathBuf },
+    #[error("{origin}: unknown field `{name}`: the FMU {path} has no parameter of that name")]
+    UnknownParameter {
+        origin: String,
+        name: String,
+        path: PathBuf,
+    },
+    #[error("{origin}: `{name}` is chosen by the command (--controller), not by a config")]
+    ChosenByCommand { origin: String, name: String },
+    #[error("{origin}: {name} = {value} does not fit the FMU's {expected} variable")]
+    BadSetting {
+        origin: String,
+        name: String,
+        value: String,
+        expected: &'static str,
+    },
+    /// The FMU refused the values; `message` is its own, e.g.
+    /// `limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5`.
+    #[error("{origin}: {message}")]
+    Rejected { origin: String, message: String },
 }
 
 /// One run failed.
@@ -96,16 +122,23 @@ fn detail(messages: &[String]) -> String {
     }
 }
 
-/// Everything an experiment sets, resolved to value references once.
+/// Everything an experiment sets, resolved to value references once: only the config's
+/// settings, the controller and the gains; every other parameter keeps its start value.
 #[derive(Clone, Debug)]
 pub struct Experiment {
-    /// Stop time `T`.
+    /// Stop time `T`: the config's, else the FMU's DefaultExperiment stopTime.
     pub stop_time: f64,
     /// The controller selected.
     pub controller: Controller,
+    /// The start gains: the config's, else the FMU's start values.
+    pub start_gains: Vector,
+    /// `limits.tau1_max` and `limits.tau2_max` as the runs see them (the optimiser's
+    /// constraint).
+    pub torque_limits: [f64; 2],
     controller_vr: u32,
-    real_vrs: Vec<u32>,
-    real_values: Vec<f64>,
+    reals: (Vec<u32>, Vec<f64>),
+    integers: (Vec<u32>, Vec<i32>),
+    booleans: (Vec<u32>, Vec<i32>),
     gain_vrs: [u32; 5],
 }
 
@@ -222,27 +255,130 @@ impl Fmu {
         &self.guid
     }
 
-    /// Resolves a config's parameters for runs with `controller`.
+    /// The start value of the Real parameter `name`, from the modelDescription.
+    pub fn start_value(&self, name: &str) -> Result<f64, FmuError> {
+        let variable = self.variable(name)?;
+        match &variable.elem {
+            ScalarVariableElement::Real(real) => real.start.ok_or_else(|| FmuError::NoStart {
+                path: self.path.clone(),
+                name: name.to_owned(),
+            }),
+            _ => Err(self.wrong_type(name, "not Real", Base::Real)),
+        }
+    }
+
+    /// Resolves a config for runs with `controller`: its settings to value references, the
+    /// rest from the FMU's start values; then lets the FMU check the values (one instance
+    /// initialised, no step), so a bad value fails here with the FMU's own message and the
+    /// config's origin.
     pub fn experiment(
         &self,
         config: &Config,
         controller: Controller,
     ) -> Result<Experiment, FmuError> {
-        let parameters = scenario_parameters(config);
-        let mut real_vrs = Vec::with_capacity(parameters.len());
-        let mut real_values = Vec::with_capacity(parameters.len());
-        for (name, value) in parameters {
-            real_vrs.push(self.resolve(name, Base::Real)?);
-            real_values.push(value);
+        let origin = || config.origin.clone();
+        let mut start_gains = [0.0; 5];
+        for (gain, name) in start_gains.iter_mut().zip(GAIN_VARIABLES) {
+            *gain = match config.real(name) {
+                Some(value) => value,
+                None => self.start_value(name)?,
+            };
         }
-        Ok(Experiment {
-            stop_time: config.simulation.stop_time,
+        let mut torque_limits = [0.0; 2];
+        for (limit, name) in torque_limits.iter_mut().zip(TORQUE_LIMIT_VARIABLES) {
+            *limit = match config.real(name) {
+                Some(value) => value,
+                None => self.start_value(name)?,
+            };
+        }
+        let stop_time = match config.stop_time {
+            Some(stop) => stop,
+            None => self
+                .import
+                .model_description()
+                .default_experiment
+                .as_ref()
+                .and_then(|e| e.stop_time)
+                .ok_or_else(|| FmuError::NoStopTime {
+                    path: self.path.clone(),
+                })?,
+        };
+        let mut experiment = Experiment {
+            stop_time,
             controller,
+            start_gains,
+            torque_limits,
             controller_vr: self.resolve(CONTROLLER_VARIABLE, Base::Enumeration)?,
-            real_vrs,
-            real_values,
+            reals: Default::default(),
+            integers: Default::default(),
+            booleans: Default::default(),
             gain_vrs: self.resolve_all(&GAIN_VARIABLES, Base::Real)?,
-        })
+        };
+        for (name, setting) in &config.parameters {
+            let variable = self
+                .variable(name)
+                .ok()
+                .filter(|v| v.causality == Causality::Parameter)
+                .ok_or_else(|| FmuError::UnknownParameter {
+                    origin: origin(),
+                    name: name.clone(),
+                    path: self.path.clone(),
+                })?;
+            if name == CONTROLLER_VARIABLE {
+                return Err(FmuError::ChosenByCommand {
+                    origin: origin(),
+                    name: name.clone(),
+                });
+            }
+            if GAIN_VARIABLES.contains(&name.as_str()) {
+                continue; // the start gains, set on every run
+            }
+            let vr = variable.value_reference;
+            let bad = |expected| FmuError::BadSetting {
+                origin: origin(),
+                name: name.clone(),
+                value: setting.to_string(),
+                expected,
+            };
+            match (&variable.elem, *setting) {
+                (ScalarVariableElement::Real(_), setting) => {
+                    let value = setting.real().ok_or_else(|| bad("Real"))?;
+                    experiment.reals.0.push(vr);
+                    experiment.reals.1.push(value);
+                }
+                (
+                    ScalarVariableElement::Integer(_) | ScalarVariableElement::Enumeration,
+                    Setting::Integer(i),
+                ) => {
+                    let value = i32::try_from(i).map_err(|_| bad("Integer"))?;
+                    experiment.integers.0.push(vr);
+                    experiment.integers.1.push(value);
+                }
+                (ScalarVariableElement::Boolean(_), Setting::Boolean(b)) => {
+                    experiment.booleans.0.push(vr);
+                    experiment.booleans.1.push(i32::from(b));
+                }
+                (ScalarVariableElement::Boolean(_), _) => return Err(bad("Boolean")),
+                (ScalarVariableElement::String, _) => return Err(bad("String")),
+                (_, _) => return Err(bad("Integer or Enumeration")),
+            }
+        }
+        self.check(&experiment, &config.origin)?;
+        Ok(experiment)
+    }
+
+    /// Initialises one instance with the experiment's values: the FMU's own validation.
+    fn check(&self, experiment: &Experiment, origin: &str) -> Result<(), FmuError> {
+        messages::clear();
+        let rejected = |error: RunError| FmuError::Rejected {
+            origin: origin.to_owned(),
+            message: messages::rule(&error),
+        };
+        let mut instance = self
+            .start(experiment, &experiment.start_gains)
+            .map_err(rejected)?;
+        call("fmi2Terminate", Common::terminate(&mut instance)).map_err(rejected)?;
+        Ok(())
     }
 
     /// One whole run as the optimiser sees it: a single `fmi2DoStep(0, T)`, then the metrics.
@@ -289,7 +425,8 @@ impl Fmu {
         Ok((samples, metrics))
     }
 
-    /// Instantiates, sets up, sets every parameter and initialises an instance.
+    /// Instantiates, sets up, sets the experiment's values and `gains`, and initialises an
+    /// instance.
     fn start(&self, experiment: &Experiment, gains: &Vector) -> Result<InstanceCS, RunError> {
         let mut instance = self
             .import
@@ -310,10 +447,18 @@ impl Fmu {
                 &[experiment.controller.value()],
             ),
         )?;
-        call(
-            "fmi2SetReal",
-            instance.set_real(&experiment.real_vrs, &experiment.real_values),
-        )?;
+        let (vrs, values) = &experiment.reals;
+        if !vrs.is_empty() {
+            call("fmi2SetReal", instance.set_real(vrs, values))?;
+        }
+        let (vrs, values) = &experiment.integers;
+        if !vrs.is_empty() {
+            call("fmi2SetInteger", instance.set_integer(vrs, values))?;
+        }
+        let (vrs, values) = &experiment.booleans;
+        if !vrs.is_empty() {
+            call("fmi2SetBoolean", instance.set_boolean(vrs, values))?;
+        }
         call(
             "fmi2SetReal",
             instance.set_real(&experiment.gain_vrs, gains),
@@ -382,16 +527,20 @@ impl Fmu {
         Ok(vrs)
     }
 
-    /// The value reference of `name`, checked to have the expected base type.
-    fn resolve(&self, name: &str, base: Base) -> Result<u32, FmuError> {
-        let variable = self
-            .import
+    /// The variable `name` of the modelDescription.
+    fn variable(&self, name: &str) -> Result<&fmi::fmi2::schema::ScalarVariable, FmuError> {
+        self.import
             .model_description()
             .model_variable_by_name(name)
             .map_err(|_| FmuError::MissingVariable {
                 path: self.path.clone(),
                 name: name.to_owned(),
-            })?;
+            })
+    }
+
+    /// The value reference of `name`, checked to have the expected base type.
+    fn resolve(&self, name: &str, base: Base) -> Result<u32, FmuError> {
+        let variable = self.variable(name)?;
         let found = match variable.elem {
             ScalarVariableElement::Real(_) => Base::Real,
             ScalarVariableElement::Integer(_) => Base::Integer,
