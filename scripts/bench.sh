@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The benchmark command of BENCHMARKS.md (issue 5). Not part of scripts/test.sh: timings are
 # not tests. In one run, on this machine, it measures one 80 s circle simulation
-#   (a) through the model loop, (b) the in-process C API, (c) the packaged FMU via the `fmi`
-#   crate, (d) fmpy as the Python driver calls it,
+#   (a) through the model loop, (b) the in-process C API, (c) the packaged FMU via the
+#   tuner's own runner (the `fmi` crate), (d) fmpy as the Python driver calls it,
 # and (e) a whole scheme-1 tuning of the circle scenario on one thread and on every core;
 # then prints the summary table with the ratios and verdicts and writes it to
 # target/bench/summary.md (and summary.json).

@@ -3,88 +3,50 @@
 //!
 //! - (a) [`model_run`]: the model loop called directly;
 //! - (b) [`CApi::run`]: the exported FMI C API in-process, through the harness;
-//! - (c) [`PackagedFmu::run`]: the packaged FMU through the `fmi` crate, as the tuner uses it.
+//! - (c) [`PackagedFmu::run`]: the packaged FMU through the tuner's own runner
+//!   (`wmr_tuner::fmu::Fmu::run`, the `fmi` crate underneath), so it measures the tuner's code.
 //!
-//! Each returns the same [`Outcome`] (the figures of merit the tuner reads), so a test can
-//! check that every path does the same work before anything is timed. Path (e), a whole
-//! tuning, is [`run_tuner`]; [`summary`] turns one `scripts/bench.sh` run into the table of
-//! BENCHMARKS.md.
+//! Each returns the same [`Outcome`] (the tuner's [`Metrics`], the figures of merit it reads),
+//! so a test can check that every path does the same work before anything is timed. Path (e),
+//! a whole tuning, is [`run_tuner`]; [`summary`] turns one `scripts/bench.sh` run into the
+//! table of BENCHMARKS.md.
 
 use std::error::Error;
 use std::path::{Path, PathBuf};
 
-use fmi::fmi2::binding::Fmi2Binding;
-use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation, Common};
-use fmi::traits::FmiImport;
 use wmr_fmi_harness::{vr_of, Harness, Status};
 use wmr_tracking::model::reference::ReferenceVelocity;
 use wmr_tracking::model::{Params, Scenario, Simulation, Summary};
+use wmr_tuner::config::Config;
+use wmr_tuner::fmu::{Controller, Experiment, Fmu};
+use wmr_tuner::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 
 pub mod summary;
 
 /// One circle simulation runs to 80 s: 8,000 Euler steps of 10 ms.
 pub const STOP_TIME: f64 = 80.0;
 
-/// The real-valued metrics read after a run, in [`Outcome::reals`] order (the tuner's order).
-pub const REAL_METRICS: [&str; 9] = [
-    "metrics.xe_max",
-    "metrics.ye_max",
-    "metrics.thetae_max",
-    "metrics.v_max",
-    "metrics.w_max",
-    "metrics.tau1_max",
-    "metrics.tau2_max",
-    "metrics.settling_time",
-    "metrics.band_ratio",
-];
-
-/// The Boolean metrics, in order.
-pub const BOOLEAN_METRICS: [&str; 2] = ["metrics.settled", "metrics.torque_limit_exceeded"];
-
-/// The Integer metric.
-pub const INTEGER_METRIC: &str = "metrics.guard_steps";
-
 /// What one evaluation yields: every metric the tuner reads.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Outcome {
-    /// The [`REAL_METRICS`], in order.
-    pub reals: [f64; 9],
-    /// `metrics.settled`.
-    pub settled: bool,
-    /// `metrics.torque_limit_exceeded`.
-    pub torque_limit_exceeded: bool,
-    /// `metrics.guard_steps`.
-    pub guard_steps: i32,
-}
+pub type Outcome = Metrics;
 
-impl Outcome {
-    /// The outputs an FMU would report for `summary` under `params`.
-    pub fn from_summary(params: &Params, summary: &Summary) -> Self {
-        let s = summary;
-        Self {
-            reals: [
-                s.xe_max,
-                s.ye_max,
-                s.thetae_max,
-                s.v_max,
-                s.w_max,
-                s.tau1_max,
-                s.tau2_max,
-                s.settling_time,
-                s.band_ratio,
-            ],
-            settled: s.settled,
-            torque_limit_exceeded: s.tau1_max > params.limits.tau1_max
-                || s.tau2_max > params.limits.tau2_max,
-            guard_steps: i32::try_from(s.guard_steps).unwrap_or(i32::MAX),
-        }
-    }
-
-    /// `metrics.settling_time`.
-    pub fn settling_time(&self) -> f64 {
-        self.reals[7]
-    }
+/// The outputs an FMU reports for `summary` (the model's own figures, no FMI in between).
+pub fn outcome_of(summary: &Summary) -> Outcome {
+    let s = summary;
+    Metrics::from_outputs(
+        [
+            s.xe_max,
+            s.ye_max,
+            s.thetae_max,
+            s.v_max,
+            s.w_max,
+            s.tau1_max,
+            s.tau2_max,
+            s.settling_time,
+            s.band_ratio,
+        ],
+        [s.settled, s.torque_limit_exceeded],
+        [i32::try_from(s.guard_steps).unwrap_or(i32::MAX)],
+    )
 }
 
 /// The circle scenario with the model-based controller and the paper's gains: the FMU's
@@ -100,7 +62,7 @@ pub fn model_run(params: &Params) -> Outcome {
     simulation
         .advance_to(STOP_TIME)
         .expect("the circle run does not diverge");
-    Outcome::from_summary(params, &simulation.summary())
+    outcome_of(&simulation.summary())
 }
 
 /// (b) The exported C API called in-process, with a host's callbacks made once.
@@ -116,8 +78,8 @@ impl Default for CApi {
         Self {
             harness: Harness::default(),
             real_vrs: REAL_METRICS.map(vr_of),
-            bool_vrs: BOOLEAN_METRICS.map(vr_of),
-            int_vr: vr_of(INTEGER_METRIC),
+            bool_vrs: BOOL_METRICS.map(vr_of),
+            int_vr: vr_of(INT_METRICS[0]),
         }
     }
 }
@@ -137,88 +99,32 @@ impl CApi {
         let (status, integers) = instance.get_integers(&[self.int_vr]);
         assert_eq!(status, Status::Ok);
         assert_eq!(instance.terminate(), Status::Ok);
-        Outcome {
-            reals,
-            settled: booleans[0],
-            torque_limit_exceeded: booleans[1],
-            guard_steps: integers[0],
-        } // `instance` drops here: fmi2FreeInstance
+        Metrics::from_outputs(reals, [booleans[0], booleans[1]], [integers[0]])
+        // `instance` drops here: fmi2FreeInstance
     }
 }
 
-/// (c) The packaged FMU through the `fmi` crate: extracted and loaded once, then one fresh
-/// instance per run, as the tuner's evaluator does.
+/// (c) The packaged FMU through the tuner's runner: extracted and loaded once, then one fresh
+/// instance per run, exactly as the tuner's evaluator runs it.
 pub struct PackagedFmu {
-    import: Fmi2Import,
-    /// Keeps the library mapped between instances (the tuner holds it for the same reason).
-    _library: Fmi2Binding,
-    real_vrs: [u32; 9],
-    bool_vrs: [u32; 2],
-    int_vr: u32,
+    fmu: Fmu,
+    experiment: Experiment,
 }
 
 impl PackagedFmu {
-    /// Extracts the FMU at `path`, loads its library and resolves the metrics by name.
+    /// Loads the FMU at `path` as the tuner does, with a config that sets nothing (the
+    /// FMU's start values are the circle scenario).
     pub fn load(path: &Path) -> Result<Self, Box<dyn Error>> {
-        let import: Fmi2Import = fmi::import::from_path(path)?;
-        let description = import.model_description();
-        let identifier = &description
-            .co_simulation
-            .as_ref()
-            .ok_or("the FMU has no Co-Simulation interface")?
-            .model_identifier;
-        let library = import.binding(identifier)?;
-        let resolve = |name: &str| -> Result<u32, Box<dyn Error>> {
-            Ok(description
-                .model_variable_by_name(name)
-                .map_err(|_| format!("the FMU has no variable {name}"))?
-                .value_reference)
-        };
-        let mut real_vrs = [0; 9];
-        for (vr, name) in real_vrs.iter_mut().zip(REAL_METRICS) {
-            *vr = resolve(name)?;
-        }
-        let bool_vrs = [resolve(BOOLEAN_METRICS[0])?, resolve(BOOLEAN_METRICS[1])?];
-        let int_vr = resolve(INTEGER_METRIC)?;
-        Ok(Self {
-            import,
-            _library: library,
-            real_vrs,
-            bool_vrs,
-            int_vr,
-        })
+        let fmu = Fmu::load(path)?;
+        let experiment = fmu.experiment(&Config::default(), Controller::ModelBased)?;
+        Ok(Self { fmu, experiment })
     }
 
-    /// The same call sequence as [`CApi::run`], through the `fmi` crate's bindings.
+    /// One evaluation of the start gains, as the optimiser makes it (`Fmu::run`).
     pub fn run(&self) -> Outcome {
-        let mut instance = self
-            .import
-            .instantiate_cs("wmr-bench", false, false)
-            .expect("fmi2Instantiate");
-        Common::setup_experiment(&mut instance, None, 0.0, Some(STOP_TIME))
-            .expect("fmi2SetupExperiment");
-        Common::enter_initialization_mode(&mut instance).expect("fmi2EnterInitializationMode");
-        Common::exit_initialization_mode(&mut instance).expect("fmi2ExitInitializationMode");
-        instance.do_step(0.0, STOP_TIME, true).expect("fmi2DoStep");
-        let mut reals = [0.0; 9];
-        instance
-            .get_real(&self.real_vrs, &mut reals)
-            .expect("fmi2GetReal");
-        let mut booleans = [0; 2];
-        instance
-            .get_boolean(&self.bool_vrs, &mut booleans)
-            .expect("fmi2GetBoolean");
-        let mut integer = [0; 1];
-        instance
-            .get_integer(&[self.int_vr], &mut integer)
-            .expect("fmi2GetInteger");
-        Common::terminate(&mut instance).expect("fmi2Terminate");
-        Outcome {
-            reals,
-            settled: booleans[0] != 0,
-            torque_limit_exceeded: booleans[1] != 0,
-            guard_steps: integer[0],
-        } // `instance` drops here: fmi2FreeInstance
+        self.fmu
+            .run(&self.experiment, &self.experiment.start_gains)
+            .expect("the circle run succeeds")
     }
 }
 
@@ -299,6 +205,6 @@ mod tests {
         let direct = model_run(&params);
         assert_eq!(CApi::default().run(), direct);
         // A settled run with the torque inside its limit is the case the tuner starts from.
-        assert!(direct.settled && direct.settling_time() > 0.0);
+        assert!(direct.settled && direct.settling_time > 0.0);
     }
 }

@@ -5,6 +5,25 @@ use serde::{Deserialize, Serialize};
 
 use crate::optimizer::Evaluation;
 
+/// The Real metric outputs, in the order [`Metrics::from_outputs`] takes them.
+pub const REAL_METRICS: [&str; 9] = [
+    "metrics.xe_max",
+    "metrics.ye_max",
+    "metrics.thetae_max",
+    "metrics.v_max",
+    "metrics.w_max",
+    "metrics.tau1_max",
+    "metrics.tau2_max",
+    "metrics.settling_time",
+    "metrics.band_ratio",
+];
+
+/// The Boolean metric outputs, in order.
+pub const BOOL_METRICS: [&str; 2] = ["metrics.settled", "metrics.torque_limit_exceeded"];
+
+/// The Integer metric outputs, in order.
+pub const INT_METRICS: [&str; 1] = ["metrics.guard_steps"];
+
 /// The `metrics.*` outputs at the end of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
@@ -35,6 +54,24 @@ pub struct Metrics {
 }
 
 impl Metrics {
+    /// From the values of [`REAL_METRICS`], [`BOOL_METRICS`] and [`INT_METRICS`], in order.
+    pub fn from_outputs(real: [f64; 9], boolean: [bool; 2], integer: [i32; 1]) -> Self {
+        Self {
+            xe_max: real[0],
+            ye_max: real[1],
+            thetae_max: real[2],
+            v_max: real[3],
+            w_max: real[4],
+            tau1_max: real[5],
+            tau2_max: real[6],
+            settling_time: real[7],
+            band_ratio: real[8],
+            settled: boolean[0],
+            torque_limit_exceeded: boolean[1],
+            guard_steps: integer[0],
+        }
+    }
+
     /// What the optimiser needs from a successful run.
     pub fn evaluation(&self) -> Evaluation {
         Evaluation::new(

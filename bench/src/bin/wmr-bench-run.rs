@@ -63,7 +63,7 @@ fn profile(path: &str, runs: u32) {
     let warm_up = evaluate(); // first-call costs (lazy binding, page faults) stay out
     let outcome = measured(runs.max(1), &*evaluate);
     assert_eq!(outcome, warm_up, "runs are deterministic");
-    println!("{path}: settling time {} s", outcome.settling_time());
+    println!("{path}: settling time {} s", outcome.settling_time);
 }
 
 fn interleave(seconds: f64, file: &str) {

@@ -51,7 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     match read_lines::<FmpyRound>(&out.join("fmpy.jsonl")) {
         Ok(rounds) if !rounds.is_empty() => {
             // Same case or the ratio is meaningless: fmpy must reach the Rust settling time.
-            let expected = model_run(&circle()).settling_time();
+            let expected = model_run(&circle()).settling_time;
             if let Some(r) = rounds
                 .iter()
                 .find(|r| r.settling_time_bits != expected.to_bits())

@@ -24,28 +24,9 @@ pub use locate::{locate, locate_in, DEFAULT_RELATIVE, ENV_VAR};
 pub use parameters::{Controller, CONTROLLER_VARIABLE, GAIN_VARIABLES, TORQUE_LIMIT_VARIABLES};
 
 use crate::config::{Config, Setting};
-use crate::metrics::Metrics;
+use crate::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 use crate::optimizer::Vector;
 use crate::series::Sample;
-
-/// Real-valued metric outputs, in the order [`Fmu::read_metrics`] stores them.
-const REAL_METRICS: [&str; 9] = [
-    "metrics.xe_max",
-    "metrics.ye_max",
-    "metrics.thetae_max",
-    "metrics.v_max",
-    "metrics.w_max",
-    "metrics.tau1_max",
-    "metrics.tau2_max",
-    "metrics.settling_time",
-    "metrics.band_ratio",
-];
-
-/// Boolean metric outputs.
-const BOOL_METRICS: [&str; 2] = ["metrics.settled", "metrics.torque_limit_exceeded"];
-
-/// Integer metric outputs.
-const INT_METRICS: [&str; 1] = ["metrics.guard_steps"];
 
 /// The internal step, read back to sample a time series on the FMU's own grid.
 const STEP_SIZE: &str = "step_size";
@@ -490,20 +471,11 @@ impl Fmu {
             "fmi2GetInteger",
             instance.get_integer(&self.outputs.int_metrics, &mut integer),
         )?;
-        Ok(Metrics {
-            xe_max: real[0],
-            ye_max: real[1],
-            thetae_max: real[2],
-            v_max: real[3],
-            w_max: real[4],
-            tau1_max: real[5],
-            tau2_max: real[6],
-            settling_time: real[7],
-            band_ratio: real[8],
-            settled: boolean[0] != 0,
-            torque_limit_exceeded: boolean[1] != 0,
-            guard_steps: integer[0],
-        })
+        Ok(Metrics::from_outputs(
+            real,
+            boolean.map(|b| b != 0),
+            integer,
+        ))
     }
 
     fn read_sample(&self, instance: &mut InstanceCS, t: f64) -> Result<Sample, RunError> {
