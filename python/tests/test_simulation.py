@@ -11,7 +11,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from wmr_fmu.fmu import Runner, WmrFmu, final_metrics
-from wmr_fmu.scenarios import CONTROLLERS, SCENARIOS
+from wmr_fmu.scenarios import CONTROLLERS, GAIN_NAMES, PAPER_GAINS, SCENARIOS
 from wmr_fmu.tuner import scenario_parameters
 
 CASES = list(itertools.product(sorted(SCENARIOS), sorted(CONTROLLERS)))
@@ -26,6 +26,22 @@ def test_default_experiment(fmu: WmrFmu) -> None:
     assert md.coSimulation.modelIdentifier == "WmrTracking"
     assert float(md.defaultExperiment.startTime) == 0.0
     assert (fmu.stop_time, fmu.step_size) == (80.0, 0.01)
+
+
+def test_the_start_gains_are_the_fmus(fmu: WmrFmu) -> None:
+    """The drivers' default start is read from the modelDescription, not copied."""
+    declared = tuple(float(fmu.variable(name).start) for name in GAIN_NAMES)
+    assert fmu.start_gains() == declared == PAPER_GAINS
+
+
+def test_keeps_limits_is_the_fmus_verdict(runner: Runner) -> None:
+    """The driver reports the FMU's metrics.torque_limit_exceeded; it agrees with the peaks."""
+    for scenario in SCENARIOS.values():
+        for controller in CONTROLLERS:
+            run = runner.run(scenario_parameters(scenario, controller))
+            m = run.metrics
+            within = m["metrics.tau1_max"] <= scenario.tau_max >= m["metrics.tau2_max"]
+            assert m["metrics.torque_limit_exceeded"] is not within, (scenario, controller)
 
 
 @pytest.fixture(scope="module")

@@ -22,7 +22,7 @@ from .fmu import LogMessage, WmrFmu, final_metrics, locate_fmu
 from .global_search import GlobalSettings, Progress
 from .optimizer import IterationRecord, Settings
 from .plotting import plot_runs, plot_tuning
-from .scenarios import CONTROLLERS, GAIN_NAMES, PAPER_GAINS, SCENARIOS, gains_parameters
+from .scenarios import CONTROLLERS, GAIN_NAMES, SCENARIOS, gains_parameters
 from .tuner import (
     GlobalReport,
     TuningReport,
@@ -138,7 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--gains",
         type=_parse_gains,
         metavar="K1,K2,K3,RHO1,RHO2",
-        help="model-based gains (default: the paper's)",
+        help="model-based gains (default: the FMU's start values, the paper's)",
     )
     sim.add_argument(
         "--set",
@@ -158,9 +158,8 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument(
         "--gains",
         type=_parse_gains,
-        default=PAPER_GAINS,
         metavar="K1,K2,K3,RHO1,RHO2",
-        help="start gains (default: the paper's)",
+        help="start gains (default: the FMU's start values, the paper's)",
     )
     opt.add_argument("--max-iterations", type=int, default=Settings.max_iterations)
     opt.add_argument(
@@ -201,13 +200,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _simulate(args: argparse.Namespace) -> int:
     scenario = SCENARIOS[args.scenario]
-    gains = args.gains or PAPER_GAINS
-    parameters = {
-        **scenario_parameters(scenario, args.controller),
-        **gains_parameters(gains),
-        **dict(args.set),
-    }
     with WmrFmu(locate_fmu(args.fmu)) as fmu:
+        gains = args.gains or fmu.start_gains()
+        parameters = {
+            **scenario_parameters(scenario, args.controller),
+            **({} if args.gains is None else gains_parameters(args.gains)),
+            **dict(args.set),
+        }
         messages: list[LogMessage] = []
         try:
             result = fmu.simulate(
@@ -230,7 +229,7 @@ def _simulate(args: argparse.Namespace) -> int:
             )
     metrics = {k.removeprefix("metrics."): v for k, v in final_metrics(result).items()}
     end_time = float(result["time"][-1])
-    keeps = metrics["tau1_max"] <= scenario.tau_max and metrics["tau2_max"] <= scenario.tau_max
+    keeps = not metrics["torque_limit_exceeded"]
     if args.json:
         # The Rust tuner's `simulate --json` fields, plus where a diverged run stopped.
         _print_json(

@@ -32,6 +32,8 @@ from fmpy.fmi2 import (
 from fmpy.logging import addLoggerProxy
 from fmpy.model_description import ModelDescription, ModelVariable
 
+from .scenarios import GAIN_NAMES
+
 #: python/src/wmr_fmu/fmu.py → the repository root.
 REPO_ROOT = Path(__file__).resolve().parents[3]
 DEFAULT_FMU = REPO_ROOT / "target" / "fmu" / "WmrTracking.fmu"
@@ -213,6 +215,17 @@ class WmrFmu:
     def vr(self, name: str) -> int:
         """Value reference of the variable `name`."""
         return self.variable(name).valueReference
+
+    def start_value(self, name: str) -> float:
+        """The start value of the Real variable `name`, as the modelDescription declares it."""
+        start = self.variable(name).start
+        if start is None:
+            raise ValueError(f"the FMU's variable {name!r} has no start value")
+        return float(start)
+
+    def start_gains(self) -> tuple[float, ...]:
+        """The FMU's start values of the gains ζ: the optimiser's default start."""
+        return tuple(self.start_value(name) for name in GAIN_NAMES)
 
     def new_slave(self, instance_name: str = "wmr") -> FMU2Slave:
         """A fresh `FMU2Slave` (loads the shared library; not yet instantiated)."""

@@ -25,7 +25,8 @@ GAIN_NAMES: tuple[str, ...] = (
     "gains.rho2",
 )
 
-#: The paper's default gains (MODEL.md §4), the optimiser's start.
+#: The paper's default gains (MODEL.md §4), for checks: the drivers start from the FMU's own
+#: start values (`WmrFmu.start_gains`), which are these.
 PAPER_GAINS: tuple[float, ...] = (2.0, 8.0, 10.0, 1.0, 1.0)
 
 

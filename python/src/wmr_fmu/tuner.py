@@ -28,7 +28,7 @@ from .optimizer import (
     Vector,
     round_scheme2,
 )
-from .scenarios import CONTROLLERS, PAPER_GAINS, Scenario, gains_parameters
+from .scenarios import CONTROLLERS, Scenario, gains_parameters
 
 _worker_runner: Runner | None = None
 
@@ -128,7 +128,8 @@ class Scheme:
 
     gains: Vector
     run: RunResult
-    #: Not failed and both peak torques within the limits (direct comparison).
+    #: Not failed and both peak torques within the limits: the FMU's own verdict,
+    #: `metrics.torque_limit_exceeded`.
     keeps_limits: bool
 
 
@@ -148,14 +149,9 @@ class TuningReport:
     elapsed: float
 
 
-def _resimulate(evaluator: FmuEvaluator, scenario: Scenario, gains: Vector) -> Scheme:
+def _resimulate(evaluator: FmuEvaluator, gains: Vector) -> Scheme:
     run = evaluator.run([gains])[0]
-    outcome = outcome_of(run)
-    keeps = (
-        not outcome.failed
-        and outcome.tau1_max <= scenario.tau_max
-        and outcome.tau2_max <= scenario.tau_max
-    )
+    keeps = not run.failed and not run.metrics["metrics.torque_limit_exceeded"]
     return Scheme(gains, run, keeps)
 
 
@@ -165,13 +161,16 @@ def tune(
     settings: Settings = Settings(),
     workers: int = 1,
     on_iteration: Callable[[IterationRecord], None] | None = None,
-    start: Vector = PAPER_GAINS,
+    start: Vector | None = None,
 ) -> TuningReport:
-    """Run Algorithm 1 on `scenario` from `start`, then re-simulate the schemes.
+    """Run Algorithm 1 on `scenario` from `start` (default: the FMU's start gains), then
+    re-simulate the schemes.
 
     The start is reported as the optimiser saw it, ζ0 = exp(ln ζ_start) (which can differ
     from the given value in the last bit), like the Rust tuner does.
     """
+    if start is None:
+        start = fmu.start_gains()
     with FmuEvaluator(fmu, scenario_parameters(scenario), workers) as evaluator:
         optimizer = Optimizer(
             evaluator, (scenario.tau_max, scenario.tau_max), settings, on_iteration
@@ -179,17 +178,17 @@ def tune(
         started = time.perf_counter()
         result = optimizer.run(start)
         elapsed = time.perf_counter() - started
-        start_scheme = _resimulate(evaluator, scenario, result.start.zeta)
+        start_scheme = _resimulate(evaluator, result.start.zeta)
         scheme1 = scheme2 = None
         if result.best is not None:
-            scheme1 = _resimulate(evaluator, scenario, result.best.zeta)
+            scheme1 = _resimulate(evaluator, result.best.zeta)
             # Runs are deterministic: the re-simulation must reproduce what the optimiser saw.
             if outcome_of(scheme1.run) != result.best.outcome:
                 raise RuntimeError(
                     f"the FMU is not deterministic: scheme 1 re-simulated to "
                     f"{outcome_of(scheme1.run)}, the optimiser saw {result.best.outcome}"
                 )
-            scheme2 = _resimulate(evaluator, scenario, round_scheme2(result.best.zeta))
+            scheme2 = _resimulate(evaluator, round_scheme2(result.best.zeta))
         return TuningReport(
             scenario=scenario,
             settings=settings,
@@ -273,9 +272,12 @@ def tune_global(
     workers: int = 1,
     on_iteration: Callable[[IterationRecord], None] | None = None,
     on_progress: Callable[[Progress], None] | None = None,
-    start: Vector = PAPER_GAINS,
+    start: Vector | None = None,
 ) -> GlobalReport:
-    """`tune` from `start`, then the global search `method` on top of its result."""
+    """`tune` from `start` (default: the FMU's start gains), then the global search `method`
+    on top of its result."""
+    if start is None:
+        start = fmu.start_gains()
     gradient = tune(fmu, scenario, settings, workers, on_iteration, start)
     limits = (scenario.tau_max, scenario.tau_max)
     with FmuEvaluator(fmu, scenario_parameters(scenario), workers) as evaluator:
@@ -294,7 +296,7 @@ def tune_global(
         elapsed = time.perf_counter() - started
         scheme = None
         if result.best is not None:
-            scheme = _resimulate(evaluator, scenario, result.best.point.zeta)
+            scheme = _resimulate(evaluator, result.best.point.zeta)
             if outcome_of(scheme.run) != result.best.point.outcome:
                 raise RuntimeError(
                     f"the FMU is not deterministic: the global scheme re-simulated to "
