@@ -41,7 +41,7 @@ impl Scenario {
 
     /// The validated config.
     pub fn config(self) -> Config {
-        Config::from_toml(self.toml(), &format!("configs/{}.toml", self.name()))
+        Config::from_toml(self.toml(), &format!("tuner/configs/{}.toml", self.name()))
             .expect("the shipped preset configs are valid (tested)")
     }
 }
