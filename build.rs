@@ -72,14 +72,7 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
             ("fmiVersion", s("2.0")),
             ("modelName", s(identifier)),
             ("guid", s(guid)),
-            (
-                "description",
-                s(
-                    "Wheeled mobile robot tracking a trajectory under velocity and torque limits \
-                   (Luo et al., model-based parameter optimisation), with backstepping and \
-                   sliding-mode baselines",
-                ),
-            ),
+            ("description", s(fmu.description())),
             ("version", s(env!("CARGO_PKG_VERSION"))),
             ("license", s(env!("CARGO_PKG_LICENSE"))),
             ("generationTool", s("wmr-tracking build.rs")),
@@ -257,17 +250,29 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     xml
 }
 
-fn main() {
-    println!("cargo:rerun-if-changed=src/variables.rs");
-    println!("cargo:rerun-if-changed=build.rs");
-    let placeholder = model_description(Fmu::Tracking, "");
+/// The description of `fmu` and its GUID.
+fn generate(fmu: Fmu) -> (String, String) {
+    let placeholder = model_description(fmu, "");
     let guid = format!(
         "{{{}}}",
         uuid::Uuid::new_v5(&GUID_NAMESPACE, placeholder.as_bytes())
     );
-    let xml = model_description(Fmu::Tracking, &guid);
+    (model_description(fmu, &guid), guid)
+}
+
+fn main() {
+    println!("cargo:rerun-if-changed=src/variables.rs");
+    println!("cargo:rerun-if-changed=build.rs");
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
-    std::fs::write(std::path::Path::new(&out).join("modelDescription.xml"), xml)
-        .expect("OUT_DIR is writable");
+    let out = std::path::Path::new(&out);
+    let (xml, guid) = generate(Fmu::Tracking);
+    std::fs::write(out.join("modelDescription.xml"), xml).expect("OUT_DIR is writable");
     println!("cargo:rustc-env=WMR_GUID={guid}");
+    // The FMUs not built yet: their descriptions only, so tests can hold them to the
+    // declarations too.
+    for fmu in [Fmu::Controller, Fmu::Plant] {
+        let (xml, _) = generate(fmu);
+        let file = format!("{}.modelDescription.xml", fmu.model_identifier());
+        std::fs::write(out.join(file), xml).expect("OUT_DIR is writable");
+    }
 }

@@ -128,6 +128,22 @@ impl Fmu {
     /// Every FMU, in the order of the table's `[T C P]` column.
     pub const ALL: [Fmu; 3] = [Fmu::Tracking, Fmu::Controller, Fmu::Plant];
 
+    /// The modelDescription's `description`.
+    pub const fn description(self) -> &'static str {
+        match self {
+            Fmu::Tracking => {
+                "Wheeled mobile robot tracking a trajectory under velocity and torque limits \
+                 (Luo et al., model-based parameter optimisation), with backstepping and \
+                 sliding-mode baselines"
+            }
+            Fmu::Controller => {
+                "The tracking controller of WmrTracking alone: the robot's state in, the \
+                 torques, errors, reference and metrics out"
+            }
+            Fmu::Plant => "The robot of WmrTracking alone: the torques in, its state out",
+        }
+    }
+
     /// The model identifier (also the shared library's name).
     pub const fn model_identifier(self) -> &'static str {
         match self {
@@ -232,12 +248,16 @@ impl Variable {
         }
     }
 
-    /// This row as `fmu` declares it, if it is one of its variables: its causality there, and
-    /// no start value where it is an output.
+    /// This row as `fmu` declares it, if it is one of its variables: its causality there, no
+    /// start value where it is an output, and 0 where a signal another FMU computes is an
+    /// input (FMI 2.0 needs an input's start; the master sets it before initialisation).
     pub fn in_fmu(&self, fmu: Fmu) -> Option<Variable> {
         let causality = self.roles[fmu as usize]?;
         let mut row = *self;
         row.causality = causality;
+        if let (Causality::Input, Kind::Real { start, .. }) = (causality, &mut row.kind) {
+            start.get_or_insert(0.0);
+        }
         if causality == Causality::Output {
             row.kind = match row.kind {
                 Kind::Real { unit, min, max, .. } => Kind::Real {

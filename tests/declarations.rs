@@ -320,11 +320,21 @@ fn each_fmu_draws_its_table_from_the_same_declarations() {
             "{name}"
         );
     }
-    // Where a monolithic output becomes an input, it keeps its type but no start leaks into
-    // the outputs.
+    // FMI 2.0: parameters and inputs have a start value, outputs none; where a monolithic
+    // output becomes an input it starts at 0.
     for fmu in Fmu::ALL {
-        for v in table(fmu).filter(|v| v.causality == Causality::Output) {
-            assert_eq!(v.start(), None, "{}: {}", fmu.model_identifier(), v.name);
+        for v in table(fmu) {
+            let expected = v.causality != Causality::Output;
+            assert_eq!(
+                v.start().is_some(),
+                expected,
+                "{}: {}",
+                fmu.model_identifier(),
+                v.name
+            );
         }
     }
+    let tau1 = table(Fmu::Plant).find(|v| v.name == "tau1").unwrap();
+    assert_eq!(tau1.start(), Some(Value::Real(0.0)));
+    assert_eq!(row(Var::Tau1).start(), None, "an output of WmrTracking");
 }

@@ -124,3 +124,82 @@ fn the_guid_is_deterministic_and_well_formed() {
     assert_eq!(guid.len(), 38);
     assert!(guid.starts_with('{') && guid.ends_with('}'));
 }
+
+/// (name, valueReference, causality, has a start) of every ScalarVariable, and the indices
+/// under Outputs.
+fn scalar_variables(xml: &str) -> (Vec<(String, u32, String, bool)>, Vec<usize>) {
+    let mut reader = Reader::from_str(xml);
+    let (mut variables, mut outputs) = (Vec::new(), Vec::new());
+    let mut section = String::new();
+    loop {
+        match reader.read_event().expect("well-formed XML") {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                match name.as_str() {
+                    "ScalarVariable" => variables.push((
+                        attribute(&e, "name").unwrap(),
+                        attribute(&e, "valueReference").unwrap().parse().unwrap(),
+                        attribute(&e, "causality").unwrap(),
+                        false,
+                    )),
+                    "Real" | "Integer" | "Boolean" | "Enumeration"
+                        if section == "ModelVariables" =>
+                    {
+                        variables.last_mut().unwrap().3 = attribute(&e, "start").is_some();
+                    }
+                    "ModelVariables" | "Outputs" | "InitialUnknowns" => section = name,
+                    "Unknown" if section == "Outputs" => {
+                        outputs.push(attribute(&e, "index").unwrap().parse().unwrap())
+                    }
+                    _ => {}
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    (variables, outputs)
+}
+
+#[test]
+fn the_other_fmus_descriptions_come_from_the_same_declarations() {
+    use wmr_tracking::variables::{table, Fmu};
+    let described = [
+        (
+            Fmu::Controller,
+            include_str!(concat!(
+                env!("OUT_DIR"),
+                "/WmrController.modelDescription.xml"
+            )),
+        ),
+        (
+            Fmu::Plant,
+            include_str!(concat!(env!("OUT_DIR"), "/WmrPlant.modelDescription.xml")),
+        ),
+    ];
+    for (fmu, xml) in described {
+        assert!(xml.contains(&format!("modelIdentifier=\"{}\"", fmu.model_identifier())));
+        let (variables, outputs) = scalar_variables(xml);
+        let expected: Vec<(String, u32, String, bool)> = table(fmu)
+            .map(|v| {
+                let causality = match v.causality {
+                    Causality::Parameter => "parameter",
+                    Causality::Input => "input",
+                    Causality::Output => "output",
+                };
+                let has_start = v.causality != Causality::Output;
+                (
+                    v.name.to_owned(),
+                    v.value_reference(),
+                    causality.to_owned(),
+                    has_start,
+                )
+            })
+            .collect();
+        assert_eq!(variables, expected, "{}", fmu.model_identifier());
+        let output_positions: Vec<usize> = (1..=variables.len())
+            .filter(|&i| variables[i - 1].2 == "output")
+            .collect();
+        assert_eq!(outputs, output_positions, "{}", fmu.model_identifier());
+    }
+}
