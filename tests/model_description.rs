@@ -125,9 +125,11 @@ fn the_guid_is_deterministic_and_well_formed() {
     assert!(guid.starts_with('{') && guid.ends_with('}'));
 }
 
-/// (name, valueReference, causality, has a start) of every ScalarVariable, and the indices
-/// under Outputs.
-fn scalar_variables(xml: &str) -> (Vec<(String, u32, String, bool)>, Vec<usize>) {
+/// (name, valueReference, causality, has a start) of one ScalarVariable.
+type Described = (String, u32, String, bool);
+
+/// Every ScalarVariable, and the indices under Outputs.
+fn scalar_variables(xml: &str) -> (Vec<Described>, Vec<usize>) {
     let mut reader = Reader::from_str(xml);
     let (mut variables, mut outputs) = (Vec::new(), Vec::new());
     let mut section = String::new();
@@ -180,7 +182,7 @@ fn the_other_fmus_descriptions_come_from_the_same_declarations() {
     for (fmu, xml) in described {
         assert!(xml.contains(&format!("modelIdentifier=\"{}\"", fmu.model_identifier())));
         let (variables, outputs) = scalar_variables(xml);
-        let expected: Vec<(String, u32, String, bool)> = table(fmu)
+        let expected: Vec<Described> = table(fmu)
             .map(|v| {
                 let causality = match v.causality {
                     Causality::Parameter => "parameter",
