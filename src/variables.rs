@@ -8,7 +8,7 @@
 //! This file is also compiled into build.rs (`#[path]`), so it must stay plain data with no
 //! crate-internal imports.
 #![forbid(unsafe_code)]
-#![allow(dead_code, missing_docs, unused_macros, unused_imports)]
+#![allow(dead_code, missing_docs)]
 
 /// The table. Columns:
 ///
@@ -111,6 +111,8 @@ TorqueLimitExceeded = 75, "metrics.torque_limit_exceeded", [o o _], boolean_outp
 GuardSteps          = 76, "metrics.guard_steps",           [o o _], integer_output(),                  [],                                               summary.guard_steps,           "Steps where the discrete-time velocity guard limited the acceleration";
     } };
 }
+// For the crate's other consumers; build.rs calls the macro in this file only.
+#[allow(unused_imports)]
 pub(crate) use declarations;
 
 /// One FMU the declarations can describe.
