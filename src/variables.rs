@@ -2,8 +2,9 @@
 //!
 //! `declarations!` holds the table and hands it to a callback macro; each consumer turns the
 //! same lines into what it needs: this file the [`Var`] enum and [`VARIABLES`], build.rs the
-//! modelDescription.xml, `model::params` the defaults, the access and the validation, and
-//! `fmi2::access` the inputs and outputs. So a parameter is declared once.
+//! modelDescription.xml, `model::slots` the parameter access (from which `Params::default`
+//! sets the starts), `model::rules` the validation, and `fmi2::access` the inputs and
+//! outputs. So a parameter is declared once.
 //!
 //! This file is also compiled into build.rs (`#[path]`), so it must stay plain data with no
 //! crate-internal imports.
