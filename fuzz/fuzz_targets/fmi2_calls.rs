@@ -8,7 +8,8 @@
 //!
 //! Oracles (each a panic, which libFuzzer reports as a crash):
 //! - every status is an `fmi2Status` (0..=4); fmi2Pending never (steps are synchronous),
-//!   fmi2Discard only from fmi2DoStep, fmi2Fatal never (this FMU returns it only after it
+//!   fmi2Discard only from fmi2DoStep (a diverging run) and from the status queries (a
+//!   status this FMU cannot provide), fmi2Fatal never (this FMU returns it only after it
 //!   caught a panic, i.e. after a bug);
 //! - fmi2Instantiate returns non-NULL exactly for valid arguments, and that pointer works;
 //! - a NULL array with a non-zero length, a NULL component or out-pointer is fmi2Error;
@@ -234,7 +235,9 @@ impl Fuzz<'_> {
         if tracing() {
             eprintln!("{function} on slot {slot:?} -> {raw}");
         }
-        let raw = legal(function, raw, function == "fmi2DoStep");
+        let may_discard = function == "fmi2DoStep"
+            || (function.starts_with("fmi2Get") && function.ends_with("Status"));
+        let raw = legal(function, raw, may_discard);
         match slot.and_then(|i| self.slots[i].as_mut()) {
             Some(live) => live.result(raw),
             None => {
@@ -832,7 +835,7 @@ impl Fuzz<'_> {
         let raw = self.done(slot, "fmi2FreeFMUstate", raw);
         let Some(live) = self.live(slot) else { return };
         if null_pointer {
-            assert_eq!(raw, ERROR, "fmi2FreeFMUstate(NULL)");
+            assert_eq!(raw, OK, "fmi2FreeFMUstate(NULL) is ignored");
         } else if handle == 0 {
             assert_eq!(raw, OK, "freeing a NULL state is a no-op");
         } else if own.is_some() {
@@ -1173,16 +1176,17 @@ impl Fuzz<'_> {
         if let Some(live) = self.live(slot) {
             live.forbidden_when_poisoned(function, raw);
         }
+        let supported = (which == 1 && kind == 2) || (which == 3 && kind == 3);
+        if null_value || !(0..=3).contains(&kind) {
+            // A NULL out-pointer or a value that is no fmi2StatusKind: bad input.
+            assert_eq!(raw, ERROR, "{function}({kind}) with NULL {null_value}");
+        } else if !supported {
+            // A status this FMU cannot provide: Discard where the call is allowed at all.
+            assert_ne!(raw, OK, "{function}({kind}) has nothing to report");
+        }
         match which {
-            // No asynchronous steps: these have nothing to report.
-            0 | 2 | 4 => assert_eq!(raw, ERROR, "{function} on a synchronous FMU"),
-            1 if raw == OK => {
-                assert!(!null_value && kind == 2 && real.is_finite(), "{function}")
-            }
-            3 if raw == OK => assert!(
-                !null_value && kind == 3 && (boolean == 0 || boolean == 1),
-                "{function}"
-            ),
+            1 if raw == OK => assert!(real.is_finite(), "{function}"),
+            3 if raw == OK => assert!(boolean == 0 || boolean == 1, "{function}"),
             _ => {}
         }
     }

@@ -3,6 +3,7 @@
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
+use std::sync::atomic::{AtomicPtr, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use wmr_tracking::fmi2::ffi::{
@@ -17,6 +18,14 @@ pub const CO_SIMULATION: i32 = 1;
 
 extern "C" {
     fn harness_logger(
+        environment: *mut c_void,
+        instance: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
+    fn harness_reentrant_logger(
         environment: *mut c_void,
         instance: *const c_char,
         status: c_int,
@@ -39,7 +48,74 @@ pub struct Record {
     pub message: String,
 }
 
-type Log = Mutex<Vec<Record>>;
+/// What a re-entrant logger (`Harness::reentrant`) calls, from inside every message it gets,
+/// on the instance it logs for: the misuse the FMU must refuse cleanly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reentry {
+    /// fmi2GetReal of one output.
+    GetReal,
+    /// fmi2SetReal of one input.
+    SetReal,
+    /// fmi2DoStep(0, 0.01).
+    DoStep,
+    /// fmi2Reset.
+    Reset,
+    /// fmi2GetFMUstate (a state it would then have to free).
+    GetFmuState,
+    /// fmi2FreeInstance: must leave the instance alive.
+    FreeInstance,
+}
+
+/// What the host's callbacks see through `componentEnvironment`.
+#[derive(Default)]
+struct Log {
+    records: Mutex<Vec<Record>>,
+    /// The re-entrant logger's target (NULL: it calls nothing) and what it calls.
+    target: AtomicPtr<c_void>,
+    reentry: Mutex<Option<Reentry>>,
+    /// Every call the re-entrant logger made, with the raw status (0 for fmi2FreeInstance).
+    reentries: Mutex<Vec<(Reentry, c_int)>>,
+    depth: AtomicUsize,
+    max_depth: AtomicUsize,
+}
+
+/// A re-entrant logger that got this deep would be recursing without end: stop it there.
+const MAX_REENTRY_DEPTH: usize = 8;
+
+#[no_mangle]
+extern "C" fn harness_reenter(environment: *mut c_void) {
+    // SAFETY: `environment` is the Log the harness registered and keeps alive.
+    let log = unsafe { &*environment.cast::<Log>() };
+    let c = log.target.load(Ordering::SeqCst);
+    let what = *log.reentry.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(what) = what.filter(|_| !c.is_null()) else {
+        return;
+    };
+    let depth = log.depth.fetch_add(1, Ordering::SeqCst) + 1;
+    log.max_depth.fetch_max(depth, Ordering::SeqCst);
+    if depth <= MAX_REENTRY_DEPTH {
+        let (mut value, mut state) = (0.0f64, null_mut::<c_void>());
+        let (output, input) = (crate::vr(crate::Var::X), crate::vr(crate::Var::InputVd));
+        // SAFETY: `c` is an instance of this harness, alive while it is the target; the
+        // arrays hold one element each. That the FMU is busy is the point of the test.
+        let raw = unsafe {
+            match what {
+                Reentry::GetReal => ffi::fmi2GetReal(c, &output, 1, &mut value),
+                Reentry::SetReal => ffi::fmi2SetReal(c, &input, 1, &0.3),
+                Reentry::DoStep => ffi::fmi2DoStep(c, 0.0, 0.01, 0),
+                Reentry::Reset => ffi::fmi2Reset(c),
+                Reentry::GetFmuState => ffi::fmi2GetFMUstate(c, &mut state),
+                Reentry::FreeInstance => {
+                    ffi::fmi2FreeInstance(c);
+                    0
+                }
+            }
+        };
+        let mut reentries = log.reentries.lock().unwrap_or_else(|e| e.into_inner());
+        reentries.push((what, raw));
+    }
+    log.depth.fetch_sub(1, Ordering::SeqCst);
+}
 
 #[no_mangle]
 extern "C" fn harness_record(
@@ -62,7 +138,10 @@ extern "C" fn harness_record(
         category: text(category),
         message: text(message),
     };
-    log.lock().unwrap_or_else(|e| e.into_inner()).push(record);
+    log.records
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(record);
 }
 
 fn status(raw: c_int) -> Status {
@@ -92,10 +171,19 @@ impl Default for Harness {
 impl Harness {
     /// A host whose callbacks carry the printf-style logger, or no logger at all.
     pub fn new(with_logger: bool) -> Self {
+        Self::with(with_logger.then_some(harness_logger as fmi2CallbackLogger))
+    }
+
+    /// A host whose logger records every message and then calls back into the instance it
+    /// logs for, once `call_back` has armed it: a contract violation the FMU must survive.
+    pub fn reentrant() -> Self {
+        Self::with(Some(harness_reentrant_logger as fmi2CallbackLogger))
+    }
+
+    fn with(logger: Option<fmi2CallbackLogger>) -> Self {
         let mut log = Box::new(Log::default());
-        let logger: fmi2CallbackLogger = harness_logger;
         let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: with_logger.then_some(logger),
+            logger,
             allocateMemory: None,
             freeMemory: None,
             stepFinished: None,
@@ -113,12 +201,47 @@ impl Harness {
 
     /// Every message so far.
     pub fn records(&self) -> Vec<Record> {
-        self.log.lock().unwrap_or_else(|e| e.into_inner()).clone()
+        self.log
+            .records
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
     }
 
     /// Forgets the messages so far.
     pub fn clear(&self) {
-        self.log.lock().unwrap_or_else(|e| e.into_inner()).clear();
+        self.log
+            .records
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clear();
+    }
+
+    /// Arms (or, with `None`, disarms) a `reentrant` host's logger: from now on every
+    /// message makes it call `what` on `instance` (until that instance is dropped).
+    pub fn call_back(&self, instance: &Instance<'_>, what: Option<Reentry>) {
+        *self.log.reentry.lock().unwrap_or_else(|e| e.into_inner()) = what;
+        let target = if what.is_some() {
+            instance.c
+        } else {
+            null_mut()
+        };
+        self.log.target.store(target, Ordering::SeqCst);
+    }
+
+    /// Every call the re-entrant logger made, with its status (fmi2FreeInstance: Ok).
+    pub fn reentries(&self) -> Vec<(Reentry, Status)> {
+        let reentries = self.log.reentries.lock().unwrap_or_else(|e| e.into_inner());
+        reentries
+            .iter()
+            .map(|(w, raw)| (*w, status(*raw)))
+            .collect()
+    }
+
+    /// How deep the re-entrant logger's calls nested at most (1: no call re-entered from
+    /// inside a re-entrant call's own message).
+    pub fn max_reentry_depth(&self) -> usize {
+        self.log.max_depth.load(Ordering::SeqCst)
     }
 
     /// Whether some message contains every one of `parts`.
@@ -168,7 +291,7 @@ impl Harness {
                 c_int::from(logging_on),
             )
         };
-        (!c.is_null()).then_some(Instance { c, _harness: self })
+        (!c.is_null()).then_some(Instance { c, harness: self })
     }
 }
 
@@ -179,7 +302,7 @@ pub struct State(pub usize);
 /// A live instance; dropped by fmi2FreeInstance.
 pub struct Instance<'h> {
     c: fmi2Component,
-    _harness: &'h Harness,
+    harness: &'h Harness,
 }
 
 fn c_strings(names: &[&str]) -> (Vec<CString>, Vec<*const c_char>) {
@@ -344,6 +467,24 @@ impl Instance<'_> {
         (s, out.into_iter().map(|b| b != 0).collect())
     }
 
+    /// fmi2GetBoolean into the host's own `fmi2Boolean` buffer (allocates nothing).
+    pub fn get_booleans_into(&self, vrs: &[u32], out: &mut [c_int]) -> Status {
+        let o = fits_mut(Some(out), vrs.len());
+        status(unsafe { ffi::fmi2GetBoolean(self.c, vrs.as_ptr(), vrs.len(), o) })
+    }
+
+    /// fmi2SetBoolean of raw `fmi2Boolean`s (allocates nothing).
+    pub fn set_booleans_raw(&self, vrs: &[u32], values: &[c_int]) -> Status {
+        let v = fits(Some(values), vrs.len());
+        status(unsafe { ffi::fmi2SetBoolean(self.c, vrs.as_ptr(), vrs.len(), v) })
+    }
+
+    /// fmi2GetInteger into a caller's buffer (allocates nothing).
+    pub fn get_integers_into(&self, vrs: &[u32], out: &mut [i32]) -> Status {
+        let o = fits_mut(Some(out), vrs.len());
+        status(unsafe { ffi::fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), o) })
+    }
+
     pub fn set_booleans(&self, vrs: &[u32], values: &[bool]) -> Status {
         assert_eq!(vrs.len(), values.len());
         let raw: Vec<c_int> = values.iter().map(|b| c_int::from(*b)).collect();
@@ -365,6 +506,11 @@ impl Instance<'_> {
         let mut raw: fmi2FMUstate = existing.map_or(null_mut(), |s| s.0 as fmi2FMUstate);
         let s = status(unsafe { ffi::fmi2GetFMUstate(self.c, &mut raw) });
         (s, (!raw.is_null()).then_some(State(raw as usize)))
+    }
+
+    /// fmi2FreeFMUstate with a NULL `FMUstate*` (ignored, by the standard).
+    pub fn free_state_null_pointer(&self) -> Status {
+        status(unsafe { ffi::fmi2FreeFMUstate(self.c, null_mut()) })
     }
 
     pub fn set_state(&self, state: State) -> Status {
@@ -446,6 +592,21 @@ impl Instance<'_> {
         status(unsafe { ffi::fmi2GetStatus(self.c, kind, &mut value) })
     }
 
+    pub fn integer_status(&self, kind: i32) -> Status {
+        let mut value = 0;
+        status(unsafe { ffi::fmi2GetIntegerStatus(self.c, kind, &mut value) })
+    }
+
+    pub fn string_status(&self, kind: i32) -> Status {
+        let mut value = null();
+        status(unsafe { ffi::fmi2GetStringStatus(self.c, kind, &mut value) })
+    }
+
+    /// fmi2GetStatus with a NULL out-pointer.
+    pub fn get_status_null(&self, kind: i32) -> Status {
+        status(unsafe { ffi::fmi2GetStatus(self.c, kind, null_mut()) })
+    }
+
     pub fn directional_derivative(&self) -> Status {
         let (mut unknown, known, dv) = ([0.0f64], [1u32], [1.0f64]);
         status(unsafe {
@@ -479,6 +640,13 @@ impl Instance<'_> {
 
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
+        // A re-entrant logger must not call into a freed instance.
+        let _ = self.harness.log.target.compare_exchange(
+            self.c,
+            null_mut(),
+            Ordering::SeqCst,
+            Ordering::SeqCst,
+        );
         // SAFETY: freed exactly once, here.
         unsafe { ffi::fmi2FreeInstance(self.c) }
     }

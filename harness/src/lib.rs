@@ -6,7 +6,8 @@
 mod host;
 
 pub use host::{
-    null_component_statuses, Harness, Instance, Record, State, CO_SIMULATION, MODEL_EXCHANGE,
+    null_component_statuses, Harness, Instance, Record, Reentry, State, CO_SIMULATION,
+    MODEL_EXCHANGE,
 };
 pub use wmr_tracking::fmi2::status::Status;
 pub use wmr_tracking::fmi2::variables::{Var, VARIABLES};

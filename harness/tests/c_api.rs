@@ -3,8 +3,8 @@
 //! out here independently of the library's own table.
 
 use wmr_fmi_harness::{
-    null_component_statuses, vr, vr_of, Harness, Instance, Status, Var, CO_SIMULATION,
-    MODEL_EXCHANGE, VARIABLES,
+    null_component_statuses, vr, vr_of, Harness, Instance, Reentry, State, Status, Var,
+    CO_SIMULATION, MODEL_EXCHANGE, VARIABLES,
 };
 use wmr_tracking::fmi2::variables::{Causality, Kind};
 use wmr_tracking::model::reference::ReferenceVelocity;
@@ -174,9 +174,9 @@ fn reach<'h>(host: &'h Harness, state: Reached) -> Instance<'h> {
 #[test]
 fn call_sequence_matrix() {
     use Reached::*;
-    use Status::{Error as E, Ok as K};
+    use Status::{Discard as D, Error as E, Ok as K};
     type Call = fn(&Instance) -> Status;
-    let calls: [(&str, Call, [Status; 6]); 12] = [
+    let calls: [(&str, Call, [Status; 6]); 16] = [
         // states:               Instantiated, InitMode, StepComplete, StepFailed, Terminated, Error
         (
             "fmi2SetupExperiment",
@@ -225,6 +225,28 @@ fn call_sequence_matrix() {
             "fmi2GetBooleanStatus",
             |i| i.boolean_status(3).0,
             [E, E, K, K, K, E],
+        ),
+        (
+            "fmi2GetRealStatus(fmi2LastSuccessfulTime)",
+            |i| i.real_status(2).0,
+            [E, E, K, K, K, E],
+        ),
+        // A status the slave cannot provide is fmi2Discard (FMI 2.0 §4.2.3), where the
+        // status functions are allowed at all.
+        (
+            "fmi2GetStatus(fmi2DoStepStatus)",
+            |i| i.get_status(0),
+            [E, E, D, D, D, E],
+        ),
+        (
+            "fmi2GetRealStatus(fmi2Terminated)",
+            |i| i.real_status(3).0,
+            [E, E, D, D, D, E],
+        ),
+        (
+            "fmi2FreeFMUstate(NULL)",
+            |i| i.free_state_null_pointer(),
+            [K, K, K, K, K, K],
         ),
     ];
     let host = Harness::default();
@@ -457,7 +479,11 @@ fn bad_input_is_an_error_that_names_it() {
     rejected(&host, i.cancel_step(), &["fmi2CancelStep", "not allowed"]);
     let i = host.instantiate("bad");
     i.initialize(None);
-    rejected(&host, i.get_status(0), &["asynchronously"]);
+    rejected(
+        &host,
+        i.real_status(9).0,
+        &["s = 9", "not an fmi2StatusKind"],
+    );
     let i = host.instantiate("bad");
     rejected(&host, i.set_time(1.0), &["fmi2SetTime", "Model Exchange"]);
 }
@@ -717,5 +743,337 @@ fn every_variable_reads_with_the_getter_of_its_type() {
             Kind::Boolean { .. } => i.get_booleans(&[vr]).0,
         };
         assert_eq!(status, Status::Ok, "{}", v.name);
+    }
+}
+
+#[test]
+fn freeing_a_null_state_pointer_or_a_null_state_is_ignored() {
+    use Reached::*;
+    let host = Harness::default();
+    for state in [
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ] {
+        let i = reach(&host, state);
+        host.clear();
+        assert_eq!(
+            i.free_state_null_pointer(),
+            Status::Ok,
+            "NULL FMUstate* in {state:?}"
+        );
+        assert_eq!(
+            i.free_state(State(0)),
+            Status::Ok,
+            "NULL FMUstate in {state:?}"
+        );
+        assert!(host.records().is_empty(), "{:?}", host.records());
+        // Unaffected: the call that comes next behaves as it would have without them.
+        let next = match state {
+            Instantiated => i.setup_experiment(0.0, Some(80.0)),
+            InitializationMode => i.exit_initialization_mode(),
+            StepComplete => i.do_step(0.0, 1.0),
+            StepFailed | Terminated => i.real_status(2).0,
+            Error => i.do_step(0.0, 1.0),
+        };
+        let want = if matches!(state, Error) {
+            Status::Error
+        } else {
+            Status::Ok
+        };
+        assert_eq!(next, want, "the call after them in {state:?}");
+    }
+    // An own state is still freed (and its handle then unknown).
+    let i = reach(&host, StepComplete);
+    let (_, saved) = i.get_state(None);
+    assert_eq!(i.free_state_null_pointer(), Status::Ok);
+    assert_eq!(
+        i.set_state(saved.unwrap()),
+        Status::Ok,
+        "the NULL free freed nothing"
+    );
+    assert_eq!(i.free_state(saved.unwrap()), Status::Ok);
+    assert_eq!(i.set_state(saved.unwrap()), Status::Error);
+}
+
+#[test]
+fn statuses_this_fmu_cannot_provide_are_discards_and_the_instance_stays_usable() {
+    let host = Harness::default();
+    let i = host.instantiate("status");
+    i.initialize(Some(80.0));
+    type Query = fn(&Instance, i32) -> Status;
+    let queries: [(&str, Query, &[i32]); 5] = [
+        ("fmi2GetStatus", |i, k| i.get_status(k), &[0, 1, 2, 3]),
+        (
+            "fmi2GetIntegerStatus",
+            |i, k| i.integer_status(k),
+            &[0, 1, 2, 3],
+        ),
+        (
+            "fmi2GetStringStatus",
+            |i, k| i.string_status(k),
+            &[0, 1, 2, 3],
+        ),
+        ("fmi2GetRealStatus", |i, k| i.real_status(k).0, &[0, 1, 3]),
+        (
+            "fmi2GetBooleanStatus",
+            |i, k| i.boolean_status(k).0,
+            &[0, 1, 2],
+        ),
+    ];
+    let names = [
+        "fmi2DoStepStatus",
+        "fmi2PendingStatus",
+        "fmi2LastSuccessfulTime",
+        "fmi2Terminated",
+    ];
+    let mut t = 0.0;
+    for (function, query, kinds) in queries {
+        for &kind in kinds {
+            host.clear();
+            assert_eq!(query(&i, kind), Status::Discard, "{function}({kind})");
+            let records = host.records();
+            assert!(
+                records.iter().any(|r| r.status == 2
+                    && r.category == "logStatusDiscard"
+                    && r.message.starts_with(function)
+                    && r.message.contains(names[kind as usize])),
+                "{function}({kind}): {records:?}"
+            );
+            if kind <= 1 {
+                assert!(
+                    host.logged(&["no asynchronous fmi2DoStep is pending"]),
+                    "{records:?}"
+                );
+            }
+            // Still usable: it steps, and the supported kinds still answer.
+            assert_eq!(
+                i.do_step(t, 0.5),
+                Status::Ok,
+                "a step after {function}({kind})"
+            );
+            t += 0.5;
+            assert_eq!(i.real_status(2), (Status::Ok, t));
+            assert_eq!(i.boolean_status(3), (Status::Ok, false));
+        }
+    }
+    // A Discard in StepFailed leaves it there: fmi2Terminate is still allowed.
+    let failed = reach(&host, Reached::StepFailed);
+    assert_eq!(failed.get_status(0), Status::Discard);
+    assert_eq!(failed.boolean_status(3), (Status::Ok, true));
+    assert_eq!(failed.terminate(), Status::Ok);
+    // A value that is no fmi2StatusKind, or a NULL out-pointer, is bad input: fmi2Error.
+    for kind in [-1, 4, 77] {
+        let i = reach(&host, Reached::StepComplete);
+        rejected(
+            &host,
+            i.get_status(kind),
+            &[&format!("s = {kind}"), "not an fmi2StatusKind"],
+        );
+        assert_eq!(i.do_step(0.0, 1.0), Status::Error, "now in state Error");
+    }
+    let i = reach(&host, Reached::StepComplete);
+    rejected(
+        &host,
+        i.get_status_null(0),
+        &["fmi2GetStatus", "value is NULL"],
+    );
+}
+
+/// Rust's Debug formatting: what a host must never see in a message.
+const DEBUG_ARTEFACTS: [&str; 6] = ["Some(", "None", "\"", "Unknown(", "Ok(", "Err("];
+
+#[test]
+fn messages_of_bad_calls_carry_no_debug_formatting() {
+    let host = Harness::default();
+    // Rejected instantiations.
+    assert!(host
+        .instantiate_with(Some("x"), CO_SIMULATION, Some("{wrong}"), true, true)
+        .is_none());
+    assert!(host
+        .instantiate_with(Some("x"), CO_SIMULATION, None, true, true)
+        .is_none());
+    assert!(host
+        .instantiate_with(None, CO_SIMULATION, Some(wmr_tracking::GUID), true, true)
+        .is_none());
+    assert!(host
+        .instantiate_with(
+            Some("x"),
+            MODEL_EXCHANGE,
+            Some(wmr_tracking::GUID),
+            true,
+            true
+        )
+        .is_none());
+    assert!(host.logged(&["fmuGUID NULL does not match"]));
+    assert!(host.logged(&["fmuGUID '{wrong}' does not match"]));
+    type Bad = fn(&Instance) -> Status;
+    let bad: &[(&str, Bad)] = &[
+        ("unknown vr", |i| i.set_reals(&[9999], &[1.0])),
+        ("NaN", |i| i.set_reals(&[vr(Var::K1)], &[f64::NAN])),
+        ("wrong type", |i| {
+            i.set_reals(&[vr(Var::Controller)], &[1.0])
+        }),
+        ("bad item", |i| i.set_integers(&[vr(Var::Controller)], &[7])),
+        ("output", |i| i.set_booleans(&[vr(Var::Settled)], &[true])),
+        ("NULL array", |i| i.set_real_raw(None, 2, None)),
+        ("strings", |i| i.set_strings(&[vr(Var::X)])),
+        ("bad category", |i| i.set_debug_logging(true, &["logBogus"])),
+        ("bad setup", |i| i.setup_experiment(5.0, Some(1.0))),
+        ("bad parameter", |i| {
+            i.set_reals(&[vr(Var::VCm2)], &[1.6]);
+            i.setup_experiment(0.0, None);
+            i.enter_initialization_mode();
+            i.exit_initialization_mode()
+        }),
+        ("forbidden", |i| i.do_step(0.0, 1.0)),
+        ("bad step", |i| {
+            i.initialize(Some(10.0));
+            i.do_step(3.0, -1.0)
+        }),
+        ("unknown kind", |i| {
+            i.initialize(None);
+            i.get_status(9)
+        }),
+        ("unavailable kinds", |i| {
+            i.initialize(None);
+            [i.get_status(0), i.integer_status(2), i.string_status(1)]
+                .into_iter()
+                .chain([i.real_status(3).0, i.boolean_status(2).0])
+                .max()
+                .unwrap()
+        }),
+        ("foreign state", |i| i.set_state(State(8))),
+        ("free foreign state", |i| i.free_state(State(8))),
+        ("corrupt bytes", |i| i.deserialize(&[1, 2, 3]).0),
+        ("small buffer", |i| {
+            let (_, s) = i.get_state(None);
+            i.serialize_into(s.unwrap(), &mut [0; 3])
+        }),
+        ("capability", |i| i.directional_derivative()),
+        ("model exchange", |i| i.set_time(1.0)),
+        ("diverged", |i| {
+            i.set_integers(
+                &[vr(Var::Controller)],
+                &[ControllerKind::Backstepping as i32],
+            );
+            i.set_reals(&[vr(Var::C1)], &[1e9]);
+            i.initialize(Some(80.0));
+            i.do_step(0.0, 80.0)
+        }),
+    ];
+    for (what, call) in bad {
+        let i = host
+            .instantiate_with(
+                Some("debug"),
+                CO_SIMULATION,
+                Some(wmr_tracking::GUID),
+                true,
+                true,
+            )
+            .unwrap();
+        assert_eq!(i.set_debug_logging(true, &[]), Status::Ok);
+        assert!(call(&i) >= Status::Discard, "{what} is a bad call");
+    }
+    let records = host.records();
+    assert!(
+        records.len() > bad.len(),
+        "every bad call was logged: {records:?}"
+    );
+    for record in &records {
+        for artefact in DEBUG_ARTEFACTS {
+            assert!(
+                !record.message.contains(artefact),
+                "{artefact} in a message: {}",
+                record.message
+            );
+        }
+    }
+}
+
+#[test]
+fn a_logger_calling_back_into_its_instance_is_refused_without_aliasing() {
+    // The same run with a well-behaved logger, for comparison.
+    let plain = Harness::default();
+    let reference = {
+        let i = plain
+            .instantiate_with(
+                Some("r"),
+                CO_SIMULATION,
+                Some(wmr_tracking::GUID),
+                true,
+                true,
+            )
+            .unwrap();
+        i.initialize(Some(80.0));
+        for j in 0..4 {
+            assert_eq!(i.do_step(f64::from(j), 1.0), Status::Ok);
+        }
+        metrics(&i)
+    };
+    for what in [
+        Reentry::GetReal,
+        Reentry::SetReal,
+        Reentry::DoStep,
+        Reentry::Reset,
+        Reentry::GetFmuState,
+        Reentry::FreeInstance,
+    ] {
+        let host = Harness::reentrant();
+        let i = host
+            .instantiate_with(
+                Some("r"),
+                CO_SIMULATION,
+                Some(wmr_tracking::GUID),
+                true,
+                true,
+            )
+            .unwrap();
+        // Every call logs (logCalls, logEvents), so every call makes the logger call back.
+        host.call_back(&i, Some(what));
+        i.initialize(Some(80.0));
+        for j in 0..4 {
+            assert_eq!(i.do_step(f64::from(j), 1.0), Status::Ok, "{what:?}");
+        }
+        let reentries = host.reentries();
+        assert!(reentries.len() >= 8, "{what:?}: {reentries:?}");
+        let refused = if what == Reentry::FreeInstance {
+            Status::Ok // void: refused, and the instance below is still alive
+        } else {
+            Status::Error
+        };
+        assert!(
+            reentries.iter().all(|(_, s)| *s == refused),
+            "{what:?}: {reentries:?}"
+        );
+        // One level of refusal message, whose own call-back is refused silently.
+        assert_eq!(host.max_reentry_depth(), 2, "{what:?}");
+        let refusals = host
+            .records()
+            .iter()
+            .filter(|r| {
+                r.message
+                    .contains("refused, another call on this instance is in progress")
+            })
+            .count();
+        assert!(refusals >= 4, "{what:?}: {:?}", host.records());
+        assert!(host.records().iter().all(|r| r.instance == "r"));
+        // Nothing changed behind the calls in progress: the run is the plain one.
+        host.call_back(&i, None);
+        assert_eq!(metrics(&i), reference, "{what:?}");
+        assert_eq!(i.do_step(4.0, 1.0), Status::Ok, "{what:?}: still usable");
+        // A refused call from inside an error message does not change the error either.
+        host.call_back(&i, Some(what));
+        assert_eq!(i.do_step(0.0, 1.0), Status::Error);
+        host.call_back(&i, None);
+        assert_eq!(
+            i.do_step(5.0, 1.0),
+            Status::Error,
+            "{what:?}: in state Error"
+        );
+        assert_eq!(i.reset(), Status::Ok, "{what:?}");
     }
 }

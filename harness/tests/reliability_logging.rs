@@ -73,7 +73,8 @@ fn instantiation_errors_echo_the_host_strings_verbatim() {
     assert_eq!(r.instance, NAME);
     assert_eq!(r.status, 3);
     assert!(
-        r.message.contains(&format!("fmuGUID Some(\"{guid}\")")),
+        r.message
+            .contains(&format!("fmuGUID '{guid}' does not match")),
         "{r:?}"
     );
     assert!(host

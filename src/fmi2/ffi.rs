@@ -5,6 +5,12 @@
 //! Every exported function relies on the FMI 2.0 contract: a non-NULL component is one this
 //! library returned and has not freed, used from one thread at a time; every non-NULL array
 //! holds as many elements as its length argument says; strings are NUL-terminated.
+//!
+//! A logger that calls back into the instance it is logging for is not supported. Such a
+//! call (or one from a second thread while a call is in progress) does not alias the busy
+//! instance: it returns fmi2Error, logs one message saying so (a logger that calls back from
+//! that message too is refused silently, so nothing recurses), and changes nothing;
+//! fmi2FreeInstance from inside the logger leaves the instance alive.
 #![allow(
     unsafe_code,
     non_snake_case,
@@ -13,8 +19,10 @@
     clippy::missing_safety_doc
 )]
 
+use std::cell::UnsafeCell;
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::instance::{Instance, StatusKind};
 use super::logging::{LogSink, NoLog};
@@ -55,6 +63,7 @@ pub struct fmi2CallbackFunctions {
 const FMI2_CO_SIMULATION: c_int = 1;
 
 /// The host's logger and its environment pointer, copied at instantiation.
+#[derive(Clone, Copy)]
 struct HostLogger {
     callback: fmi2CallbackLogger,
     environment: fmi2ComponentEnvironment,
@@ -92,7 +101,67 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".to_owned())
 }
 
-/// Runs `body` on the instance behind `c` as `function`; NULL is an error, a panic is Fatal.
+/// What an `fmi2Component` points to: the instance, behind a flag that makes a call arriving
+/// while another is in progress (a logger calling back, a second thread) fail, not alias.
+struct Component {
+    busy: AtomicBool,
+    /// Set while such a refusal is being logged: a logger that calls back from that message
+    /// is refused without a message, so refusals cannot recurse.
+    refusing: AtomicBool,
+    /// For the refusal message: the instance, which holds its own sink, is borrowed then.
+    logger: Option<HostLogger>,
+    name: String,
+    instance: UnsafeCell<Instance>,
+}
+
+/// Holds a component's `busy` flag; clears it when dropped, also on unwinding.
+struct Busy<'a>(&'a AtomicBool);
+
+impl Drop for Busy<'_> {
+    fn drop(&mut self) {
+        self.0.store(false, Ordering::Release);
+    }
+}
+
+impl Component {
+    fn new(instance: Instance, logger: Option<HostLogger>) -> Self {
+        Self {
+            busy: AtomicBool::new(false),
+            refusing: AtomicBool::new(false),
+            logger,
+            name: instance.name().to_owned(),
+            instance: UnsafeCell::new(instance),
+        }
+    }
+
+    /// The exclusive right to the instance, or None (logged) while another call holds it.
+    fn enter(&self, function: &str) -> Option<Busy<'_>> {
+        if self
+            .busy
+            .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
+            .is_ok()
+        {
+            return Some(Busy(&self.busy));
+        }
+        if !self.refusing.swap(true, Ordering::AcqRel) {
+            if let Some(logger) = &self.logger {
+                let message = format!(
+                    "{function}: refused, another call on this instance is in progress \
+                     (a logger must not call back into the instance it logs for); \
+                     the instance is unchanged"
+                );
+                let _ = catch_unwind(AssertUnwindSafe(|| {
+                    logger.log(&self.name, Status::Error, "logStatusError", &message)
+                }));
+            }
+            self.refusing.store(false, Ordering::Release);
+        }
+        None
+    }
+}
+
+/// Runs `body` on the instance behind `c` as `function`; NULL is an error, a panic is Fatal,
+/// a call while another on the same instance is in progress is an error.
 fn with_instance<T>(
     c: fmi2Component,
     function: Function,
@@ -102,8 +171,14 @@ fn with_instance<T>(
         return Err(Status::Error);
     }
     // SAFETY: a non-NULL component is, by the FMI contract, a pointer this library returned
-    // from fmi2Instantiate and has not freed; the host calls each instance from one thread.
-    let instance = unsafe { &mut *c.cast::<Instance>() };
+    // from fmi2Instantiate and has not freed. Only shared references to it are made here.
+    let component = unsafe { &*c.cast::<Component>() };
+    let Some(_busy) = component.enter(function.name()) else {
+        return Err(Status::Error);
+    };
+    // SAFETY: `_busy` holds the flag until this function returns, so this is the only
+    // reference to the instance; a re-entrant call is refused by `enter` above.
+    let instance = unsafe { &mut *component.instance.get() };
     match catch_unwind(AssertUnwindSafe(|| instance.call(function, body))) {
         Ok(result) => result,
         Err(payload) => {
@@ -212,14 +287,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
     let made = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: a non-NULL `functions` points to the host's callback struct.
         let callbacks = unsafe { functions.as_ref() };
-        let sink: Box<dyn LogSink> =
-            match callbacks.and_then(|f| f.logger.map(|cb| (cb, f.componentEnvironment))) {
-                Some((callback, environment)) => Box::new(HostLogger {
-                    callback,
-                    environment,
-                }),
-                None => Box::new(NoLog),
-            };
+        let logger = callbacks.and_then(|f| {
+            f.logger.map(|callback| HostLogger {
+                callback,
+                environment: f.componentEnvironment,
+            })
+        });
+        let sink: Box<dyn LogSink> = match logger {
+            Some(logger) => Box::new(logger),
+            None => Box::new(NoLog),
+        };
         // SAFETY: the FMI contract makes both NUL-terminated when not NULL.
         let (name, guid) = unsafe { (text(instanceName), text(fmuGUID)) };
         let reject = |sink: &dyn LogSink, name: &str, message: String| {
@@ -254,8 +331,12 @@ pub unsafe extern "C" fn fmi2Instantiate(
         match guid {
             Some(guid) if guid == crate::GUID => {}
             other => {
+                let given = match other {
+                    Some(guid) => format!("'{guid}'"),
+                    None => "NULL".to_owned(),
+                };
                 let message = format!(
-                    "fmuGUID {other:?} does not match this FMU's GUID {}",
+                    "fmuGUID {given} does not match this FMU's GUID {}",
                     crate::GUID
                 );
                 return reject(sink.as_ref(), &name, message);
@@ -263,7 +344,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         }
         let instance = Instance::new(&name, sink, loggingOn != 0);
         instance.log(Status::Ok, "logEvents", "instantiated");
-        Box::into_raw(Box::new(instance)).cast::<c_void>()
+        Box::into_raw(Box::new(Component::new(instance, logger))).cast::<c_void>()
     }));
     made.unwrap_or(std::ptr::null_mut())
 }
@@ -273,9 +354,21 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
         return;
     }
-    // SAFETY: `c` came from fmi2Instantiate (Box::into_raw) and the host frees it once.
-    let instance = unsafe { Box::from_raw(c.cast::<Instance>()) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
+    {
+        // SAFETY: `c` came from fmi2Instantiate (Box::into_raw) and is not freed yet.
+        let component = unsafe { &*c.cast::<Component>() };
+        match component.enter(Function::FreeInstance.name()) {
+            // Held until the box is taken: nothing else can be using it then.
+            Some(busy) => std::mem::forget(busy),
+            // From inside a call on this instance (its logger): freeing would pull the
+            // instance from under that call. Refused and logged; it stays alive.
+            None => return,
+        }
+    }
+    // SAFETY: as above, and the host frees it once; the busy flag is held, so no call on it
+    // is in progress.
+    let component = unsafe { Box::from_raw(c.cast::<Component>()) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(component)));
 }
 
 #[no_mangle]
@@ -382,12 +475,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     call(c, Function::GetBoolean, |instance| {
         // SAFETY: both arrays hold `nvr` elements by the FMI contract.
         let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?) };
-        let mut flags = vec![false; vrs.len()];
-        instance.get_boolean(vrs, &mut flags)?;
-        for (value, flag) in values.iter_mut().zip(flags) {
-            *value = fmi2Boolean::from(flag);
-        }
-        Ok(())
+        instance.get_boolean(vrs, values)
     })
 }
 
@@ -445,8 +533,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     call(c, Function::SetBoolean, |instance| {
         // SAFETY: both arrays hold `nvr` elements by the FMI contract.
         let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
-        let flags: Vec<bool> = values.iter().map(|v| *v != 0).collect();
-        instance.set_boolean(vrs, &flags)
+        instance.set_boolean(vrs, values)
     })
 }
 
@@ -499,6 +586,10 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     call(c, Function::FreeFmuState, |instance| {
+        // A NULL pointer, like a pointer to a NULL state, is ignored (FMI 2.0 §2.1.8).
+        if FMUstate.is_null() {
+            return Ok(());
+        }
         // SAFETY: a non-NULL pointer is read- and writable by the FMI contract.
         let slot = unsafe { out(FMUstate, "FMUstate")? };
         if let Some(h) = handle(*slot) {
@@ -627,10 +718,12 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
     s: c_int,
-    _value: *mut fmi2Status,
+    value: *mut fmi2Status,
 ) -> fmi2Status {
     call(c, Function::GetStatus, |instance| {
-        instance.no_async_status(StatusKind::from_raw(s))
+        // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+        unsafe { out(value, "value")? };
+        instance.unavailable_status(StatusKind::from_raw(s))
     })
 }
 
@@ -652,10 +745,12 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
     s: c_int,
-    _value: *mut fmi2Integer,
+    value: *mut fmi2Integer,
 ) -> fmi2Status {
     call(c, Function::GetIntegerStatus, |instance| {
-        instance.no_async_status(StatusKind::from_raw(s))
+        // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+        unsafe { out(value, "value")? };
+        instance.unavailable_status(StatusKind::from_raw(s))
     })
 }
 
@@ -677,10 +772,12 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
     s: c_int,
-    _value: *mut fmi2String,
+    value: *mut fmi2String,
 ) -> fmi2Status {
     call(c, Function::GetStringStatus, |instance| {
-        instance.no_async_status(StatusKind::from_raw(s))
+        // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+        unsafe { out(value, "value")? };
+        instance.unavailable_status(StatusKind::from_raw(s))
     })
 }
 
@@ -729,7 +826,7 @@ mod tests {
     fn a_panic_becomes_fatal_with_a_message_and_the_instance_can_still_be_freed() {
         let log = Collector::default();
         let instance = Instance::new("panicky", Box::new(log.clone()), false);
-        let c = Box::into_raw(Box::new(instance)).cast::<c_void>();
+        let c = Box::into_raw(Box::new(Component::new(instance, None))).cast::<c_void>();
         let result: Result<(), Status> =
             with_instance(c, Function::Reset, |_| panic!("deliberate test panic"));
         assert_eq!(result, Err(Status::Fatal));
@@ -738,15 +835,17 @@ mod tests {
             .borrow()
             .iter()
             .any(|(s, m)| *s == Status::Fatal && m.contains("deliberate test panic")));
-        // SAFETY: `c` is the live instance made above.
-        let state = unsafe { (*c.cast::<Instance>()).machine_state() };
+        // SAFETY: `c` is the live component made above, and no call is in progress.
+        let state = unsafe { (*(*c.cast::<Component>()).instance.get()).machine_state() };
         assert_eq!(state, MachineState::Fatal);
-        // SAFETY: as above.
-        assert_eq!(
-            unsafe { fmi2Reset(c) },
-            Status::Error as fmi2Status,
-            "nothing but free after Fatal"
-        );
+        for attempt in ["first", "second"] {
+            // SAFETY: as above.
+            assert_eq!(
+                unsafe { fmi2Reset(c) },
+                Status::Error as fmi2Status,
+                "nothing but free after Fatal ({attempt} reset)"
+            );
+        }
         // SAFETY: freed once.
         unsafe { fmi2FreeInstance(c) };
     }

@@ -10,7 +10,7 @@ use super::access;
 use super::logging::{CategoryFilter, LogSink, CATEGORIES};
 use super::snapshot;
 use super::state_machine::{Function, MachineState};
-use super::status::{error, Failure, FmiResult, Status};
+use super::status::{discard, error, Failure, FmiResult, Status};
 use super::variables::{variable, Causality, Kind, Var, Variable, ENUM_TYPES};
 use crate::model::params::{ControllerKind, Params, ReferenceSource};
 use crate::model::reference::ReferenceVelocity;
@@ -99,6 +99,17 @@ impl StatusKind {
             other => Self::Unknown(other),
         }
     }
+
+    /// The C enumerator's name, for messages ("fmi2StatusKind" for a value that is none).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::DoStep => "fmi2DoStepStatus",
+            Self::Pending => "fmi2PendingStatus",
+            Self::LastSuccessfulTime => "fmi2LastSuccessfulTime",
+            Self::Terminated => "fmi2Terminated",
+            Self::Unknown(_) => "fmi2StatusKind",
+        }
+    }
 }
 
 fn describe(v: &Variable) -> String {
@@ -131,6 +142,28 @@ fn wrong_type<T>(v: &Variable, expected: &str, function: &str) -> FmiResult<T> {
         describe(v),
         kind_name(&v.kind)
     ))
+}
+
+/// A status this FMU cannot give through the function asked: fmi2Discard, which in
+/// Co-Simulation means "the slave cannot provide it", and the instance stays usable. A value
+/// that is no fmi2StatusKind at all is bad input, an fmi2Error.
+fn unavailable<T>(kind: StatusKind) -> FmiResult<T> {
+    match kind {
+        StatusKind::Unknown(raw) => error(format!(
+            "s = {raw} is not an fmi2StatusKind (0 fmi2DoStepStatus, 1 fmi2PendingStatus, \
+             2 fmi2LastSuccessfulTime, 3 fmi2Terminated)"
+        )),
+        StatusKind::DoStep | StatusKind::Pending => discard(format!(
+            "{} is not available: no asynchronous fmi2DoStep is pending, this FMU always \
+             steps synchronously",
+            kind.name()
+        )),
+        _ => discard(format!(
+            "{} is not available from this function; this FMU gives fmi2LastSuccessfulTime \
+             through fmi2GetRealStatus and fmi2Terminated through fmi2GetBooleanStatus",
+            kind.name()
+        )),
+    }
 }
 
 impl Instance {
@@ -192,7 +225,11 @@ impl Instance {
                 &format!("{}: {message}", function.name()),
             );
             match status {
-                Status::Error => self.model.machine = MachineState::Error,
+                // Fatal is final: a forbidden call there must not downgrade it to Error,
+                // from which fmi2Reset would revive the instance.
+                Status::Error if self.model.machine != MachineState::Fatal => {
+                    self.model.machine = MachineState::Error
+                }
                 Status::Fatal => self.model.machine = MachineState::Fatal,
                 _ => {}
             }
@@ -352,11 +389,12 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2GetBoolean.
-    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> FmiResult {
+    /// fmi2GetBoolean, into `bool`s or straight into the host's `fmi2Boolean`s (0 or 1), so
+    /// the boundary needs no buffer.
+    pub fn get_boolean<B: From<bool>>(&mut self, vrs: &[u32], values: &mut [B]) -> FmiResult {
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(*vr)?;
-            *value = match v.var {
+            *value = B::from(match v.var {
                 Var::ActuatorSaturation => self.model.params.actuator_saturation,
                 Var::Settled | Var::TorqueLimitExceeded => {
                     let (_, summary) = self.outputs()?;
@@ -364,7 +402,7 @@ impl Instance {
                         .expect("table and access agree")
                 }
                 _ => return wrong_type(v, "a Boolean", "fmi2GetBoolean"),
-            };
+            });
         }
         Ok(())
     }
@@ -489,8 +527,11 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2SetBoolean.
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> FmiResult {
+    /// fmi2SetBoolean, from `bool`s or the host's `fmi2Boolean`s (any non-zero is true).
+    pub fn set_boolean<B>(&mut self, vrs: &[u32], values: &[B]) -> FmiResult
+    where
+        B: Copy + From<bool> + PartialEq,
+    {
         for vr in vrs {
             let v = lookup(*vr)?;
             if v.var != Var::ActuatorSaturation {
@@ -502,7 +543,7 @@ impl Instance {
             self.settable(v)?;
         }
         if let Some(value) = values.last() {
-            self.model.params.actuator_saturation = *value;
+            self.model.params.actuator_saturation = *value != B::from(false);
             self.changed(true);
         }
         Ok(())
@@ -563,28 +604,26 @@ impl Instance {
         }
     }
 
-    /// fmi2GetRealStatus.
+    /// fmi2GetRealStatus: only fmi2LastSuccessfulTime.
     pub fn real_status(&self, kind: StatusKind) -> FmiResult<f64> {
         match kind {
             StatusKind::LastSuccessfulTime => Ok(self.model.last_successful_time),
-            other => error(format!("status kind {other:?} has no Real value")),
+            other => unavailable(other),
         }
     }
 
-    /// fmi2GetBooleanStatus.
+    /// fmi2GetBooleanStatus: only fmi2Terminated.
     pub fn boolean_status(&self, kind: StatusKind) -> FmiResult<bool> {
         match kind {
             StatusKind::Terminated => Ok(self.model.terminated),
-            other => error(format!("status kind {other:?} has no Boolean value")),
+            other => unavailable(other),
         }
     }
 
-    /// fmi2GetStatus, fmi2GetIntegerStatus, fmi2GetStringStatus: only asynchronous steps
-    /// have these, and this FMU has none.
-    pub fn no_async_status(&self, kind: StatusKind) -> FmiResult {
-        error(format!(
-            "status kind {kind:?} is not available: this FMU never runs a step asynchronously"
-        ))
+    /// fmi2GetStatus, fmi2GetIntegerStatus, fmi2GetStringStatus: this FMU has nothing to
+    /// report through them (their kinds describe asynchronous steps, and it has none).
+    pub fn unavailable_status(&self, kind: StatusKind) -> FmiResult {
+        unavailable(kind)
     }
 
     /// A capability this FMU does not have (see modelDescription.xml).

@@ -52,3 +52,12 @@ pub fn error<T>(message: impl Into<String>) -> FmiResult<T> {
         message: message.into(),
     })
 }
+
+/// An fmi2Discard with a message: the call could not do what was asked, the instance is
+/// unchanged and stays usable.
+pub fn discard<T>(message: impl Into<String>) -> FmiResult<T> {
+    Err(Failure {
+        status: Status::Discard,
+        message: message.into(),
+    })
+}
