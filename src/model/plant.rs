@@ -1,6 +1,7 @@
 //! The differential-drive robot: kinematics (1), dynamics (16) and inverse dynamics (32).
 #![forbid(unsafe_code)]
 
+use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
 use super::params::Robot;
@@ -53,13 +54,15 @@ pub struct Torques {
 }
 
 impl Robot {
-    /// Inverse dynamics (32): the torques that produce the accelerations `v_dot`, `w_dot`.
+    /// Inverse dynamics (32): the torques that produce the accelerations `v_dot`, `w_dot`,
+    /// `τ = ½r·[m, J/l; m, −J/l]·[v̇; ω̇]`.
     pub fn torques_for(&self, v_dot: f64, w_dot: f64) -> Torques {
-        let linear = self.m * v_dot;
-        let angular = self.j / self.l * w_dot;
+        let inertia = self.j / self.l;
+        let map = Matrix2::new(self.m, inertia, self.m, -inertia);
+        let tau = (0.5 * self.r) * (map * Vector2::new(v_dot, w_dot));
         Torques {
-            tau1: 0.5 * self.r * (linear + angular),
-            tau2: 0.5 * self.r * (linear - angular),
+            tau1: tau.x,
+            tau2: tau.y,
         }
     }
 
