@@ -29,6 +29,8 @@ use super::logging::{LogSink, NoLog};
 use super::state_machine::Function;
 use super::status::{error, FmiResult, Status};
 
+// fmi2TypesPlatform.h's types over std::ffi's C types, which are libc's; `size_t` arguments
+// are `usize`, the same type on every Rust target, so the boundary needs no libc crate.
 pub type fmi2Component = *mut c_void;
 pub type fmi2ComponentEnvironment = *mut c_void;
 pub type fmi2FMUstate = *mut c_void;
