@@ -43,6 +43,19 @@ valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exi
 }
 grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind.log"
 
+step "valgrind memcheck: a logger calling back into its instance, NULL state frees (c_api)"
+c_api="$(cargo test -p wmr-fmi-harness --locked --test c_api --no-run \
+    --message-format=json 2>/dev/null |
+    grep -o '"executable":"[^"]*c_api-[^"]*"' | cut -d'"' -f4 | tail -n 1)"
+test -x "$c_api"
+valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1 \
+    "$c_api" --test-threads=1 --exact a_logger_calling_back_into_its_instance_is_refused_without_aliasing \
+    freeing_a_null_state_pointer_or_a_null_state_is_ignored >"$LOGS/valgrind-c_api.log" 2>&1 || {
+    cat "$LOGS/valgrind-c_api.log"
+    exit 1
+}
+grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind-c_api.log"
+
 step "fuzz crate: format and lints"
 cargo fmt --manifest-path fuzz/Cargo.toml -- --check
 cargo clippy --manifest-path fuzz/Cargo.toml --locked --quiet -- -D warnings
