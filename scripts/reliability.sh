@@ -31,10 +31,10 @@ step "reliability: reliability tests (the packaged-library test needs a current 
 cargo xtask bundle
 tests=(reliability_concurrency reliability_states reliability_memory reliability_logging reliability_lifecycle reliability_address_space)
 # --workspace (with --test) resolves the features as scripts/test.sh did: nothing rebuilds.
-WMR_REQUIRE_FMU=1 cargo test --workspace --locked --profile checked "${tests[@]/#/--test=}"
+WMR_REQUIRE_FMU=1 cargo test --workspace --locked --release --config .cargo/tests-in-release.toml "${tests[@]/#/--test=}"
 
 step "reliability: valgrind memcheck: the lifecycle tests"
-lifecycle="$(cargo test --workspace --locked --profile checked --test reliability_lifecycle --no-run \
+lifecycle="$(cargo test --workspace --locked --release --config .cargo/tests-in-release.toml --test reliability_lifecycle --no-run \
     --message-format=json 2>/dev/null |
     grep -o '"executable":"[^"]*reliability_lifecycle-[^"]*"' | cut -d'"' -f4 | tail -n 1)"
 test -x "$lifecycle"
@@ -46,7 +46,7 @@ valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exi
 grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind.log"
 
 step "reliability: valgrind memcheck: a logger calling back into its instance, NULL state frees (c_api)"
-c_api="$(cargo test --workspace --locked --profile checked --test c_api --no-run \
+c_api="$(cargo test --workspace --locked --release --config .cargo/tests-in-release.toml --test c_api --no-run \
     --message-format=json 2>/dev/null |
     grep -o '"executable":"[^"]*c_api-[^"]*"' | cut -d'"' -f4 | tail -n 1)"
 test -x "$c_api"

@@ -5,8 +5,9 @@
 # the fmi crate, tuner and study end to end), the Python interoperability suite (fmpy) and the
 # reliability suite (valgrind, fuzzing). Each step prints how long it took.
 #
-# The Rust tests build in the `checked` profile (Cargo.toml): release-built dependencies
-# shared with the packaged FMU and the tuner, debug assertions on for the project's crates.
+# The Rust tests build with `--release --config .cargo/tests-in-release.toml`: the release
+# build's dependencies (compiled once, shared with the packaged FMU and the tuner), and debug
+# assertions and overflow checks for the project's own crates.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 # shellcheck source=lib/steps.sh
@@ -29,7 +30,8 @@ cargo xtask bundle
 cargo build --release --locked -p wmr-tuner
 
 step "Rust tests"
-cargo test --workspace --locked --profile checked
+scripts/tests/test-config-covers-members.sh
+cargo test --workspace --locked --release --config .cargo/tests-in-release.toml
 
 step "Python interoperability tests (fmpy)"
 python_env_wait
