@@ -8,7 +8,18 @@ import re
 
 import pytest
 
-from wmr_fmu.optimizer import Optimizer, Outcome, Point, Settings, Vector, round_scheme2
+from wmr_fmu.optimizer import (
+    Optimizer,
+    Outcome,
+    Point,
+    Settings,
+    Vector,
+    grid_bounds,
+    grid_corners,
+    grid_gains,
+    grid_scheme2,
+    round_scheme2,
+)
 
 START: Vector = (2.0, 8.0, 10.0, 1.0, 1.0)
 
@@ -205,3 +216,81 @@ def test_start_outside_the_box_and_bad_settings_are_refused() -> None:
         Settings(s0=1e-5)
     with pytest.raises(ValueError, match="line_search_points = 0"):
         Settings(line_search_points=0)
+
+
+def _bowl(target: Vector, limit: float):
+    """J = 1 + Σ (ζ_i − target_i)², keeping the limits while k1 + ρ1 ≤ limit (a batch)."""
+
+    def one(z: Vector) -> float | None:
+        j = 1.0 + sum((zi - ti) ** 2 for zi, ti in zip(z, target))
+        return j if z[0] + z[3] <= limit else None
+
+    return one, lambda batch: [one(z) for z in batch]
+
+
+def test_grid_corners_are_32_distinct_points_in_lexicographic_order() -> None:
+    lo, hi = grid_bounds(Settings.lower, Settings.upper)
+    assert lo == (1, 10, 1, 1, 1) and hi == (10_000,) * 5
+    corners = grid_corners((2.66, 8.85, 11.5, 0.33, 1.55), lo, hi)
+    assert len(corners) == 32 and corners == sorted(set(corners))
+    assert corners[0] == (26, 88, 115, 3, 15) and corners[-1] == (27, 89, 116, 4, 16)
+    assert round_scheme2((2.66, 8.85, 11.5, 0.33, 1.55)) in [grid_gains(n) for n in corners]
+    # ⌊10·0.04⌋ = 0 is raised to 0.1 and ρ2 = 1000 is the box's top: their corners merge.
+    merged = grid_corners((0.04, 1.0, 3.0, 2.0, 1000.0), lo, hi)
+    assert len(merged) == 8 and all(n[0] == 1 and n[1] >= 10 and n[4] <= 10_000 for n in merged)
+
+
+def test_grid_descent_walks_to_the_best_feasible_grid_point() -> None:
+    target = (1.23, 4.0, 2.2, 0.5, 0.7)
+    one, batch = _bowl(target, 1.5)
+    search = grid_scheme2((0.64, 3.61, 1.55, 0.22, 1.02), batch)
+    assert search.best is not None and search.stop == "local_optimum"
+    candidates = [(k1, 40, 22, rho1, 7) for k1 in range(1, 30) for rho1 in range(1, 30)]
+    feasible = [(j, n) for n in candidates if (j := one(grid_gains(n))) is not None]
+    j, n = min(feasible)
+    assert search.best.tenths == n == (11, 40, 22, 4, 7)
+    assert search.best.objective == j and search.best.gains == grid_gains(n)
+    assert search.moves > 5 and search.corners == 32
+
+
+def test_grid_search_never_returns_a_point_that_breaks_a_limit() -> None:
+    one, batch = _bowl((3.0, 8.0, 10.0, 3.0, 1.0), 1.95)
+    asked: list[Vector] = []
+
+    def logged(points: list[Vector]) -> list[float | None]:
+        asked.extend(points)
+        return batch(points)
+
+    search = grid_scheme2((1.05, 8.0, 10.0, 0.95, 1.0), logged)
+    assert search.feasible_corners == 8
+    assert search.best is not None and one(search.best.gains) is not None
+    assert len(set(asked)) == len(asked) == search.evaluations
+    # No corner keeps the limits: no scheme 2.
+    _, tight = _bowl((3.0, 8.0, 10.0, 3.0, 1.0), 0.5)
+    none = grid_scheme2((2.0, 8.0, 10.0, 1.0, 1.0), tight)
+    assert none.best is None and none.stop == "infeasible" and none.evaluations == 32
+
+
+def test_grid_ties_go_to_the_smallest_tenths() -> None:
+    def tie(batch: list[Vector]) -> list[float | None]:
+        out: list[float | None] = []
+        for z in batch:
+            n = [round(10.0 * x) for x in z]
+            out.append(-1.0 if (n[0] == 19) != (n[2] == 29) else 0.0)
+        return out
+
+    search = grid_scheme2((2.0, 1.0, 3.0, 1.0, 1.0), tie)
+    assert search.feasible_corners == 32 and search.moves == 1
+    assert search.best is not None and search.best.tenths == (19, 10, 30, 10, 10)
+
+
+@pytest.mark.parametrize(
+    "center",
+    [(1.04, 4.05, 2.16, 0.41, 0.74), (0.33, 3.96, 2.24, 1.1, 0.65), (1.1, 4.0, 2.2, 0.4, 0.7)],
+)
+def test_grid_search_is_never_worse_than_a_feasible_rounding(center: Vector) -> None:
+    one, batch = _bowl((1.23, 4.0, 2.2, 0.5, 0.7), 1.5)
+    rounded = one(round_scheme2(center))
+    assert rounded is not None
+    search = grid_scheme2(center, batch)
+    assert search.best is not None and search.best.objective <= rounded

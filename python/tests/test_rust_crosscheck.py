@@ -74,7 +74,8 @@ def test_optimiser_matches_the_rust_tuner(
     scenario: str,
     max_iterations: int,
 ) -> None:
-    """Same iterates, stop, schemes 1 and 2 (gains, settling time) as `wmr-tuner optimize`."""
+    """Same iterates, stop, schemes 1 and 2 (gains, settling time) as `wmr-tuner optimize`;
+    scheme 2 and its grid search bit for bit."""
     rust_log = tmp_path / "rust.jsonl"
     rust = _tuner(
         tuner_binary,
@@ -93,7 +94,7 @@ def test_optimiser_matches_the_rust_tuner(
 
     for key in ("stop", "iterations", "evaluations", "failed_runs"):
         assert python[key] == rust[key], key
-    for scheme in ("start", "scheme1", "scheme2"):
+    for scheme in ("start", "scheme1", "scheme2_rounded", "scheme2"):
         ours, theirs = python[scheme], rust[scheme]
         assert (ours is None) == (theirs is None), scheme
         if ours is None:
@@ -102,6 +103,14 @@ def test_optimiser_matches_the_rust_tuner(
         ts_ours, ts_theirs = ours["metrics"]["settling_time"], theirs["metrics"]["settling_time"]
         assert _close(ts_ours, ts_theirs), (scheme, ts_ours, ts_theirs)
         assert ours["keeps_limits"] == theirs["keeps_limits"], scheme
+    # The grid search: the same points, the same count, the same result, exactly.
+    assert python["scheme2_search"] == rust["scheme2_search"]
+    if python["scheme2"] is not None:
+        assert python["scheme2"]["gains"] == rust["scheme2"]["gains"]
+        assert python["scheme2"]["metrics"] == rust["scheme2"]["metrics"]
+        assert python["scheme2_search"]["best"]["gains"] == python["scheme2"]["gains"]
+    search = python["scheme2_search"]
+    assert (python["scheme2"] is None) == (search is None or search["best"] is None)
 
 
 @pytest.mark.parametrize(

@@ -92,3 +92,44 @@ def test_missing_fmu_is_a_clear_error(tmp_path: Path) -> None:
     done = _cli(f"simulate --fmu {tmp_path / 'nope.fmu'}")
     assert done.returncode == 1
     assert "cargo xtask bundle" in done.stderr
+
+
+def _keeps_every_limit(run_metrics: dict, tau_max: float) -> bool:
+    return (
+        run_metrics["metrics.tau1_max"] <= tau_max
+        and run_metrics["metrics.tau2_max"] <= tau_max
+        and bool(run_metrics["metrics.settled"])
+    )
+
+
+def _check_scheme2(report) -> float:
+    """What holds for every scheme 2; returns its settling time."""
+    s2, search = report.scheme2, report.scheme2_search
+    assert s2 is not None and search is not None and search.best is not None
+    assert s2.keeps_limits and _keeps_every_limit(s2.run.metrics, report.scenario.tau_max)
+    assert s2.gains == tuple(n / 10.0 for n in search.best.tenths)
+    assert all(n >= 1 for n in search.best.tenths) and search.best.tenths[1] >= 10
+    ts = s2.run.metrics["metrics.settling_time"]
+    assert ts == search.best.objective
+    assert search.best_corner is not None and ts <= search.best_corner.objective
+    return ts
+
+
+@pytest.mark.parametrize("scenario", ["circle", "spiral", "parabolic"])
+def test_scheme2_keeps_every_limit(fmu: WmrFmu, scenario: str) -> None:
+    report = tune(fmu, SCENARIOS[scenario])
+    _check_scheme2(report)
+    # The paper's rounding breaks a limit here (issue 13): the search is what keeps them.
+    assert report.scheme2_rounded is not None
+    assert not _keeps_every_limit(report.scheme2_rounded.run.metrics, SCENARIOS[scenario].tau_max)
+
+
+@pytest.mark.parametrize(("scenario", "iterations"), [("circle", 4), ("spiral", 3)])
+def test_scheme2_is_never_worse_than_a_rounding_that_keeps_the_limits(
+    fmu: WmrFmu, scenario: str, iterations: int
+) -> None:
+    report = tune(fmu, SCENARIOS[scenario], Settings(max_iterations=iterations))
+    rounded = report.scheme2_rounded
+    assert rounded is not None
+    assert _keeps_every_limit(rounded.run.metrics, SCENARIOS[scenario].tau_max)
+    assert _check_scheme2(report) <= rounded.run.metrics["metrics.settling_time"]

@@ -147,6 +147,9 @@ fn study(
     if let Some(s2) = &tuning.scheme2 {
         plan.push((SchemeKind::Scheme2, Controller::ModelBased, s2.gains));
     }
+    if let Some(s2) = &tuning.scheme2_rounded {
+        plan.push((SchemeKind::Scheme2Rounded, Controller::ModelBased, s2.gains));
+    }
     plan.push((
         SchemeKind::PaperScheme1,
         Controller::ModelBased,

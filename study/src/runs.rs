@@ -17,7 +17,10 @@ pub enum SchemeKind {
     SlidingMode,
     ModelBased,
     Scheme1,
+    /// The best point of the 0.1 grid around scheme 1 that keeps every limit.
     Scheme2,
+    /// Scheme 1 rounded to one decimal, as the paper makes scheme 2 (for comparison).
+    Scheme2Rounded,
     /// The paper's reported scheme 1 gains, simulated through the FMU (an extra reference row).
     PaperScheme1,
     /// The best of the gradient method and the global methods from the same start (issue 6).
@@ -25,13 +28,15 @@ pub enum SchemeKind {
 }
 
 impl SchemeKind {
-    /// The five schemes of the paper's tables, the reference row, then the global scheme.
-    pub const ALL: [SchemeKind; 7] = [
+    /// The five schemes of the paper's tables (scheme 2 both ways), the reference row, then
+    /// the global scheme.
+    pub const ALL: [SchemeKind; 8] = [
         SchemeKind::Backstepping,
         SchemeKind::SlidingMode,
         SchemeKind::ModelBased,
         SchemeKind::Scheme1,
         SchemeKind::Scheme2,
+        SchemeKind::Scheme2Rounded,
         SchemeKind::PaperScheme1,
         SchemeKind::GlobalScheme,
     ];
@@ -44,6 +49,7 @@ impl SchemeKind {
             SchemeKind::ModelBased => "model_based",
             SchemeKind::Scheme1 => "scheme1",
             SchemeKind::Scheme2 => "scheme2",
+            SchemeKind::Scheme2Rounded => "scheme2_rounded",
             SchemeKind::PaperScheme1 => "paper_scheme1_gains",
             SchemeKind::GlobalScheme => "global_scheme",
         }
@@ -57,20 +63,21 @@ impl SchemeKind {
             SchemeKind::ModelBased => "Model-based",
             SchemeKind::Scheme1 => "Optimal scheme 1",
             SchemeKind::Scheme2 => "Optimal scheme 2",
+            SchemeKind::Scheme2Rounded => "Optimal scheme 2 (rounded, as the paper)",
             SchemeKind::PaperScheme1 => "Paper's scheme 1 gains (reference)",
             SchemeKind::GlobalScheme => "Global scheme",
         }
     }
 
     /// The paper's row for this scheme, if it has one (the reference row and the global
-    /// scheme have none).
+    /// scheme have none). Both scheme 2s stand for the paper's scheme 2.
     pub fn paper_index(self) -> Option<usize> {
         match self {
             SchemeKind::Backstepping => Some(0),
             SchemeKind::SlidingMode => Some(1),
             SchemeKind::ModelBased => Some(2),
             SchemeKind::Scheme1 => Some(3),
-            SchemeKind::Scheme2 => Some(4),
+            SchemeKind::Scheme2 | SchemeKind::Scheme2Rounded => Some(4),
             SchemeKind::PaperScheme1 | SchemeKind::GlobalScheme => None,
         }
     }
@@ -110,8 +117,8 @@ pub struct ScenarioRuns {
     pub scenario: Scenario,
     pub limits: [f64; 2],
     pub stop_time: f64,
-    /// In [`SchemeKind::ALL`] order; schemes 1 and 2 (and the global scheme) are missing if no
-    /// feasible point was found.
+    /// In [`SchemeKind::ALL`] order; schemes 1 and 2 (both) and the global scheme are missing
+    /// if no feasible point was found, and scheme 2 also if no 0.1 grid point keeps the limits.
     pub runs: Vec<SchemeRun>,
     pub tuning: Tuning,
     /// The global methods from the same start, in [`wmr_tuner::global::GlobalMethod::ALL`]

@@ -59,6 +59,28 @@ fn reproduce_writes_tables_series_figures_and_report() {
     assert!(table.contains("Backstepping,paper,0.706,0.062,0.871,3.504,0.1,678.668,1069.739,17.05"));
     assert!(table.contains("Paper's scheme 1 gains (reference),ours,"));
     assert!(table.contains("Global scheme,ours,"));
+    // Scheme 2 both ways: the grid search's and the paper's rounding, each beside the paper.
+    assert!(table.contains("Optimal scheme 2,ours,"));
+    assert!(table.contains("Optimal scheme 2 (rounded, as the paper),ours,"));
+    assert!(table.contains("Optimal scheme 2 (rounded, as the paper),paper,0.744,"));
+    let summary = std::fs::read_to_string(out_dir.join("tables/summary.csv")).unwrap();
+    assert!(
+        summary.contains("\ncircle,scheme2,model_based,"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains("\ncircle,scheme2_rounded,model_based,"),
+        "{summary}"
+    );
+    for line in summary
+        .lines()
+        .filter(|l| l.split(',').nth(1) == Some("scheme2"))
+    {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!((cells[16], cells[18]), ("yes", "kept"), "{line}");
+    }
+    assert!(report.contains("the best point of the 0.1 grid that keeps every limit"));
+    assert!(report.contains("rounded as the paper"));
     assert!(report.contains("## Global methods"));
     assert!(report.contains("global scheme against the paper"));
     let global = std::fs::read_to_string(out_dir.join("tables/global.csv")).unwrap();

@@ -14,6 +14,7 @@ pub mod evaluator;
 pub mod fmu;
 pub mod global;
 pub mod global_tuning;
+pub mod grid;
 pub mod iteration_log;
 pub mod metrics;
 pub mod optimizer;

@@ -1,5 +1,6 @@
-//! One tuning study: Algorithm 1 on the FMU from a config's start gains, then the two
-//! schemes of the paper, each re-simulated so it is reported with its full metrics.
+//! One tuning study: Algorithm 1 on the FMU from a config's start gains, then the schemes of
+//! the paper (scheme 2 both as the best 0.1 grid point that keeps the limits and as the
+//! paper's plain rounding), each re-simulated so it is reported with its full metrics.
 
 use std::time::{Duration, Instant};
 
@@ -9,6 +10,7 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::evaluator::BatchEvaluator;
 use crate::fmu::{Controller, Experiment, Fmu};
+use crate::grid::{self, GridSearch};
 use crate::metrics::Metrics;
 use crate::optimizer::{self, Iteration, Outcome, Problem, StopReason, Vector};
 
@@ -30,8 +32,13 @@ pub struct Tuning {
     pub start: Scheme,
     /// Scheme 1: the optimiser's final feasible gains at full precision.
     pub scheme1: Option<Scheme>,
-    /// Scheme 2: scheme 1 rounded to one decimal.
+    /// Scheme 2: the best point of the 0.1 grid around scheme 1 that keeps every limit
+    /// (torques and settling); `None` if the grid search found none.
     pub scheme2: Option<Scheme>,
+    /// Scheme 2 as the paper makes it: scheme 1 rounded to one decimal, whatever it breaks.
+    pub scheme2_rounded: Option<Scheme>,
+    /// How the grid search for scheme 2 went (`None` without scheme 1).
+    pub scheme2_search: Option<GridSearch>,
     pub stop: StopReason,
     pub iterations: usize,
     /// Simulations the optimiser ran (the scheme re-simulations not included).
@@ -93,10 +100,35 @@ pub fn tune(
             best.evaluation
         );
     }
-    let scheme2 = scheme1
+    let scheme2_rounded = scheme1
         .as_ref()
         .map(|s1| resimulate(optimizer::round_gains(&s1.gains)))
         .transpose()?;
+    let scheme2_search = scheme1
+        .as_ref()
+        .map(|s1| {
+            grid::search(&s1.gains, &problem.lower, &problem.upper, |points| {
+                evaluator
+                    .run(points)
+                    .into_iter()
+                    .map(|run| run.ok().and_then(|m| grid_objective(&m, limits)))
+                    .collect()
+            })
+        })
+        .transpose()?;
+    let scheme2 = match scheme2_search.as_ref().and_then(|s| s.best) {
+        Some(best) => {
+            let s2 = resimulate(best.gains)?;
+            anyhow::ensure!(
+                grid_objective(&s2.metrics, limits) == Some(best.objective),
+                "the FMU is not deterministic: scheme 2 re-simulated to {:?}, the search saw {}",
+                s2.metrics,
+                best.objective
+            );
+            Some(s2)
+        }
+        None => None,
+    };
     let (failed_runs, first_failure) = evaluator.failures();
     Ok(Tuning {
         scenario: config.name.clone(),
@@ -104,6 +136,8 @@ pub fn tune(
         start,
         scheme1,
         scheme2,
+        scheme2_rounded,
+        scheme2_search,
         stop: outcome.stop,
         iterations: outcome.iterations,
         evaluations: outcome.evaluations,
@@ -112,6 +146,13 @@ pub fn tune(
         threads: evaluator.threads(),
         elapsed,
     })
+}
+
+/// What the scheme-2 grid search sees of a run: `J` (= `t_s`, the run has settled) if it
+/// keeps every limit, `None` if not. The torques are tested exactly as the optimiser tests
+/// them; the velocity limits need no test, the FMU's guard keeps them on every run.
+pub fn grid_objective(metrics: &Metrics, limits: [f64; 2]) -> Option<f64> {
+    (metrics.keeps_limits(limits) && metrics.settled).then(|| metrics.evaluation().objective())
 }
 
 /// Runs `gains` once more for the report, with its full metrics.

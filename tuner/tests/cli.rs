@@ -42,12 +42,12 @@ fn optimize_on_a_small_budget_keeps_the_limit_and_beats_the_defaults() {
         m1["settling_time"]
     );
     assert_eq!(result["iterations"], 5);
-    // Scheme 2 is scheme 1 rounded to one decimal.
+    // The paper's scheme 2 is scheme 1 rounded to one decimal.
     for (a, b) in s1["gains"]
         .as_array()
         .unwrap()
         .iter()
-        .zip(result["scheme2"]["gains"].as_array().unwrap())
+        .zip(result["scheme2_rounded"]["gains"].as_array().unwrap())
     {
         assert!((f(a) - f(b)).abs() <= 0.05 + 1e-12, "{a} vs {b}");
         assert!(((f(b) * 10.0).round() - f(b) * 10.0).abs() < 1e-9);

@@ -8,7 +8,7 @@ algorithm, which `wmr_fmu.optimizer` implements operation for operation.
 
 from .fmu import Runner, RunResult, WmrFmu, final_metrics, locate_fmu
 from .global_search import GlobalResult, GlobalSettings
-from .optimizer import Optimizer, Outcome, Result, Settings, round_scheme2
+from .optimizer import GridSearch, Optimizer, Outcome, Result, Settings, grid_scheme2, round_scheme2
 from .scenarios import CONTROLLERS, GAIN_NAMES, PAPER_GAINS, SCENARIOS, Scenario
 from .tuner import FmuEvaluator, GlobalReport, TuningReport, scenario_parameters, tune, tune_global
 
@@ -21,6 +21,7 @@ __all__ = [
     "GlobalReport",
     "GlobalResult",
     "GlobalSettings",
+    "GridSearch",
     "Optimizer",
     "Outcome",
     "Result",
@@ -31,6 +32,7 @@ __all__ = [
     "TuningReport",
     "WmrFmu",
     "final_metrics",
+    "grid_scheme2",
     "locate_fmu",
     "round_scheme2",
     "scenario_parameters",

@@ -326,13 +326,20 @@ def _print_summary(report: TuningReport) -> None:
     )
     if report.failed_runs:
         print(f"{report.failed_runs} runs failed (J = +inf); first: {report.first_failure}")
+    search = report.scheme2_search
     for label, scheme in (
         ("start", report.start),
         ("scheme 1", report.scheme1),
         ("scheme 2", report.scheme2),
+        ("rounded", report.scheme2_rounded),
     ):
         if scheme is None:
-            print(f"{label:>9}: none (no feasible point found)")
+            if label == "scheme 2" and search is not None:
+                print(
+                    f"{label:>9}: none (no point of the 0.1 grid around scheme 1 keeps the limits)"
+                )
+            elif label != "rounded":
+                print(f"{label:>9}: none (no feasible point found)")
             continue
         m = scheme.run.metrics
         gains = ", ".join(repr(g) for g in scheme.gains)
@@ -345,6 +352,14 @@ def _print_summary(report: TuningReport) -> None:
             f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
             f" (limit {report.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
         )
+        if label == "scheme 2" and search is not None:
+            print(
+                f"{'':>11}best 0.1 grid point keeping the limits: {search.feasible_corners} of"
+                f" {search.corners} corners kept them, {search.moves} moves,"
+                f" {search.evaluations} simulations"
+            )
+        elif label == "rounded":
+            print(f"{'':>11}scheme 1 rounded to 0.1, as the paper")
 
 
 class _SearchPrinter:

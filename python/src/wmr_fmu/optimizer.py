@@ -353,3 +353,144 @@ def round_scheme2(zeta: Sequence[float]) -> Vector:
         r = math.floor(10.0 * z + 0.5) / 10.0
         rounded.append(0.1 if r == 0.0 else r)
     return tuple(rounded)
+
+
+#: At most this many grid-descent moves (each strictly lowers J; the cap only bounds the cost).
+GRID_MAX_MOVES = 1000
+
+#: A grid point as integer tenths n; its gains are n / 10.0 (the Rust twin's `Tenths`).
+Tenths = tuple[int, ...]
+
+#: Evaluates a batch of grid gains; per point J if the run keeps every limit, else None.
+GridEvaluator = Callable[[list[Vector]], list[float | None]]
+
+
+def grid_gains(n: Sequence[int]) -> Vector:
+    """The gains of grid point `n` (integer tenths): n / 10.0."""
+    return tuple(k / 10.0 for k in n)
+
+
+def grid_bounds(lower: Sequence[float], upper: Sequence[float]) -> tuple[Tenths, Tenths]:
+    """The grid's bounds in tenths inside the box: every gain ≥ 0.1 (k2 ≥ 1), none above it."""
+    lo = tuple(max(math.ceil(10.0 * x), 1) for x in lower)
+    hi = tuple(math.floor(10.0 * x) for x in upper)
+    return lo, hi
+
+
+def grid_corners(center: Sequence[float], lo: Tenths, hi: Tenths) -> list[Tenths]:
+    """⌊10·ζ⌋ and ⌊10·ζ⌋ + 1 per gain, clamped (duplicates dropped), in lexicographic order."""
+    choices = []
+    for z, a, b in zip(center, lo, hi):
+        floor = math.floor(10.0 * z)
+        c = [min(max(floor, a), b)]
+        up = min(max(floor + 1, a), b)
+        if up != c[0]:
+            c.append(up)
+        choices.append(c)
+    points: list[Tenths] = [()]
+    for c in choices:
+        points = [(*p, n) for p in points for n in c]
+    return points
+
+
+@dataclass(frozen=True)
+class GridPoint:
+    """An evaluated grid point."""
+
+    tenths: Tenths
+    gains: Vector
+    #: J, which is t_s on a settled run.
+    objective: float
+
+
+@dataclass(frozen=True)
+class GridSearch:
+    """The scheme-2 grid search (docs/OPTIMIZER.md, "Scheme 2").
+
+    `stop` is `local_optimum`, `max_moves`, or `infeasible` (no corner keeps the limits,
+    `best` is None).
+    """
+
+    best: GridPoint | None
+    #: The best corner that keeps every limit, where the descent started.
+    best_corner: GridPoint | None
+    corners: int
+    feasible_corners: int
+    moves: int
+    evaluations: int
+    stop: str
+
+
+def _better(a: float, na: Tenths, b: float, nb: Tenths) -> bool:
+    """A lower objective, or the same and smaller tenths."""
+    return a < b or (a == b and na < nb)
+
+
+def grid_scheme2(
+    center: Sequence[float],
+    evaluate: GridEvaluator,
+    lower: Sequence[float] = Settings.lower,
+    upper: Sequence[float] = Settings.upper,
+) -> GridSearch:
+    """The best 0.1 grid point around `center` (scheme 1) that keeps every limit.
+
+    The 32 floor/ceil corners as one batch, then from the best a descent by ±0.1 per gain
+    (each move's unseen neighbours as one batch), taking the best improving neighbour until
+    none improves. Ties go to the smaller tenths; the Rust twin (`grid::search`) is the same.
+    """
+    lo, hi = grid_bounds(lower, upper)
+    seen: dict[Tenths, float | None] = {}
+
+    def run(points: list[Tenths]) -> None:
+        if not points:
+            return
+        values = evaluate([grid_gains(n) for n in points])
+        if len(values) != len(points):
+            raise RuntimeError(f"evaluator returned {len(values)} results for {len(points)}")
+        for n, value in zip(points, values):
+            # A NaN objective cannot be ranked: it counts as breaking a limit.
+            seen[n] = None if value is None or math.isnan(value) else value
+
+    corners = grid_corners(center, lo, hi)
+    run(corners)
+    current: tuple[Tenths, float] | None = None
+    feasible_corners = 0
+    for n in corners:
+        j = seen[n]
+        if j is not None:
+            feasible_corners += 1
+            if current is None or _better(j, n, current[1], current[0]):
+                current = (n, j)
+    if current is None:
+        return GridSearch(None, None, len(corners), feasible_corners, 0, len(seen), "infeasible")
+
+    at, objective = current
+    best_corner = GridPoint(at, grid_gains(at), objective)
+    moves = 0
+    while True:
+        if moves >= GRID_MAX_MOVES:
+            stop = "max_moves"
+            break
+        neighbours = []
+        for i in range(len(at)):
+            for delta in (-1, 1):
+                m = (*at[:i], at[i] + delta, *at[i + 1 :])
+                if lo[i] <= m[i] <= hi[i]:
+                    neighbours.append(m)
+        run([m for m in neighbours if m not in seen])
+        step: tuple[Tenths, float] | None = None
+        for m in neighbours:
+            j = seen[m]
+            if (
+                j is not None
+                and j < objective
+                and (step is None or _better(j, m, step[1], step[0]))
+            ):
+                step = (m, j)
+        if step is None:
+            stop = "local_optimum"
+            break
+        at, objective = step
+        moves += 1
+    best = GridPoint(at, grid_gains(at), objective)
+    return GridSearch(best, best_corner, len(corners), feasible_corners, moves, len(seen), stop)

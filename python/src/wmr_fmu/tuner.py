@@ -3,12 +3,14 @@
 `FmuEvaluator` turns a batch of gain vectors into `Outcome`s, serially or in a process pool
 (each worker loads the shared library once and runs one instance per evaluation); results
 come back in request order, so the worker count never changes them. `tune` runs the
-optimiser from the paper's gains and re-simulates schemes 1 and 2 for the report;
+optimiser from the paper's gains, searches the 0.1 grid for scheme 2 and re-simulates
+schemes 1 and 2 (and scheme 1 rounded, the paper's scheme 2) for the report;
 `tune_global` adds a global method on top of it and re-simulates its global scheme.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor
@@ -19,6 +21,8 @@ from typing import Any
 from .fmu import Runner, RunResult, WmrFmu
 from .global_search import Candidate, GlobalResult, GlobalSettings, Progress, RunSummary, explore
 from .optimizer import (
+    GridPoint,
+    GridSearch,
     IterationRecord,
     Optimizer,
     Outcome,
@@ -26,6 +30,7 @@ from .optimizer import (
     Result,
     Settings,
     Vector,
+    grid_scheme2,
     round_scheme2,
 )
 from .scenarios import CONTROLLERS, PAPER_GAINS, Scenario, gains_parameters
@@ -134,7 +139,11 @@ class Scheme:
 
 @dataclass(frozen=True)
 class TuningReport:
-    """Everything `optimize` reports: the search, its start and schemes 1 and 2."""
+    """Everything `optimize` reports: the search, its start and schemes 1 and 2.
+
+    `scheme2` is the best 0.1 grid point that keeps every limit (None if the grid search
+    found none), `scheme2_rounded` scheme 1 rounded as the paper does, whatever it breaks.
+    """
 
     scenario: Scenario
     settings: Settings
@@ -142,6 +151,8 @@ class TuningReport:
     start: Scheme
     scheme1: Scheme | None
     scheme2: Scheme | None
+    scheme2_rounded: Scheme | None
+    scheme2_search: GridSearch | None
     failed_runs: int
     first_failure: str | None
     workers: int
@@ -157,6 +168,22 @@ def _resimulate(evaluator: FmuEvaluator, scenario: Scenario, gains: Vector) -> S
         and outcome.tau2_max <= scenario.tau_max
     )
     return Scheme(gains, run, keeps)
+
+
+def grid_objective(run: RunResult, scenario: Scenario) -> float | None:
+    """What the scheme-2 grid search sees of a run: J (= t_s, settled) if it keeps every
+    limit, else None. Torques as the optimiser tests them; the FMU's guard keeps the
+    velocity limits on every run."""
+    outcome = outcome_of(run)
+    keeps = (
+        not outcome.failed
+        and outcome.tau1_max <= scenario.tau_max
+        and outcome.tau2_max <= scenario.tau_max
+        and bool(run.metrics["metrics.settled"])
+    )
+    if not keeps:
+        return None
+    return outcome.settling_time + math.log(max(1.0, outcome.band_ratio))
 
 
 def tune(
@@ -180,7 +207,8 @@ def tune(
         result = optimizer.run(start)
         elapsed = time.perf_counter() - started
         start_scheme = _resimulate(evaluator, scenario, result.start.zeta)
-        scheme1 = scheme2 = None
+        scheme1 = scheme2 = scheme2_rounded = None
+        search = None
         if result.best is not None:
             scheme1 = _resimulate(evaluator, scenario, result.best.zeta)
             # Runs are deterministic: the re-simulation must reproduce what the optimiser saw.
@@ -189,7 +217,20 @@ def tune(
                     f"the FMU is not deterministic: scheme 1 re-simulated to "
                     f"{outcome_of(scheme1.run)}, the optimiser saw {result.best.outcome}"
                 )
-            scheme2 = _resimulate(evaluator, scenario, round_scheme2(result.best.zeta))
+            scheme2_rounded = _resimulate(evaluator, scenario, round_scheme2(result.best.zeta))
+            search = grid_scheme2(
+                result.best.zeta,
+                lambda batch: [grid_objective(r, scenario) for r in evaluator.run(batch)],
+                settings.lower,
+                settings.upper,
+            )
+            if search.best is not None:
+                scheme2 = _resimulate(evaluator, scenario, search.best.gains)
+                if grid_objective(scheme2.run, scenario) != search.best.objective:
+                    raise RuntimeError(
+                        f"the FMU is not deterministic: scheme 2 re-simulated to "
+                        f"{outcome_of(scheme2.run)}, the search saw {search.best.objective}"
+                    )
         return TuningReport(
             scenario=scenario,
             settings=settings,
@@ -197,6 +238,8 @@ def tune(
             start=start_scheme,
             scheme1=scheme1,
             scheme2=scheme2,
+            scheme2_rounded=scheme2_rounded,
+            scheme2_search=search,
             failed_runs=evaluator.failed_runs,
             first_failure=evaluator.first_failure,
             workers=evaluator.workers,
@@ -211,6 +254,27 @@ def _scheme_json(scheme: Scheme | None) -> dict[str, Any] | None:
         "gains": list(scheme.gains),
         "metrics": {k.removeprefix("metrics."): v for k, v in scheme.run.metrics.items()},
         "keeps_limits": scheme.keeps_limits,
+    }
+
+
+def grid_search_json(search: GridSearch | None) -> dict[str, Any] | None:
+    """The scheme-2 grid search as the Rust tuner's `GridSearch` serialises it."""
+    if search is None:
+        return None
+
+    def point(p: GridPoint | None) -> dict[str, Any] | None:
+        if p is None:
+            return None
+        return {"tenths": list(p.tenths), "gains": list(p.gains), "objective": p.objective}
+
+    return {
+        "best": point(search.best),
+        "best_corner": point(search.best_corner),
+        "corners": search.corners,
+        "feasible_corners": search.feasible_corners,
+        "moves": search.moves,
+        "evaluations": search.evaluations,
+        "stop": search.stop,
     }
 
 
@@ -239,6 +303,8 @@ def report_json(report: TuningReport) -> dict[str, Any]:
         "start": _scheme_json(report.start),
         "scheme1": _scheme_json(report.scheme1),
         "scheme2": _scheme_json(report.scheme2),
+        "scheme2_rounded": _scheme_json(report.scheme2_rounded),
+        "scheme2_search": grid_search_json(report.scheme2_search),
         "stop": result.stop,
         "iterations": result.iterations,
         "evaluations": result.evaluations,

@@ -354,6 +354,8 @@ mod tests {
                 start: scheme(80.0),
                 scheme1: Some(scheme(26.5)),
                 scheme2: None,
+                scheme2_rounded: None,
+                scheme2_search: None,
                 stop: StopReason::Converged,
                 iterations: 13,
                 evaluations: 173,

@@ -87,9 +87,28 @@ fn summary_lines(sr: &ScenarioRuns) -> Vec<String> {
         "optimal scheme 1: {}",
         describe(SchemeKind::Scheme1)
     ));
+    let scheme2 = match (sr.run(SchemeKind::Scheme2), &sr.tuning.scheme2_search) {
+        (None, Some(search)) => format!(
+            "**infeasible**: none of the {} points of the 0.1 grid around scheme 1 that were \
+             tried ({} corners) keeps the limits and settles",
+            search.evaluations, search.corners
+        ),
+        (_, Some(search)) => format!(
+            "{} ({} of {} corners kept the limits, {} descent moves, {} simulations)",
+            describe(SchemeKind::Scheme2),
+            search.feasible_corners,
+            search.corners,
+            search.moves,
+            search.evaluations
+        ),
+        (_, None) => describe(SchemeKind::Scheme2),
+    };
     lines.push(format!(
-        "optimal scheme 2 (scheme 1 rounded to 0.1): {}",
-        describe(SchemeKind::Scheme2)
+        "optimal scheme 2 (the best point of the 0.1 grid that keeps every limit): {scheme2}"
+    ));
+    lines.push(format!(
+        "optimal scheme 2 rounded as the paper (scheme 1 rounded to 0.1): {}",
+        describe(SchemeKind::Scheme2Rounded)
     ));
     lines.push(format!(
         "paper's scheme 1 gains through our FMU: {}",
@@ -193,8 +212,14 @@ pub fn blocks(r: &Reproduction) -> Vec<Block> {
          (reference)\" is not in the paper's tables: it is the paper's reported scheme 1 gains \
          simulated through our FMU. \"Global scheme\" is not in them either: the best of the \
          gradient method and the global methods from the same default gains (see \
-         [global methods](#global-methods)), set against the paper's scheme 1. CSV versions are \
-         under `tables/`."
+         [global methods](#global-methods)), set against the paper's scheme 1. The paper makes \
+         scheme 2 by rounding scheme 1 to one decimal, which can break a limit (scheme 1 lies on \
+         the torque limit), so \"Optimal scheme 2\" is the best point of the 0.1 grid that keeps every limit (the \
+         torque limits by the exact test, and settling): the 32 floor/ceil combinations of \
+         scheme 1's gains, then a descent by ±0.1 per gain while the settling time improves \
+         (`docs/OPTIMIZER.md`, \"Scheme 2\"). The paper's plain rounding stays beside it as \
+         \"Optimal scheme 2 (rounded, as the paper)\"; both are set against the paper's scheme 2. \
+         CSV versions are under `tables/`."
             .to_owned(),
     ));
     for sr in &r.scenarios {

@@ -31,6 +31,7 @@ fn style(kind: SchemeKind) -> (RGBColor, bool) {
         SchemeKind::ModelBased => (RGBColor(0, 158, 115), false),
         SchemeKind::Scheme1 => (RGBColor(213, 94, 0), false),
         SchemeKind::Scheme2 => (RGBColor(204, 121, 167), false),
+        SchemeKind::Scheme2Rounded => (RGBColor(181, 148, 16), true),
         SchemeKind::PaperScheme1 => (RGBColor(110, 110, 110), true),
         SchemeKind::GlobalScheme => (RGBColor(86, 180, 233), false),
     }
@@ -343,13 +344,15 @@ struct BarGroup {
     paper: Vec<f64>,
 }
 
-/// The paper's five schemes (the reference row has no paper value and is left out).
-const BAR_SCHEMES: [SchemeKind; 5] = [
+/// The paper's five schemes, scheme 2 both ways (the reference row has no paper value and is
+/// left out).
+const BAR_SCHEMES: [SchemeKind; 6] = [
     SchemeKind::Backstepping,
     SchemeKind::SlidingMode,
     SchemeKind::ModelBased,
     SchemeKind::Scheme1,
     SchemeKind::Scheme2,
+    SchemeKind::Scheme2Rounded,
 ];
 
 /// Means over the scenarios of one table column, per scheme.
@@ -440,7 +443,7 @@ fn wide_range(groups: &[BarGroup]) -> bool {
 /// Side-by-side panels `(title, groups, log scale)` of grouped bars; a panel whose values
 /// span a wide range gets a log axis anyway.
 fn bar_chart(path: &Path, title: &str, panels: &[(&str, &[BarGroup], bool)]) -> anyhow::Result<()> {
-    let root = SVGBackend::new(path, (520 * panels.len() as u32 + 240, 560)).into_drawing_area();
+    let root = SVGBackend::new(path, (520 * panels.len() as u32 + 300, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(svg_error(path))?;
     let root = root.titled(title, (FONT, 22)).map_err(svg_error(path))?;
     let (plots, legend) = root.split_horizontally(520 * panels.len() as u32);

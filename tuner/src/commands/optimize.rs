@@ -1,5 +1,6 @@
 //! `wmr-tuner optimize`: Algorithm 1 on one scenario, with progress, an iteration log and a
-//! human or JSON summary of the start gains and optimal schemes 1 and 2; with `--method
+//! human or JSON summary of the start gains and optimal schemes 1 and 2 (scheme 2 also as
+//! the paper's rounding); with `--method
 //! multistart|cmaes`, a global method on top of it and its global scheme.
 
 use std::cell::RefCell;
@@ -236,8 +237,22 @@ pub fn print_summary(t: &Tuning) {
         Some(s) => print_scheme("scheme 1", s),
         None => println!("  scheme 1     none: no feasible point"),
     }
-    if let Some(s) = &t.scheme2 {
-        print_scheme("scheme 2", s);
+    if let Some(search) = &t.scheme2_search {
+        match &t.scheme2 {
+            Some(s) => print_scheme("scheme 2", s),
+            None => println!(
+                "  scheme 2     none: no point of the 0.1 grid around scheme 1 keeps the limits"
+            ),
+        }
+        println!(
+            "  {:<12} best 0.1 grid point keeping the limits: {} of {} corners kept them, \
+             {} moves, {} simulations",
+            "", search.feasible_corners, search.corners, search.moves, search.evaluations
+        );
+    }
+    if let Some(s) = &t.scheme2_rounded {
+        print_scheme("rounded", s);
+        println!("  {:<12} scheme 1 rounded to 0.1, as the paper", "");
     }
     println!(
         "  stopped: {} after {} iterations, {} simulations in {:.2} s ({:.0} simulations/s on {} thread{}){}",
