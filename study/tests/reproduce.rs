@@ -61,8 +61,9 @@ fn reproduce_writes_tables_series_figures_and_report() {
     assert!(table.contains("Global scheme,ours,"));
     // Scheme 2 both ways: the grid search's and the paper's rounding, each beside the paper.
     assert!(table.contains("Optimal scheme 2,ours,"));
-    assert!(table.contains("Optimal scheme 2 (rounded, as the paper),ours,"));
-    assert!(table.contains("Optimal scheme 2 (rounded, as the paper),paper,0.744,"));
+    // The label holds a comma, so the CSV quotes it.
+    assert!(table.contains("\"Optimal scheme 2 (rounded, as the paper)\",ours,"));
+    assert!(table.contains("\"Optimal scheme 2 (rounded, as the paper)\",paper,0.744,"));
     let summary = std::fs::read_to_string(out_dir.join("tables/summary.csv")).unwrap();
     assert!(
         summary.contains("\ncircle,scheme2,model_based,"),
@@ -77,7 +78,8 @@ fn reproduce_writes_tables_series_figures_and_report() {
         .filter(|l| l.split(',').nth(1) == Some("scheme2"))
     {
         let cells: Vec<&str> = line.split(',').collect();
-        assert_eq!((cells[16], cells[18]), ("yes", "kept"), "{line}");
+        // settled, keeps_limits
+        assert_eq!((cells[16], cells[18]), ("true", "true"), "{line}");
     }
     assert!(report.contains("the best point of the 0.1 grid that keeps every limit"));
     assert!(report.contains("rounded as the paper"));
