@@ -94,7 +94,8 @@ fn summary_lines(sr: &ScenarioRuns) -> Vec<String> {
             search.evaluations, search.corners
         ),
         (_, Some(search)) => format!(
-            "{} ({} of {} corners kept the limits, {} descent moves, {} simulations)",
+            "{}; reached from the best of the {} (of {}) corners that keep the limits in {} \
+             descent moves ({} simulations)",
             describe(SchemeKind::Scheme2),
             search.feasible_corners,
             search.corners,
