@@ -89,9 +89,9 @@ fn summary_lines(sr: &ScenarioRuns) -> Vec<String> {
     ));
     let scheme2 = match (sr.run(SchemeKind::Scheme2), &sr.tuning.scheme2_search) {
         (None, Some(search)) => format!(
-            "**infeasible**: none of the {} points of the 0.1 grid around scheme 1 that were \
-             tried ({} corners) keeps the limits and settles",
-            search.evaluations, search.corners
+            "**infeasible**: none of the {} floor/ceil corners of scheme 1 on the 0.1 grid \
+             keeps the limits and settles, so there is no scheme 2",
+            search.corners
         ),
         (_, Some(search)) => format!(
             "{}; reached from the best of the {} (of {}) corners that keep the limits in {} \
@@ -214,13 +214,13 @@ pub fn blocks(r: &Reproduction) -> Vec<Block> {
          simulated through our FMU. \"Global scheme\" is not in them either: the best of the \
          gradient method and the global methods from the same default gains (see \
          [global methods](#global-methods)), set against the paper's scheme 1. The paper makes \
-         scheme 2 by rounding scheme 1 to one decimal, which can break a limit (scheme 1 lies on \
-         the torque limit), so \"Optimal scheme 2\" is the best point of the 0.1 grid that keeps every limit (the \
-         torque limits by the exact test, and settling): the 32 floor/ceil combinations of \
-         scheme 1's gains, then a descent by ±0.1 per gain while the settling time improves \
-         (`docs/OPTIMIZER.md`, \"Scheme 2\"). The paper's plain rounding stays beside it as \
-         \"Optimal scheme 2 (rounded, as the paper)\"; both are set against the paper's scheme 2. \
-         CSV versions are under `tables/`."
+         scheme 2 by rounding scheme 1 to one decimal, which can break a limit (scheme 1 lies \
+         on the torque limit), so \"Optimal scheme 2\" is the best point of the 0.1 grid that \
+         keeps every limit (the torque limits by the exact test, and settling): the 32 \
+         floor/ceil combinations of scheme 1's gains, then a descent by ±0.1 per gain while \
+         the settling time improves (`docs/OPTIMIZER.md`, \"Scheme 2\"). The paper's plain \
+         rounding stays beside it as \"Optimal scheme 2 (rounded, as the paper)\"; both are \
+         set against the paper's scheme 2. CSV versions are under `tables/`."
             .to_owned(),
     ));
     for sr in &r.scenarios {

@@ -1,7 +1,7 @@
 //! `wmr-tuner optimize`: Algorithm 1 on one scenario, with progress, an iteration log and a
 //! human or JSON summary of the start gains and optimal schemes 1 and 2 (scheme 2 also as
-//! the paper's rounding); with `--method
-//! multistart|cmaes`, a global method on top of it and its global scheme.
+//! the paper's rounding); with `--method multistart|cmaes`, a global method on top of it and
+//! its global scheme.
 
 use std::cell::RefCell;
 use std::process::ExitCode;
