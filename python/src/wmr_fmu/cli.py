@@ -12,12 +12,21 @@ import csv
 import json
 import math
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 import fmpy.util
 from fmpy.fmi1 import FMICallException
 
+from .executors import (
+    DASK_FORMS,
+    DaskTarget,
+    Executor,
+    dask_executor,
+    local_executor,
+    parse_dask_target,
+)
 from .fmu import LogMessage, WmrFmu, final_metrics, locate_fmu
 from .global_search import GlobalSettings, Progress
 from .optimizer import IterationRecord, Settings
@@ -104,6 +113,24 @@ def _parse_seed(text: str) -> int:
     return n
 
 
+def _parse_workers(text: str) -> int:
+    """`--workers`: a whole number of local processes, at least 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"`{text}` is not a whole number of processes") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"--workers {n}: at least 1 process is needed")
+    return n
+
+
+def _parse_dask(text: str) -> DaskTarget:
+    try:
+        return parse_dask_target(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _parse_method(text: str) -> str:
     try:
         return _METHODS[text]
@@ -185,9 +212,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     opt.add_argument(
         "--workers",
-        type=int,
-        default=1,
-        help="processes for the batch evaluations (results do not depend on it)",
+        type=_parse_workers,
+        metavar="N",
+        help="local processes for the batch evaluations (default 1; results do not depend on it)",
+    )
+    opt.add_argument(
+        "--dask",
+        type=_parse_dask,
+        metavar="ADDRESS|local[:N]",
+        help=f"run the batch evaluations on a Dask cluster: {DASK_FORMS}; the FMU is sent to"
+        " the workers, results do not depend on it",
     )
     opt.add_argument("--quiet", action="store_true", help="no progress output")
     opt.add_argument(
@@ -429,6 +463,19 @@ def _print_global(report: GlobalReport) -> None:
     )
 
 
+@contextmanager
+def _executor(fmu: WmrFmu, args: argparse.Namespace) -> Iterator[Executor]:
+    """The executor `--workers`/`--dask` ask for, closed afterwards."""
+    if args.dask is not None:
+        executor = dask_executor(fmu, args.dask)
+    else:
+        executor = local_executor(fmu, args.workers or 1)
+    try:
+        yield executor
+    finally:
+        executor.close()
+
+
 def _optimize_global(args: argparse.Namespace) -> int:
     scenario = SCENARIOS[args.scenario]
     settings = Settings(max_iterations=args.max_iterations)
@@ -451,17 +498,17 @@ def _optimize_global(args: argparse.Namespace) -> int:
         if printer is not None:
             printer(p)
 
-    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+    with WmrFmu(locate_fmu(args.fmu)) as fmu, _executor(fmu, args) as executor:
         report = tune_global(
             fmu,
             scenario,
             args.method,
             global_settings,
             settings,
-            args.workers,
             on_iteration=on_iteration,
             on_progress=on_progress,
             start=args.gains,
+            executor=executor,
         )
     if args.log:
         _write_search_log(args.log, records)
@@ -485,14 +532,14 @@ def _optimize(args: argparse.Namespace) -> int:
         return _optimize_global(args)
     scenario = SCENARIOS[args.scenario]
     settings = Settings(max_iterations=args.max_iterations)
-    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+    with WmrFmu(locate_fmu(args.fmu)) as fmu, _executor(fmu, args) as executor:
         report = tune(
             fmu,
             scenario,
             settings,
-            args.workers,
             on_iteration=None if args.quiet else _progress,
             start=args.gains,
+            executor=executor,
         )
         if args.plot:
             schemes = {"start": report.start, "scheme 1": report.scheme1}
@@ -539,8 +586,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f"--{flag} applies to the global methods only: add --method multistart"
                     " or --method cmaes"
                 )
+    if args.command == "optimize" and args.dask is not None and args.workers is not None:
+        parser.error(
+            f"--workers {args.workers} sets the local process pool; with --dask the cluster's"
+            " workers run the evaluations (size a local cluster with --dask local:N)"
+        )
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
-    except FileNotFoundError as exc:
+    except (FileNotFoundError, RuntimeError) as exc:
         print(exc, file=sys.stderr)
         return 1

@@ -1,8 +1,9 @@
 """Algorithm 1 on the WmrTracking FMU: each evaluation is one FMU instance, run through fmpy.
 
-`FmuEvaluator` turns a batch of gain vectors into `Outcome`s, serially or in a process pool
-(each worker loads the shared library once and runs one instance per evaluation); results
-come back in request order, so the worker count never changes them. `tune` runs the
+`FmuEvaluator` turns a batch of gain vectors into `Outcome`s on an executor (`executors`:
+this process, a local process pool, or a Dask cluster; each worker loads the shared library
+once and runs one instance per evaluation); results come back in request order, so neither
+the executor nor the worker count ever changes them. `tune` runs the
 optimiser from the paper's gains and re-simulates schemes 1 and 2 for the report;
 `tune_global` adds a global method on top of it and re-simulates its global scheme.
 """
@@ -11,12 +12,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from multiprocessing import get_context
 from typing import Any
 
-from .fmu import Runner, RunResult, WmrFmu
+from .executors import Executor, local_executor
+from .fmu import RunResult, WmrFmu
 from .global_search import Candidate, GlobalResult, GlobalSettings, Progress, RunSummary, explore
 from .optimizer import (
     IterationRecord,
@@ -29,18 +29,6 @@ from .optimizer import (
     round_scheme2,
 )
 from .scenarios import CONTROLLERS, PAPER_GAINS, Scenario, gains_parameters
-
-_worker_runner: Runner | None = None
-
-
-def _init_worker(path: str, unzip_dir: str) -> None:
-    global _worker_runner
-    _worker_runner = Runner(WmrFmu(path, unzip_dir=unzip_dir))
-
-
-def _run_in_worker(parameters: dict[str, Any]) -> RunResult:
-    assert _worker_runner is not None, "worker not initialised"
-    return _worker_runner.run(parameters)
 
 
 def scenario_parameters(scenario: Scenario, controller: str = "model_based") -> dict[str, Any]:
@@ -65,38 +53,28 @@ def outcome_of(run: RunResult) -> Outcome:
 class FmuEvaluator:
     """A `BatchEvaluator`: ζ vectors → outcomes of full FMU runs with `base` parameters.
 
-    With `workers > 1` the runs go to a spawned process pool, so a script using it needs the
-    usual `if __name__ == "__main__":` guard.
+    The runs go to `executor` when one is given (left open by `close`: its owner closes it),
+    else to a local one of `workers` processes; a spawned pool needs the usual
+    `if __name__ == "__main__":` guard in a script.
     """
 
-    def __init__(self, fmu: WmrFmu, base: Mapping[str, Any], workers: int = 1) -> None:
+    def __init__(
+        self,
+        fmu: WmrFmu,
+        base: Mapping[str, Any],
+        workers: int = 1,
+        executor: Executor | None = None,
+    ) -> None:
         self._base = dict(base)
-        self._runner: Runner | None = None
-        self._pool: ProcessPoolExecutor | None = None
-        self.workers = max(1, workers)
+        self._owned = executor is None
+        self._executor = local_executor(fmu, workers) if executor is None else executor
+        self.workers = self._executor.workers
         self.failed_runs = 0
         self.first_failure: str | None = None
-        if self.workers > 1:
-            # spawn, not fork: each worker loads the library itself instead of inheriting a
-            # copy of the parent's loaded library and fmpy callback state.
-            self._pool = ProcessPoolExecutor(
-                max_workers=self.workers,
-                mp_context=get_context("spawn"),
-                initializer=_init_worker,
-                initargs=(str(fmu.path), fmu.unzip_dir),
-            )
-        else:
-            self._runner = Runner(fmu)
 
     def run(self, gains_batch: list[Vector]) -> list[RunResult]:
         """Full runs of each gain vector, in order."""
-        batch = [{**self._base, **gains_parameters(g)} for g in gains_batch]
-        if self._pool is not None:
-            # One chunk per worker: a run takes about a millisecond, so round trips dominate.
-            chunk = -(-len(batch) // self.workers)
-            return list(self._pool.map(_run_in_worker, batch, chunksize=chunk))
-        assert self._runner is not None
-        return [self._runner.run(p) for p in batch]
+        return self._executor.run([{**self._base, **gains_parameters(g)} for g in gains_batch])
 
     def __call__(self, gains_batch: list[Vector]) -> list[Outcome]:
         runs = self.run(gains_batch)
@@ -109,11 +87,10 @@ class FmuEvaluator:
         return [outcome_of(r) for r in runs]
 
     def close(self) -> None:
-        """Stop the pool or unload the library."""
-        if self._pool is not None:
-            self._pool.shutdown()
-        if self._runner is not None:
-            self._runner.close()
+        """Close the executor if this evaluator made it."""
+        if self._owned:
+            self._executor.close()
+            self._owned = False
 
     def __enter__(self) -> FmuEvaluator:
         return self
@@ -166,13 +143,15 @@ def tune(
     workers: int = 1,
     on_iteration: Callable[[IterationRecord], None] | None = None,
     start: Vector = PAPER_GAINS,
+    executor: Executor | None = None,
 ) -> TuningReport:
     """Run Algorithm 1 on `scenario` from `start`, then re-simulate the schemes.
 
-    The start is reported as the optimiser saw it, ζ0 = exp(ln ζ_start) (which can differ
-    from the given value in the last bit), like the Rust tuner does.
+    The batches run on `executor` (left open) if given, else on a local one of `workers`
+    processes. The start is reported as the optimiser saw it, ζ0 = exp(ln ζ_start) (which can
+    differ from the given value in the last bit), like the Rust tuner does.
     """
-    with FmuEvaluator(fmu, scenario_parameters(scenario), workers) as evaluator:
+    with FmuEvaluator(fmu, scenario_parameters(scenario), workers, executor) as evaluator:
         optimizer = Optimizer(
             evaluator, (scenario.tau_max, scenario.tau_max), settings, on_iteration
         )
@@ -274,11 +253,45 @@ def tune_global(
     on_iteration: Callable[[IterationRecord], None] | None = None,
     on_progress: Callable[[Progress], None] | None = None,
     start: Vector = PAPER_GAINS,
+    executor: Executor | None = None,
 ) -> GlobalReport:
-    """`tune` from `start`, then the global search `method` on top of its result."""
-    gradient = tune(fmu, scenario, settings, workers, on_iteration, start)
+    """`tune` from `start`, then the global search `method` on top of its result, both on
+    `executor` (left open) if given, else on one local executor of `workers` processes."""
+    # One executor for both stages: a pool or cluster is started once.
+    used = local_executor(fmu, workers) if executor is None else executor
+    try:
+        return _tune_global(
+            fmu,
+            scenario,
+            method,
+            global_settings,
+            settings,
+            on_iteration,
+            on_progress,
+            start,
+            used,
+        )
+    finally:
+        if executor is None:
+            used.close()
+
+
+def _tune_global(
+    fmu: WmrFmu,
+    scenario: Scenario,
+    method: str,
+    global_settings: GlobalSettings,
+    settings: Settings,
+    on_iteration: Callable[[IterationRecord], None] | None,
+    on_progress: Callable[[Progress], None] | None,
+    start: Vector,
+    executor: Executor,
+) -> GlobalReport:
+    gradient = tune(
+        fmu, scenario, settings, on_iteration=on_iteration, start=start, executor=executor
+    )
     limits = (scenario.tau_max, scenario.tau_max)
-    with FmuEvaluator(fmu, scenario_parameters(scenario), workers) as evaluator:
+    with FmuEvaluator(fmu, scenario_parameters(scenario), executor=executor) as evaluator:
         started = time.perf_counter()
         result = explore(
             method,

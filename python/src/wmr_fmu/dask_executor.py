@@ -1,0 +1,149 @@
+"""Batches of FMU runs on a Dask cluster (the optional `dask` extra).
+
+No shared filesystem is assumed. The FMU's bytes travel in a worker plugin, which the
+scheduler keeps and hands to every worker that joins later (a restarted one included); each
+worker process extracts the FMU once into its scratch folder and caches it by SHA-256, and
+each worker thread keeps one loaded `Runner` on it. Tasks are pure (their result depends on
+their arguments only), so Dask may run one again when its worker dies: that costs a
+resubmission, not the result.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import threading
+from pathlib import Path
+from typing import Any
+
+import fmpy
+from distributed import Client, LocalCluster, WorkerPlugin, get_worker
+
+from .executors import Batch, DaskTarget, _chunks
+from .fmu import Runner, RunResult, WmrFmu
+
+# Worker side: one extracted FMU per worker process (by digest), one Runner per thread.
+_worker_fmus: dict[str, WmrFmu] = {}
+_worker_lock = threading.Lock()
+_worker_local = threading.local()
+
+
+def _plugin_name(digest: str) -> str:
+    return f"wmr-fmu-{digest[:16]}"
+
+
+def _load_on_worker(digest: str, data: bytes, folder: str) -> WmrFmu:
+    """The FMU with this digest, extracted under `folder` the first time (then cached)."""
+    with _worker_lock:
+        fmu = _worker_fmus.get(digest)
+        if fmu is None:
+            if hashlib.sha256(data).hexdigest() != digest:
+                raise ValueError(f"the FMU bytes received do not hash to {digest}")
+            root = Path(folder) / _plugin_name(digest)
+            root.mkdir(parents=True, exist_ok=True)
+            archive = root / "WmrTracking.fmu"
+            archive.write_bytes(data)
+            unzip = str(fmpy.extract(str(archive), unzipdir=str(root / "unzipped")))
+            fmu = WmrFmu(archive, unzip_dir=unzip)
+            _worker_fmus[digest] = fmu
+        return fmu
+
+
+class FmuPlugin(WorkerPlugin):
+    """Carries an FMU's bytes to every worker and loads them there once."""
+
+    def __init__(self, data: bytes) -> None:
+        self.data = data
+        self.digest = hashlib.sha256(data).hexdigest()
+        self.name = _plugin_name(self.digest)
+
+    def setup(self, worker: Any) -> None:
+        _load_on_worker(self.digest, self.data, worker.local_directory)
+
+
+def run_on_worker(digest: str, batch: list[dict[str, Any]]) -> list[RunResult]:
+    """A task: the runs of `batch`, in order, on this worker's copy of the FMU `digest`."""
+    fmu = _worker_fmus.get(digest)
+    if fmu is None:
+        # Not loaded in this process yet (the plugin's setup runs first, normally).
+        worker = get_worker()
+        fmu = _load_on_worker(
+            digest, worker.plugins[_plugin_name(digest)].data, worker.local_directory
+        )
+    runners = getattr(_worker_local, "runners", None)
+    if runners is None:
+        runners = _worker_local.runners = {}
+    runner = runners.get(digest)
+    if runner is None:
+        runner = runners[digest] = Runner(fmu)
+    return [runner.run(p) for p in batch]
+
+
+class DaskExecutor:
+    """Runs each batch as one task per worker thread of a Dask cluster.
+
+    `target` is a `DaskTarget` (a running scheduler's address, or a LocalCluster to start on
+    this machine) or a `distributed.Client` the caller owns (then `close` leaves it open). A
+    task that raises is retried up to `retries` times; one whose worker dies is rescheduled
+    by the scheduler.
+    """
+
+    def __init__(self, fmu: WmrFmu, target: DaskTarget | Client, retries: int = 3) -> None:
+        self._cluster: LocalCluster | None = None
+        self._owns_client = isinstance(target, DaskTarget)
+        if isinstance(target, DaskTarget):
+            if target.local_workers is not None:
+                self._cluster = LocalCluster(
+                    n_workers=target.local_workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    scheduler_port=0,
+                    dashboard_address=None,
+                )
+                self.client = Client(self._cluster)
+            else:
+                try:
+                    self.client = Client(target.address)
+                except OSError as exc:
+                    raise RuntimeError(
+                        f"could not reach the Dask scheduler at {target.address}: {exc}"
+                    ) from exc
+        else:
+            self.client = target
+        self.retries = retries
+        plugin = FmuPlugin(Path(fmu.path).read_bytes())
+        self.digest = plugin.digest
+        try:
+            self.client.register_plugin(plugin, name=plugin.name)
+        except BaseException:
+            self.close()
+            raise
+        self.workers = max(1, self._threads())
+
+    def _threads(self) -> int:
+        return sum(self.client.nthreads().values())
+
+    def run(self, batch: Batch) -> list[RunResult]:
+        if not batch:
+            return []
+        # The chunking follows the cluster's size now (it can change during a run); it only
+        # sets the number of round trips, never a result.
+        chunks = _chunks(batch, self._threads())
+        futures = [
+            self.client.submit(run_on_worker, self.digest, chunk, pure=True, retries=self.retries)
+            for chunk in chunks
+        ]
+        try:
+            # In submission order, whichever task finished first.
+            results = self.client.gather(futures)
+        finally:
+            for future in futures:
+                future.release()
+        return [r for chunk in results for r in chunk]
+
+    def close(self) -> None:
+        if self._owns_client:
+            self.client.close()
+            if self._cluster is not None:
+                self._cluster.close()
+            self._owns_client = False

@@ -1,0 +1,228 @@
+"""Tunings on a Dask cluster: the same gains as a local run, bit for bit, with 1 and 2 worker
+processes and when a worker is killed mid-run; and the `--dask` flag's rules.
+
+One 2-process-capable LocalCluster on the loopback serves the whole module (starting worker
+processes is the slow part); each test scales it to the size it needs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import cloudpickle
+import pytest
+from distributed import Client, LocalCluster, WorkerPlugin
+
+from wmr_fmu.cli import build_parser
+from wmr_fmu.dask_executor import DaskExecutor
+from wmr_fmu.executors import DaskTarget, parse_dask_target
+from wmr_fmu.fmu import WmrFmu
+from wmr_fmu.global_search import GlobalSettings
+from wmr_fmu.optimizer import Settings
+from wmr_fmu.scenarios import SCENARIOS
+from wmr_fmu.tuner import tune, tune_global
+
+CIRCLE = SCENARIOS["circle"]
+GRADIENT = Settings(max_iterations=3)
+GLOBAL = GlobalSettings(budget=60, seed=2)
+
+# The killer plugin below is defined here, a module the workers cannot import: ship it by value.
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+
+@pytest.fixture(scope="module")
+def cluster() -> Iterator[tuple[LocalCluster, Client]]:
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            scheduler_port=0,
+            dashboard_address=None,
+        ) as local,
+        Client(local) as client,
+    ):
+        yield local, client
+
+
+def _client_with(cluster: tuple[LocalCluster, Client], workers: int) -> Client:
+    local, client = cluster
+    local.scale(workers)
+    client.wait_for_workers(workers, timeout=60)
+    # Scaling down retires workers asynchronously: wait until exactly `workers` remain.
+    for _ in range(600):
+        if len(client.scheduler_info(n_workers=-1)["workers"]) == workers:
+            break
+        time.sleep(0.1)
+    return client
+
+
+@pytest.fixture(scope="module")
+def local_gradient(fmu: WmrFmu):
+    return tune(fmu, CIRCLE, GRADIENT)
+
+
+def _same_tuning(a, b) -> None:
+    assert a.result == b.result, "same iterates, evaluations and stop reason"
+    for scheme in ("start", "scheme1", "scheme2"):
+        assert getattr(a, scheme) == getattr(b, scheme), f"{scheme}: same gains and metrics"
+    assert a.failed_runs == b.failed_runs
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_gradient_tuning_on_dask_equals_the_local_run(
+    fmu: WmrFmu, cluster, local_gradient, workers: int
+) -> None:
+    client = _client_with(cluster, workers)
+    executor = DaskExecutor(fmu, client)
+    assert executor.workers == workers
+    on_dask = tune(fmu, CIRCLE, GRADIENT, executor=executor)
+    executor.close()
+    assert client.status != "closed", "a caller's client stays open"
+    _same_tuning(on_dask, local_gradient)
+    assert on_dask.scheme1 is not None and on_dask.scheme1.keeps_limits
+    # Bit for bit, not approximately: the metrics' floats are the same objects' values.
+    assert on_dask.scheme1.run.metrics == local_gradient.scheme1.run.metrics
+    # Each worker process extracted the FMU once, under its own scratch folder.
+    folders = client.run(
+        lambda dask_worker: sorted(Path(dask_worker.local_directory).glob("wmr-fmu-*"))
+    )
+    assert len(folders) == workers
+    assert all(len(f) == 1 for f in folders.values())
+
+
+@pytest.mark.parametrize("method", ["multistart", "cmaes"])
+def test_global_tuning_on_dask_equals_the_local_run(fmu: WmrFmu, cluster, method: str) -> None:
+    client = _client_with(cluster, 2)
+    local = tune_global(fmu, CIRCLE, method, GLOBAL, GRADIENT)
+    executor = DaskExecutor(fmu, client)
+    on_dask = tune_global(fmu, CIRCLE, method, GLOBAL, GRADIENT, executor=executor)
+    executor.close()
+    assert on_dask.result == local.result
+    assert on_dask.scheme == local.scheme and on_dask.scheme is not None
+    _same_tuning(on_dask.gradient, local.gradient)
+
+
+class _KillOnTask(WorkerPlugin):
+    """Kills its worker's process (SIGKILL, no cleanup) when its `n`-th task starts."""
+
+    def __init__(self, n: int, marker: str) -> None:
+        self.n, self.marker, self.started = n, marker, 0
+
+    def transition(self, key, start, finish, **kwargs) -> None:
+        if finish == "executing":
+            self.started += 1
+            if self.started == self.n:
+                Path(self.marker).write_text(f"{os.getpid()} {key}")
+                os.kill(os.getpid(), signal.SIGKILL)
+
+
+async def _install_killer(n: int, marker: str, dask_worker) -> None:
+    await dask_worker.plugin_add(plugin=_KillOnTask(n, marker), name="test-killer")
+
+
+def test_a_worker_killed_mid_tuning_costs_a_resubmission_not_the_result(
+    fmu: WmrFmu, cluster, local_gradient, tmp_path: Path
+) -> None:
+    client = _client_with(cluster, 2)
+    executor = DaskExecutor(fmu, client)
+    before = client.run(os.getpid)
+    victim = sorted(before)[0]
+    marker = tmp_path / "killed"
+    # Only on the victim: its replacement, started by the nanny, has no killer. Task 5 is
+    # inside the second iteration's batches.
+    client.run(_install_killer, n=5, marker=str(marker), workers=[victim])
+    on_dask = tune(fmu, CIRCLE, GRADIENT, executor=executor)
+    assert marker.is_file(), "the worker was killed during the tuning"
+    killed_pid = int(marker.read_text().split()[0])
+    assert killed_pid == before[victim]
+    _same_tuning(on_dask, local_gradient)
+    # The nanny brought up a new process in its place; the next tuning uses it too.
+    client.wait_for_workers(2, timeout=60)
+    after = client.run(os.getpid)
+    assert killed_pid not in after.values()
+    _same_tuning(tune(fmu, CIRCLE, GRADIENT, executor=executor), local_gradient)
+    executor.close()
+
+
+def _cli(command_line: str, **env: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "wmr_fmu", *shlex.split(command_line)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+        env={**os.environ, **env},
+    )
+
+
+def test_optimize_command_on_a_running_scheduler(fmu_file: Path, cluster) -> None:
+    client = _client_with(cluster, 2)
+    command = f"optimize --scenario circle --max-iterations 5 --quiet --json --fmu {fmu_file}"
+    local = _cli(command)
+    on_dask = _cli(f"{command} --dask {client.scheduler.address}")
+    assert local.returncode == 0, local.stderr
+    assert on_dask.returncode == 0, on_dask.stderr
+    a, b = json.loads(local.stdout), json.loads(on_dask.stdout)
+    assert (a.pop("workers"), b.pop("workers")) == (1, 2)
+    del a["elapsed"], b["elapsed"]
+    assert a == b
+
+
+def test_an_unreachable_scheduler_is_a_clear_error(fmu_file: Path) -> None:
+    # Port 9 on the loopback: nothing listens there, so the connection is refused at once.
+    done = _cli(
+        f"optimize --max-iterations 1 --quiet --fmu {fmu_file} --dask tcp://127.0.0.1:9",
+        DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT="2s",
+    )
+    assert done.returncode == 1
+    assert "could not reach the Dask scheduler at tcp://127.0.0.1:9" in done.stderr
+
+
+@pytest.mark.parametrize(
+    ("value", "why"),
+    [
+        ("local:0", "at least 1 worker process"),
+        ("local:two", "'two' is not a whole number"),
+        ("local:", "'' is not a whole number"),
+        ("tcp://", "not an address of the form HOST:PORT"),
+        ("scheduler", "not an address of the form HOST:PORT"),
+        ("tcp://host:port", "the port 'port' is not a number in 1..65535"),
+        ("tcp://host:70000", "the port '70000' is not a number in 1..65535"),
+        ("http://host:8786", "unknown scheme 'http'"),
+        ("", "not an address"),
+    ],
+)
+def test_bad_dask_values_are_usage_errors(value: str, why: str, capsys) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        build_parser().parse_args(["optimize", "--dask", value])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert f"invalid --dask value {value!r}" in err
+    assert why in err
+    assert "SCHEME://HOST:PORT" in err and "local:N" in err
+
+
+def test_good_dask_values() -> None:
+    assert parse_dask_target("local:3") == DaskTarget(local_workers=3)
+    assert parse_dask_target("local") == DaskTarget(local_workers=os.cpu_count())
+    for address in ("tcp://10.0.0.5:8786", "scheduler.example:8786", "tls://[::1]:8786"):
+        assert parse_dask_target(address) == DaskTarget(address=address)
+
+
+def test_workers_and_dask_together_are_a_usage_error(capsys) -> None:
+    from wmr_fmu.cli import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["optimize", "--workers", "2", "--dask", "local:2"])
+    assert exit_info.value.code == 2
+    assert "--workers 2 sets the local process pool" in capsys.readouterr().err
