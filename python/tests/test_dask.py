@@ -54,15 +54,22 @@ def cluster() -> Iterator[tuple[LocalCluster, Client]]:
         yield local, client
 
 
+def _wait_for(client: Client, workers: int) -> None:
+    """Until exactly `workers` workers are running. Polls the scheduler through the client:
+    `Client.wait_for_workers` would go through the cluster object, whose worker table it
+    overwrites with a snapshot that can race the scheduler's add/remove stream."""
+    for _ in range(600):
+        info = client.scheduler_info(n_workers=-1)["workers"].values()
+        if sum(w["status"] == "running" for w in info) == workers == len(info):
+            return
+        time.sleep(0.1)
+    raise TimeoutError(f"the cluster did not reach {workers} workers in 60 s")
+
+
 def _client_with(cluster: tuple[LocalCluster, Client], workers: int) -> Client:
     local, client = cluster
     local.scale(workers)
-    client.wait_for_workers(workers, timeout=60)
-    # Scaling down retires workers asynchronously: wait until exactly `workers` remain.
-    for _ in range(600):
-        if len(client.scheduler_info(n_workers=-1)["workers"]) == workers:
-            break
-        time.sleep(0.1)
+    _wait_for(client, workers)
     return client
 
 
@@ -147,7 +154,7 @@ def test_a_worker_killed_mid_tuning_costs_a_resubmission_not_the_result(
     assert killed_pid == before[victim]
     _same_tuning(on_dask, local_gradient)
     # The nanny brought up a new process in its place; the next tuning uses it too.
-    client.wait_for_workers(2, timeout=60)
+    _wait_for(client, 2)
     after = client.run(os.getpid)
     assert killed_pid not in after.values()
     _same_tuning(tune(fmu, CIRCLE, GRADIENT, executor=executor), local_gradient)
