@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -118,10 +119,17 @@ class DaskExecutor:
         except BaseException:
             self.close()
             raise
-        self.workers = max(1, self._threads())
+        self._size_asked = 0.0
+        self.workers = self._threads()
 
     def _threads(self) -> int:
-        return sum(self.client.nthreads().values())
+        """Worker threads in the cluster, asked of the scheduler at most once a second (a
+        round trip per batch would cost as much as a run)."""
+        now = time.monotonic()
+        if now - self._size_asked >= 1.0:
+            self._size = max(1, sum(self.client.nthreads().values()))
+            self._size_asked = now
+        return self._size
 
     def run(self, batch: Batch) -> list[RunResult]:
         if not batch:
