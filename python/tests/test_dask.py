@@ -201,6 +201,8 @@ def test_an_unreachable_scheduler_is_a_clear_error(fmu_file: Path) -> None:
         ("local:0", "at least 1 worker process"),
         ("local:two", "'two' is not a whole number"),
         ("local:", "'' is not a whole number"),
+        ("local:²", "'²' is not a whole number"),
+        ("local:-1", "'-1' is not a whole number"),
         ("tcp://", "not an address of the form HOST:PORT"),
         ("scheduler", "not an address of the form HOST:PORT"),
         ("tcp://host:port", "the port 'port' is not a number in 1..65535"),

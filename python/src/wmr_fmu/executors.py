@@ -112,6 +112,8 @@ DASK_FORMS = (
     "a scheduler address SCHEME://HOST:PORT (scheme tcp, tls, ws, wss or ucx) or HOST:PORT, "
     "or local (a LocalCluster of one worker process per core) or local:N (N >= 1 processes)"
 )
+# ASCII digits only: str.isdigit also accepts "²", which int() refuses.
+_DIGITS = re.compile(r"[0-9]+")
 _SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
 _ADDRESS = re.compile(
     r"^(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>[^/:\[\]]+|\[[^\]]+\]):(?P<port>[^/:]*)$"
@@ -139,7 +141,7 @@ def parse_dask_target(text: str) -> DaskTarget:
         return DaskTarget(local_workers=os.cpu_count() or 1)
     if value.startswith("local:"):
         count = value.removeprefix("local:")
-        if not count.isdigit():
+        if not _DIGITS.fullmatch(count):
             raise bad(f"{count!r} is not a whole number of worker processes")
         if int(count) < 1:
             raise bad("a local cluster needs at least 1 worker process")
@@ -151,7 +153,7 @@ def parse_dask_target(text: str) -> DaskTarget:
     if scheme is not None and scheme.lower() not in _SCHEMES:
         raise bad(f"unknown scheme {scheme!r}")
     port = match["port"]
-    if not port.isdigit() or not 1 <= int(port) <= 65535:
+    if not _DIGITS.fullmatch(port) or not 1 <= int(port) <= 65535:
         raise bad(f"the port {port!r} is not a number in 1..65535")
     return DaskTarget(address=value)
 
