@@ -23,12 +23,12 @@ from distributed import Client, LocalCluster, WorkerPlugin
 
 from wmr_fmu.cli import build_parser
 from wmr_fmu.dask_executor import DaskExecutor
-from wmr_fmu.executors import DaskTarget, parse_dask_target
+from wmr_fmu.executors import DaskTarget, InProcess, parse_dask_target
 from wmr_fmu.fmu import WmrFmu
 from wmr_fmu.global_search import GlobalSettings
 from wmr_fmu.optimizer import Settings
-from wmr_fmu.scenarios import SCENARIOS
-from wmr_fmu.tuner import tune, tune_global
+from wmr_fmu.scenarios import SCENARIOS, gains_parameters
+from wmr_fmu.tuner import scenario_parameters, tune, tune_global
 
 CIRCLE = SCENARIOS["circle"]
 GRADIENT = Settings(max_iterations=3)
@@ -83,6 +83,29 @@ def _same_tuning(a, b) -> None:
     for scheme in ("start", "scheme1", "scheme2"):
         assert getattr(a, scheme) == getattr(b, scheme), f"{scheme}: same gains and metrics"
     assert a.failed_runs == b.failed_runs
+
+
+def test_a_batch_with_failed_runs_comes_back_whole_and_in_order(fmu: WmrFmu, cluster) -> None:
+    client = _client_with(cluster, 2)
+    circle = scenario_parameters(CIRCLE)
+    diverging = {**scenario_parameters(CIRCLE, "backstepping"), "backstepping.c1": 500.0}
+    rejected = {**circle, "limits.v_cm2": 1.6}
+    batch = [
+        circle,
+        diverging,
+        rejected,
+        {**circle, **gains_parameters((3.0, 8.0, 10.0, 1.0, 1.0))},
+        circle,
+    ]
+    here = InProcess(fmu)
+    expected = here.run(batch)
+    here.close()
+    executor = DaskExecutor(fmu, client)
+    got = executor.run(batch)
+    executor.close()
+    assert [r.failed for r in got] == [False, True, True, False, False]
+    assert any("limits.v_cm2 = 1.6" in str(m) for m in got[2].log), "the FMU's message travels"
+    assert got == expected
 
 
 @pytest.mark.parametrize("workers", [1, 2])
