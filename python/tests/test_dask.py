@@ -143,17 +143,24 @@ def test_global_tuning_on_dask_equals_the_local_run(fmu: WmrFmu, cluster, method
 
 
 class _KillOnTask(WorkerPlugin):
-    """Kills its worker's process (SIGKILL, no cleanup) when its `n`-th task starts."""
+    """Kills its worker's process (SIGKILL, no cleanup) when its `n`-th task starts, unless
+    another worker already did (the marker file, created exclusively, says who)."""
 
     def __init__(self, n: int, marker: str) -> None:
         self.n, self.marker, self.started = n, marker, 0
 
     def transition(self, key, start, finish, **kwargs) -> None:
-        if finish == "executing":
-            self.started += 1
-            if self.started == self.n:
-                Path(self.marker).write_text(f"{os.getpid()} {key}")
-                os.kill(os.getpid(), signal.SIGKILL)
+        if finish != "executing":
+            return
+        self.started += 1
+        if self.started == self.n:
+            try:
+                fd = os.open(self.marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                return
+            os.write(fd, f"{os.getpid()} {key}".encode())
+            os.close(fd)
+            os.kill(os.getpid(), signal.SIGKILL)
 
 
 async def _install_killer(n: int, marker: str, dask_worker) -> None:
@@ -166,20 +173,21 @@ def test_a_worker_killed_mid_tuning_costs_a_resubmission_not_the_result(
     client = _client_with(cluster, 2)
     executor = DaskExecutor(fmu, client)
     before = client.run(os.getpid)
-    victim = sorted(before)[0]
     marker = tmp_path / "killed"
-    # Only on the victim: its replacement, started by the nanny, has no killer. Task 5 is
-    # inside the second iteration's batches.
-    client.run(_install_killer, n=5, marker=str(marker), workers=[victim])
+    # On both workers, so whichever gets more tasks dies: the tuning makes about 19 (two per
+    # batch), so one worker reaches its 4th inside the second iteration. Replacements that
+    # the nanny starts have no killer.
+    client.run(_install_killer, n=4, marker=str(marker))
     on_dask = tune(fmu, CIRCLE, GRADIENT, executor=executor)
-    assert marker.is_file(), "the worker was killed during the tuning"
+    assert marker.is_file(), "a worker was killed during the tuning"
     killed_pid = int(marker.read_text().split()[0])
-    assert killed_pid == before[victim]
+    assert killed_pid in before.values()
     _same_tuning(on_dask, local_gradient)
     # The nanny brought up a new process in its place; the next tuning uses it too.
     _wait_for(client, 2)
     after = client.run(os.getpid)
     assert killed_pid not in after.values()
+    assert len(set(after.values()) & set(before.values())) == 1, "the other worker lived on"
     _same_tuning(tune(fmu, CIRCLE, GRADIENT, executor=executor), local_gradient)
     executor.close()
 
