@@ -16,6 +16,7 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from types import SimpleNamespace
 
 import cloudpickle
 import pytest
@@ -190,6 +191,22 @@ def test_a_worker_killed_mid_tuning_costs_a_resubmission_not_the_result(
     assert len(set(after.values()) & set(before.values())) == 1, "the other worker lived on"
     _same_tuning(tune(fmu, CIRCLE, GRADIENT, executor=executor), local_gradient)
     executor.close()
+
+
+def test_an_fmu_the_workers_cannot_load_is_a_clear_error(tmp_path: Path) -> None:
+    broken = tmp_path / "broken.fmu"
+    broken.write_bytes(b"not a zip archive")
+    # Threads in this process: enough to run the plugin's setup, and quick to start.
+    with (
+        LocalCluster(n_workers=1, processes=False, dashboard_address=None) as local,
+        Client(local) as client,
+    ):
+        with pytest.raises(RuntimeError, match=r"could not load the FMU .*broken\.fmu.*BadZip"):
+            DaskExecutor(SimpleNamespace(path=broken), client)
+        plugins = client.run_on_scheduler(
+            lambda dask_scheduler: list(dask_scheduler.worker_plugins)
+        )
+        assert not [p for p in plugins if p.startswith("wmr-fmu-")], "the plugin was withdrawn"
 
 
 def _cli(command_line: str, **env: str) -> subprocess.CompletedProcess[str]:

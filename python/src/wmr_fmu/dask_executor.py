@@ -10,6 +10,7 @@ resubmission, not the result.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import threading
 import time
@@ -116,6 +117,17 @@ class DaskExecutor:
         self.digest = plugin.digest
         try:
             self.client.register_plugin(plugin, name=plugin.name)
+        except Exception as exc:
+            # Else workers that join later would try it again.
+            with contextlib.suppress(Exception):
+                self.client.unregister_worker_plugin(plugin.name)
+            self.close()
+            # Typically a worker without this package, where the plugin cannot be unpickled.
+            raise RuntimeError(
+                f"the Dask workers could not load the FMU {fmu.path} ({type(exc).__name__}:"
+                f" {exc}); every worker needs the wmr_fmu package and python/requirements.txt"
+                " installed"
+            ) from exc
         except BaseException:
             self.close()
             raise
