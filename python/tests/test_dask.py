@@ -35,6 +35,15 @@ CIRCLE = SCENARIOS["circle"]
 GRADIENT = Settings(max_iterations=3)
 GLOBAL = GlobalSettings(budget=60, seed=2)
 
+#: No dashboard, everything on the loopback: the scheduler's HTTP server (health, metrics)
+#: too, on a free port rather than 8787.
+LOOPBACK = {
+    "host": "127.0.0.1",
+    "scheduler_port": 0,
+    "dashboard_address": None,
+    "scheduler_kwargs": {"dashboard_address": "127.0.0.1:0"},
+}
+
 # The killer plugin below is defined here, a module the workers cannot import: ship it by value.
 cloudpickle.register_pickle_by_value(sys.modules[__name__])
 
@@ -46,9 +55,7 @@ def cluster() -> Iterator[tuple[LocalCluster, Client]]:
             n_workers=2,
             threads_per_worker=1,
             processes=True,
-            host="127.0.0.1",
-            scheduler_port=0,
-            dashboard_address=None,
+            **LOOPBACK,
         ) as local,
         Client(local) as client,
     ):
@@ -198,7 +205,12 @@ def test_an_fmu_the_workers_cannot_load_is_a_clear_error(tmp_path: Path) -> None
     broken.write_bytes(b"not a zip archive")
     # Threads in this process: enough to run the plugin's setup, and quick to start.
     with (
-        LocalCluster(n_workers=1, processes=False, dashboard_address=None) as local,
+        LocalCluster(
+            n_workers=1,
+            processes=False,
+            protocol="tcp://",
+            **LOOPBACK,
+        ) as local,
         Client(local) as client,
     ):
         with pytest.raises(RuntimeError, match=r"could not load the FMU .*broken\.fmu.*BadZip"):

@@ -101,6 +101,9 @@ class DaskExecutor:
                     host="127.0.0.1",
                     scheduler_port=0,
                     dashboard_address=None,
+                    # No dashboard, and the scheduler's HTTP server (health, metrics) on a
+                    # free loopback port rather than 8787 on the host's address.
+                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                 )
                 self.client = Client(self._cluster)
             else:
