@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import math
 import threading
 import time
 from pathlib import Path
@@ -134,7 +135,7 @@ class DaskExecutor:
         except BaseException:
             self.close()
             raise
-        self._size_asked = 0.0
+        self._size_asked = -math.inf
         self.workers = self._threads()
 
     def _threads(self) -> int:
