@@ -295,3 +295,11 @@ def test_workers_and_dask_together_are_a_usage_error(capsys) -> None:
         main(["optimize", "--workers", "2", "--dask", "local:2"])
     assert exit_info.value.code == 2
     assert "--workers 2 sets the local process pool" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("value", "why"), [("0", "at least 1 process"), ("x", "not a whole")])
+def test_bad_workers_values_are_usage_errors(value: str, why: str, capsys) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        build_parser().parse_args(["optimize", "--workers", value])
+    assert exit_info.value.code == 2
+    assert why in capsys.readouterr().err
