@@ -8,7 +8,9 @@
 #   scripts/fresh-machine-check.sh --yes              # main command, then the test command
 #   scripts/fresh-machine-check.sh --yes --test-only  # the test command alone (what CI does)
 #
-# Times and logs go to $FRESH_CHECK_LOGS (default /tmp/fresh-machine-check).
+# Times and logs go to $FRESH_CHECK_LOGS (default /tmp/fresh-machine-check). With CARGO_HOME
+# pointing at an empty directory, the check starts from an empty crate cache and leaves the
+# machine's own (~/.cargo/registry) in place for other work.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 logs="${FRESH_CHECK_LOGS:-/tmp/fresh-machine-check}"
@@ -46,6 +48,10 @@ if [ ${#installed[@]} -gt 0 ]; then
 fi
 cargo_home="${CARGO_HOME:-$HOME/.cargo}"
 rm -f "$cargo_home/bin/cargo-fuzz"
+while fuzz="$(command -v cargo-fuzz)"; do # e.g. ~/.cargo/bin when CARGO_HOME points elsewhere
+    rm -f "$fuzz"
+    hash -r
+done
 rm -rf "$cargo_home/registry" "$cargo_home/git" "$HOME/.cache/pip"
 
 # The check must see the machine as a newcomer does.
