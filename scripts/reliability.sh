@@ -33,30 +33,29 @@ tests=(reliability_concurrency reliability_states reliability_memory reliability
 # --workspace (with --test) resolves the features as scripts/test.sh did: nothing rebuilds.
 WMR_REQUIRE_FMU=1 cargo test --workspace --locked --release --config .cargo/tests-in-release.toml "${tests[@]/#/--test=}"
 
-step "reliability: valgrind memcheck: the lifecycle tests"
-lifecycle="$(cargo test --workspace --locked --release --config .cargo/tests-in-release.toml --test reliability_lifecycle --no-run \
-    --message-format=json 2>/dev/null |
-    grep -o '"executable":"[^"]*reliability_lifecycle-[^"]*"' | cut -d'"' -f4 | tail -n 1)"
-test -x "$lifecycle"
-valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1 \
-    "$lifecycle" --test-threads=1 >"$LOGS/valgrind.log" 2>&1 || {
-    cat "$LOGS/valgrind.log"
-    exit 1
+# memcheck TEST [TEST ARGS...]: one test binary of the workspace under valgrind memcheck; any
+# error or definite/indirect leak fails the run, and the log is kept in $LOGS.
+memcheck() {
+    local test="$1" binary
+    shift
+    binary="$(cargo test --workspace --locked --release --config .cargo/tests-in-release.toml \
+        --test "$test" --no-run --message-format=json 2>/dev/null |
+        grep -o "\"executable\":\"[^\"]*$test-[^\"]*\"" | cut -d'"' -f4 | tail -n 1)"
+    test -x "$binary"
+    valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1 \
+        "$binary" --test-threads=1 "$@" >"$LOGS/valgrind-$test.log" 2>&1 || {
+        cat "$LOGS/valgrind-$test.log"
+        exit 1
+    }
+    grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind-$test.log"
 }
-grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind.log"
+
+step "reliability: valgrind memcheck: the lifecycle tests"
+memcheck reliability_lifecycle
 
 step "reliability: valgrind memcheck: a logger calling back into its instance, NULL state frees (c_api)"
-c_api="$(cargo test --workspace --locked --release --config .cargo/tests-in-release.toml --test c_api --no-run \
-    --message-format=json 2>/dev/null |
-    grep -o '"executable":"[^"]*c_api-[^"]*"' | cut -d'"' -f4 | tail -n 1)"
-test -x "$c_api"
-valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1 \
-    "$c_api" --test-threads=1 --exact a_logger_calling_back_into_its_instance_is_refused_without_aliasing \
-    freeing_a_null_state_pointer_or_a_null_state_is_ignored >"$LOGS/valgrind-c_api.log" 2>&1 || {
-    cat "$LOGS/valgrind-c_api.log"
-    exit 1
-}
-grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind-c_api.log"
+memcheck c_api --exact a_logger_calling_back_into_its_instance_is_refused_without_aliasing \
+    freeing_a_null_state_pointer_or_a_null_state_is_ignored
 
 step "reliability: fuzz crate: format and lints"
 cargo fmt --manifest-path fuzz/Cargo.toml -- --check
