@@ -191,8 +191,10 @@ def test_a_worker_killed_mid_tuning_costs_a_resubmission_not_the_result(
     killed_pid = int(marker.read_text().split()[0])
     assert killed_pid in before.values()
     _same_tuning(on_dask, local_gradient)
-    # The nanny brought up a new process in its place; the next tuning uses it too.
-    _wait_for(client, 2)
+    # A new process takes its place: the nanny restarts it, or, when the LocalCluster has
+    # closed that nanny meanwhile (it races the restart), scaling back to 2 starts one. The
+    # next tuning uses it too.
+    _client_with(cluster, 2)
     after = client.run(os.getpid)
     assert killed_pid not in after.values()
     assert len(set(after.values()) & set(before.values())) == 1, "the other worker lived on"
