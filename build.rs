@@ -229,17 +229,40 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     close(&mut w, "ModelVariables");
 
     // ModelStructure refers to variables by their 1-based position in ModelVariables.
-    let outputs: Vec<String> = variables
+    let indices = |causality: Causality| -> Vec<(usize, &Variable)> {
+        variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == causality)
+            .map(|(i, v)| (i + 1, v))
+            .collect()
+    };
+    let inputs: Vec<String> = indices(Causality::Input)
         .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, _)| (i + 1).to_string())
+        .map(|(i, _)| i.to_string())
         .collect();
     open(&mut w, "ModelStructure", &[]);
     for section in ["Outputs", "InitialUnknowns"] {
         open(&mut w, section, &[]);
-        for index in &outputs {
-            empty(&mut w, "Unknown", &[("index", index.clone())]);
+        for (index, v) in indices(Causality::Output) {
+            let mut attributes = vec![("index", index.to_string())];
+            // The split FMUs declare their feedthrough: every controller output but the
+            // integrated reference pose is computed from the inputs at the same instant; the
+            // plant's outputs are its state. WmrTracking keeps the default (all inputs).
+            if section == "Outputs" {
+                let dependencies = match fmu {
+                    Fmu::Tracking => None,
+                    Fmu::Controller if ["xd", "yd", "thetad"].contains(&v.name) => {
+                        Some(String::new())
+                    }
+                    Fmu::Controller => Some(inputs.join(" ")),
+                    Fmu::Plant => Some(String::new()),
+                };
+                if let Some(dependencies) = dependencies {
+                    attributes.push(("dependencies", dependencies));
+                }
+            }
+            empty(&mut w, "Unknown", &attributes);
         }
         close(&mut w, section);
     }
@@ -265,14 +288,14 @@ fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     let out = std::path::Path::new(&out);
-    let (xml, guid) = generate(Fmu::Tracking);
-    std::fs::write(out.join("modelDescription.xml"), xml).expect("OUT_DIR is writable");
-    println!("cargo:rustc-env=WMR_GUID={guid}");
-    // The FMUs not built yet: their descriptions only, so tests can hold them to the
-    // declarations too.
-    for fmu in [Fmu::Controller, Fmu::Plant] {
-        let (xml, _) = generate(fmu);
-        let file = format!("{}.modelDescription.xml", fmu.model_identifier());
+    for fmu in Fmu::ALL {
+        let (xml, guid) = generate(fmu);
+        let identifier = fmu.model_identifier();
+        let file = format!("{identifier}.modelDescription.xml");
         std::fs::write(out.join(file), xml).expect("OUT_DIR is writable");
+        println!(
+            "cargo:rustc-env=WMR_GUID_{}={guid}",
+            identifier.to_uppercase()
+        );
     }
 }

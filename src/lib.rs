@@ -9,11 +9,43 @@ pub mod fmi2;
 pub mod model;
 pub mod variables;
 
-/// The generated modelDescription.xml (build.rs writes it from [`variables`]).
-pub const MODEL_DESCRIPTION: &str = include_str!(concat!(env!("OUT_DIR"), "/modelDescription.xml"));
+use variables::Fmu;
 
-/// The FMU's GUID: a UUID v5 of the model description without it, so it is deterministic.
-pub const GUID: &str = env!("WMR_GUID");
+/// The generated modelDescription.xml of WmrTracking (build.rs writes it from [`variables`]).
+pub const MODEL_DESCRIPTION: &str = model_description(Fmu::Tracking);
 
-/// The FMI model identifier, also the shared library's file name.
-pub const MODEL_IDENTIFIER: &str = "WmrTracking";
+/// WmrTracking's GUID: a UUID v5 of the model description without it, so it is deterministic.
+pub const GUID: &str = guid(Fmu::Tracking);
+
+/// The FMI model identifier of WmrTracking, also the shared library's file name.
+pub const MODEL_IDENTIFIER: &str = Fmu::Tracking.model_identifier();
+
+/// The generated modelDescription.xml of `fmu`.
+pub const fn model_description(fmu: Fmu) -> &'static str {
+    match fmu {
+        Fmu::Tracking => include_str!(concat!(
+            env!("OUT_DIR"),
+            "/WmrTracking.modelDescription.xml"
+        )),
+        Fmu::Controller => include_str!(concat!(
+            env!("OUT_DIR"),
+            "/WmrController.modelDescription.xml"
+        )),
+        Fmu::Plant => include_str!(concat!(env!("OUT_DIR"), "/WmrPlant.modelDescription.xml")),
+    }
+}
+
+/// The GUID of `fmu` (each FMU's own: one library serves all three and tells them apart
+/// by it at fmi2Instantiate).
+pub const fn guid(fmu: Fmu) -> &'static str {
+    match fmu {
+        Fmu::Tracking => env!("WMR_GUID_WMRTRACKING"),
+        Fmu::Controller => env!("WMR_GUID_WMRCONTROLLER"),
+        Fmu::Plant => env!("WMR_GUID_WMRPLANT"),
+    }
+}
+
+/// The FMU whose GUID is `guid`, if any.
+pub fn fmu_of_guid(guid: &str) -> Option<Fmu> {
+    Fmu::ALL.into_iter().find(|fmu| self::guid(*fmu) == guid)
+}

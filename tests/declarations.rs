@@ -43,28 +43,41 @@ fn value_references_and_names_are_unique_and_every_var_is_declared() {
 fn every_variable_has_exactly_the_place_its_causality_needs() {
     let sim = Simulation::new(Params::default(), 0.0, ReferenceVelocity::default(), 0).unwrap();
     let (sample, summary) = (*sim.sample(), sim.summary());
+    let state = sample.state();
     let mut params = Params::default();
-    let mut inputs = ReferenceVelocity::default();
-    for v in VARIABLES {
-        let parameter = params.slot(v.var).map(|s| s.get());
-        let input = access::input(&mut inputs, v.var).map(|s| s.get());
-        let output = access::output(&sample, &summary, v.var);
-        let (place, others) = match v.causality {
-            Causality::Parameter => (parameter, [input, output]),
-            Causality::Input => (input, [parameter, output]),
-            Causality::Output => (output, [parameter, input]),
-        };
-        let value = place.unwrap_or_else(|| panic!("{} has no place", v.name));
-        assert!(same_type(&v.kind, value), "{}: {value:?}", v.name);
-        assert_eq!(others, [None, None], "{} has one place", v.name);
-        assert_eq!(params.slot_mut(v.var).is_some(), parameter.is_some());
+    let mut inputs = access::start_inputs(Fmu::Tracking);
+    for fmu in Fmu::ALL {
+        for v in table(fmu) {
+            let parameter = params.slot(v.var).map(|s| s.get());
+            let input = access::input(&mut inputs, v.var).map(|s| s.get());
+            let output = match fmu {
+                Fmu::Plant => access::state_output(&state, v.var),
+                _ => access::output(&sample, &summary, v.var),
+            };
+            // A signal one FMU outputs may be another's input, so it has both places.
+            let input_elsewhere = v.roles.contains(&Some(Causality::Input));
+            let (place, others) = match v.causality {
+                Causality::Parameter => (parameter, [input, output]),
+                Causality::Input => (input, [parameter, None]),
+                Causality::Output if input_elsewhere => (output, [parameter, None]),
+                Causality::Output => (output, [parameter, input]),
+            };
+            let name = v.name;
+            let value = place.unwrap_or_else(|| panic!("{name} has no place in {fmu:?}"));
+            assert!(same_type(&v.kind, value), "{name}: {value:?}");
+            assert_eq!(others, [None, None], "{name} has one place in {fmu:?}");
+            assert_eq!(params.slot_mut(v.var).is_some(), parameter.is_some());
+            if v.causality == Causality::Input {
+                assert!(output.is_none() || input_elsewhere, "{name}");
+            }
+        }
     }
 }
 
 #[test]
 fn the_defaults_are_the_declared_starts() {
     let params = Params::default();
-    let mut inputs = access::start_inputs();
+    let mut inputs = access::start_inputs(Fmu::Tracking);
     for v in VARIABLES {
         let now = match v.causality {
             Causality::Parameter => params.slot(v.var).map(|s| s.get()),

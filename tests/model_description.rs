@@ -6,17 +6,21 @@ use quick_xml::Reader;
 use wmr_tracking::fmi2::variables::{Causality, Kind, VARIABLES};
 
 #[test]
-fn committed_copy_is_fresh() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/modelDescription/modelDescription.xml"
-    );
-    let committed =
-        std::fs::read_to_string(path).expect("modelDescription/modelDescription.xml exists");
-    assert!(
-        committed == wmr_tracking::MODEL_DESCRIPTION,
-        "modelDescription/modelDescription.xml is stale: run `cargo xtask codegen` and commit it"
-    );
+fn committed_copies_are_fresh() {
+    use wmr_tracking::variables::Fmu;
+    for fmu in Fmu::ALL {
+        let file = match fmu {
+            Fmu::Tracking => "modelDescription.xml".to_owned(),
+            other => format!("{}.modelDescription.xml", other.model_identifier()),
+        };
+        let path = format!("{}/modelDescription/{file}", env!("CARGO_MANIFEST_DIR"));
+        let committed = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("modelDescription/{file} must exist: {e}"));
+        assert!(
+            committed == wmr_tracking::model_description(fmu),
+            "modelDescription/{file} is stale: run `cargo xtask codegen` and commit it"
+        );
+    }
 }
 
 fn attribute(e: &quick_xml::events::BytesStart, name: &str) -> Option<String> {

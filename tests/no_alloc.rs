@@ -11,6 +11,7 @@ use wmr_tracking::fmi2::logging::NoLog;
 use wmr_tracking::fmi2::state_machine::Function;
 use wmr_tracking::model::reference::ReferenceVelocity;
 use wmr_tracking::model::{ControllerKind, Params, Scenario, Simulation};
+use wmr_tracking::variables::Fmu;
 
 /// The system allocator, counting allocations and bytes on threads inside a window.
 struct Counting;
@@ -133,7 +134,7 @@ fn the_relative_band_allocates_nothing_once_its_capacity_is_reserved() {
 #[test]
 fn an_fmi_do_step_allocates_nothing() {
     // One fmi2DoStep per internal step, as a co-simulation master sampling every step does.
-    let mut instance = Instance::new("no-alloc", Box::new(NoLog), false);
+    let mut instance = Instance::new(Fmu::Tracking, "no-alloc", Box::new(NoLog), false);
     let stop = (STEPS + 1) as f64 * 0.01;
     instance
         .call(Function::SetupExperiment, |i| {

@@ -1,17 +1,46 @@
 //! Where each declared variable lives, generated from the `place` column of
 //! `crate::variables`: a parameter field (`Params::slot`), an input field, or a value of the
 //! current sample and metrics (Reference-FMUs' per-getter `switch`, without the list).
+//!
+//! A signal one FMU outputs is an input of another (the controller measures `x`, the plant
+//! takes `tau1`), so a `sample.…` place also names an input field in [`Inputs`].
 #![forbid(unsafe_code)]
 
+use serde::{Deserialize, Serialize};
+
 use crate::model::metrics::Summary;
+use crate::model::plant::{RobotState, Torques};
 use crate::model::reference::ReferenceVelocity;
 use crate::model::simulation::Sample;
-use crate::variables::{declarations, Slot, Value, Var};
+use crate::variables::{declarations, table, Fmu, Slot, Value, Var};
 
-/// `Some(&mut field)` for an `inputs.…` place, `None` for any other.
+/// Every input of every FMU; each FMU uses its own.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Inputs {
+    /// `input.*`: the reference velocities (WmrTracking, WmrController).
+    pub reference: ReferenceVelocity,
+    /// `x`, `y`, `theta`, `v`, `w`: the measured robot state (WmrController).
+    pub measurement: RobotState,
+    /// `tau1`, `tau2`: the applied torques (WmrPlant).
+    pub torques: Torques,
+}
+
+/// `Some(&mut field)` for a place that is an input of some FMU, `None` for any other.
 macro_rules! input {
-    ($inputs:ident, inputs $(. $field:ident)+) => {
-        Some(&mut $inputs $(. $field)+ as &mut dyn Slot)
+    ($inputs:ident, inputs . $field:ident) => {
+        Some(&mut $inputs.reference.$field as &mut dyn Slot)
+    };
+    ($inputs:ident, sample . pose . $field:ident) => {
+        Some(&mut $inputs.measurement.pose.$field as &mut dyn Slot)
+    };
+    ($inputs:ident, sample . v) => {
+        Some(&mut $inputs.measurement.v as &mut dyn Slot)
+    };
+    ($inputs:ident, sample . w) => {
+        Some(&mut $inputs.measurement.w as &mut dyn Slot)
+    };
+    ($inputs:ident, sample . torques . $field:ident) => {
+        Some(&mut $inputs.torques.$field as &mut dyn Slot)
     };
     ($inputs:ident, $other:ident $(. $field:ident)+) => {
         None
@@ -31,11 +60,29 @@ macro_rules! output {
     };
 }
 
+/// The value of a robot-state place (`sample.pose.…`, `sample.v`, `sample.w`), `None` for
+/// any other.
+macro_rules! state_output {
+    ($state:ident, sample . pose . $field:ident) => {
+        Some($state.pose.$field.get())
+    };
+    ($state:ident, sample . v) => {
+        Some($state.v.get())
+    };
+    ($state:ident, sample . w) => {
+        Some($state.w.get())
+    };
+    ($state:ident, $other:ident $(. $field:ident)+) => {
+        None
+    };
+}
+
 macro_rules! places {
     ($( $var:ident = $vr:literal, $name:literal, [$($role:tt)*], $kind:expr,
         [$($rule:expr),*], $src:ident $(. $field:ident)+, $description:literal; )*) => {
-        /// The input field behind `var`, if it is an input.
-        pub fn input(inputs: &mut ReferenceVelocity, var: Var) -> Option<&mut dyn Slot> {
+        /// The input field behind `var`, if it is an input of some FMU; the caller knows it
+        /// is one of its own.
+        pub fn input(inputs: &mut Inputs, var: Var) -> Option<&mut dyn Slot> {
             match var {
                 $( Var::$var => input!(inputs, $src $(. $field)+), )*
             }
@@ -47,15 +94,35 @@ macro_rules! places {
                 $( Var::$var => output!(sample, summary, $src $(. $field)+), )*
             }
         }
+
+        /// The output `var` of the plant's state, if it is part of it.
+        pub fn state_output(state: &RobotState, var: Var) -> Option<Value> {
+            match var {
+                $( Var::$var => state_output!(state, $src $(. $field)+), )*
+            }
+        }
     };
 }
 
 declarations!(places);
 
-/// The inputs at their declared start values.
-pub fn start_inputs() -> ReferenceVelocity {
-    let mut inputs = ReferenceVelocity::default();
-    for v in crate::variables::VARIABLES {
+/// The inputs of `fmu` at their declared start values (the others at 0).
+pub fn start_inputs(fmu: Fmu) -> Inputs {
+    let state = RobotState {
+        pose: crate::model::plant::Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        },
+        v: 0.0,
+        w: 0.0,
+    };
+    let mut inputs = Inputs {
+        reference: ReferenceVelocity::default(),
+        measurement: state,
+        torques: Torques::default(),
+    };
+    for v in table(fmu).filter(|v| v.causality == crate::variables::Causality::Input) {
         if let (Some(slot), Some(start)) = (input(&mut inputs, v.var), v.start()) {
             slot.set(start);
         }

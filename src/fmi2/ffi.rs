@@ -26,8 +26,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::instance::{Instance, StatusKind};
 use super::logging::{LogSink, NoLog};
+use super::packaging::packaged_as;
 use super::state_machine::Function;
 use super::status::{error, FmiResult, Status};
+use crate::variables::Fmu;
 
 // fmi2TypesPlatform.h's types over std::ffi's C types, which are libc's; `size_t` arguments
 // are `usize`, the same type on every Rust target, so the boundary needs no libc crate.
@@ -330,21 +332,42 @@ pub unsafe extern "C" fn fmi2Instantiate(
             );
             return reject(sink.as_ref(), &name, message);
         }
-        match guid {
-            Some(guid) if guid == crate::GUID => {}
-            other => {
-                let given = match other {
-                    Some(guid) => format!("'{guid}'"),
-                    None => "NULL".to_owned(),
-                };
-                let message = format!(
-                    "fmuGUID {given} does not match this FMU's GUID {}",
-                    crate::GUID
-                );
-                return reject(sink.as_ref(), &name, message);
-            }
-        }
-        let instance = Instance::new(&name, sink, loggingOn != 0);
+        let Some(fmu) = guid
+            .as_deref()
+            .and_then(crate::fmu_of_guid)
+            .filter(|fmu| packaged_as().is_none_or(|packaged| packaged == *fmu))
+        else {
+            let given = match &guid {
+                Some(guid) => format!("'{guid}'"),
+                None => "NULL".to_owned(),
+            };
+            let message = match (packaged_as(), guid.as_deref().and_then(crate::fmu_of_guid)) {
+                (Some(packaged), Some(other)) => format!(
+                    "fmuGUID {given} is the GUID of {}, but this library is {} (GUID {}): \
+                     load each FMU's own binary",
+                    other.model_identifier(),
+                    packaged.model_identifier(),
+                    crate::guid(packaged)
+                ),
+                (Some(packaged), None) => format!(
+                    "fmuGUID {given} does not match this FMU's GUID {} ({})",
+                    crate::guid(packaged),
+                    packaged.model_identifier()
+                ),
+                (None, _) => {
+                    let all: Vec<String> = Fmu::ALL
+                        .iter()
+                        .map(|f| format!("{} {}", f.model_identifier(), crate::guid(*f)))
+                        .collect();
+                    format!(
+                        "fmuGUID {given} does not match this FMU's GUID (this library serves {})",
+                        all.join(", ")
+                    )
+                }
+            };
+            return reject(sink.as_ref(), &name, message);
+        };
+        let instance = Instance::new(fmu, &name, sink, loggingOn != 0);
         instance.log(Status::Ok, "logEvents", "instantiated");
         Box::into_raw(Box::new(Component::new(instance, logger))).cast::<c_void>()
     }));
@@ -827,7 +850,7 @@ mod tests {
     #[test]
     fn a_panic_becomes_fatal_with_a_message_and_the_instance_can_still_be_freed() {
         let log = Collector::default();
-        let instance = Instance::new("panicky", Box::new(log.clone()), false);
+        let instance = Instance::new(Fmu::Tracking, "panicky", Box::new(log.clone()), false);
         let c = Box::into_raw(Box::new(Component::new(instance, None))).cast::<c_void>();
         let result: Result<(), Status> =
             with_instance(c, Function::Reset, |_| panic!("deliberate test panic"));

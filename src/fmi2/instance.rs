@@ -6,16 +6,14 @@ use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::access;
+use super::access::{self, Inputs};
 use super::logging::{CategoryFilter, LogSink, CATEGORIES};
+use super::run::Run;
 use super::snapshot;
 use super::state_machine::{Function, MachineState};
 use super::status::{discard, error, Failure, FmiResult, Status};
-use super::variables::{variable, Causality, Kind, Value, Variable, ENUM_TYPES};
+use super::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES};
 use crate::model::params::Params;
-use crate::model::reference::ReferenceVelocity;
-use crate::model::simulation::Simulation;
-use crate::model::Summary;
 
 /// Largest relative-band buffer reserved up front (samples): a longer run grows it instead of
 /// reserving memory it may never use.
@@ -26,19 +24,19 @@ const MAX_RESERVED_SAMPLES: f64 = 1e5;
 pub struct ModelState {
     pub(crate) machine: MachineState,
     pub(crate) params: Params,
-    pub(crate) inputs: ReferenceVelocity,
+    pub(crate) inputs: Inputs,
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
     pub(crate) communication_time: f64,
-    pub(crate) simulation: Option<Simulation>,
+    pub(crate) simulation: Option<Run>,
     pub(crate) last_successful_time: f64,
     pub(crate) terminated: bool,
 }
 
 impl ModelState {
-    fn new() -> Self {
+    fn new(fmu: Fmu) -> Self {
         let params = Params::default();
-        let inputs = access::start_inputs();
+        let inputs = access::start_inputs(fmu);
         Self {
             machine: MachineState::Instantiated,
             params,
@@ -55,6 +53,7 @@ impl ModelState {
 
 /// One FMU instance.
 pub struct Instance {
+    fmu: Fmu,
     name: String,
     sink: Box<dyn LogSink>,
     filter: CategoryFilter,
@@ -105,15 +104,15 @@ fn describe(v: &Variable) -> String {
     format!("value reference {} ({})", v.value_reference(), v.name)
 }
 
-fn lookup(vr: u32) -> FmiResult<&'static Variable> {
-    variable(vr).map_or_else(
-        || {
-            error(format!(
-                "value reference {vr} is not a variable of this FMU"
-            ))
-        },
-        Ok,
-    )
+/// The variable `vr` as `fmu` declares it.
+fn lookup(fmu: Fmu, vr: u32) -> FmiResult<Variable> {
+    match variable(vr).and_then(|v| v.in_fmu(fmu)) {
+        Some(v) => Ok(v),
+        None => error(format!(
+            "value reference {vr} is not a variable of this FMU ({})",
+            fmu.model_identifier()
+        )),
+    }
 }
 
 fn kind_name(kind: &Kind) -> &'static str {
@@ -156,15 +155,21 @@ fn unavailable<T>(kind: StatusKind) -> FmiResult<T> {
 }
 
 impl Instance {
-    /// A new instance in state Instantiated with every start value.
-    pub fn new(name: &str, sink: Box<dyn LogSink>, logging_on: bool) -> Self {
+    /// A new instance of `fmu` in state Instantiated with every start value.
+    pub fn new(fmu: Fmu, name: &str, sink: Box<dyn LogSink>, logging_on: bool) -> Self {
         Self {
+            fmu,
             name: name.to_owned(),
             sink,
             filter: CategoryFilter::new(logging_on),
-            model: ModelState::new(),
+            model: ModelState::new(fmu),
             snapshots: HashMap::new(),
         }
+    }
+
+    /// The FMU this instance is one of.
+    pub fn fmu(&self) -> Fmu {
+        self.fmu
     }
 
     /// The instance name given to fmi2Instantiate.
@@ -304,13 +309,14 @@ impl Instance {
 
     /// fmi2Reset: every start value again, state Instantiated; FMU states stay valid.
     pub fn reset(&mut self) -> FmiResult {
-        self.model = ModelState::new();
+        self.model = ModelState::new(self.fmu);
         self.log(Status::Ok, "logEvents", "reset");
         Ok(())
     }
 
     /// The run, built from the current parameters if initialisation has not fixed it yet.
-    fn simulation(&mut self) -> FmiResult<&mut Simulation> {
+    fn simulation(&mut self) -> FmiResult<&mut Run> {
+        let fmu = self.fmu;
         let m = &mut self.model;
         if m.simulation.is_none() {
             let capacity = m
@@ -319,17 +325,8 @@ impl Instance {
                     ((stop - m.start_time) / m.params.step_size).ceil() + 1.0
                 })
                 .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
-            let params = m.params;
             let simulation =
-                Simulation::new(params, m.start_time, m.inputs, capacity).map_err(|first| {
-                    // Every broken rule at once, so a host can fix them in one go.
-                    let all = params.violations();
-                    let message = if all.len() > 1 {
-                        let each: Vec<String> = all.iter().map(ToString::to_string).collect();
-                        format!("invalid parameters: {}", each.join("; "))
-                    } else {
-                        format!("invalid parameter: {first}")
-                    };
+                Run::new(fmu, m.params, m.start_time, &m.inputs, capacity).map_err(|message| {
                     Failure {
                         status: Status::Error,
                         message,
@@ -340,40 +337,24 @@ impl Instance {
         Ok(m.simulation.as_mut().expect("just built"))
     }
 
-    fn outputs(&mut self) -> FmiResult<(crate::model::simulation::Sample, Summary)> {
-        let simulation = self.simulation()?;
-        Ok((*simulation.sample(), simulation.summary()))
-    }
-
-    /// The value of `v` now; `outputs` caches the current sample and metrics per call.
-    fn value(
-        &mut self,
-        v: &Variable,
-        outputs: &mut Option<(crate::model::simulation::Sample, Summary)>,
-    ) -> FmiResult<Value> {
+    /// The value of `v` now.
+    fn value(&mut self, v: &Variable) -> FmiResult<Value> {
         let value = match v.causality {
             Causality::Parameter => self.model.params.slot(v.var).map(|slot| slot.get()),
             Causality::Input => access::input(&mut self.model.inputs, v.var).map(|slot| slot.get()),
-            Causality::Output => {
-                if outputs.is_none() {
-                    *outputs = Some(self.outputs()?);
-                }
-                let (sample, summary) = outputs.as_ref().expect("just computed");
-                access::output(sample, summary, v.var)
-            }
+            Causality::Output => self.simulation()?.output(v.var),
         };
         Ok(value.expect("every declared variable has a place"))
     }
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> FmiResult {
-        let mut outputs = None;
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let v = lookup(*vr)?;
+            let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
-                return wrong_type(v, "a Real", "fmi2GetReal");
+                return wrong_type(&v, "a Real", "fmi2GetReal");
             }
-            let Value::Real(x) = self.value(v, &mut outputs)? else {
+            let Value::Real(x) = self.value(&v)? else {
                 unreachable!("a Real variable has a Real place")
             };
             *value = x;
@@ -383,13 +364,12 @@ impl Instance {
 
     /// fmi2GetInteger (Integer and Enumeration variables).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> FmiResult {
-        let mut outputs = None;
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let v = lookup(*vr)?;
+            let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Integer { .. } | Kind::Enumeration { .. }) {
-                return wrong_type(v, "an Integer or Enumeration", "fmi2GetInteger");
+                return wrong_type(&v, "an Integer or Enumeration", "fmi2GetInteger");
             }
-            let Value::Integer(i) = self.value(v, &mut outputs)? else {
+            let Value::Integer(i) = self.value(&v)? else {
                 unreachable!("an Integer variable has an Integer place")
             };
             *value = i;
@@ -400,13 +380,12 @@ impl Instance {
     /// fmi2GetBoolean, into `bool`s or straight into the host's `fmi2Boolean`s (0 or 1), so
     /// the boundary needs no buffer.
     pub fn get_boolean<B: From<bool>>(&mut self, vrs: &[u32], values: &mut [B]) -> FmiResult {
-        let mut outputs = None;
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let v = lookup(*vr)?;
+            let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Boolean { .. }) {
-                return wrong_type(v, "a Boolean", "fmi2GetBoolean");
+                return wrong_type(&v, "a Boolean", "fmi2GetBoolean");
             }
-            let Value::Boolean(b) = self.value(v, &mut outputs)? else {
+            let Value::Boolean(b) = self.value(&v)? else {
                 unreachable!("a Boolean variable has a Boolean place")
             };
             *value = B::from(b);
@@ -419,8 +398,8 @@ impl Instance {
         match vrs.first() {
             None => Ok(()),
             Some(vr) => {
-                let v = lookup(*vr)?;
-                wrong_type(v, "a String", function)
+                let v = lookup(self.fmu, *vr)?;
+                wrong_type(&v, "a String", function)
             }
         }
     }
@@ -445,20 +424,44 @@ impl Instance {
         }
     }
 
-    /// The inputs changed: before initialisation the run is rebuilt, after it only the
-    /// current sample's torque is recomputed.
-    fn changed(&mut self, parameters: bool) {
-        let initialized = !matches!(
+    fn initialized(&self) -> bool {
+        !matches!(
             self.model.machine,
             MachineState::Instantiated | MachineState::InitializationMode
-        );
-        if !initialized {
+        )
+    }
+
+    /// The inputs changed: before initialisation the run is rebuilt, after it the current
+    /// sample follows them (its torque, and the controller's errors).
+    fn changed(&mut self, parameters: bool) -> FmiResult {
+        if !self.initialized() {
             self.model.simulation = None;
         } else if !parameters {
             let inputs = self.model.inputs;
             if let Some(simulation) = self.model.simulation.as_mut() {
-                simulation.set_reference_inputs(inputs);
+                simulation.inputs_changed(&inputs).or_else(error)?;
             }
+        }
+        Ok(())
+    }
+
+    /// After initialisation, refuses inputs the run cannot act on, before any is stored.
+    fn check_inputs(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
+        if !self.initialized() {
+            return Ok(());
+        }
+        let Some(run) = self.model.simulation.as_ref() else {
+            return Ok(());
+        };
+        let mut trial = self.model.inputs;
+        for (vr, value) in vrs.iter().zip(values) {
+            if let Some(slot) = access::input(&mut trial, lookup(self.fmu, *vr)?.var) {
+                slot.set(Value::Real(*value));
+            }
+        }
+        match run.refuses(&trial) {
+            Some(reason) => error(reason),
+            None => Ok(()),
         }
     }
 
@@ -475,37 +478,39 @@ impl Instance {
 
     /// fmi2SetReal: all values are checked before any is applied.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
+        let mut parameters = false;
         for (vr, value) in vrs.iter().zip(values) {
-            let v = lookup(*vr)?;
+            let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
-                return wrong_type(v, "a Real", "fmi2SetReal");
+                return wrong_type(&v, "a Real", "fmi2SetReal");
             }
-            self.settable(v)?;
+            self.settable(&v)?;
             if !value.is_finite() {
                 return error(format!("{} = {value} is not finite", v.name));
             }
-        }
-        let mut parameters = false;
-        for (vr, value) in vrs.iter().zip(values) {
-            let v = lookup(*vr)?;
             parameters |= v.causality == Causality::Parameter;
-            self.assign(v, Value::Real(*value));
         }
-        self.changed(parameters);
-        Ok(())
+        if !parameters {
+            self.check_inputs(vrs, values)?;
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            let v = lookup(self.fmu, *vr)?;
+            self.assign(&v, Value::Real(*value));
+        }
+        self.changed(parameters)
     }
 
     /// fmi2SetInteger (Enumeration parameters); all values are checked before any is applied.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
         for (vr, value) in vrs.iter().zip(values) {
-            let v = lookup(*vr)?;
+            let v = lookup(self.fmu, *vr)?;
             let Kind::Enumeration { declared_type, .. } = v.kind else {
                 if v.causality == Causality::Output {
-                    return error(format!("{} is an output and cannot be set", describe(v)));
+                    return error(format!("{} is an output and cannot be set", describe(&v)));
                 }
-                return wrong_type(v, "an Integer or Enumeration", "fmi2SetInteger");
+                return wrong_type(&v, "an Integer or Enumeration", "fmi2SetInteger");
             };
-            self.settable(v)?;
+            self.settable(&v)?;
             let ty = ENUM_TYPES
                 .iter()
                 .find(|t| t.name == declared_type)
@@ -524,10 +529,9 @@ impl Instance {
             }
         }
         for (vr, value) in vrs.iter().zip(values) {
-            self.assign(lookup(*vr)?, Value::Integer(*value));
+            self.assign(&lookup(self.fmu, *vr)?, Value::Integer(*value));
         }
-        self.changed(true);
-        Ok(())
+        self.changed(true)
     }
 
     /// fmi2SetBoolean, from `bool`s or the host's `fmi2Boolean`s (any non-zero is true).
@@ -536,23 +540,23 @@ impl Instance {
         B: Copy + From<bool> + PartialEq,
     {
         for vr in vrs {
-            let v = lookup(*vr)?;
+            let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Boolean { .. }) {
                 if v.causality == Causality::Output {
-                    return error(format!("{} is an output and cannot be set", describe(v)));
+                    return error(format!("{} is an output and cannot be set", describe(&v)));
                 }
-                return wrong_type(v, "a Boolean", "fmi2SetBoolean");
+                return wrong_type(&v, "a Boolean", "fmi2SetBoolean");
             }
-            self.settable(v)?;
+            self.settable(&v)?;
         }
         let mut parameters = false;
         for (vr, value) in vrs.iter().zip(values) {
-            let v = lookup(*vr)?;
+            let v = lookup(self.fmu, *vr)?;
             parameters |= v.causality == Causality::Parameter;
-            self.assign(v, Value::Boolean(*value != B::from(false)));
+            self.assign(&v, Value::Boolean(*value != B::from(false)));
         }
         if !vrs.is_empty() {
-            self.changed(parameters);
+            self.changed(parameters)?;
         }
         Ok(())
     }
@@ -699,12 +703,12 @@ impl Instance {
 
     /// fmi2SerializedFMUstateSize.
     pub fn serialized_size(&self, handle: usize) -> FmiResult<usize> {
-        Ok(snapshot::encode(self.snapshot(handle)?).len())
+        Ok(snapshot::encode(self.snapshot(handle)?, self.fmu).len())
     }
 
     /// fmi2SerializeFMUstate into a buffer of exactly the size fmi2SerializedFMUstateSize gave.
     pub fn serialize_state(&self, handle: usize, buffer: &mut [u8]) -> FmiResult {
-        let bytes = snapshot::encode(self.snapshot(handle)?);
+        let bytes = snapshot::encode(self.snapshot(handle)?, self.fmu);
         if buffer.len() != bytes.len() {
             return error(format!(
                 "the buffer holds {} bytes but the serialized FMU state has {} (ask fmi2SerializedFMUstateSize)",
@@ -718,7 +722,7 @@ impl Instance {
 
     /// fmi2DeSerializeFMUstate: a new state from bytes, rejected whole if anything is off.
     pub fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> FmiResult<usize> {
-        let state = snapshot::decode(bytes).map_err(|e| Failure {
+        let state = snapshot::decode(bytes, self.fmu).map_err(|e| Failure {
             status: Status::Error,
             message: format!("the serialized FMU state is invalid: {e}"),
         })?;

@@ -5,6 +5,8 @@ pub mod access;
 pub mod ffi;
 pub mod instance;
 pub mod logging;
+pub mod packaging;
+pub mod run;
 pub mod snapshot;
 pub mod state_machine;
 pub mod status;

@@ -6,7 +6,9 @@
 use thiserror::Error;
 
 use super::instance::ModelState;
+use super::run::Run;
 use super::state_machine::MachineState;
+use crate::variables::Fmu;
 
 const MAGIC: &[u8; 4] = b"WMRS";
 const FORMAT_VERSION: u32 = 1;
@@ -26,8 +28,8 @@ pub enum DecodeError {
     #[error("format version {0} is not {FORMAT_VERSION}")]
     Version(u32),
     /// Made by another FMU or another build of this one.
-    #[error("it was made by an FMU with GUID {0}, not {guid}", guid = crate::GUID)]
-    Guid(String),
+    #[error("it was made by an FMU with GUID {0}, not {1}")]
+    Guid(String, &'static str),
     /// Length field disagrees with the size.
     #[error("the header declares a {declared}-byte payload but {actual} bytes follow")]
     Length {
@@ -48,20 +50,20 @@ pub enum DecodeError {
 }
 
 /// Serialises a state.
-pub fn encode(state: &ModelState) -> Vec<u8> {
+pub fn encode(state: &ModelState, fmu: Fmu) -> Vec<u8> {
     let payload = postcard::to_stdvec(state).expect("a model state always serialises");
     let mut bytes = Vec::with_capacity(HEADER_LEN + payload.len());
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    bytes.extend_from_slice(guid_bytes());
+    bytes.extend_from_slice(guid_bytes(fmu));
     bytes.extend_from_slice(&(payload.len() as u32).to_le_bytes());
     bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
     bytes.extend_from_slice(&payload);
     bytes
 }
 
-fn guid_bytes() -> &'static [u8] {
-    let guid = crate::GUID.as_bytes();
+fn guid_bytes(fmu: Fmu) -> &'static [u8] {
+    let guid = crate::guid(fmu).as_bytes();
     debug_assert_eq!(guid.len(), GUID_LEN);
     guid
 }
@@ -71,7 +73,7 @@ fn u32_at(bytes: &[u8], at: usize) -> u32 {
 }
 
 /// Parses and checks serialised bytes.
-pub fn decode(bytes: &[u8]) -> Result<ModelState, DecodeError> {
+pub fn decode(bytes: &[u8], fmu: Fmu) -> Result<ModelState, DecodeError> {
     if bytes.len() < HEADER_LEN {
         return Err(DecodeError::Truncated(bytes.len()));
     }
@@ -83,9 +85,10 @@ pub fn decode(bytes: &[u8]) -> Result<ModelState, DecodeError> {
         return Err(DecodeError::Version(version));
     }
     let guid = &bytes[8..8 + GUID_LEN];
-    if guid != guid_bytes() {
+    if guid != guid_bytes(fmu) {
         return Err(DecodeError::Guid(
             String::from_utf8_lossy(guid).into_owned(),
+            crate::guid(fmu),
         ));
     }
     let declared = u32_at(bytes, 8 + GUID_LEN) as usize;
@@ -101,12 +104,12 @@ pub fn decode(bytes: &[u8]) -> Result<ModelState, DecodeError> {
     }
     let state: ModelState =
         postcard::from_bytes(payload).map_err(|e| DecodeError::Payload(e.to_string()))?;
-    check(&state)?;
+    check(&state, fmu)?;
     Ok(state)
 }
 
 /// Rules every state this FMU can reach obeys.
-fn check(state: &ModelState) -> Result<(), DecodeError> {
+fn check(state: &ModelState, fmu: Fmu) -> Result<(), DecodeError> {
     let inconsistent = |what: String| Err(DecodeError::Inconsistent(what));
     if matches!(
         state.machine,
@@ -115,24 +118,21 @@ fn check(state: &ModelState) -> Result<(), DecodeError> {
         return inconsistent(format!("state {} is never saved", state.machine.name()));
     }
     if let Some(simulation) = &state.simulation {
-        if let Err(e) = simulation.params().validate() {
+        let kind = match simulation {
+            Run::Tracking(_) => Fmu::Tracking,
+            Run::Controller(_) => Fmu::Controller,
+            Run::Plant(_) => Fmu::Plant,
+        };
+        if kind != fmu {
+            return inconsistent(format!("it holds a run of {}", kind.model_identifier()));
+        }
+        if let Err(e) = simulation.params().validate_for(fmu) {
             return inconsistent(e.to_string());
         }
         if *simulation.params() != state.params {
             return inconsistent("the run's parameters differ from the instance's".to_owned());
         }
-        let s = simulation.sample();
-        let values = [
-            s.pose.x,
-            s.pose.y,
-            s.pose.theta,
-            s.v,
-            s.w,
-            s.torques.tau1,
-            s.torques.tau2,
-            simulation.time(),
-        ];
-        if values.iter().any(|v| !v.is_finite()) {
+        if simulation.quantities().iter().any(|v| !v.is_finite()) {
             return inconsistent("a state variable is not finite".to_owned());
         }
     }

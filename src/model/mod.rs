@@ -4,10 +4,12 @@
 
 pub mod backstepping;
 pub mod controller;
+pub mod controller_run;
 pub mod metrics;
 pub mod model_based;
 pub mod params;
 pub mod plant;
+pub mod plant_run;
 pub mod reference;
 pub mod rules;
 pub mod settling;
@@ -16,6 +18,8 @@ pub mod sliding_mode;
 pub mod slots;
 pub mod tracking_error;
 
+pub use controller_run::ControllerRun;
 pub use metrics::Summary;
 pub use params::{ControllerKind, ParamError, Params, ReferenceSource, Scenario};
+pub use plant_run::PlantRun;
 pub use simulation::{Divergence, Simulation};

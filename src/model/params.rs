@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::rules;
-use crate::variables::{Slot, Value, VARIABLES};
+use crate::variables::{Fmu, Slot, Value, VARIABLES};
 
 /// Which tracking controller drives the robot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -306,7 +306,12 @@ impl Params {
     /// Checks every rule the declarations give; the error names the value and the rule
     /// (the first of [`Params::violations`]).
     pub fn validate(&self) -> Result<(), ParamError> {
-        match self.violations().into_iter().next() {
+        self.validate_for(Fmu::Tracking)
+    }
+
+    /// The first broken rule among the parameters of `fmu`.
+    pub fn validate_for(&self, fmu: Fmu) -> Result<(), ParamError> {
+        match self.violations_for(fmu).into_iter().next() {
             Some(error) => Err(error),
             None => Ok(()),
         }
@@ -315,7 +320,12 @@ impl Params {
     /// Every broken rule: each variable's own rules in declaration order, then the rules
     /// between variables whose values passed their own.
     pub fn violations(&self) -> Vec<ParamError> {
-        rules::violations(self)
+        self.violations_for(Fmu::Tracking)
+    }
+
+    /// Every broken rule among the parameters of `fmu`.
+    pub fn violations_for(&self, fmu: Fmu) -> Vec<ParamError> {
+        rules::violations(self, fmu)
     }
 }
 

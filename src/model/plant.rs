@@ -75,6 +75,41 @@ impl Robot {
     }
 }
 
+/// The robot's state: what the plant integrates and outputs, and the controller measures.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotState {
+    /// Pose.
+    pub pose: Pose,
+    /// Speed v (m/s).
+    pub v: f64,
+    /// Turn rate ω (rad/s).
+    pub w: f64,
+}
+
+impl RobotState {
+    /// The plant's step: one explicit Euler step of (1) and (16) under `torques`. Both the
+    /// closed loop and the plant FMU step with this function, so they agree bit for bit.
+    pub fn advanced(&self, robot: &Robot, torques: Torques, dt: f64) -> RobotState {
+        let (v_dot, w_dot) = robot.accelerations(torques);
+        RobotState {
+            pose: self.pose.advanced(self.v, self.w, dt),
+            v: self.v + dt * v_dot,
+            w: self.w + dt * w_dot,
+        }
+    }
+
+    /// The quantities a divergence check looks at, by output name.
+    pub fn quantities(&self) -> [(&'static str, f64); 5] {
+        [
+            ("x", self.pose.x),
+            ("y", self.pose.y),
+            ("theta", self.pose.theta),
+            ("v", self.v),
+            ("w", self.w),
+        ]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,17 +4,20 @@
 #![forbid(unsafe_code)]
 
 use super::params::{ParamError, Params};
-use crate::variables::{row, Causality, Kind, Rule, Value, Var, VARIABLES};
+use crate::variables::{row, Causality, Fmu, Kind, Rule, Value, Var, VARIABLES};
 
 /// Every broken rule of `params`: each Real parameter's own rules (finite first) in
 /// declaration order, then the rules between variables, skipped where a value involved has
-/// already failed its own (so one bad value gives one message).
-pub fn violations(params: &Params) -> Vec<ParamError> {
+/// already failed its own (so one bad value gives one message). Only the parameters of
+/// `fmu` count: a rule that involves a variable `fmu` lacks is skipped (the plant has no
+/// `limits.v_cm1`, so its `initial.v0` is unbounded).
+pub fn violations(params: &Params, fmu: Fmu) -> Vec<ParamError> {
     let mut errors = Vec::new();
     let mut failed: Vec<Var> = Vec::new();
+    let is_parameter = |var: Var| row(var).roles[fmu as usize] == Some(Causality::Parameter);
     let reals = VARIABLES
         .iter()
-        .filter(|v| v.causality == Causality::Parameter && matches!(v.kind, Kind::Real { .. }));
+        .filter(|v| is_parameter(v.var) && matches!(v.kind, Kind::Real { .. }));
     for v in reals.clone() {
         let Some(x) = params.real(v.var) else {
             continue;
@@ -34,6 +37,13 @@ pub fn violations(params: &Params) -> Vec<ParamError> {
             let Some(other) = rule.other() else {
                 continue;
             };
+            let when = match rule {
+                Rule::AbsBelowWhen(_, when, _) => Some(*when),
+                _ => None,
+            };
+            if !is_parameter(other) || when.is_some_and(|w| !is_parameter(w)) {
+                continue;
+            }
             if failed.contains(&v.var) || failed.contains(&other) {
                 continue;
             }

@@ -1,6 +1,10 @@
 //! The fixed-step loop: explicit Euler at `step_size`, the controller evaluated at every
 //! sample, metrics updated online. The sample at `t_j` is the state at `t_j` and the torque
 //! the controller computes from it, which then acts over `[t_j, t_j+1)` (MODEL.md §6).
+//!
+//! A step is the plant's step ([`RobotState::advanced`]) then the controller's
+//! ([`advance_reference`], [`Sample::measured`]): the split FMUs call the same functions,
+//! so a master that wires them at `step_size` reproduces this loop bit for bit.
 #![forbid(unsafe_code)]
 
 use serde::{Deserialize, Serialize};
@@ -9,12 +13,12 @@ use thiserror::Error;
 use super::controller::{self, ControlInput};
 use super::metrics::{Metrics, Summary};
 use super::params::{ParamError, Params, ReferenceSource};
-use super::plant::{Pose, Torques};
+use super::plant::{Pose, RobotState, Torques};
 use super::reference::ReferenceVelocity;
 use super::tracking_error::TrackingError;
 
 /// Magnitude beyond which a state or torque counts as diverged, well before overflow.
-const DIVERGENCE_BOUND: f64 = 1e12;
+pub const DIVERGENCE_BOUND: f64 = 1e12;
 
 /// Why a run stopped.
 #[derive(Clone, Debug, PartialEq, Error, Serialize, Deserialize)]
@@ -51,6 +55,104 @@ pub struct Sample {
     pub guarded: bool,
 }
 
+impl Sample {
+    /// The controller's sample: the errors (6) between the measured `state` and the
+    /// reference, and the torques (32) the controller commands from them.
+    pub fn measured(
+        params: &Params,
+        state: RobotState,
+        reference_pose: Pose,
+        reference: ReferenceVelocity,
+    ) -> Sample {
+        let error = TrackingError::between(&state.pose, &reference_pose);
+        let input = ControlInput {
+            v: state.v,
+            w: state.w,
+            error,
+            reference,
+        };
+        let command = controller::acceleration(params, &input);
+        Sample {
+            pose: state.pose,
+            v: state.v,
+            w: state.w,
+            reference_pose,
+            reference,
+            error,
+            torques: params.robot.torques_for(command.v_dot, command.w_dot),
+            guarded: command.guarded,
+        }
+    }
+
+    /// The robot's state in this sample.
+    pub fn state(&self) -> RobotState {
+        RobotState {
+            pose: self.pose,
+            v: self.v,
+            w: self.w,
+        }
+    }
+}
+
+/// The reference's step: its pose integrated over one step with the current velocities,
+/// and the velocities at `t_next` (`velocity` held when they come from the inputs).
+pub fn advance_reference(
+    params: &Params,
+    pose: Pose,
+    velocity: ReferenceVelocity,
+    t_next: f64,
+) -> (Pose, ReferenceVelocity) {
+    let next_pose = pose.advanced(velocity.vd, velocity.wd, params.step_size);
+    (next_pose, reference_at(params, t_next, velocity))
+}
+
+/// The reference velocities at `t`: the internal profile, or `inputs`.
+pub fn reference_at(params: &Params, t: f64, inputs: ReferenceVelocity) -> ReferenceVelocity {
+    match params.reference.source {
+        ReferenceSource::Internal => params.reference.velocity_at(t),
+        ReferenceSource::Inputs => inputs,
+    }
+}
+
+/// The first quantity beyond the divergence bound or not finite.
+pub fn diverged_quantity(
+    quantities: impl IntoIterator<Item = (&'static str, f64)>,
+) -> Option<(&'static str, f64)> {
+    quantities
+        .into_iter()
+        .find(|(_, value)| !value.is_finite() || value.abs() > DIVERGENCE_BOUND)
+}
+
+/// The index of the last sample at or before `target` (a millionth of a step tolerance),
+/// computed once: a loop on `start + (j+1)·dt <= target` would never end where adding dt no
+/// longer changes a huge start time.
+pub fn last_index(start_time: f64, step_size: f64, target: f64) -> f64 {
+    ((target - start_time) / step_size + 1e-6).floor()
+}
+
+/// The initial robot state of the parameters.
+pub fn initial_state(params: &Params) -> RobotState {
+    let i = params.initial;
+    RobotState {
+        pose: Pose {
+            x: i.x0,
+            y: i.y0,
+            theta: i.theta0,
+        },
+        v: i.v0,
+        w: i.w0,
+    }
+}
+
+/// The reference pose at the start.
+pub fn initial_reference_pose(params: &Params) -> Pose {
+    Pose {
+        x: params.reference.xd0,
+        y: params.reference.yd0,
+        theta: params.reference.thetad0,
+    }
+}
+
 /// A run in progress.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Simulation {
@@ -76,37 +178,20 @@ impl Simulation {
         if !start_time.is_finite() {
             return Err(ParamError::new("startTime", start_time, "must be finite"));
         }
-        let i = params.initial;
-        let pose = Pose {
-            x: i.x0,
-            y: i.y0,
-            theta: i.theta0,
-        };
-        let reference_pose = Pose {
-            x: params.reference.xd0,
-            y: params.reference.yd0,
-            theta: params.reference.thetad0,
-        };
-        let error = TrackingError::between(&pose, &reference_pose);
+        let sample = Sample::measured(
+            &params,
+            initial_state(&params),
+            initial_reference_pose(&params),
+            reference_at(&params, start_time, inputs),
+        );
         let mut simulation = Self {
             params,
             start_time,
             index: 0,
-            sample: Sample {
-                pose,
-                v: i.v0,
-                w: i.w0,
-                reference_pose,
-                reference: ReferenceVelocity::default(),
-                error,
-                torques: Torques::default(),
-                guarded: false,
-            },
-            metrics: Metrics::new(params.settling_band, &error, expected_samples),
+            sample,
+            metrics: Metrics::new(params.settling_band, &sample.error, expected_samples),
             diverged: None,
         };
-        simulation.sample.reference = simulation.reference_at(start_time, inputs);
-        simulation.control();
         let s = simulation.sample;
         simulation
             .metrics
@@ -151,29 +236,9 @@ impl Simulation {
     /// Ignored unless the reference source is the inputs.
     pub fn set_reference_inputs(&mut self, inputs: ReferenceVelocity) {
         if self.params.reference.source == ReferenceSource::Inputs {
-            self.sample.reference = inputs;
-            self.control();
+            let s = self.sample;
+            self.sample = Sample::measured(&self.params, s.state(), s.reference_pose, inputs);
         }
-    }
-
-    fn reference_at(&self, t: f64, inputs: ReferenceVelocity) -> ReferenceVelocity {
-        match self.params.reference.source {
-            ReferenceSource::Internal => self.params.reference.velocity_at(t),
-            ReferenceSource::Inputs => inputs,
-        }
-    }
-
-    fn control(&mut self) {
-        let s = &mut self.sample;
-        let input = ControlInput {
-            v: s.v,
-            w: s.w,
-            error: s.error,
-            reference: s.reference,
-        };
-        let command = controller::acceleration(&self.params, &input);
-        s.torques = self.params.robot.torques_for(command.v_dot, command.w_dot);
-        s.guarded = command.guarded;
     }
 
     fn applied_torques(&self) -> Torques {
@@ -197,20 +262,16 @@ impl Simulation {
         }
         let dt = self.params.step_size;
         let s = self.sample;
-        let (v_dot, w_dot) = self.params.robot.accelerations(self.applied_torques());
-        let mut next = s;
-        next.pose = s.pose.advanced(s.v, s.w, dt);
-        next.v = s.v + dt * v_dot;
-        next.w = s.w + dt * w_dot;
-        next.reference_pose = s
-            .reference_pose
-            .advanced(s.reference.vd, s.reference.wd, dt);
         let t_next = self.start_time + (self.index + 1) as f64 * dt;
-        next.reference = self.reference_at(t_next, s.reference);
-        next.error = TrackingError::between(&next.pose, &next.reference_pose);
+        // The plant's step, then the controller's on the new state.
+        let state = s
+            .state()
+            .advanced(&self.params.robot, self.applied_torques(), dt);
+        let (reference_pose, reference) =
+            advance_reference(&self.params, s.reference_pose, s.reference, t_next);
+        let next = Sample::measured(&self.params, state, reference_pose, reference);
 
         let previous = std::mem::replace(&mut self.sample, next);
-        self.control();
         if let Some(divergence) = self.check() {
             self.sample = previous;
             self.diverged = Some(divergence.clone());
@@ -239,22 +300,17 @@ impl Simulation {
             ("tau1", s.torques.tau1),
             ("tau2", s.torques.tau2),
         ];
-        quantities
-            .into_iter()
-            .find(|(_, value)| !value.is_finite() || value.abs() > DIVERGENCE_BOUND)
-            .map(|(quantity, value)| Divergence {
-                time: self.time(),
-                quantity: quantity.to_owned(),
-                value,
-            })
+        diverged_quantity(quantities).map(|(quantity, value)| Divergence {
+            time: self.time(),
+            quantity: quantity.to_owned(),
+            value,
+        })
     }
 
     /// Steps while the next sample lies at or before `target` (with a tolerance of a
     /// millionth of a step), so communication points off the grid hold the last sample.
     pub fn advance_to(&mut self, target: f64) -> Result<(), Divergence> {
-        // The last index is computed once: a loop on `start + (j+1)·dt <= target` would never
-        // end where adding dt no longer changes a huge start time.
-        let last = ((target - self.start_time) / self.params.step_size + 1e-6).floor();
+        let last = last_index(self.start_time, self.params.step_size, target);
         while (self.index as f64) < last {
             self.step()?;
         }

@@ -1,7 +1,7 @@
 //! `documentation/index.html` inside the FMU: what it is, the equations in brief, and the
 //! variables, rendered from the same table as modelDescription.xml.
 
-use wmr_tracking::fmi2::variables::{Causality, Kind, Variable, VARIABLES};
+use wmr_tracking::fmi2::variables::{table, Causality, Fmu, Kind, Variable, VARIABLES};
 
 fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
@@ -55,16 +55,38 @@ fn row(v: &Variable) -> String {
     )
 }
 
-/// The page.
-pub fn index_html() -> String {
-    let rows: String = VARIABLES.iter().map(row).collect();
+/// What a split FMU is, for its page (empty for WmrTracking).
+fn split_note(fmu: Fmu) -> &'static str {
+    match fmu {
+        Fmu::Tracking => "",
+        Fmu::Controller => {
+            "<p><strong>This is WmrController: the controller of WmrTracking alone.</strong> \
+             Inputs: the measured state <code>x</code>, <code>y</code>, <code>theta</code>, \
+             <code>v</code>, <code>w</code>; outputs: <code>tau1</code>, <code>tau2</code>, \
+             the errors, the reference and the metrics, computed from the inputs last set \
+             (direct feedthrough). Wired to WmrPlant at <code>step_size</code>, plant outputs \
+             first, it reproduces WmrTracking bit for bit.</p>\n"
+        }
+        Fmu::Plant => {
+            "<p><strong>This is WmrPlant: the robot of WmrTracking alone.</strong> Inputs: \
+             <code>tau1</code>, <code>tau2</code>; outputs: <code>x</code>, <code>y</code>, \
+             <code>theta</code>, <code>v</code>, <code>w</code> (no direct feedthrough).</p>\n"
+        }
+    }
+}
+
+/// The page of `fmu`.
+pub fn index_html(fmu: Fmu) -> String {
+    let rows: String = table(fmu).map(|v| row(&v)).collect();
+    let identifier = fmu.model_identifier();
+    let note = split_note(fmu);
     format!(
         r#"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>WmrTracking FMU</title>
+<html lang="en"><head><meta charset="utf-8"><title>{identifier} FMU</title>
 <style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}td,th{{padding:2px 8px;border-bottom:1px solid #ddd}}code{{white-space:nowrap}}</style>
 </head><body>
-<h1>WmrTracking</h1>
-<p>An FMI 2.0 Co-Simulation FMU of a differential-drive robot tracking a reference trajectory
+<h1>{identifier}</h1>
+{note}<p>An FMI 2.0 Co-Simulation FMU of a differential-drive robot tracking a reference trajectory
 under velocity and torque limits, after Luo, Hou, Li, Lu and Yang, <em>A model-based parameter
 optimization control strategy for trajectory tracking with torque and velocity constraints</em>.
 Three controllers: the paper's model-based controller (eqs. 5, 17&ndash;29, with a discrete-time

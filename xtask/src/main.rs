@@ -1,6 +1,8 @@
 //! `cargo xtask bundle`: builds the cdylib, checks that every FMI 2.0 symbol is exported, and
-//! writes `target/fmu/WmrTracking.fmu`. `cargo xtask codegen` refreshes the committed
-//! `modelDescription/modelDescription.xml` from the variable table.
+//! writes `target/fmu/WmrTracking.fmu`, `WmrController.fmu` and `WmrPlant.fmu` (the same
+//! library in each, named after the FMU's modelIdentifier; it tells the FMUs apart by their
+//! GUID and by its file name). `cargo xtask codegen` refreshes the committed descriptions in
+//! `modelDescription/` from the variable table.
 #![forbid(unsafe_code)]
 
 mod documentation;
@@ -12,6 +14,7 @@ use std::process::Command;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use wmr_tracking::variables::Fmu;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
@@ -24,16 +27,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Task {
-    /// Build the release cdylib and package target/fmu/WmrTracking.fmu.
+    /// Build the release cdylib and package target/fmu/{WmrTracking,WmrController,WmrPlant}.fmu.
     Bundle {
         /// Package the debug build instead (for valgrind and debugging).
         #[arg(long)]
         debug: bool,
-        /// Where to write the .fmu (default: target/fmu/WmrTracking.fmu).
+        /// Where to write WmrTracking.fmu (default: target/fmu/WmrTracking.fmu); the other
+        /// FMUs go next to it.
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Rewrite modelDescription/modelDescription.xml and README.md's variables table.
+    /// Rewrite the descriptions in modelDescription/ and README.md's variables table.
     Codegen,
 }
 
@@ -70,35 +74,52 @@ fn build_library(root: &Path, debug: bool) -> Result<PathBuf> {
     Ok(library)
 }
 
-fn bundle(debug: bool, out: Option<PathBuf>) -> Result<PathBuf> {
+fn bundle(debug: bool, out: Option<PathBuf>) -> Result<Vec<PathBuf>> {
     let root = workspace_root();
     let library = build_library(&root, debug)?;
     let binary =
         std::fs::read(&library).with_context(|| format!("reading {}", library.display()))?;
-    symbols::check_exports(&binary)
-        .with_context(|| format!("checking the exports of {}", library.display()))?;
+    let tracking = out.unwrap_or_else(|| target_dir(&root).join("fmu").join("WmrTracking.fmu"));
+    Fmu::ALL
+        .into_iter()
+        .map(|fmu| {
+            let path = match fmu {
+                Fmu::Tracking => tracking.clone(),
+                other => tracking.with_file_name(format!("{}.fmu", other.model_identifier())),
+            };
+            package(fmu, &binary, &path)
+                .with_context(|| format!("packaging {}", path.display()))?;
+            Ok(path)
+        })
+        .collect()
+}
 
-    let fmu = out.unwrap_or_else(|| target_dir(&root).join("fmu").join("WmrTracking.fmu"));
-    if let Some(parent) = fmu.parent() {
+/// Writes the FMU `fmu` with the library `binary` to `path`.
+fn package(fmu: Fmu, binary: &[u8], path: &Path) -> Result<()> {
+    let identifier = fmu.model_identifier();
+    symbols::check_exports(binary)
+        .with_context(|| format!("checking the exports of {identifier}.so"))?;
+    let description = wmr_tracking::model_description(fmu);
+    if !description.contains(&format!("modelIdentifier=\"{identifier}\"")) {
+        bail!("the description of {identifier} names another modelIdentifier");
+    }
+    let fmu_path = path;
+    if let Some(parent) = fmu_path.parent() {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("creating {}", parent.display()))?;
     }
-    let file =
-        std::fs::File::create(&fmu).with_context(|| format!("creating {}", fmu.display()))?;
+    let file = std::fs::File::create(fmu_path)
+        .with_context(|| format!("creating {}", fmu_path.display()))?;
     let mut zip = ZipWriter::new(file);
     // A fixed timestamp keeps the archive reproducible.
     let options = SimpleFileOptions::default()
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::default());
-    let documentation = documentation::index_html();
-    let so_name = format!("binaries/linux64/{}.so", wmr_tracking::MODEL_IDENTIFIER);
+    let documentation = documentation::index_html(fmu);
+    let so_name = format!("binaries/linux64/{identifier}.so");
     let entries: [(&str, &[u8], u32); 3] = [
-        (
-            "modelDescription.xml",
-            wmr_tracking::MODEL_DESCRIPTION.as_bytes(),
-            0o644,
-        ),
-        (&so_name, &binary, 0o755),
+        ("modelDescription.xml", description.as_bytes(), 0o644),
+        (&so_name, binary, 0o755),
         ("documentation/index.html", documentation.as_bytes(), 0o644),
     ];
     for (name, bytes, mode) in entries {
@@ -106,16 +127,27 @@ fn bundle(debug: bool, out: Option<PathBuf>) -> Result<PathBuf> {
         zip.write_all(bytes)?;
     }
     zip.finish()?;
-    Ok(fmu)
+    Ok(())
+}
+
+/// The committed copy of `fmu`'s description, relative to the workspace root.
+fn committed_description(fmu: Fmu) -> PathBuf {
+    let file = match fmu {
+        Fmu::Tracking => "modelDescription.xml".to_owned(),
+        other => format!("{}.modelDescription.xml", other.model_identifier()),
+    };
+    Path::new("modelDescription").join(file)
 }
 
 fn codegen() -> Result<()> {
     let root = workspace_root();
-    let path = root.join("modelDescription").join("modelDescription.xml");
-    std::fs::create_dir_all(path.parent().expect("has a parent"))?;
-    std::fs::write(&path, wmr_tracking::MODEL_DESCRIPTION)
-        .with_context(|| format!("writing {}", path.display()))?;
-    println!("wrote {}", path.display());
+    for fmu in Fmu::ALL {
+        let path = root.join(committed_description(fmu));
+        std::fs::create_dir_all(path.parent().expect("has a parent"))?;
+        std::fs::write(&path, wmr_tracking::model_description(fmu))
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
     let readme_path = root.join("README.md");
     let readme = std::fs::read_to_string(&readme_path)
         .with_context(|| format!("reading {}", readme_path.display()))?;
@@ -129,8 +161,9 @@ fn codegen() -> Result<()> {
 fn main() -> Result<()> {
     match Cli::parse().task {
         Task::Bundle { debug, out } => {
-            let fmu = bundle(debug, out)?;
-            println!("wrote {}", fmu.display());
+            for fmu in bundle(debug, out)? {
+                println!("wrote {}", fmu.display());
+            }
         }
         Task::Codegen => codegen()?,
     }

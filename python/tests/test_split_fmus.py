@@ -1,0 +1,224 @@
+"""WmrController.fmu and WmrPlant.fmu, co-simulated by a small master of our own.
+
+The claim (README, docs/GUARANTEES.md): a fixed-step master at `step_size` that respects the
+controller's direct feedthrough (plant outputs → controller inputs, controller torques →
+plant inputs, then both step) reproduces WmrTracking.fmu bit for bit, every output at every
+step, for each controller on each scenario.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from typing import Any
+
+import fmpy
+import numpy as np
+import pytest
+from conftest import fmu_file_path
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from wmr_fmu.fmu import REAL_METRICS, WmrFmu
+from wmr_fmu.scenarios import CONTROLLERS, SCENARIOS
+from wmr_fmu.tuner import scenario_parameters
+
+FMU_DIR = fmu_file_path().parent
+STATE = ("x", "y", "theta", "v", "w")
+TORQUES = ("tau1", "tau2")
+#: The controller's outputs that WmrTracking also has, compared at every step.
+CONTROLLER_SIGNALS = (
+    *TORQUES,
+    "xd",
+    "yd",
+    "thetad",
+    "vd",
+    "wd",
+    "xe",
+    "ye",
+    "thetae",
+    *REAL_METRICS,
+)
+STEP = 0.01
+STEPS = 8000
+
+
+def _open(name: str) -> WmrFmu:
+    path = FMU_DIR / f"{name}.fmu"
+    if not path.is_file():
+        pytest.fail(f"{path} not found: run `cargo xtask bundle`", pytrace=False)
+    return WmrFmu(path)
+
+
+@pytest.fixture(scope="module")
+def fmus() -> Iterator[dict[str, WmrFmu]]:
+    opened = {name: _open(name) for name in ("WmrTracking", "WmrController", "WmrPlant")}
+    yield opened
+    for fmu in opened.values():
+        fmu.close()
+
+
+def _split(fmu: WmrFmu, parameters: Mapping[str, Any]) -> dict[str, Any]:
+    """The parameters `fmu` has (the plant has no gains, the controller no initial state)."""
+    return {k: v for k, v in parameters.items() if k in fmu.variables}
+
+
+def _start(fmu: WmrFmu, parameters: Mapping[str, Any], name: str) -> FMU2Slave:
+    slave = fmu.new_slave(name)
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0, stopTime=STEP * STEPS)
+    slave.enterInitializationMode()
+    fmu.set_values(slave, _split(fmu, parameters))
+    return slave
+
+
+def monolithic(fmus: Mapping[str, WmrFmu], parameters: Mapping[str, Any]) -> np.ndarray:
+    """WmrTracking's state and controller signals at every step."""
+    fmu = fmus["WmrTracking"]
+    slave = _start(fmu, parameters, "tracking")
+    slave.exitInitializationMode()
+    refs = [fmu.vr(n) for n in STATE + CONTROLLER_SIGNALS]
+    rows = [slave.getReal(refs)]
+    for j in range(STEPS):
+        slave.doStep(currentCommunicationPoint=j * STEP, communicationStepSize=STEP)
+        rows.append(slave.getReal(refs))
+    slave.terminate()
+    slave.freeInstance()
+    return np.array(rows)
+
+
+def gauss_seidel(fmus: Mapping[str, WmrFmu], parameters: Mapping[str, Any]) -> np.ndarray:
+    """The feedthrough-respecting master: plant outputs → controller inputs → torques →
+    plant inputs, then both step; the same rows as `monolithic`."""
+    controller, plant = fmus["WmrController"], fmus["WmrPlant"]
+    c = _start(controller, parameters, "controller")
+    p = _start(plant, parameters, "plant")
+    p.exitInitializationMode()
+    c_state = [controller.vr(n) for n in STATE]
+    c_torques = [controller.vr(n) for n in TORQUES]
+    c_signals = [controller.vr(n) for n in CONTROLLER_SIGNALS]
+    p_state = [plant.vr(n) for n in STATE]
+    p_torques = [plant.vr(n) for n in TORQUES]
+
+    def exchange() -> list[float]:
+        state = p.getReal(p_state)
+        c.setReal(c_state, state)
+        p.setReal(p_torques, c.getReal(c_torques))
+        return [*state, *c.getReal(c_signals)]
+
+    # The controller's initial error comes from its inputs, so they are set before it
+    # leaves initialisation, as a master propagating initial values does.
+    c.setReal(c_state, p.getReal(p_state))
+    c.exitInitializationMode()
+    rows = [exchange()]
+    for j in range(STEPS):
+        t = j * STEP
+        c.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+        p.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+        rows.append(exchange())
+    for slave in (c, p):
+        slave.terminate()
+        slave.freeInstance()
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("scenario", list(SCENARIOS))
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
+def test_the_split_fmus_reproduce_the_monolithic_one_bit_for_bit(
+    fmus: dict[str, WmrFmu], scenario: str, controller: str
+) -> None:
+    parameters = scenario_parameters(SCENARIOS[scenario], controller)
+    expected = monolithic(fmus, parameters)
+    got = gauss_seidel(fmus, parameters)
+    assert expected.shape == got.shape == (STEPS + 1, len(STATE) + len(CONTROLLER_SIGNALS))
+    differ = np.flatnonzero((expected.view(np.uint64) != got.view(np.uint64)).any(axis=0))
+    names = STATE + CONTROLLER_SIGNALS
+    assert differ.size == 0, f"differ: {[names[i] for i in differ]}"
+    # Something moved: the comparison is not of two constant arrays.
+    assert np.ptp(expected[:, 0]) > 0.1 and np.ptp(expected[:, len(STATE)]) > 0.0
+
+
+@pytest.mark.parametrize("name", ["WmrTracking", "WmrController", "WmrPlant"])
+def test_fmpy_validate_finds_no_problem(name: str) -> None:
+    path = FMU_DIR / f"{name}.fmu"
+    assert path.is_file(), f"{path} not found: run `cargo xtask bundle`"
+    assert validate_fmu(str(path)) == []
+    md = fmpy.read_model_description(str(path))
+    assert md.coSimulation.modelIdentifier == name
+
+
+def test_each_fmu_has_its_own_guid_and_rejects_the_others(
+    fmus: dict[str, WmrFmu], capsys: pytest.CaptureFixture[str]
+) -> None:
+    guids = {name: fmu.model_description.guid for name, fmu in fmus.items()}
+    assert len(set(guids.values())) == 3
+    for name, fmu in fmus.items():
+        for other, guid in guids.items():
+            slave = FMU2Slave(
+                guid=guid,
+                unzipDirectory=fmu.unzip_dir,
+                modelIdentifier=name,
+                instanceName="mixed-up",
+            )
+            if other == name:
+                slave.instantiate()
+                slave.freeInstance()
+            else:
+                with pytest.raises(Exception, match="Failed to instantiate"):
+                    slave.instantiate()
+                said = capsys.readouterr().out
+                assert f"is the GUID of {other}, but this library is {name}" in said
+
+
+def test_the_declared_feedthrough(fmus: dict[str, WmrFmu]) -> None:
+    def dependents(fmu: WmrFmu) -> dict[str, list[str]]:
+        md = fmu.model_description
+        return {u.variable.name: sorted(d.name for d in (u.dependencies or [])) for u in md.outputs}
+
+    inputs = sorted(
+        v.name
+        for v in fmus["WmrController"].model_description.modelVariables
+        if v.causality == "input"
+    )
+    controller = dependents(fmus["WmrController"])
+    for name in ("tau1", "tau2", "xe", "ye", "thetae", "metrics.settling_time"):
+        assert controller[name] == inputs
+    assert controller["xd"] == []
+    assert all(deps == [] for deps in dependents(fmus["WmrPlant"]).values())
+
+
+def test_controller_outputs_follow_the_inputs_last_set_before_and_after_a_step(
+    fmus: dict[str, WmrFmu],
+) -> None:
+    fmu = fmus["WmrController"]
+    slave = _start(fmu, scenario_parameters(SCENARIOS["circle"]), "feedthrough")
+    state = [fmu.vr(n) for n in STATE]
+    read = [fmu.vr(n) for n in ("tau1", "tau2", "xe", "ye")]
+    slave.setReal(state, [-0.5, -0.5, -0.7, 0.0, 0.0])
+    slave.exitInitializationMode()
+    first = slave.getReal(read)
+    slave.setReal(state, [-0.4, -0.5, -0.7, 0.1, 0.0])
+    moved = slave.getReal(read)
+    assert moved != first
+    slave.setReal(state, [-0.5, -0.5, -0.7, 0.0, 0.0])
+    assert slave.getReal(read) == first  # a function of the inputs, nothing accumulated
+    slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=STEP)
+    after = slave.getReal(read)
+    slave.setReal(state, [-0.4, -0.5, -0.7, 0.1, 0.0])
+    assert slave.getReal(read) != after
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_a_measurement_the_controller_cannot_act_on_is_an_error(
+    fmus: dict[str, WmrFmu],
+) -> None:
+    fmu = fmus["WmrController"]
+    slave = _start(fmu, scenario_parameters(SCENARIOS["circle"]), "bad-input")
+    slave.exitInitializationMode()
+    before = slave.getReal([fmu.vr("tau1")])
+    with pytest.raises(FMICallException):
+        # v at the model-based controller's limit: its barrier has no finite torque there.
+        slave.setReal([fmu.vr("v")], [1.5])
+    slave.freeInstance()
+    assert np.isfinite(before).all()
