@@ -222,3 +222,70 @@ def test_a_measurement_the_controller_cannot_act_on_is_an_error(
         slave.setReal([fmu.vr("v")], [1.5])
     slave.freeInstance()
     assert np.isfinite(before).all()
+
+
+# --- The SSP archive and fmpy's Jacobi master --------------------------------------------
+
+SSP = FMU_DIR / "WmrTracking.ssp"
+
+
+def _ssp_parameters(parameters: Mapping[str, Any]) -> Any:
+    from fmpy.ssp.ssd import Parameter, ParameterSet
+
+    values = ParameterSet(name="scenario")
+    for name, value in parameters.items():
+        kind = "Integer" if name == "controller" else "Real"
+        values.parameters.append(Parameter(name=f"controller.{name}", type=kind, value=value))
+    return values
+
+
+def test_the_ssp_holds_both_fmus_and_their_connections() -> None:
+    import zipfile
+
+    from fmpy.ssp.ssd import read_ssd
+
+    assert SSP.is_file(), f"{SSP} not found: run `cargo xtask bundle`"
+    ssd = read_ssd(str(SSP))  # validates against the SSP 1.0 schema
+    assert [e.name for e in ssd.system.elements] == ["controller", "plant"]
+    wired = sorted(
+        (c.startElement, c.startConnector, c.endElement, c.endConnector)
+        for c in ssd.system.connections
+    )
+    assert wired == sorted(
+        [("plant", n, "controller", n) for n in STATE]
+        + [("controller", n, "plant", n) for n in TORQUES]
+    )
+    with zipfile.ZipFile(SSP) as archive:
+        for name in ("WmrController", "WmrPlant"):
+            packaged = archive.read(f"resources/{name}.fmu")
+            assert packaged == (FMU_DIR / f"{name}.fmu").read_bytes()
+
+
+def _jacobi_end(parameters: Mapping[str, Any]) -> Any:
+    from fmpy.ssp.simulation import simulate_ssp
+
+    result = simulate_ssp(
+        str(SSP), stop_time=80.0, step_size=STEP, parameter_set=_ssp_parameters(parameters)
+    )
+    return result[-1]
+
+
+def test_fmpys_jacobi_master_sees_a_one_step_delay_as_documented(
+    fmus: dict[str, WmrFmu],
+) -> None:
+    """The figures README.md quotes for simulate_ssp (circle)."""
+    model_based = scenario_parameters(SCENARIOS["circle"], "model_based")
+    end = _jacobi_end(model_based)
+    exact = monolithic(fmus, model_based)[-1]
+    settling = len(STATE) + CONTROLLER_SIGNALS.index("metrics.settling_time")
+    assert exact[settling] == pytest.approx(19.97, abs=0.005)
+    assert bool(end["controller.metrics.settled"])
+    assert end["controller.metrics.settling_time"] == pytest.approx(15.27, abs=0.005)
+    assert end["controller.metrics.tau1_max"] == pytest.approx(2.86, abs=0.005)
+    assert end["controller.metrics.tau2_max"] == pytest.approx(3.29, abs=0.005)
+    # The baselines' deadbeat velocity servo does not survive the delay.
+    backstepping = _jacobi_end(scenario_parameters(SCENARIOS["circle"], "backstepping"))
+    assert not bool(backstepping["controller.metrics.settled"])
+    assert backstepping["controller.metrics.tau1_max"] > 1e5
+    with pytest.raises(FMICallException):
+        _jacobi_end(scenario_parameters(SCENARIOS["circle"], "sliding_mode"))

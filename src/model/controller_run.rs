@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::metrics::{Metrics, Summary};
-use super::params::{ParamError, Params};
+use super::params::{ControllerKind, ParamError, Params};
 use super::plant::RobotState;
 use super::reference::ReferenceVelocity;
 use super::simulation::{
@@ -110,18 +110,18 @@ impl ControllerRun {
             None => Ok(sample),
             Some((name, value)) => {
                 let l = &self.params.limits;
+                let limits = match self.params.controller {
+                    ControllerKind::ModelBased => format!(
+                        " (the model-based controller needs |v| < limits.v_cm1 = {} and \
+                         |w| < limits.w_cm1 = {})",
+                        l.v_cm1, l.w_cm1
+                    ),
+                    _ => String::new(),
+                };
                 Err(Unusable(format!(
                     "the measured state (x = {}, y = {}, theta = {}, v = {}, w = {}) gives \
-                     {name} = {value:e}, which is not finite or exceeds 1e12 (the \
-                     model-based controller needs |v| < limits.v_cm1 = {} and |w| < \
-                     limits.w_cm1 = {})",
-                    state.pose.x,
-                    state.pose.y,
-                    state.pose.theta,
-                    state.v,
-                    state.w,
-                    l.v_cm1,
-                    l.w_cm1
+                     {name} = {value:e}, which is not finite or exceeds 1e12{limits}",
+                    state.pose.x, state.pose.y, state.pose.theta, state.v, state.w
                 )))
             }
         }

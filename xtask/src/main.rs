@@ -6,6 +6,7 @@
 #![forbid(unsafe_code)]
 
 mod documentation;
+mod ssp;
 mod symbols;
 
 use std::io::Write;
@@ -80,18 +81,42 @@ fn bundle(debug: bool, out: Option<PathBuf>) -> Result<Vec<PathBuf>> {
     let binary =
         std::fs::read(&library).with_context(|| format!("reading {}", library.display()))?;
     let tracking = out.unwrap_or_else(|| target_dir(&root).join("fmu").join("WmrTracking.fmu"));
-    Fmu::ALL
-        .into_iter()
-        .map(|fmu| {
-            let path = match fmu {
-                Fmu::Tracking => tracking.clone(),
-                other => tracking.with_file_name(format!("{}.fmu", other.model_identifier())),
-            };
-            package(fmu, &binary, &path)
-                .with_context(|| format!("packaging {}", path.display()))?;
-            Ok(path)
-        })
-        .collect()
+    let mut written = Vec::new();
+    for fmu in Fmu::ALL {
+        let path = match fmu {
+            Fmu::Tracking => tracking.clone(),
+            other => tracking.with_file_name(format!("{}.fmu", other.model_identifier())),
+        };
+        package(fmu, &binary, &path).with_context(|| format!("packaging {}", path.display()))?;
+        written.push(path);
+    }
+    let system = tracking.with_extension("ssp");
+    package_system(&written, &system).with_context(|| format!("packaging {}", system.display()))?;
+    written.push(system);
+    Ok(written)
+}
+
+/// Writes the SSP archive: SystemStructure.ssd and the split FMUs under resources/.
+fn package_system(fmus: &[PathBuf], path: &Path) -> Result<()> {
+    let file = std::fs::File::create(path)?;
+    let mut zip = ZipWriter::new(file);
+    let options = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(DateTime::default())
+        .unix_permissions(0o644);
+    zip.start_file("SystemStructure.ssd", options)?;
+    zip.write_all(ssp::system_structure().as_bytes())?;
+    for (_, fmu) in ssp::ELEMENTS {
+        let name = format!("{}.fmu", fmu.model_identifier());
+        let source = fmus
+            .iter()
+            .find(|p| p.file_name().is_some_and(|f| f == name.as_str()))
+            .with_context(|| format!("{name} was not packaged"))?;
+        zip.start_file(format!("resources/{name}"), options)?;
+        zip.write_all(&std::fs::read(source)?)?;
+    }
+    zip.finish()?;
+    Ok(())
 }
 
 /// Writes the FMU `fmu` with the library `binary` to `path`.
