@@ -266,3 +266,103 @@ fn unknown_guids_name_every_fmu_the_library_serves() {
         assert!(host.logged(&["{nope}", fmu.model_identifier(), wmr_tracking::guid(fmu)]));
     }
 }
+
+/// The states a split FMU's instance can be brought to.
+#[derive(Clone, Copy, Debug)]
+enum Reached {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+fn reach<'h>(host: &'h Harness, fmu: Fmu, state: Reached) -> Instance<'h> {
+    let i = open(host, fmu);
+    if matches!(state, Reached::Instantiated) {
+        return i;
+    }
+    assert_eq!(i.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    match state {
+        Reached::InitializationMode => return i,
+        Reached::Error => {
+            assert_eq!(i.do_step(0.0, 0.01), Status::Error);
+            return i;
+        }
+        _ => {}
+    }
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    match state {
+        Reached::Terminated => assert_eq!(i.terminate(), Status::Ok),
+        Reached::StepFailed => {
+            // Only the plant can be driven to diverge from its inputs alone.
+            assert_eq!(i.set_reals(&vrs(&TORQUES), &[1e16, 1e16]), Status::Ok);
+            assert_eq!(i.do_step(0.0, 0.01), Status::Discard);
+        }
+        _ => {}
+    }
+    i
+}
+
+#[test]
+fn call_sequence_matrix_of_the_split_fmus_inputs_and_outputs() {
+    use Reached::*;
+    use Status::{Error as E, Ok as K};
+    type Call = fn(&Instance) -> Status;
+    // states: Instantiated, InitMode, StepComplete, StepFailed, Terminated, Error (FMI 2.0
+    // §4.2.4: inputs are set before initialisation, during it and between steps).
+    let controller: [(&str, Call, [Option<Status>; 6]); 3] = [
+        (
+            "fmi2SetReal(x, v)",
+            |i| i.set_reals(&[vr(Var::X), vr(Var::V)], &[0.1, 0.2]),
+            [Some(K), Some(K), Some(K), None, Some(E), Some(E)],
+        ),
+        (
+            "fmi2GetReal(tau1, xe)",
+            |i| i.get_reals(&[vr(Var::Tau1), vr(Var::Xe)]).0,
+            [Some(E), Some(K), Some(K), None, Some(K), Some(K)],
+        ),
+        (
+            "fmi2SetReal(tau1)",
+            |i| i.set_reals(&[vr(Var::Tau1)], &[1.0]),
+            [Some(E), Some(E), Some(E), None, Some(E), Some(E)],
+        ),
+    ];
+    let plant: [(&str, Call, [Option<Status>; 6]); 3] = [
+        (
+            "fmi2SetReal(tau1, tau2)",
+            |i| i.set_reals(&vrs(&TORQUES), &[0.1, 0.2]),
+            [Some(K), Some(K), Some(K), Some(E), Some(E), Some(E)],
+        ),
+        (
+            "fmi2GetReal(x, w)",
+            |i| i.get_reals(&[vr(Var::X), vr(Var::W)]).0,
+            [Some(E), Some(K), Some(K), Some(K), Some(K), Some(K)],
+        ),
+        (
+            "fmi2SetReal(x)",
+            |i| i.set_reals(&[vr(Var::X)], &[1.0]),
+            [Some(E), Some(E), Some(E), Some(E), Some(E), Some(E)],
+        ),
+    ];
+    let host = Harness::default();
+    for (fmu, calls) in [(Fmu::Controller, controller), (Fmu::Plant, plant)] {
+        for (name, call, expected) in calls {
+            let states = [
+                Instantiated,
+                InitializationMode,
+                StepComplete,
+                StepFailed,
+                Terminated,
+                Error,
+            ];
+            for (state, want) in states.into_iter().zip(expected) {
+                let Some(want) = want else { continue };
+                let instance = reach(&host, fmu, state);
+                assert_eq!(call(&instance), want, "{fmu:?} {name} in {state:?}");
+            }
+        }
+    }
+}
