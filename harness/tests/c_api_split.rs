@@ -366,3 +366,58 @@ fn call_sequence_matrix_of_the_split_fmus_inputs_and_outputs() {
         }
     }
 }
+
+/// The controller's torques at every step of a feedthrough master over `steps` steps.
+fn split_torques(params: &Params, steps: usize) -> Vec<u64> {
+    let host = Harness::default();
+    let c = open(&host, Fmu::Controller);
+    let p = open(&host, Fmu::Plant);
+    configure(&c, Fmu::Controller, params);
+    configure(&p, Fmu::Plant, params);
+    assert_eq!(p.exit_initialization_mode(), Status::Ok);
+    let (_, state) = p.get_reals(&vrs(&STATE));
+    assert_eq!(c.set_reals(&vrs(&STATE), &state), Status::Ok);
+    assert_eq!(c.exit_initialization_mode(), Status::Ok);
+    let mut out = Vec::with_capacity(2 * steps);
+    for j in 0..steps {
+        let (_, state) = p.get_reals(&vrs(&STATE));
+        assert_eq!(c.set_reals(&vrs(&STATE), &state), Status::Ok);
+        let (_, torques) = c.get_reals(&vrs(&TORQUES));
+        out.extend(torques.iter().map(|x| x.to_bits()));
+        assert_eq!(p.set_reals(&vrs(&TORQUES), &torques), Status::Ok);
+        let t = j as f64 * 0.01;
+        assert_eq!(c.do_step(t, 0.01), Status::Ok);
+        assert_eq!(p.do_step(t, 0.01), Status::Ok);
+    }
+    out
+}
+
+#[test]
+fn split_masters_in_parallel_threads_match_sequential_runs_bit_for_bit() {
+    let runs: Vec<Params> = [
+        ControllerKind::Backstepping,
+        ControllerKind::SlidingMode,
+        ControllerKind::ModelBased,
+    ]
+    .into_iter()
+    .flat_map(|controller| {
+        [Scenario::Circle, Scenario::Parabolic].map(|scenario| Params {
+            controller,
+            ..Params::scenario(scenario)
+        })
+    })
+    .collect();
+    let sequential: Vec<Vec<u64>> = runs.iter().map(|p| split_torques(p, 1500)).collect();
+    let parallel: Vec<Vec<u64>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = runs
+            .iter()
+            .map(|p| scope.spawn(move || split_torques(p, 1500)))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(parallel, sequential);
+    assert!(
+        sequential.windows(2).all(|w| w[0] != w[1]),
+        "the runs differ"
+    );
+}
