@@ -57,6 +57,9 @@ step "reliability: valgrind memcheck: a logger calling back into its instance, N
 memcheck c_api --exact a_logger_calling_back_into_its_instance_is_refused_without_aliasing \
     freeing_a_null_state_pointer_or_a_null_state_is_ignored
 
+step "reliability: valgrind memcheck: the controller and plant FMUs (c_api_split)"
+memcheck c_api_split
+
 step "reliability: fuzz crate: format and lints"
 cargo fmt --manifest-path fuzz/Cargo.toml -- --check
 cargo clippy --manifest-path fuzz/Cargo.toml --locked --quiet -- -D warnings
