@@ -7,7 +7,8 @@ mod reliability_common;
 
 use proptest::prelude::RngExt;
 use reliability_common::{outputs, restore, rng, save, Run, Trace};
-use wmr_fmi_harness::{Harness, Instance, Status};
+use wmr_fmi_harness::{vr, Harness, Instance, Status, Var};
+use wmr_tracking::model::ControllerKind;
 
 /// Seeds of the random runs; each failure message names its seed.
 const SEEDS: u64 = 24;
@@ -285,4 +286,74 @@ fn a_resealed_state_whose_times_disagree_is_rejected() {
         Status::Error,
         "a communication time 1e9 s after the run's time is an impossible state"
     );
+}
+
+/// Found by the fuzzer's restore oracle: a huge gain (valid: it is positive) made the first
+/// sample's torque infinite, so the run held a state no FMU state may hold, which then did
+/// not restore. Such a first sample is now refused where the run is built, naming the value.
+#[test]
+fn a_first_sample_that_is_not_finite_is_refused_so_every_state_restores() {
+    let host = Harness::default();
+    let i = host.instantiate("huge gain");
+    assert_eq!(
+        i.set_integers(
+            &[vr(Var::Controller)],
+            &[ControllerKind::Backstepping as i32]
+        ),
+        Status::Ok
+    );
+    assert_eq!(i.set_reals(&[vr(Var::C1)], &[f64::MAX]), Status::Ok);
+    assert_eq!(i.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    // Reading an output builds the run: refused, and no run is kept.
+    assert_eq!(i.get_reals(&[vr(Var::Tau1)]).0, Status::Error);
+    assert!(
+        host.logged(&["the first sample (t = 0) gives tau1 = ", "not finite"]),
+        "{:?}",
+        host.records()
+    );
+    let (_, bytes) = save(&i);
+    let fresh = host.instantiate("fresh");
+    assert_eq!(
+        fresh.deserialize(&bytes).0,
+        Status::Ok,
+        "the state restores"
+    );
+    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(i.set_reals(&[vr(Var::C1)], &[f64::MAX]), Status::Ok);
+    let backstepping = ControllerKind::Backstepping as i32;
+    assert_eq!(
+        i.set_integers(&[vr(Var::Controller)], &[backstepping]),
+        Status::Ok
+    );
+    assert_eq!(i.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Error);
+}
+
+/// The same through the reference inputs: after initialisation, inputs whose sample would
+/// not be finite are refused (as WmrController refuses such a measurement) and not stored.
+#[test]
+fn reference_inputs_that_make_a_sample_not_finite_are_refused_and_not_stored() {
+    let host = Harness::default();
+    let i = host.instantiate("huge input");
+    assert_eq!(
+        i.set_integers(&[vr(Var::ReferenceSource)], &[2]),
+        Status::Ok
+    );
+    i.initialize(None);
+    let before = outputs(&i);
+    assert_eq!(i.set_reals(&[vr(Var::InputVd)], &[f64::MAX]), Status::Error);
+    assert!(
+        host.logged(&[
+            "input.vd = 1797693134862315",
+            "tau1 = NaN, which is not finite"
+        ]),
+        "{:?}",
+        host.records()
+    );
+    assert_eq!(outputs(&i), before, "nothing stored");
+    assert_eq!(i.get_reals(&[vr(Var::InputVd)]).1, [0.2]);
+    let (_, bytes) = save(&i);
+    assert_eq!(host.instantiate("fresh").deserialize(&bytes).0, Status::Ok);
 }

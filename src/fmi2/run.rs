@@ -5,7 +5,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::access::{self, Inputs};
-use crate::model::params::Params;
+use crate::model::params::{Params, ReferenceSource};
+use crate::model::simulation::Sample;
 use crate::model::{ControllerRun, Divergence, PlantRun, Simulation};
 use crate::variables::{Fmu, Value, Var};
 
@@ -43,9 +44,17 @@ impl Run {
             }
         };
         match fmu {
-            Fmu::Tracking => Simulation::new(params, start_time, inputs.reference, capacity)
-                .map(Run::Tracking)
-                .map_err(invalid),
+            Fmu::Tracking => {
+                let run = Simulation::new(params, start_time, inputs.reference, capacity)
+                    .map_err(invalid)?;
+                match unusable(run.sample()) {
+                    Some(what) => Err(format!(
+                        "the first sample (t = {start_time}) {what}: these parameters give no \
+                         usable command"
+                    )),
+                    None => Ok(Run::Tracking(run)),
+                }
+            }
             Fmu::Controller => {
                 let mut run = ControllerRun::new(
                     params,
@@ -113,6 +122,18 @@ impl Run {
     /// value is stored, so a refused fmi2SetReal changes nothing.
     pub fn refuses(&self, inputs: &Inputs) -> Option<String> {
         match self {
+            // The sample `set_reference_inputs` would make, computed without a clone.
+            Run::Tracking(run) if run.params().reference.source == ReferenceSource::Inputs => {
+                let (s, r) = (run.sample(), inputs.reference);
+                let next = Sample::measured(run.params(), s.state(), s.reference_pose, r);
+                unusable(&next).map(|what| {
+                    format!(
+                        "the reference inputs (input.vd = {}, input.wd = {}, input.vd_dot = {}, \
+                         input.wd_dot = {}) make a sample that {what}",
+                        r.vd, r.wd, r.vd_dot, r.wd_dot
+                    )
+                })
+            }
             Run::Controller(run) => run
                 .check(inputs.measurement, inputs.reference)
                 .err()
@@ -130,9 +151,10 @@ impl Run {
         }
     }
 
-    /// The state quantities a saved state must hold finite.
+    /// The state quantities a saved state must hold finite (the sample's pose, speeds and
+    /// torques, and the time).
     pub fn quantities(&self) -> Vec<f64> {
-        let sample = |s: &crate::model::simulation::Sample| {
+        let sample = |s: &Sample| {
             vec![
                 s.pose.x,
                 s.pose.y,
@@ -151,4 +173,23 @@ impl Run {
         values.push(self.time());
         values
     }
+}
+
+/// Why `sample` cannot be WmrTracking's current one, if it cannot: a quantity that is not
+/// finite, which would reach the outputs and which no saved state may hold. (A finite one
+/// beyond the divergence bound is a Discard at the next step, as for any run.)
+fn unusable(sample: &Sample) -> Option<String> {
+    let s = sample;
+    [
+        ("x", s.pose.x),
+        ("y", s.pose.y),
+        ("theta", s.pose.theta),
+        ("v", s.v),
+        ("w", s.w),
+        ("tau1", s.torques.tau1),
+        ("tau2", s.torques.tau2),
+    ]
+    .into_iter()
+    .find(|(_, value)| !value.is_finite())
+    .map(|(name, value)| format!("gives {name} = {value}, which is not finite"))
 }
