@@ -1,6 +1,8 @@
 //! libFuzzer target `fmi2_calls`: the input bytes are a program of FMI 2.0 calls against the
-//! exported C API, with up to four instances alive at once: instantiation with right and
-//! wrong arguments, the whole lifecycle, getters and setters with random value references,
+//! exported C API, with up to four instances alive at once, each of the three FMUs the library
+//! serves (WmrTracking, WmrController, WmrPlant: chosen by the GUID, as fmi2Instantiate does):
+//! instantiation with right and wrong arguments, the whole lifecycle, each kind's inputs
+//! (the controller's measured state, the plant's torques), getters and setters with random value references,
 //! values (NaN, infinities, subnormals), lengths and NULL arrays, steps at random points,
 //! FMU states (get, set, free, serialize, deserialize, with corrupted and forged bytes),
 //! status queries, debug logging with random categories, unsupported and Model Exchange
@@ -15,9 +17,15 @@
 //! - a NULL array with a non-zero length, a NULL component or out-pointer is fmi2Error;
 //! - after any fmi2Error the instance is in state Error until fmi2Reset or fmi2SetFMUstate;
 //! - a successful getter writes every element (a sentinel never survives), Booleans are 0/1;
-//! - every state serialises, its bytes deserialise into any instance and re-serialise to the
-//!   same bytes; a truncation, extension or single burst (<= 32 bits) in them is rejected,
-//!   and bytes whose checksum does not match are never accepted;
+//! - a value reference that is not a variable of the instance's FMU, or not of the getter's
+//!   or setter's type, or an output given to a setter, is fmi2Error;
+//! - a refused fmi2SetReal of inputs stores nothing (the inputs read back unchanged);
+//! - every state serialises, its bytes deserialise into any instance of the same FMU and
+//!   re-serialise to the same bytes, and into an instance of another FMU never (fmi2Error);
+//!   a truncation, extension or single burst (<= 32 bits) in them is rejected, bytes whose
+//!   checksum does not match are never accepted, nor bytes that name another FMU's GUID;
+//! - a state got, serialised and restored (into the same instance, or a fresh one of the same
+//!   FMU) gives the same outputs, bit for bit, with the same status;
 //! - every message reaches the host's printf-style logger in a declared category;
 //! - AddressSanitizer and LeakSanitizer: no invalid access, no leak once all is freed.
 //!
@@ -34,7 +42,7 @@ use libfuzzer_sys::fuzz_target;
 use wmr_fmi_harness::Harness;
 use wmr_tracking::fmi2::ffi::{self, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate};
 use wmr_tracking::fmi2::logging::CATEGORIES;
-use wmr_tracking::fmi2::variables::{Var, VARIABLES};
+use wmr_tracking::fmi2::variables::{table, variable, Causality, Fmu, Kind, Var, VARIABLES};
 
 const OK: c_int = 0;
 const DISCARD: c_int = 2;
@@ -52,6 +60,8 @@ const POOL: usize = 8;
 const LENGTH_AT: usize = 4 + 4 + 38;
 const CRC_AT: usize = LENGTH_AT + 4;
 const HEADER_LEN: usize = CRC_AT + 4;
+/// Where the GUID of the FMU that made a state stands in its bytes.
+const GUID_AT: usize = 8;
 
 /// Whether to print every call and its status (FMI2_FUZZ_TRACE=1), to read a reproducer.
 fn tracing() -> bool {
@@ -166,6 +176,8 @@ struct Saved {
 struct Blob {
     bytes: Vec<u8>,
     meta: Meta,
+    /// The FMU whose instance made them.
+    fmu: Fmu,
 }
 
 /// What the fuzzer knows of a state: (time, poisoned, forged).
@@ -174,6 +186,7 @@ type Meta = (Option<f64>, Option<bool>, bool);
 /// A live instance and the fuzzer's shadow of it.
 struct Live {
     c: fmi2Component,
+    fmu: Fmu,
     time: Option<f64>,
     poisoned: Option<bool>,
     states: Vec<Saved>,
@@ -206,6 +219,76 @@ struct Fuzz<'a> {
     budget: f64,
 }
 
+/// Which of the three FMUs a GUID choice names (0, 1: WmrTracking, as the seeds assume).
+fn fmu_of_choice(choice: u8) -> Option<Fmu> {
+    match choice % 6 {
+        0 | 1 => Some(Fmu::Tracking),
+        4 => Some(Fmu::Controller),
+        5 => Some(Fmu::Plant),
+        _ => None,
+    }
+}
+
+/// Whether `vr` is a variable of `fmu` that a call of `function`'s type may access: a getter
+/// reads any causality, a setter anything but an output.
+fn accessible(fmu: Fmu, vr: u32, types: fn(&Kind) -> bool, setter: bool) -> bool {
+    variable(vr)
+        .and_then(|v| v.in_fmu(fmu))
+        .is_some_and(|v| types(&v.kind) && !(setter && v.causality == Causality::Output))
+}
+
+fn real_type(kind: &Kind) -> bool {
+    matches!(kind, Kind::Real { .. })
+}
+
+fn integer_type(kind: &Kind) -> bool {
+    matches!(kind, Kind::Integer { .. } | Kind::Enumeration { .. })
+}
+
+fn boolean_type(kind: &Kind) -> bool {
+    matches!(kind, Kind::Boolean { .. })
+}
+
+/// The value references of `fmu`'s variables of one causality and type.
+fn refs(fmu: Fmu, causality: Causality, types: fn(&Kind) -> bool) -> Vec<u32> {
+    table(fmu)
+        .filter(|v| v.causality == causality && types(&v.kind))
+        .map(|v| v.value_reference())
+        .collect()
+}
+
+/// Reads every output of `fmu` from `c`: the first status that is not OK (later getters are
+/// not called), or OK, and the values as bits, so that two reads compare bit for bit.
+fn outputs_of(c: fmi2Component, fmu: Fmu) -> (c_int, Vec<u64>) {
+    let mut bits = Vec::new();
+    let reals = refs(fmu, Causality::Output, real_type);
+    let mut values = vec![0.0f64; reals.len()];
+    // SAFETY: a live component; both arrays hold `reals.len()` elements.
+    let raw = unsafe { ffi::fmi2GetReal(c, reals.as_ptr(), reals.len(), values.as_mut_ptr()) };
+    if raw != OK {
+        return (raw, bits);
+    }
+    bits.extend(values.iter().map(|v| v.to_bits()));
+    let integers = refs(fmu, Causality::Output, integer_type);
+    let mut values = vec![0; integers.len()];
+    // SAFETY: as above.
+    let raw =
+        unsafe { ffi::fmi2GetInteger(c, integers.as_ptr(), integers.len(), values.as_mut_ptr()) };
+    if raw != OK {
+        return (raw, bits);
+    }
+    bits.extend(values.iter().map(|v| *v as u64));
+    let booleans = refs(fmu, Causality::Output, boolean_type);
+    let mut values = vec![0; booleans.len()];
+    // SAFETY: as above.
+    let raw =
+        unsafe { ffi::fmi2GetBoolean(c, booleans.as_ptr(), booleans.len(), values.as_mut_ptr()) };
+    if raw == OK {
+        bits.extend(values.iter().map(|v| *v as u64));
+    }
+    (raw, bits)
+}
+
 fn c_string(bytes: &[u8]) -> CString {
     CString::new(
         bytes
@@ -234,6 +317,11 @@ impl Fuzz<'_> {
     fn done(&mut self, slot: Option<usize>, function: &str, raw: c_int) -> c_int {
         if tracing() {
             eprintln!("{function} on slot {slot:?} -> {raw}");
+            if raw != OK {
+                if let Some(record) = self.logger.records().last() {
+                    eprintln!("  last message: {}", record.message);
+                }
+            }
         }
         let may_discard = function == "fmi2DoStep"
             || (function.starts_with("fmi2Get") && function.ends_with("Status"));
@@ -247,13 +335,30 @@ impl Fuzz<'_> {
         }
     }
 
+    /// Whether `vrs` holds a value reference that is no variable of the slot's FMU of the
+    /// call's type (or, for a setter, an output): such a call must be fmi2Error.
+    fn foreign(
+        &self,
+        slot: Option<usize>,
+        vrs: Option<&[u32]>,
+        types: fn(&Kind) -> bool,
+        setter: bool,
+    ) -> bool {
+        let fmu = slot.and_then(|i| self.slots[i].as_ref()).map(|l| l.fmu);
+        match (fmu, vrs) {
+            (Some(fmu), Some(vrs)) => vrs.iter().any(|vr| !accessible(fmu, *vr, types, setter)),
+            _ => false,
+        }
+    }
+
     fn live(&mut self, slot: Option<usize>) -> Option<&mut Live> {
         slot.and_then(|i| self.slots[i].as_mut())
     }
 
     fn run(&mut self) {
         while !self.input.is_empty() {
-            match self.input.u8() % 24 {
+            // Opcodes below 24 keep the meaning the seeds were written for.
+            match self.input.u8() % 26 {
                 0 => self.instantiate(),
                 1 => self.free_instance(),
                 2 => self.setup_experiment(),
@@ -274,7 +379,9 @@ impl Fuzz<'_> {
                 20 => self.status_query(),
                 21 => self.debug_logging(),
                 22 => self.unsupported(),
-                _ => self.forged(),
+                23 => self.forged(),
+                24 => self.kind_inputs(),
+                _ => self.checked_roundtrip(),
             }
         }
         for i in 0..SLOTS {
@@ -315,9 +422,11 @@ impl Fuzz<'_> {
             2 => 0,
             _ => self.input.u32() as c_int,
         };
-        let guid: Option<CString> = match self.input.u8() % 4 {
-            0 | 1 => Some(c_string(wmr_tracking::GUID.as_bytes())),
-            2 => Some(c_string(b"{00000000-0000-0000-0000-000000000000}%s")),
+        let guid_choice = self.input.u8();
+        let fmu = fmu_of_choice(guid_choice);
+        let guid: Option<CString> = match (fmu, guid_choice % 6) {
+            (Some(fmu), _) => Some(c_string(wmr_tracking::guid(fmu).as_bytes())),
+            (None, 2) => Some(c_string(b"{00000000-0000-0000-0000-000000000000}%s")),
             _ => None,
         };
         let callbacks: *const fmi2CallbackFunctions = match self.input.u8() % 3 {
@@ -328,7 +437,7 @@ impl Fuzz<'_> {
         let logging_on = c_int::from(self.input.bool());
         let valid = name.as_ref().is_some_and(|n| !n.as_bytes().is_empty())
             && fmu_type == 1
-            && guid.as_deref() == Some(c_string(wmr_tracking::GUID.as_bytes()).as_c_str())
+            && fmu.is_some()
             && !callbacks.is_null();
         // SAFETY: every pointer is NULL or a live NUL-terminated string / callbacks struct
         // that outlives the instance (the harnesses outlive every slot).
@@ -361,6 +470,7 @@ impl Fuzz<'_> {
         assert_eq!(check("fmi2SetReal", raw), OK, "a fresh instance works");
         self.slots[slot] = Some(Live {
             c,
+            fmu: fmu.expect("valid"),
             time: Some(0.0),
             poisoned: Some(false),
             states: Vec::new(),
@@ -477,6 +587,12 @@ impl Fuzz<'_> {
             )
         };
         let raw = self.done(slot, "fmi2GetReal", raw);
+        if self.foreign(slot, vrs.as_deref(), real_type, false) {
+            assert_eq!(
+                raw, ERROR,
+                "fmi2GetReal of a value reference not accessible in this FMU"
+            );
+        }
         if self.null_with_length(&[vrs.is_some(), with_values], n) {
             assert_eq!(raw, ERROR, "fmi2GetReal with a NULL array of length {n}");
         }
@@ -511,7 +627,16 @@ impl Fuzz<'_> {
                 if with_values { values.as_ptr() } else { null() },
             )
         };
+        if tracing() {
+            eprintln!("fmi2SetReal({vrs:?}, {values:?})");
+        }
         let raw = self.done(slot, "fmi2SetReal", raw);
+        if self.foreign(slot, vrs.as_deref(), real_type, true) {
+            assert_eq!(
+                raw, ERROR,
+                "fmi2SetReal of a value reference not accessible in this FMU"
+            );
+        }
         if self.null_with_length(&[vrs.is_some(), with_values], n) {
             assert_eq!(raw, ERROR, "fmi2SetReal with a NULL array of length {n}");
         }
@@ -544,6 +669,12 @@ impl Fuzz<'_> {
             )
         };
         let raw = self.done(slot, "fmi2GetInteger", raw);
+        if self.foreign(slot, vrs.as_deref(), integer_type, false) {
+            assert_eq!(
+                raw, ERROR,
+                "fmi2GetInteger of a value reference not accessible in this FMU"
+            );
+        }
         if self.null_with_length(&[vrs.is_some(), with_values], n) {
             assert_eq!(raw, ERROR, "fmi2GetInteger with a NULL array of length {n}");
         }
@@ -573,6 +704,12 @@ impl Fuzz<'_> {
             )
         };
         let raw = self.done(slot, "fmi2SetInteger", raw);
+        if self.foreign(slot, vrs.as_deref(), integer_type, true) {
+            assert_eq!(
+                raw, ERROR,
+                "fmi2SetInteger of a value reference not accessible in this FMU"
+            );
+        }
         if self.null_with_length(&[vrs.is_some(), with_values], n) {
             assert_eq!(raw, ERROR, "fmi2SetInteger with a NULL array of length {n}");
         }
@@ -601,6 +738,12 @@ impl Fuzz<'_> {
             )
         };
         let raw = self.done(slot, "fmi2GetBoolean", raw);
+        if self.foreign(slot, vrs.as_deref(), boolean_type, false) {
+            assert_eq!(
+                raw, ERROR,
+                "fmi2GetBoolean of a value reference not accessible in this FMU"
+            );
+        }
         if self.null_with_length(&[vrs.is_some(), with_values], n) {
             assert_eq!(raw, ERROR, "fmi2GetBoolean with a NULL array of length {n}");
         }
@@ -628,6 +771,12 @@ impl Fuzz<'_> {
             )
         };
         let raw = self.done(slot, "fmi2SetBoolean", raw);
+        if self.foreign(slot, vrs.as_deref(), boolean_type, true) {
+            assert_eq!(
+                raw, ERROR,
+                "fmi2SetBoolean of a value reference not accessible in this FMU"
+            );
+        }
         if self.null_with_length(&[vrs.is_some(), with_values], n) {
             assert_eq!(raw, ERROR, "fmi2SetBoolean with a NULL array of length {n}");
         }
@@ -907,13 +1056,19 @@ impl Fuzz<'_> {
         }
         assert_eq!(raw, OK, "fmi2SerializeFMUstate of an own state");
         let saved = own.expect("exact size means own");
+        let fmu = self.live(slot).expect("a live instance").fmu;
+        self.keep(Blob {
+            bytes: buffer,
+            meta: (saved.time, saved.poisoned, saved.forged),
+            fmu,
+        });
+    }
+
+    fn keep(&mut self, blob: Blob) {
         if self.pool.len() == POOL {
             self.pool.remove(0);
         }
-        self.pool.push(Blob {
-            bytes: buffer,
-            meta: (saved.time, saved.poisoned, saved.forged),
-        });
+        self.pool.push(blob);
     }
 
     /// Deserialises `bytes` into `slot`, as a new state or over an own one: the status, the
@@ -995,7 +1150,7 @@ impl Fuzz<'_> {
             return;
         }
         let blob = &self.pool[usize::from(self.input.u8()) % self.pool.len()];
-        let (original, meta) = (blob.bytes.clone(), blob.meta);
+        let (original, meta, made_by) = (blob.bytes.clone(), blob.meta, blob.fmu);
         let mut bytes = original.clone();
         // Mutations CRC-32 and the header checks always catch (a burst stays in one field).
         let detectable = match self.input.u8() % 8 {
@@ -1044,7 +1199,16 @@ impl Fuzz<'_> {
         if !clean {
             return;
         }
-        if !changed {
+        let fmu = self.live(slot).expect("clean means live").fmu;
+        if raw == OK {
+            assert!(
+                bytes[GUID_AT..GUID_AT + 38] == *wmr_tracking::guid(fmu).as_bytes(),
+                "{fmu:?} accepted a state that names another FMU's GUID"
+            );
+        }
+        if !changed && made_by != fmu {
+            assert_eq!(raw, ERROR, "{fmu:?} accepted a state of {made_by:?}");
+        } else if !changed {
             let handle = handle.expect("intact bytes of a state always deserialise");
             self.roundtrip(slot, handle, &bytes);
         } else if detectable {
@@ -1088,7 +1252,7 @@ impl Fuzz<'_> {
             return;
         }
         let blob = &self.pool[usize::from(self.input.u8()) % self.pool.len()];
-        let mut bytes = blob.bytes.clone();
+        let (mut bytes, made_by) = (blob.bytes.clone(), blob.fmu);
         for _ in 0..1 + self.input.u8() % 4 {
             let payload = bytes.len() - HEADER_LEN;
             match self.input.u8() % 4 {
@@ -1117,7 +1281,197 @@ impl Fuzz<'_> {
         bytes[LENGTH_AT..CRC_AT].copy_from_slice(&length.to_le_bytes());
         let crc = crc32fast::hash(&bytes[HEADER_LEN..]);
         bytes[CRC_AT..HEADER_LEN].copy_from_slice(&crc.to_le_bytes());
-        self.deserialize_bytes(slot, Some(&bytes), bytes.len(), (None, None, true));
+        // Now and then relabelled as a state of the target's FMU: the payload of one kind
+        // under another's GUID, which the consistency checks must catch or make harmless.
+        let target = self.live(slot).map(|l| l.fmu);
+        let relabelled = match target {
+            Some(fmu) if self.input.u8().is_multiple_of(4) => {
+                bytes[GUID_AT..GUID_AT + 38].copy_from_slice(wmr_tracking::guid(fmu).as_bytes());
+                true
+            }
+            _ => false,
+        };
+        let (raw, _, clean) =
+            self.deserialize_bytes(slot, Some(&bytes), bytes.len(), (None, None, true));
+        if clean && !relabelled && target != Some(made_by) {
+            assert_eq!(
+                raw, ERROR,
+                "{target:?} accepted a forged state of {made_by:?}"
+            );
+        }
+    }
+
+    /// fmi2SetReal of some of the instance's own inputs (WmrController's measured state and
+    /// `input.*`, WmrPlant's torques, WmrTracking's `input.*`), mostly plausible values, some
+    /// beyond the limits or special. A refused call must store nothing.
+    fn kind_inputs(&mut self) {
+        let slot = self.pick();
+        let Some(fmu) = self.live(slot).map(|l| l.fmu) else {
+            return;
+        };
+        let c = self.component(slot);
+        let inputs = refs(fmu, Causality::Input, real_type);
+        let mask = self.input.u8() | 1;
+        let chosen: Vec<u32> = inputs
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| mask & (1 << (k % 8)) != 0)
+            .map(|(_, vr)| *vr)
+            .collect();
+        let values: Vec<f64> = chosen
+            .iter()
+            .map(|_| match self.input.u8() % 4 {
+                // Around the scenarios' poses, speeds and torques, now and then past
+                // limits.v_cm1 (1.5 m/s) or limits.tau_max.
+                0 | 1 => (f64::from(self.input.u16()) / 32768.0 - 1.0) * 2.0,
+                2 => (f64::from(self.input.u16()) / 32768.0 - 1.0) * 200.0,
+                _ => self.input.real(),
+            })
+            .collect();
+        // Reading the inputs first (forbidden before initialisation) only when asked to.
+        let verify = self.input.bool();
+        let mut before = vec![f64::NAN; inputs.len()];
+        // SAFETY: a live component; the arrays hold `inputs.len()` / `chosen.len()` elements.
+        let (read, raw) = unsafe {
+            let read = if verify {
+                let read = ffi::fmi2GetReal(c, inputs.as_ptr(), inputs.len(), before.as_mut_ptr());
+                self.done(slot, "fmi2GetReal", read)
+            } else {
+                ERROR
+            };
+            let raw = ffi::fmi2SetReal(c, chosen.as_ptr(), chosen.len(), values.as_ptr());
+            (read, self.done(slot, "fmi2SetReal", raw))
+        };
+        if values.iter().any(|v| !v.is_finite()) {
+            assert_eq!(raw, ERROR, "fmi2SetReal of a non-finite input");
+        }
+        if let Some(live) = self.live(slot) {
+            live.forbidden_when_poisoned("fmi2SetReal", raw);
+        }
+        if read == OK && raw == ERROR {
+            let mut after = vec![f64::NAN; inputs.len()];
+            // SAFETY: as above.
+            let again =
+                unsafe { ffi::fmi2GetReal(c, inputs.as_ptr(), inputs.len(), after.as_mut_ptr()) };
+            let again = self.done(slot, "fmi2GetReal", again);
+            assert_eq!(again, OK, "the inputs are readable in state Error");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+            assert_eq!(
+                bits(&after),
+                bits(&before),
+                "{fmu:?}: a refused fmi2SetReal stored inputs"
+            );
+        }
+    }
+
+    /// Saves the instance's state, reads every output, and restores the state's bytes into
+    /// the instance and into a fresh instance of the same FMU: both read the same outputs,
+    /// bit for bit, with the same status. A fresh instance of another FMU refuses the bytes.
+    fn checked_roundtrip(&mut self) {
+        let slot = self.pick();
+        let Some(fmu) = self.live(slot).map(|l| l.fmu) else {
+            return;
+        };
+        let c = self.component(slot);
+        let other = Fmu::ALL[usize::from(self.input.u8()) % 3];
+        let mut state: fmi2FMUstate = null_mut();
+        // SAFETY: a live component and a local out-pointer.
+        let raw = unsafe { ffi::fmi2GetFMUstate(c, &mut state) };
+        assert_eq!(self.done(slot, "fmi2GetFMUstate", raw), OK);
+        let live = self.live(slot).expect("live");
+        let saved = Saved {
+            handle: state as usize,
+            time: live.time,
+            poisoned: live.poisoned,
+            forged: live.forged,
+        };
+        live.states.push(saved);
+        let (read, expected) = outputs_of(c, fmu);
+        self.done(slot, "fmi2Get* (outputs)", read);
+        let mut size = 0usize;
+        // SAFETY: a live component, its own state, a local out-pointer, a buffer of `size`.
+        let bytes = unsafe {
+            let raw = ffi::fmi2SerializedFMUstateSize(c, state, &mut size);
+            assert_eq!(self.done(slot, "fmi2SerializedFMUstateSize", raw), OK);
+            let mut bytes = vec![0u8; size];
+            let raw = ffi::fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr().cast(), size);
+            assert_eq!(self.done(slot, "fmi2SerializeFMUstate", raw), OK);
+            bytes
+        };
+        for kind in [fmu, other] {
+            let guid = CString::new(wmr_tracking::guid(kind)).expect("no NUL");
+            // SAFETY: live strings and callbacks (the harness outlives this instance, which
+            // is freed below); `bytes` holds `bytes.len()` bytes; local out-pointers.
+            unsafe {
+                let fresh = ffi::fmi2Instantiate(
+                    c"fresh".as_ptr(),
+                    1,
+                    guid.as_ptr(),
+                    c"file:///nonexistent".as_ptr(),
+                    self.silent.callbacks_ptr(),
+                    0,
+                    0,
+                );
+                assert!(!fresh.is_null(), "{kind:?} instantiates");
+                let mut copy: fmi2FMUstate = null_mut();
+                let raw = ffi::fmi2DeSerializeFMUstate(
+                    fresh,
+                    bytes.as_ptr().cast(),
+                    bytes.len(),
+                    &mut copy,
+                );
+                if kind == fmu {
+                    assert_eq!(
+                        check("fmi2DeSerializeFMUstate", raw),
+                        OK,
+                        "{fmu:?} into {kind:?}"
+                    );
+                    assert_eq!(
+                        check("fmi2SetFMUstate", ffi::fmi2SetFMUstate(fresh, copy)),
+                        OK
+                    );
+                    assert!(
+                        outputs_of(fresh, fmu) == (read, expected.clone()),
+                        "{fmu:?}: a fresh instance restored from the bytes reads other outputs"
+                    );
+                } else {
+                    assert_eq!(
+                        check("fmi2DeSerializeFMUstate", raw),
+                        ERROR,
+                        "{fmu:?} into {kind:?}"
+                    );
+                    assert!(copy.is_null(), "a refused state is no state");
+                }
+                ffi::fmi2FreeInstance(fresh);
+            }
+        }
+        // The same bytes back into this instance, then its outputs again.
+        let mut copy: fmi2FMUstate = null_mut();
+        // SAFETY: as above, on the live component.
+        unsafe {
+            let raw =
+                ffi::fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), bytes.len(), &mut copy);
+            assert_eq!(self.done(slot, "fmi2DeSerializeFMUstate", raw), OK);
+            let raw = ffi::fmi2SetFMUstate(c, copy);
+            assert_eq!(self.done(slot, "fmi2SetFMUstate", raw), OK);
+        }
+        let live = self.live(slot).expect("live");
+        live.states.push(Saved {
+            handle: copy as usize,
+            ..saved
+        });
+        (live.time, live.poisoned, live.forged) = (saved.time, saved.poisoned, saved.forged);
+        let again = outputs_of(c, fmu);
+        self.done(slot, "fmi2Get* (outputs)", again.0);
+        assert!(
+            again == (read, expected),
+            "{fmu:?}: the restored state reads other outputs"
+        );
+        self.keep(Blob {
+            bytes,
+            meta: (saved.time, saved.poisoned, saved.forged),
+            fmu,
+        });
     }
 
     fn status_query(&mut self) {

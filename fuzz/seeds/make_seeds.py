@@ -15,6 +15,9 @@ OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fmi2_calls")
 CONTROLLER, C1, STEP_SIZE, INPUT_VD, X, XE_MAX, SETTLED, GUARD_STEPS = 1, 7, 40, 43, 47, 62, 74, 76
 
 
+TRACKING, CONTROLLER_FMU, PLANT_FMU = 0, 4, 5  # the GUID choices of each FMU
+
+
 def instantiate(slot, name=0, fmu_type=0, guid=0, callbacks=0, logging=1):
     return [0, slot, name, fmu_type, guid, callbacks, logging]
 
@@ -65,6 +68,18 @@ def deserialize(slot, mutation=(7,)):
     return [19, slot, 1, 0, *mutation, 1, 1]
 
 
+def plausible(x):  # a kind_inputs value: (u16 / 32768 - 1) * 2
+    return [0, *struct.pack("<H", round((x / 2.0 + 1.0) * 32768))]
+
+
+def kind_inputs(slot, values, mask=0xFF, verify=1):  # the FMU's Real inputs, in table order
+    return [24, slot, mask] + [b for x in values for b in plausible(x)] + [verify]
+
+
+def checked_roundtrip(slot, other):  # other: the FMU the bytes must not restore into
+    return [25, slot, other]
+
+
 def status(slot, kind, which):
     return [20, slot, kind + 1, 1, which]
 
@@ -90,7 +105,7 @@ SEEDS = {
     + deserialize(1, (2, 0x70, 0x00, 0, 0xFF))
     + lifecycle(1, 3)
     + instantiate(2)
-    + [23, 2, 0, 0, 1, 0x80, 0x00, 0, 1, 1]
+    + [23, 2, 0, 0, 1, 0x80, 0x00, 0, 1, 1, 1]
     + status(0, 2, 1)
     + status(0, 3, 3)
     + debug_logging(0, [4, 5])
@@ -112,6 +127,32 @@ SEEDS = {
     + lifecycle(0, 3)
     + deserialize(0)
     + own_state(16, 0),
+    # A controller and a plant in a loop, a closed loop beside them: their inputs, states
+    # checked across kinds, bytes of one kind offered to another, a relabelled forgery.
+    "split_kinds": instantiate(0, guid=CONTROLLER_FMU)
+    + instantiate(1, guid=PLANT_FMU)
+    + instantiate(2, guid=TRACKING)
+    + kind_inputs(0, [0.2, 0.1, 0.0, 0.0, -0.5, -0.5, -0.7, 0.0, 0.0], verify=0)
+    + initialize(0)
+    + initialize(1)
+    + initialize(2)
+    + checked_roundtrip(0, 2)
+    + kind_inputs(1, [0.3, -0.2])
+    + do_step(1, 3, 10)
+    + do_step(0, 3, 10)
+    + kind_inputs(0, [0.2, 0.1, 0.0, 0.0, -0.49, -0.5, -0.69, 0.01, 0.0])
+    + checked_roundtrip(1, 0)
+    + checked_roundtrip(2, 1)
+    + kind_inputs(0, [0.0] * 7 + [1.6, 0.0])
+    + lifecycle(0, 3)
+    + get_state(1)
+    + serialize(1)
+    + deserialize(0)
+    + deserialize(1)
+    + [23, 0, 0, 0, 0, 0x10, 0x00, 0x07, 0, 1, 1]
+    + kind_inputs(1, [1.99, -1.99])
+    + do_step(1)
+    + checked_roundtrip(1, 2),
     "bad_calls": instantiate(0, guid=2)
     + instantiate(0, fmu_type=2)
     + instantiate(0, name=3)
