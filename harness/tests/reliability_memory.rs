@@ -1,8 +1,10 @@
-//! Resident memory stays flat over 10,000 instantiate/free cycles, each with initialisation,
-//! a short step, an error (logged), and FMU states got, serialised, deserialised and freed.
+//! Resident memory stays flat over 10,000 instantiate/free cycles of each FMU (WmrTracking,
+//! WmrController, WmrPlant), each with initialisation, inputs, a short step, an error
+//! (logged), and FMU states got, serialised, deserialised and freed.
 //! The only test in its binary, so no other test allocates while the RSS is read.
 
-use wmr_fmi_harness::{vr, Harness, Status, Var};
+use wmr_fmi_harness::{vr, Harness, Instance, Status, Var, CO_SIMULATION};
+use wmr_tracking::variables::Fmu;
 
 const WARM_UP: usize = 1_000;
 const CYCLES: usize = 10_000;
@@ -26,12 +28,42 @@ fn page_size() -> u64 {
         .map_or(4096, |kb| kb * 1024)
 }
 
-fn cycle(host: &Harness, k: usize) {
-    let i = host.instantiate("cycle");
-    let gain = 2.0 + (k % 7) as f64 * 0.25;
-    assert_eq!(i.set_reals(&[vr(Var::K1)], &[gain]), Status::Ok);
+/// One instance of `fmu`: a parameter each cycle changes (its robot's mass, which all three
+/// have), its inputs, initialisation and a step.
+fn started(host: &Harness, fmu: Fmu, k: usize) -> Instance<'_> {
+    let i = host
+        .instantiate_with(
+            Some("cycle"),
+            CO_SIMULATION,
+            Some(wmr_tracking::guid(fmu)),
+            true,
+            false,
+        )
+        .expect("an FMU's own GUID is accepted");
+    let mass = 50.0 + (k % 7) as f64 * 2.5;
+    assert_eq!(i.set_reals(&[vr(Var::Mass)], &[mass]), Status::Ok);
+    let inputs = match fmu {
+        Fmu::Tracking => vec![(Var::InputVd, 0.2)],
+        Fmu::Controller => vec![(Var::X, -0.5), (Var::Y, -0.5), (Var::Theta, -0.7)],
+        Fmu::Plant => vec![(Var::Tau1, 0.5), (Var::Tau2, -0.25)],
+    };
+    let (vrs, values): (Vec<u32>, Vec<f64>) = inputs.iter().map(|(v, x)| (vr(*v), *x)).unzip();
+    assert_eq!(i.set_reals(&vrs, &values), Status::Ok, "{fmu:?}");
     i.initialize(Some(1.0));
-    assert_eq!(i.do_step(0.0, 0.25), Status::Ok);
+    assert_eq!(i.set_reals(&vrs, &values), Status::Ok, "{fmu:?}");
+    assert_eq!(i.do_step(0.0, 0.25), Status::Ok, "{fmu:?}");
+    i
+}
+
+fn cycle(host: &Harness, k: usize) {
+    for fmu in Fmu::ALL {
+        cycle_of(host, fmu, k);
+    }
+    host.clear();
+}
+
+fn cycle_of(host: &Harness, fmu: Fmu, k: usize) {
+    let i = started(host, fmu, k);
     let (status, state) = i.get_state(None);
     assert_eq!(status, Status::Ok);
     let state = state.unwrap();
@@ -48,7 +80,6 @@ fn cycle(host: &Harness, k: usize) {
     // An error path, which formats and logs a message.
     assert_eq!(i.do_step(9.0, 1.0), Status::Error);
     assert_eq!(i.reset(), Status::Ok);
-    host.clear();
 }
 
 #[test]

@@ -6,7 +6,7 @@
 use proptest::prelude::RngExt;
 use proptest::test_runner::{RngAlgorithm, TestRng};
 use wmr_fmi_harness::{vr, Instance, State, Status, Var, VARIABLES};
-use wmr_tracking::fmi2::variables::{Causality, Kind};
+use wmr_tracking::fmi2::variables::{table, Causality, Fmu, Kind};
 use wmr_tracking::model::{ControllerKind, Params, Scenario};
 
 /// A deterministic RNG for `seed`, so every failure names a reproducible case.
@@ -174,4 +174,38 @@ pub fn restore(instance: &Instance, bytes: &[u8]) {
     let state = state.expect("a state");
     assert_eq!(instance.set_state(state), Status::Ok);
     assert_eq!(instance.free_state(state), Status::Ok);
+}
+
+/// An instance of `fmu`, under its own GUID.
+pub fn open<'h>(host: &'h wmr_fmi_harness::Harness, fmu: Fmu, name: &str) -> Instance<'h> {
+    host.instantiate_with(
+        Some(name),
+        wmr_fmi_harness::CO_SIMULATION,
+        Some(wmr_tracking::guid(fmu)),
+        true,
+        false,
+    )
+    .expect("an FMU's own GUID is accepted")
+}
+
+/// Every output of `fmu` (Real, Integer, Boolean), as bits, as [`outputs`] for WmrTracking.
+pub fn outputs_of(instance: &Instance, fmu: Fmu) -> Vec<u64> {
+    let of = |pred: fn(&Kind) -> bool| -> Vec<u32> {
+        table(fmu)
+            .filter(|v| v.causality == Causality::Output && pred(&v.kind))
+            .map(|v| v.value_reference())
+            .collect()
+    };
+    let (status, reals) = instance.get_reals(&of(|k| matches!(k, Kind::Real { .. })));
+    assert_eq!(status, Status::Ok, "{fmu:?}");
+    let (status, integers) = instance.get_integers(&of(|k| matches!(k, Kind::Integer { .. })));
+    assert_eq!(status, Status::Ok, "{fmu:?}");
+    let (status, booleans) = instance.get_booleans(&of(|k| matches!(k, Kind::Boolean { .. })));
+    assert_eq!(status, Status::Ok, "{fmu:?}");
+    reals
+        .iter()
+        .map(|r| r.to_bits())
+        .chain(integers.iter().map(|i| *i as u64))
+        .chain(booleans.iter().map(|b| u64::from(*b)))
+        .collect()
 }
