@@ -38,3 +38,17 @@ def test_readme_example_is_a_run_that_settles_within_the_limits() -> None:
     assert peaks, shown
     assert max(float(peaks.group(1)), float(peaks.group(2))) <= 2.0
     assert peaks.group(3) == "True"
+
+
+def test_readme_ssp_example_runs_the_spiral_scenario(fmu_file) -> None:
+    """The SSP example selects a scenario's parameter set: the run follows the spiral's
+    reference speed vd = 0.2 + 0.001·t (the circle's stays 0.2)."""
+    (snippet,) = [b for b in readme_blocks("python") if "read_ssv" in b]
+    ssp = fmu_file.parent / "WmrTracking.ssp"
+    assert snippet.count('"target/fmu/WmrTracking.ssp"') == 2
+    snippet = snippet.replace('"target/fmu/WmrTracking.ssp"', repr(str(ssp)))
+    namespace: dict = {}
+    exec(compile(snippet, "README.md", "exec"), namespace)
+    end = namespace["result"][-1]
+    assert end["time"] > 79.9
+    assert abs(end["controller.vd"] - (0.2 + 0.001 * 80.0)) < 1e-9

@@ -261,6 +261,56 @@ def test_the_ssp_holds_both_fmus_and_their_connections() -> None:
             assert packaged == (FMU_DIR / f"{name}.fmu").read_bytes()
 
 
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_each_scenarios_parameter_set_in_the_ssp_reaches_the_fmus(
+    fmus: dict[str, WmrFmu], name: str
+) -> None:
+    """resources/<scenario>.ssv: an SSV 1.0 parameter set (fmpy checks the schema) binding
+    every Real parameter of both elements to the scenario's values, which simulate_ssp
+    applies: its reference (open loop, which the Jacobi delay leaves alone) is WmrTracking's
+    for that scenario, bit for bit."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssv
+
+    values = read_ssv(str(SSP), resource=f"resources/{name}.ssv")
+    assert values.name == name
+    bound = {p.name: float(p.value) for p in values.parameters}
+    for element, fmu in (("controller", "WmrController"), ("plant", "WmrPlant")):
+        reals = {
+            v.name
+            for v in fmus[fmu].model_description.modelVariables
+            if v.causality == "parameter" and v.type == "Real"
+        }
+        assert {n[len(element) + 1 :] for n in bound if n.startswith(f"{element}.")} == reals
+    for key, value in SCENARIOS[name].parameters().items():
+        assert bound[f"controller.{key}"] == value
+    result = simulate_ssp(str(SSP), stop_time=2.0, step_size=STEP, parameter_set=values)
+    exact = monolithic(fmus, scenario_parameters(SCENARIOS[name]))
+    # Row k of simulate_ssp holds the outputs after step k + 1, row k + 1 of `monolithic`.
+    for signal in ("xd", "yd", "thetad", "vd", "wd"):
+        got = result[f"controller.{signal}"]
+        want = exact[1 : len(got) + 1, len(STATE) + CONTROLLER_SIGNALS.index(signal)]
+        assert len(got) >= 199
+        assert np.array_equal(got, want), f"{name}: controller.{signal}"
+
+
+def test_the_scenarios_parameter_sets_differ_where_the_scenarios_do() -> None:
+    from fmpy.ssp.ssd import read_ssv
+
+    sets = {
+        name: {p.name: p.value for p in read_ssv(str(SSP), f"resources/{name}.ssv").parameters}
+        for name in SCENARIOS
+    }
+    for a, b in (("circle", "spiral"), ("circle", "parabolic"), ("spiral", "parabolic")):
+        differ = {k for k in sets[a] if sets[a][k] != sets[b][k]}
+        own = {
+            f"controller.{k}"
+            for k, v in SCENARIOS[a].parameters().items()
+            if v != SCENARIOS[b].parameters()[k]
+        }
+        assert differ == own, (a, b)
+
+
 def _jacobi_end(parameters: Mapping[str, Any]) -> Any:
     from fmpy.ssp.simulation import simulate_ssp
 

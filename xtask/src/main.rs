@@ -96,7 +96,8 @@ fn bundle(debug: bool, out: Option<PathBuf>) -> Result<Vec<PathBuf>> {
     Ok(written)
 }
 
-/// Writes the SSP archive: SystemStructure.ssd and the split FMUs under resources/.
+/// Writes the SSP archive: SystemStructure.ssd, the split FMUs and one parameter set per
+/// scenario under resources/.
 fn package_system(fmus: &[PathBuf], path: &Path) -> Result<()> {
     let file = std::fs::File::create(path)?;
     let mut zip = ZipWriter::new(file);
@@ -114,6 +115,10 @@ fn package_system(fmus: &[PathBuf], path: &Path) -> Result<()> {
             .with_context(|| format!("{name} was not packaged"))?;
         zip.start_file(format!("resources/{name}"), options)?;
         zip.write_all(&std::fs::read(source)?)?;
+    }
+    for (name, scenario) in ssp::SCENARIOS {
+        zip.start_file(format!("resources/{name}.ssv"), options)?;
+        zip.write_all(ssp::parameter_set(name, scenario).as_bytes())?;
     }
     zip.finish()?;
     Ok(())

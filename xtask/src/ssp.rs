@@ -1,11 +1,23 @@
 //! `target/fmu/WmrTracking.ssp`: an SSP 1.0 archive with WmrController.fmu and WmrPlant.fmu,
 //! their connections and the circle scenario's parameters, so an SSP-aware tool loads the
-//! closed loop in one step.
+//! closed loop in one step; plus one SSV 1.0 parameter set per scenario
+//! (`resources/<scenario>.ssv`, names `<element>.<variable>`) that a tool applies to the
+//! system to select that scenario (fmpy: `simulate_ssp(..., parameter_set=read_ssv(ssp,
+//! "resources/spiral.ssv"))`).
 
 use std::fmt::Write as _;
 
 use wmr_tracking::model::{Params, Scenario};
 use wmr_tracking::variables::{table, Causality, Fmu, Kind};
+
+/// The scenarios a parameter set is written for, by name (`resources/<name>.ssv`).
+pub const SCENARIOS: [(&str, Scenario); 3] = [
+    ("circle", Scenario::Circle),
+    ("spiral", Scenario::Spiral),
+    ("parabolic", Scenario::Parabolic),
+];
+
+const NAMESPACES: &str = r#"xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues""#;
 
 /// The system's elements: (name, FMU).
 pub const ELEMENTS: [(&str, Fmu); 2] = [("controller", Fmu::Controller), ("plant", Fmu::Plant)];
@@ -71,26 +83,45 @@ fn component(out: &mut String, name: &str, fmu: Fmu, params: &Params) {
     out.push_str("            <ssd:ParameterValues>\n");
     out.push_str(r#"              <ssv:ParameterSet version="1.0" name="circle">"#);
     out.push_str("\n                <ssv:Parameters>\n");
-    for v in table(fmu).filter(|v| v.causality == Causality::Parameter) {
-        if let Some(value) = params.real(v.var) {
-            let _ = writeln!(
-                out,
-                r#"                  <ssv:Parameter name="{}"><ssv:Real value="{value:?}"/></ssv:Parameter>"#,
-                escape(v.name)
-            );
-        }
-    }
+    parameters(out, "                  ", "", fmu, params);
     out.push_str("                </ssv:Parameters>\n              </ssv:ParameterSet>\n");
     out.push_str("            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n");
     out.push_str("        </ssd:ParameterBindings>\n      </ssd:Component>\n");
 }
 
+/// One `ssv:Parameter` line per Real parameter of `fmu` in `params`, named `prefix` + name.
+fn parameters(out: &mut String, indent: &str, prefix: &str, fmu: Fmu, params: &Params) {
+    for v in table(fmu).filter(|v| v.causality == Causality::Parameter) {
+        if let Some(value) = params.real(v.var) {
+            let _ = writeln!(
+                out,
+                r#"{indent}<ssv:Parameter name="{}"><ssv:Real value="{value:?}"/></ssv:Parameter>"#,
+                escape(&format!("{prefix}{}", v.name))
+            );
+        }
+    }
+}
+
+/// `resources/<name>.ssv`: the scenario's Real parameters of both elements, as a parameter
+/// set for the whole system (each name `<element>.<variable>`).
+pub fn parameter_set(name: &str, scenario: Scenario) -> String {
+    let params = Params::scenario(scenario);
+    let mut out = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet {NAMESPACES} version=\"1.0\" name=\"{name}\">\n  <ssv:Parameters>\n"
+    );
+    for (element, fmu) in ELEMENTS {
+        parameters(&mut out, "    ", &format!("{element}."), fmu, &params);
+    }
+    out.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
+    out
+}
+
 /// `SystemStructure.ssd`.
 pub fn system_structure() -> String {
     let params = Params::scenario(Scenario::Circle);
-    let mut out = String::from(
+    let mut out = format!(
         r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="WmrTracking" generationTool="wmr-tracking xtask">
+<ssd:SystemStructureDescription {NAMESPACES} version="1.0" name="WmrTracking" generationTool="wmr-tracking xtask">
   <ssd:System name="WmrTracking" description="WmrController driving WmrPlant: the closed loop of WmrTracking.fmu, split at the torques and the measured state">
     <ssd:Elements>
 "#,
