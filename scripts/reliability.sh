@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The reliability suite (docs/GUARANTEES.md): the reliability tests (parallel instances, also
-# through the packaged FMU; saved states; flat memory; logging; lifecycle), the lifecycle
-# tests under valgrind memcheck, and a bounded libFuzzer run of the C API with
-# AddressSanitizer. Installs valgrind and cargo-fuzz only when missing; safe to rerun.
+# through the packaged FMU; saved states; flat memory; logging; lifecycle; the same for the
+# controller and plant FMUs), the lifecycle and split-FMU tests under valgrind memcheck, and
+# a bounded libFuzzer run of the C API (all three FMUs) with AddressSanitizer. Installs valgrind and cargo-fuzz only when missing; safe to rerun.
 #
 #   FUZZ_SECONDS=600 scripts/reliability.sh   # a longer fuzzing run (default 60 s)
 set -euo pipefail
@@ -29,7 +29,7 @@ cargo fuzz --version
 
 step "reliability: reliability tests (the packaged-library test needs a current bundle: cheap when it is)"
 cargo xtask bundle
-tests=(reliability_concurrency reliability_states reliability_memory reliability_logging reliability_lifecycle reliability_address_space)
+tests=(reliability_concurrency reliability_states reliability_memory reliability_logging reliability_lifecycle reliability_address_space reliability_split)
 # --workspace (with --test) resolves the features as scripts/test.sh did: nothing rebuilds.
 WMR_REQUIRE_FMU=1 cargo test --workspace --locked --release --config .cargo/tests-in-release.toml "${tests[@]/#/--test=}"
 
@@ -59,6 +59,9 @@ memcheck c_api --exact a_logger_calling_back_into_its_instance_is_refused_withou
 
 step "reliability: valgrind memcheck: the controller and plant FMUs (c_api_split)"
 memcheck c_api_split
+
+step "reliability: valgrind memcheck: the controller and plant FMUs' states and threads (reliability_split)"
+memcheck reliability_split
 
 step "reliability: fuzz crate: format and lints"
 cargo fmt --manifest-path fuzz/Cargo.toml -- --check
