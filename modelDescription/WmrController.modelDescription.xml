@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrController" guid="{75b01079-80ab-58d2-8a90-7a667cbd4b1e}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrController" guid="{5f3c1a15-ea93-55d5-9086-ff68ade09be1}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WmrController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -127,17 +127,29 @@
     <ScalarVariable name="limits.tau2_max" valueReference="22" description="Torque limit of wheel 2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0.0" start="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.m" valueReference="23" description="Robot mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (WmrTracking simulates plant.m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0.0" start="50.0"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.J" valueReference="24" description="Robot yaw inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (WmrTracking simulates plant.J)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0.0" start="5.4"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.l" valueReference="25" description="Half the wheel track" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (WmrTracking simulates plant.l)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.25"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.r" valueReference="26" description="Wheel radius" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (WmrTracking simulates plant.r)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensors.position_resolution" valueReference="81" description="Resolution of the measured x and y (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensors.heading_resolution" valueReference="82" description="Resolution of the measured heading (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensors.speed_resolution" valueReference="83" description="Resolution of the measured speed v (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensors.turn_rate_resolution" valueReference="84" description="Resolution of the measured turn rate w (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="reference.source" valueReference="27" description="Reference velocities from the parameters below or from the inputs" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ReferenceSource" start="1"/>
@@ -274,45 +286,41 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="48" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="49" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="50" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="51" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="54" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="55" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="56" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="57" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="58" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="59" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="60" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="61" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="62" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="63" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="64" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="65" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="66" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="67" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="68" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="69" dependencies="37 38 39 40 41 42 43 52 53"/>
-      <Unknown index="70" dependencies="37 38 39 40 41 42 43 52 53"/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="52" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="53" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="54" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="55" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="58" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="59" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="60" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="61" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="62" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="63" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="64" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="65" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="66" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="67" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="68" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="69" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="70" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="71" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="72" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="73" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="74" dependencies="41 42 43 44 45 46 47 56 57"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
       <Unknown index="50"/>
       <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
       <Unknown index="54"/>
       <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
       <Unknown index="60"/>
@@ -326,6 +334,10 @@
       <Unknown index="68"/>
       <Unknown index="69"/>
       <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

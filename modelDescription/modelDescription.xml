@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{87ab3112-b7de-5fa7-81df-1b5fc3f93493}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{11ffe2f2-a8ef-546d-ac40-96b7f334da20}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -127,17 +127,41 @@
     <ScalarVariable name="limits.tau2_max" valueReference="22" description="Torque limit of wheel 2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0.0" start="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.m" valueReference="23" description="Robot mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (WmrTracking simulates plant.m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0.0" start="50.0"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.J" valueReference="24" description="Robot yaw inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (WmrTracking simulates plant.J)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0.0" start="5.4"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.l" valueReference="25" description="Half the wheel track" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (WmrTracking simulates plant.l)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.25"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.r" valueReference="26" description="Wheel radius" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (WmrTracking simulates plant.r)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="plant.m" valueReference="77" description="Mass of the simulated robot" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" start="50.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="plant.J" valueReference="78" description="Yaw inertia of the simulated robot" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0.0" start="5.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="plant.l" valueReference="79" description="Half the wheel track of the simulated robot" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="plant.r" valueReference="80" description="Wheel radius of the simulated robot" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensors.position_resolution" valueReference="81" description="Resolution of the measured x and y (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensors.heading_resolution" valueReference="82" description="Resolution of the measured heading (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensors.speed_resolution" valueReference="83" description="Resolution of the measured speed v (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensors.turn_rate_resolution" valueReference="84" description="Resolution of the measured turn rate w (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="reference.source" valueReference="27" description="Reference velocities from the parameters below or from the inputs" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ReferenceSource" start="1"/>
@@ -292,14 +316,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
       <Unknown index="55"/>
       <Unknown index="56"/>
       <Unknown index="57"/>
@@ -322,16 +338,16 @@
       <Unknown index="74"/>
       <Unknown index="75"/>
       <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
       <Unknown index="55"/>
       <Unknown index="56"/>
       <Unknown index="57"/>
@@ -354,6 +370,14 @@
       <Unknown index="74"/>
       <Unknown index="75"/>
       <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

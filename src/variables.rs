@@ -50,10 +50,20 @@ WCm2                = 20, "limits.w_cm2",                  [p p _], real(0.8, "r
 Tau1Max             = 21, "limits.tau1_max",               [p p _], real(2.0, "N.m"),                  [Positive],                                       params.limits.tau1_max,        "Torque limit of wheel 1";
 Tau2Max             = 22, "limits.tau2_max",               [p p _], real(2.0, "N.m"),                  [Positive],                                       params.limits.tau2_max,        "Torque limit of wheel 2";
 // Parameters: robot.
-Mass                = 23, "robot.m",                       [p p p], real(50.0, "kg"),                  [Positive],                                       params.robot.m,                "Robot mass";
-Inertia             = 24, "robot.J",                       [p p p], real(5.4, "kg.m2"),                [Positive],                                       params.robot.j,                "Robot yaw inertia";
-HalfTrack           = 25, "robot.l",                       [p p p], real(0.25, "m"),                   [Positive],                                       params.robot.l,                "Half the wheel track";
-WheelRadius         = 26, "robot.r",                       [p p p], real(0.1, "m"),                    [Positive],                                       params.robot.r,                "Wheel radius";
+Mass                = 23, "robot.m",                       [p p p], real(50.0, "kg"),                  [Positive],                                       params.robot.m,                "Robot mass in the controller's model (WmrTracking simulates plant.m)";
+Inertia             = 24, "robot.J",                       [p p p], real(5.4, "kg.m2"),                [Positive],                                       params.robot.j,                "Robot yaw inertia in the controller's model (WmrTracking simulates plant.J)";
+HalfTrack           = 25, "robot.l",                       [p p p], real(0.25, "m"),                   [Positive],                                       params.robot.l,                "Half the wheel track in the controller's model (WmrTracking simulates plant.l)";
+WheelRadius         = 26, "robot.r",                       [p p p], real(0.1, "m"),                    [Positive],                                       params.robot.r,                "Wheel radius in the controller's model (WmrTracking simulates plant.r)";
+// Parameters: the simulated robot, which may differ from the controller's model of it.
+PlantMass           = 77, "plant.m",                       [p _ _], real(50.0, "kg"),                  [Positive],                                       params.plant.m,                "Mass of the simulated robot";
+PlantInertia        = 78, "plant.J",                       [p _ _], real(5.4, "kg.m2"),                [Positive],                                       params.plant.j,                "Yaw inertia of the simulated robot";
+PlantHalfTrack      = 79, "plant.l",                       [p _ _], real(0.25, "m"),                   [Positive],                                       params.plant.l,                "Half the wheel track of the simulated robot";
+PlantWheelRadius    = 80, "plant.r",                       [p _ _], real(0.1, "m"),                    [Positive],                                       params.plant.r,                "Wheel radius of the simulated robot";
+// Parameters: sensors. The controller acts on measurements rounded to these resolutions.
+PositionResolution  = 81, "sensors.position_resolution",   [p p _], real(0.0, "m"),                    [AtLeast(0.0)],                                   params.sensors.position,       "Resolution of the measured x and y (0 = exact)";
+HeadingResolution   = 82, "sensors.heading_resolution",    [p p _], real(0.0, "rad"),                  [AtLeast(0.0)],                                   params.sensors.heading,        "Resolution of the measured heading (0 = exact)";
+SpeedResolution     = 83, "sensors.speed_resolution",      [p p _], real(0.0, "m/s"),                  [AtLeast(0.0)],                                   params.sensors.speed,          "Resolution of the measured speed v (0 = exact)";
+TurnRateResolution  = 84, "sensors.turn_rate_resolution",  [p p _], real(0.0, "rad/s"),                [AtLeast(0.0)],                                   params.sensors.turn_rate,      "Resolution of the measured turn rate w (0 = exact)";
 // Parameters: reference.
 ReferenceSource     = 27, "reference.source",              [p p _], enumeration("ReferenceSource", 1), [],                                               params.reference.source,       "Reference velocities from the parameters below or from the inputs";
 Vd0                 = 28, "reference.vd0",                 [p p _], real(0.2, "m/s"),                  [],                                               params.reference.vd0,          "Reference speed at t = 0";
@@ -467,18 +477,39 @@ macro_rules! define_variables {
 
 declarations!(define_variables);
 
+/// One past the largest value reference.
+const VR_END: usize = {
+    let mut end = 0;
+    let mut i = 0;
+    while i < VARIABLES.len() {
+        let vr = VARIABLES[i].var as usize;
+        if vr >= end {
+            end = vr + 1;
+        }
+        i += 1;
+    }
+    end
+};
+
+/// The row index of each value reference (`u8::MAX` where none); value references stay
+/// stable when rows are added in the middle of the table, so they are not the row order.
+const ROW_OF_VR: [u8; VR_END] = {
+    assert!(VARIABLES.len() < u8::MAX as usize);
+    let mut rows = [u8::MAX; VR_END];
+    let mut i = 0;
+    while i < VARIABLES.len() {
+        let vr = VARIABLES[i].var as usize;
+        assert!(rows[vr] == u8::MAX, "value references are unique");
+        rows[vr] = i as u8;
+        i += 1;
+    }
+    rows
+};
+
 /// The row of a value reference, if any.
 pub fn variable(value_reference: u32) -> Option<&'static Variable> {
-    // Rows are numbered from 1 in table order; a search finds any other numbering.
-    let index = value_reference.checked_sub(1).map(|i| i as usize);
-    index
-        .and_then(|i| VARIABLES.get(i))
-        .filter(|row| row.value_reference() == value_reference)
-        .or_else(|| {
-            VARIABLES
-                .iter()
-                .find(|row| row.value_reference() == value_reference)
-        })
+    let row = *ROW_OF_VR.get(usize::try_from(value_reference).ok()?)?;
+    VARIABLES.get(usize::from(row))
 }
 
 /// The row of `var`.

@@ -5,7 +5,7 @@
 use wmr_tracking::fmi2::access;
 use wmr_tracking::model::params::{
     BacksteppingGains, InitialState, Limits, ModelBasedGains, Params, ReferenceParams, Robot,
-    SlidingModeGains,
+    Sensors, SlidingModeGains,
 };
 use wmr_tracking::model::reference::ReferenceVelocity;
 use wmr_tracking::model::{ReferenceSource, Simulation};
@@ -141,6 +141,20 @@ fn every_parameter_field_is_declared() {
                 tau2_max,
             },
         robot: Robot { m, j, l, r },
+        plant:
+            Robot {
+                m: plant_m,
+                j: plant_j,
+                l: plant_l,
+                r: plant_r,
+            },
+        sensors:
+            Sensors {
+                position,
+                heading,
+                speed,
+                turn_rate,
+            },
         reference:
             ReferenceParams {
                 source: _,
@@ -190,6 +204,14 @@ fn every_parameter_field_is_declared() {
         j,
         l,
         r,
+        plant_m,
+        plant_j,
+        plant_l,
+        plant_r,
+        position,
+        heading,
+        speed,
+        turn_rate,
         vd0,
         vd1,
         wd0,

@@ -11,7 +11,7 @@ use super::state_machine::MachineState;
 use crate::variables::Fmu;
 
 const MAGIC: &[u8; 4] = b"WMRS";
-const FORMAT_VERSION: u32 = 1;
+const FORMAT_VERSION: u32 = 2;
 const GUID_LEN: usize = 38;
 const HEADER_LEN: usize = 4 + 4 + GUID_LEN + 4 + 4;
 

@@ -12,6 +12,7 @@ pub mod plant;
 pub mod plant_run;
 pub mod reference;
 pub mod rules;
+pub mod sensors;
 pub mod settling;
 pub mod simulation;
 pub mod sliding_mode;

@@ -221,6 +221,20 @@ pub struct InitialState {
     pub w0: f64,
 }
 
+/// Sensor resolutions: the controller sees each measured quantity rounded to the nearest
+/// multiple of its resolution (ties away from zero); 0 is an exact sensor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Sensors {
+    /// Resolution of x and y (m).
+    pub position: f64,
+    /// Resolution of θ (rad).
+    pub heading: f64,
+    /// Resolution of v (m/s).
+    pub speed: f64,
+    /// Resolution of ω (rad/s).
+    pub turn_rate: f64,
+}
+
 /// Every parameter of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {
@@ -234,8 +248,13 @@ pub struct Params {
     pub sliding_mode: SlidingModeGains,
     /// Limits.
     pub limits: Limits,
-    /// Robot data.
+    /// The robot as the controller models it (the torque map (32)).
     pub robot: Robot,
+    /// The simulated robot, which the closed loop integrates (the dynamics (16)); equal to
+    /// `robot` unless the model is meant to be wrong.
+    pub plant: Robot,
+    /// What the controller's sensors resolve.
+    pub sensors: Sensors,
     /// Reference trajectory.
     pub reference: ReferenceParams,
     /// Initial state.
@@ -269,6 +288,8 @@ impl Default for Params {
             sliding_mode: SlidingModeGains::default(),
             limits: Limits::default(),
             robot: Robot::default(),
+            plant: Robot::default(),
+            sensors: Sensors::default(),
             reference: ReferenceParams::default(),
             initial: InitialState::default(),
             step_size: 0.0,

@@ -56,8 +56,10 @@ pub struct Sample {
 }
 
 impl Sample {
-    /// The controller's sample: the errors (6) between the measured `state` and the
-    /// reference, and the torques (32) the controller commands from them.
+    /// The controller's sample: the errors (6) between the robot's `state` and the
+    /// reference, and the torques (32) the controller commands from what its sensors
+    /// measure of `state`. The sample shows the true state and errors; only the controller
+    /// sees the measurement.
     pub fn measured(
         params: &Params,
         state: RobotState,
@@ -65,10 +67,16 @@ impl Sample {
         reference: ReferenceVelocity,
     ) -> Sample {
         let error = TrackingError::between(&state.pose, &reference_pose);
+        let seen = params.sensors.measure(&state);
+        let seen_error = if params.sensors.exact_pose() {
+            error
+        } else {
+            TrackingError::between(&seen.pose, &reference_pose)
+        };
         let input = ControlInput {
-            v: state.v,
-            w: state.w,
-            error,
+            v: seen.v,
+            w: seen.w,
+            error: seen_error,
             reference,
         };
         let command = controller::acceleration(params, &input);
@@ -263,10 +271,10 @@ impl Simulation {
         let dt = self.params.step_size;
         let s = self.sample;
         let t_next = self.start_time + (self.index + 1) as f64 * dt;
-        // The plant's step, then the controller's on the new state.
+        // The plant's step (the simulated robot), then the controller's on the new state.
         let state = s
             .state()
-            .advanced(&self.params.robot, self.applied_torques(), dt);
+            .advanced(&self.params.plant, self.applied_torques(), dt);
         let (reference_pose, reference) =
             advance_reference(&self.params, s.reference_pose, s.reference, t_next);
         let next = Sample::measured(&self.params, state, reference_pose, reference);
