@@ -17,6 +17,7 @@ use thiserror::Error;
 
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
+use crate::uncertainty::Uncertainty;
 
 /// The section of the tuner's own experiment settings; its other keys are FMU variables
 /// without a prefix.
@@ -36,6 +37,11 @@ pub struct Config {
     pub stop_time: Option<f64>,
     /// The optimiser's settings (its own defaults, docs/OPTIMIZER.md).
     pub optimizer: optimizer::Settings,
+    /// The `[uncertainty]` table, if the config has one.
+    pub uncertainty: Option<Uncertainty>,
+    /// Tune for the worst case over the uncertainty set (`--robust`): the config's, else
+    /// [`Uncertainty::default`].
+    pub robust: bool,
 }
 
 impl Default for Config {
@@ -47,6 +53,8 @@ impl Default for Config {
             parameters: BTreeMap::new(),
             stop_time: None,
             optimizer: optimizer::Settings::default(),
+            uncertainty: None,
+            robust: false,
         }
     }
 }
@@ -187,6 +195,15 @@ impl Config {
                 ("name", other) => {
                     return Err(parse_error(format!("name = {other} must be a string")))
                 }
+                ("uncertainty", toml::Value::Table(entries)) => {
+                    config.uncertainty =
+                        Some(Uncertainty::from_table(&entries).map_err(parse_error)?);
+                }
+                ("uncertainty", other) => {
+                    return Err(parse_error(format!(
+                        "uncertainty = {other} must be a table"
+                    )))
+                }
                 ("optimizer", value) => {
                     // Settings rejects unknown fields, naming them.
                     config.optimizer = optimizer::Settings::deserialize(value)
@@ -255,6 +272,12 @@ impl Config {
         self.get(name).and_then(Setting::real)
     }
 
+    /// The uncertainty set robust tuning uses: `None` unless [`Config::robust`].
+    pub fn robust_set(&self) -> Option<Uncertainty> {
+        self.robust
+            .then(|| self.uncertainty.clone().unwrap_or_default())
+    }
+
     /// Sets all five start gains.
     pub fn set_gains(&mut self, gains: Gains) {
         for (name, value) in GAIN_VARIABLES.iter().zip(gains.to_array()) {
@@ -292,6 +315,12 @@ impl Config {
         }
         let optimizer = toml::Value::try_from(self.optimizer).expect("settings serialise");
         table.insert("optimizer".to_owned(), optimizer);
+        if let Some(uncertainty) = &self.uncertainty {
+            table.insert(
+                "uncertainty".to_owned(),
+                toml::Value::Table(uncertainty.to_table()),
+            );
+        }
         toml::to_string(&table).expect("a Config always serialises")
     }
 

@@ -1,4 +1,5 @@
-//! Runs a batch of gain vectors on all cores, each point on its own FMU instance.
+//! Runs a batch of gain vectors on all cores, each point on its own FMU instance (for a
+//! robust experiment, one instance per point and sampled plant, all in one parallel batch).
 //!
 //! Results are collected by index, and every run is a fresh instance whose result depends only
 //! on its inputs, so the thread count can never change a number.
@@ -11,6 +12,7 @@ use rayon::prelude::*;
 use crate::fmu::{Experiment, Fmu, RunError};
 use crate::metrics::Metrics;
 use crate::optimizer::{Evaluation, Vector};
+use crate::robust;
 
 /// A thread pool bound to one FMU experiment.
 pub struct BatchEvaluator<'a> {
@@ -45,19 +47,80 @@ impl<'a> BatchEvaluator<'a> {
         })
     }
 
+    /// Whether each point runs on the sampled plants of a robust experiment.
+    pub fn is_robust(&self) -> bool {
+        !self.experiment.plants.is_empty()
+    }
+
     /// Threads in the pool.
     pub fn threads(&self) -> usize {
         self.pool.current_num_threads()
     }
 
-    /// Runs every point; results in input order.
+    /// Runs every point; results in input order. For a robust experiment a point's result is
+    /// its worst case over the sampled plants ([`robust::worst_case`]).
     pub fn run(&self, points: &[Vector]) -> Vec<Result<Metrics, RunError>> {
+        let plants = &self.experiment.plants;
+        if plants.is_empty() {
+            return self.pool.install(|| {
+                points
+                    .par_iter()
+                    .map(|gains| self.fmu.run(self.experiment, gains))
+                    .collect()
+            });
+        }
+        let runs: Vec<_> = self.pool.install(|| {
+            (0..points.len() * plants.len())
+                .into_par_iter()
+                .map(|k| {
+                    let (point, plant) = (k / plants.len(), k % plants.len());
+                    self.fmu
+                        .run_on(self.experiment, &points[point], Some(&plants[plant]))
+                })
+                .collect()
+        });
+        let mut runs = runs.into_iter();
+        (0..points.len())
+            .map(|_| self.worst_case(runs.by_ref().take(plants.len()).collect()))
+            .collect()
+    }
+
+    /// Every sampled plant's own run of `gains` (the nominal run alone for a nominal
+    /// experiment), in the experiment's order.
+    pub fn run_plants(&self, gains: &Vector) -> Vec<Result<Metrics, RunError>> {
+        let plants = &self.experiment.plants;
+        if plants.is_empty() {
+            return vec![self.fmu.run(self.experiment, gains)];
+        }
         self.pool.install(|| {
-            points
+            plants
                 .par_iter()
-                .map(|gains| self.fmu.run(self.experiment, gains))
+                .map(|plant| self.fmu.run_on(self.experiment, gains, Some(plant)))
                 .collect()
         })
+    }
+
+    /// One point's result on the calling thread's pool: its worst case when robust.
+    fn run_one(&self, gains: &Vector) -> Result<Metrics, RunError> {
+        let plants = &self.experiment.plants;
+        if plants.is_empty() {
+            return self.fmu.run(self.experiment, gains);
+        }
+        let runs = plants
+            .par_iter()
+            .map(|plant| self.fmu.run_on(self.experiment, gains, Some(plant)))
+            .collect();
+        self.worst_case(runs)
+    }
+
+    /// The worst case of one point's runs on the experiment's plants.
+    pub fn worst_case(&self, runs: Vec<Result<Metrics, RunError>>) -> Result<Metrics, RunError> {
+        let plants = &self.experiment.plants;
+        robust::worst_case(
+            runs,
+            |i| plants[i].sample.label(),
+            self.experiment.velocity_limits,
+        )
     }
 
     /// [`BatchEvaluator::run`] as the optimiser's evaluation function: a failed run becomes
@@ -75,7 +138,7 @@ impl<'a> BatchEvaluator<'a> {
     /// Such runs finish in any order, so the failure kept for the report is the one with the
     /// smallest gains (compared component by component), which no thread count can change.
     pub fn evaluate_one(&self, gains: &Vector) -> Evaluation {
-        match self.fmu.run(self.experiment, gains) {
+        match self.run_one(gains) {
             Ok(metrics) => metrics.evaluation(),
             Err(error) => {
                 self.failures.fetch_add(1, Ordering::Relaxed);

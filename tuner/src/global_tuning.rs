@@ -87,7 +87,7 @@ pub fn tune_global(
     let scheme = outcome
         .best
         .map(|best| -> anyhow::Result<Scheme> {
-            let scheme = resimulate(fmu, &experiment, best.point.gains)?;
+            let scheme = resimulate(&evaluator, best.point.gains)?;
             // Runs are deterministic: the re-simulation must reproduce what the search saw.
             anyhow::ensure!(
                 scheme.metrics.evaluation() == best.point.evaluation,

@@ -20,5 +20,7 @@ pub mod metrics;
 pub mod optimizer;
 pub mod presets;
 pub mod progress;
+pub mod robust;
 pub mod series;
 pub mod tuning;
+pub mod uncertainty;

@@ -9,18 +9,36 @@ use serde::Serialize;
 
 use crate::config::Config;
 use crate::evaluator::BatchEvaluator;
-use crate::fmu::{Controller, Experiment, Fmu};
+use crate::fmu::{Controller, Fmu};
 use crate::grid::{self, GridSearch};
 use crate::metrics::Metrics;
 use crate::optimizer::{self, Iteration, Outcome, Problem, StopReason, Vector};
+use crate::uncertainty::Uncertainty;
 
 /// A gain vector with what the FMU reports for it.
 #[derive(Clone, Debug, Serialize)]
 pub struct Scheme {
     pub gains: Vector,
+    /// The run's metrics; robust: the worst case over the sampled plants (the nominal run's
+    /// when some plant fails, see [`RobustFigures::failure`]).
     pub metrics: Metrics,
-    /// Both peak torques within the limits (direct comparison, no tolerance).
+    /// Both peak torques within the limits (direct comparison, no tolerance); robust: on
+    /// every sampled plant, none failing.
     pub keeps_limits: bool,
+    /// A robust experiment's view of the gains.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustFigures>,
+}
+
+/// A scheme on the sampled plants of a robust experiment.
+#[derive(Clone, Debug, Serialize)]
+pub struct RobustFigures {
+    /// Sampled plants, the nominal one included.
+    pub plants: usize,
+    /// The nominal plant's run.
+    pub nominal: Metrics,
+    /// Why the worst case is not defined: a plant whose run failed or broke a velocity limit.
+    pub failure: Option<String>,
 }
 
 /// The result of [`tune`].
@@ -49,6 +67,10 @@ pub struct Tuning {
     pub threads: usize,
     #[serde(serialize_with = "seconds")]
     pub elapsed: Duration,
+    /// Robust tuning's uncertainty set (`None`: the nominal plant only).
+    pub uncertainty: Option<Uncertainty>,
+    /// Simulations per evaluation: the sampled plants (1 without `--robust`).
+    pub plants: usize,
 }
 
 impl Tuning {
@@ -85,7 +107,7 @@ pub fn tune(
     )?;
     let elapsed = started.elapsed();
 
-    let resimulate = |gains: Vector| resimulate(fmu, &experiment, gains);
+    let resimulate = |gains: Vector| resimulate(&evaluator, gains);
     let start = resimulate(outcome.start.gains).context("the start gains cannot be simulated")?;
     let scheme1 = outcome
         .best
@@ -145,6 +167,8 @@ pub fn tune(
         first_failure: first_failure.map(|e| e.to_string()),
         threads: evaluator.threads(),
         elapsed,
+        uncertainty: config.robust_set(),
+        plants: experiment.plants.len().max(1),
     })
 }
 
@@ -156,18 +180,42 @@ pub fn grid_objective(metrics: &Metrics, limits: [f64; 2]) -> Option<f64> {
     (keeps && metrics.settled).then(|| metrics.evaluation().objective())
 }
 
-/// Runs `gains` once more for the report, with its full metrics.
-pub(crate) fn resimulate(
-    fmu: &Fmu,
-    experiment: &Experiment,
-    gains: Vector,
-) -> anyhow::Result<Scheme> {
-    let metrics = fmu
-        .run(experiment, &gains)
-        .with_context(|| format!("re-simulating gains {gains:?}"))?;
-    Ok(Scheme {
-        gains,
-        keeps_limits: metrics.keeps_limits(),
-        metrics,
+/// Runs `gains` once more for the report, with its full metrics (robust: on every sampled
+/// plant).
+pub(crate) fn resimulate(evaluator: &BatchEvaluator, gains: Vector) -> anyhow::Result<Scheme> {
+    let context = || format!("re-simulating gains {gains:?}");
+    let mut runs = evaluator.run_plants(&gains);
+    if !evaluator.is_robust() {
+        let metrics = runs.remove(0).with_context(context)?;
+        return Ok(Scheme {
+            gains,
+            keeps_limits: metrics.keeps_limits(),
+            metrics,
+            robust: None,
+        });
+    }
+    let plants = runs.len();
+    let nominal = runs[0].clone().with_context(context)?;
+    Ok(match evaluator.worst_case(runs) {
+        Ok(worst) => Scheme {
+            gains,
+            keeps_limits: worst.keeps_limits(),
+            metrics: worst,
+            robust: Some(RobustFigures {
+                plants,
+                nominal,
+                failure: None,
+            }),
+        },
+        Err(failure) => Scheme {
+            gains,
+            keeps_limits: false,
+            metrics: nominal,
+            robust: Some(RobustFigures {
+                plants,
+                nominal,
+                failure: Some(failure.to_string()),
+            }),
+        },
     })
 }

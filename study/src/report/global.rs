@@ -339,6 +339,7 @@ mod tests {
             gains: [1.0; 5],
             metrics: metrics(ts, [50.0, 50.0]),
             keeps_limits: true,
+            robust: None,
         };
         ScenarioRuns {
             scenario: Scenario::Parabolic,

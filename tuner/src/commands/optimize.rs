@@ -19,9 +19,11 @@ use crate::iteration_log::{IterationLog, LogRecord, ProgressLog, RecordLog};
 use crate::optimizer::Iteration;
 use crate::progress::{Progress, SearchProgress};
 use crate::tuning::{tune, Scheme, Tuning};
+use crate::uncertainty::Range;
 
 pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
-    let config = with_overrides(args.study.load()?, args.gains, args.max_iterations)?;
+    let mut config = with_overrides(args.study.load()?, args.gains, args.max_iterations)?;
+    config.robust = args.robust;
     let fmu = load_fmu(fmu_flag)?;
     match args.method.global() {
         None => run_gradient(args, &config, &fmu),
@@ -234,6 +236,24 @@ pub fn print_summary(t: &Tuning) {
         "{}: torque limits {} / {} N·m, model-based controller",
         t.scenario, t.torque_limits[0], t.torque_limits[1]
     );
+    if let Some(u) = &t.uncertainty {
+        let ranges: Vec<String> = u
+            .ranges
+            .iter()
+            .map(|(name, range)| match range {
+                Range::Relative(f) => format!("{name} ±{} %", f * 100.0),
+                Range::Absolute { min, max } => format!("{name} in [{min}, {max}]"),
+            })
+            .collect();
+        println!(
+            "  robust: every figure is the worst case over {} sampled plants ({}; the nominal \
+             plant, the corners and {} random, seed {})",
+            t.plants,
+            ranges.join(", "),
+            u.random,
+            u.seed
+        );
+    }
     print_scheme("start gains", &t.start);
     match &t.scheme1 {
         Some(s) => print_scheme("scheme 1", s),
@@ -256,13 +276,18 @@ pub fn print_summary(t: &Tuning) {
         print_scheme("rounded", s);
         println!("  {:<12} scheme 1 rounded to 0.1, as the paper", "");
     }
+    let per_plant = if t.plants > 1 {
+        format!(" × {} plants", t.plants)
+    } else {
+        String::new()
+    };
     println!(
-        "  stopped: {} after {} iterations, {} simulations in {:.2} s ({:.0} simulations/s on {} thread{}){}",
+        "  stopped: {} after {} iterations, {} simulations{per_plant} in {:.2} s ({:.0} simulations/s on {} thread{}){}",
         t.stop,
         t.iterations,
         t.evaluations,
         t.elapsed.as_secs_f64(),
-        t.evaluations_per_second(),
+        t.evaluations_per_second() * t.plants as f64,
         t.threads,
         if t.threads == 1 { "" } else { "s" },
         if t.failed_runs > 0 {
@@ -275,8 +300,9 @@ pub fn print_summary(t: &Tuning) {
 
 fn print_scheme(label: &str, s: &Scheme) {
     let m = &s.metrics;
+    let worst = if s.robust.is_some() { "worst " } else { "" };
     println!(
-        "  {label:<12} {}  t_s {:>8.4} s{}  tau {:.4} / {:.4} N·m  limits {}",
+        "  {label:<12} {}  {worst}t_s {:>8.4} s{}  tau {:.4} / {:.4} N·m  limits {}",
         gains_text(&s.gains),
         m.settling_time,
         if m.settled { "" } else { " (unsettled)" },
@@ -284,4 +310,16 @@ fn print_scheme(label: &str, s: &Scheme) {
         m.tau2_max,
         if s.keeps_limits { "kept" } else { "EXCEEDED" }
     );
+    if let Some(r) = &s.robust {
+        match &r.failure {
+            None => println!(
+                "  {:<12} nominal plant: t_s {:.4} s, tau {:.4} / {:.4} N·m",
+                "", r.nominal.settling_time, r.nominal.tau1_max, r.nominal.tau2_max
+            ),
+            Some(why) => println!(
+                "  {:<12} no worst case ({why}); the figures above are the nominal plant's",
+                ""
+            ),
+        }
+    }
 }

@@ -60,6 +60,7 @@ pub fn rule(error: &super::RunError) -> String {
         super::RunError::Call { messages, .. } | super::RunError::Diverged { messages, .. } => {
             messages
         }
+        super::RunError::OnPlant { .. } => return error.to_string(),
     };
     let Some(last) = messages
         .iter()

@@ -12,6 +12,7 @@ mod locate;
 pub mod messages;
 mod parameters;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
@@ -21,12 +22,16 @@ use fmi::traits::FmiImport;
 use thiserror::Error;
 
 pub use locate::{locate, locate_in, DEFAULT_RELATIVE, ENV_VAR};
-pub use parameters::{Controller, CONTROLLER_VARIABLE, GAIN_VARIABLES, TORQUE_LIMIT_VARIABLES};
+pub use parameters::{
+    Controller, CONTROLLER_VARIABLE, GAIN_VARIABLES, TORQUE_LIMIT_VARIABLES,
+    VELOCITY_LIMIT_VARIABLES,
+};
 
 use crate::config::{Config, Setting};
 use crate::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 use crate::optimizer::Vector;
 use crate::series::Sample;
+use crate::uncertainty::{PlantSample, Uncertainty};
 
 /// The internal step, read back to sample a time series on the FMU's own grid.
 const STEP_SIZE: &str = "step_size";
@@ -63,6 +68,8 @@ pub enum FmuError {
         name: String,
         path: PathBuf,
     },
+    #[error("{origin}: `{name}` is what the tuner chooses, so it cannot be uncertain")]
+    Tuned { origin: String, name: String },
     #[error("{origin}: `{name}` is chosen by the command (--controller), not by a config")]
     ChosenByCommand { origin: String, name: String },
     #[error("{origin}: {name} = {value} does not fit the FMU's {expected} variable")]
@@ -86,6 +93,13 @@ pub enum RunError {
         call: &'static str,
         status: String,
         messages: Vec<String>,
+    },
+    /// A run of a robust evaluation failed or broke a velocity limit on one sampled plant.
+    #[error("on sampled plant {index} ({plant}): {reason}")]
+    OnPlant {
+        index: usize,
+        plant: String,
+        reason: String,
     },
     #[error("the run diverged{} (fmi2DoStep returned fmi2Discard){}",
         .time.map(|t| format!(" after t = {t} s")).unwrap_or_default(), detail(.messages))]
@@ -121,6 +135,20 @@ pub struct Experiment {
     integers: (Vec<u32>, Vec<i32>),
     booleans: (Vec<u32>, Vec<i32>),
     gain_vrs: [u32; 5],
+    /// The sampled plants of a robust experiment, the nominal one first; empty for a
+    /// nominal experiment.
+    pub plants: Vec<Plant>,
+    /// `limits.v_cm1` and `limits.w_cm1` as the runs see them (robust feasibility).
+    pub velocity_limits: [f64; 2],
+}
+
+/// One sampled plant of a robust experiment, resolved to value references.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    /// The parameter values, by name.
+    pub sample: PlantSample,
+    vrs: Vec<u32>,
+    values: Vec<f64>,
 }
 
 /// Value references of the outputs, resolved at load.
@@ -272,6 +300,13 @@ impl Fmu {
                 None => self.start_value(name)?,
             };
         }
+        let mut velocity_limits = [0.0; 2];
+        for (limit, name) in velocity_limits.iter_mut().zip(VELOCITY_LIMIT_VARIABLES) {
+            *limit = match config.real(name) {
+                Some(value) => value,
+                None => self.start_value(name)?,
+            };
+        }
         let stop_time = match config.stop_time {
             Some(stop) => stop,
             None => self
@@ -294,6 +329,8 @@ impl Fmu {
             integers: Default::default(),
             booleans: Default::default(),
             gain_vrs: self.resolve_all(&GAIN_VARIABLES, Base::Real)?,
+            plants: Vec::new(),
+            velocity_limits,
         };
         for (name, setting) in &config.parameters {
             let variable = self
@@ -344,19 +381,74 @@ impl Fmu {
                 (_, _) => return Err(bad("Integer or Enumeration")),
             }
         }
-        self.check(&experiment, &config.origin)?;
+        self.check(&experiment, None, &config.origin)?;
+        if let Some(uncertainty) = config.robust_set() {
+            experiment.plants = self.plants(config, &uncertainty)?;
+            for plant in &experiment.plants {
+                let origin = format!(
+                    "{} [uncertainty], sampled plant {}",
+                    config.origin,
+                    plant.sample.label()
+                );
+                self.check(&experiment, Some(plant), &origin)?;
+            }
+        }
         Ok(experiment)
     }
 
+    /// The plants of `uncertainty` about the config's values (else the start values), each
+    /// parameter checked to be a Real parameter of this FMU.
+    fn plants(&self, config: &Config, uncertainty: &Uncertainty) -> Result<Vec<Plant>, FmuError> {
+        let mut nominal = BTreeMap::new();
+        let mut vrs = Vec::new();
+        for name in uncertainty.ranges.keys() {
+            let variable = self
+                .variable(name)
+                .ok()
+                .filter(|v| v.causality == Causality::Parameter)
+                .ok_or_else(|| FmuError::UnknownParameter {
+                    origin: format!("{} [uncertainty]", config.origin),
+                    name: name.clone(),
+                    path: self.path.clone(),
+                })?;
+            if GAIN_VARIABLES.contains(&name.as_str()) || name == CONTROLLER_VARIABLE {
+                return Err(FmuError::Tuned {
+                    origin: format!("{} [uncertainty]", config.origin),
+                    name: name.clone(),
+                });
+            }
+            let value = match config.real(name) {
+                Some(value) => value,
+                None => self.start_value(name)?,
+            };
+            nominal.insert(name.clone(), value);
+            vrs.push(variable.value_reference);
+        }
+        Ok(uncertainty
+            .samples(&nominal)
+            .into_iter()
+            .map(|sample| Plant {
+                values: sample.values.iter().map(|(_, v)| *v).collect(),
+                vrs: vrs.clone(),
+                sample,
+            })
+            .collect())
+    }
+
     /// Initialises one instance with the experiment's values: the FMU's own validation.
-    fn check(&self, experiment: &Experiment, origin: &str) -> Result<(), FmuError> {
+    fn check(
+        &self,
+        experiment: &Experiment,
+        plant: Option<&Plant>,
+        origin: &str,
+    ) -> Result<(), FmuError> {
         messages::clear();
         let rejected = |error: RunError| FmuError::Rejected {
             origin: origin.to_owned(),
             message: messages::rule(&error),
         };
         let mut instance = self
-            .start(experiment, &experiment.start_gains)
+            .start(experiment, &experiment.start_gains, plant)
             .map_err(rejected)?;
         call("fmi2Terminate", Common::terminate(&mut instance)).map_err(rejected)?;
         Ok(())
@@ -364,8 +456,19 @@ impl Fmu {
 
     /// One whole run as the optimiser sees it: a single `fmi2DoStep(0, T)`, then the metrics.
     pub fn run(&self, experiment: &Experiment, gains: &Vector) -> Result<Metrics, RunError> {
+        self.run_on(experiment, gains, None)
+    }
+
+    /// [`Fmu::run`] on a sampled plant of a robust experiment (`None`: the experiment as
+    /// configured).
+    pub fn run_on(
+        &self,
+        experiment: &Experiment,
+        gains: &Vector,
+        plant: Option<&Plant>,
+    ) -> Result<Metrics, RunError> {
         messages::clear();
-        let mut instance = self.start(experiment, gains)?;
+        let mut instance = self.start(experiment, gains, plant)?;
         step(&mut instance, 0.0, experiment.stop_time)?;
         let metrics = self.read_metrics(&mut instance)?;
         call("fmi2Terminate", Common::terminate(&mut instance))?;
@@ -380,7 +483,7 @@ impl Fmu {
         gains: &Vector,
     ) -> Result<(Vec<Sample>, Metrics), RunError> {
         messages::clear();
-        let mut instance = self.start(experiment, gains)?;
+        let mut instance = self.start(experiment, gains, None)?;
         let mut dt = [0.0];
         call(
             "fmi2GetReal",
@@ -408,7 +511,12 @@ impl Fmu {
 
     /// Instantiates, sets up, sets the experiment's values and `gains`, and initialises an
     /// instance.
-    fn start(&self, experiment: &Experiment, gains: &Vector) -> Result<InstanceCS, RunError> {
+    fn start(
+        &self,
+        experiment: &Experiment,
+        gains: &Vector,
+        plant: Option<&Plant>,
+    ) -> Result<InstanceCS, RunError> {
         let mut instance = self
             .import
             .instantiate_cs("wmr-tuner", false, false)
@@ -439,6 +547,9 @@ impl Fmu {
         let (vrs, values) = &experiment.booleans;
         if !vrs.is_empty() {
             call("fmi2SetBoolean", instance.set_boolean(vrs, values))?;
+        }
+        if let Some(plant) = plant {
+            call("fmi2SetReal", instance.set_real(&plant.vrs, &plant.values))?;
         }
         call(
             "fmi2SetReal",

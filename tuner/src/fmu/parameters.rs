@@ -16,6 +16,9 @@ pub const GAIN_VARIABLES: [&str; 5] = [
 /// The FMU variables of the torque limits the optimiser keeps, wheel 1 then wheel 2.
 pub const TORQUE_LIMIT_VARIABLES: [&str; 2] = ["limits.tau1_max", "limits.tau2_max"];
 
+/// The velocity limits `v_cm1`, `ω_cm1`, which robust tuning checks on every sampled plant.
+pub const VELOCITY_LIMIT_VARIABLES: [&str; 2] = ["limits.v_cm1", "limits.w_cm1"];
+
 /// The FMU variable that selects the controller (enumeration `ControllerKind`).
 pub const CONTROLLER_VARIABLE: &str = "controller";
 
