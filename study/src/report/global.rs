@@ -364,6 +364,8 @@ mod tests {
                 first_failure: None,
                 threads: 1,
                 elapsed: Duration::ZERO,
+                uncertainty: None,
+                plants: 1,
             },
             global: Vec::new(),
         }
