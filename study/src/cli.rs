@@ -43,6 +43,10 @@ pub struct ReproduceArgs {
     /// Budget and seed of both global methods (the "global scheme" row).
     #[command(flatten)]
     pub global: GlobalArgs,
+    /// Budget of the robust scheme's CMA-ES, in worst-case evaluations (each one simulation
+    /// per sampled plant, 13 with the default uncertainty set).
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = wmr_tuner::cli::parse_budget)]
+    pub robust_budget: usize,
 }
 
 #[cfg(test)]

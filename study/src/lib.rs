@@ -11,5 +11,6 @@ pub mod page;
 pub mod paper;
 pub mod report;
 pub mod reproduce;
+pub mod robustness;
 pub mod runs;
 pub mod table;

@@ -13,7 +13,7 @@ use wmr_tuner::commands::{load_fmu, print_global, print_summary, with_overrides}
 use wmr_tuner::config::Config;
 use wmr_tuner::evaluator::default_threads;
 use wmr_tuner::fmu::{Controller, Fmu};
-use wmr_tuner::global::GlobalMethod;
+use wmr_tuner::global::{GlobalMethod, GlobalSettings};
 use wmr_tuner::global_tuning::{tune_global, GlobalTuning};
 use wmr_tuner::iteration_log::{IterationLog, ProgressLog};
 use wmr_tuner::presets::Scenario;
@@ -23,6 +23,7 @@ use wmr_tuner::tuning::{tune, Tuning};
 use crate::cli::ReproduceArgs;
 use crate::paper;
 use crate::report;
+use crate::robustness;
 use crate::runs::{Reproduction, ScenarioRuns, SchemeKind, SchemeRun};
 
 pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
@@ -54,7 +55,8 @@ pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::
     };
     let written = report::write_all(&args.out, &reproduction)?;
     // Besides the report's files, each scenario logged its gradient run and each global method.
-    let logs = reproduction.scenarios.len() * (1 + GlobalMethod::ALL.len());
+    // ... and the robust scheme's gradient run and CMA-ES.
+    let logs = reproduction.scenarios.len() * (1 + GlobalMethod::ALL.len() + 2);
     println!(
         "wrote {} files under {} in {:.1} s; start with {}",
         written.len() + logs,
@@ -166,6 +168,29 @@ fn study(
     if let Some((_, gains)) = best {
         plan.push((SchemeKind::GlobalScheme, Controller::ModelBased, gains));
     }
+    let robust_settings = GlobalSettings {
+        budget: args.robust_budget,
+        ..args.global.settings()
+    };
+    let robust_start = best.map_or(default_gains, |(_, gains)| gains);
+    let robust = robustness::tune_robust(
+        fmu,
+        &config,
+        robust_start,
+        &robust_settings,
+        threads,
+        args.quiet,
+        logs,
+    )?;
+    let robust_gains = robust
+        .search
+        .scheme
+        .as_ref()
+        .or(robust.gradient.scheme1.as_ref())
+        .map(|s| s.gains);
+    if let Some(gains) = robust_gains {
+        plan.push((SchemeKind::Robust, Controller::ModelBased, gains));
+    }
 
     let runs = pool.install(|| {
         plan.par_iter()
@@ -187,6 +212,11 @@ fn study(
             })
             .collect::<anyhow::Result<Vec<_>>>()
     })?;
+    let robustness = plan
+        .iter()
+        .filter(|(_, controller, _)| *controller == Controller::ModelBased)
+        .map(|&(kind, _, gains)| robustness::robustness(fmu, &config, kind, gains, threads))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     Ok(ScenarioRuns {
         scenario,
         limits,
@@ -194,6 +224,8 @@ fn study(
         runs,
         tuning,
         global,
+        robust: Some(robust),
+        robustness,
     })
 }
 

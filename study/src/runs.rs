@@ -9,6 +9,7 @@ use wmr_tuner::metrics::Metrics;
 use wmr_tuner::presets::Scenario;
 use wmr_tuner::series::Sample;
 use wmr_tuner::tuning::Tuning;
+use wmr_tuner::uncertainty::PlantSample;
 
 /// The schemes of a scenario, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,12 +26,15 @@ pub enum SchemeKind {
     PaperScheme1,
     /// The best of the gradient method and the global methods from the same start (issue 6).
     GlobalScheme,
+    /// The best worst case over the sampled plants of the default uncertainty set (robust
+    /// tuning from the global scheme).
+    Robust,
 }
 
 impl SchemeKind {
     /// The five schemes of the paper's tables (scheme 2 both ways), the reference row, then
     /// the global scheme.
-    pub const ALL: [SchemeKind; 8] = [
+    pub const ALL: [SchemeKind; 9] = [
         SchemeKind::Backstepping,
         SchemeKind::SlidingMode,
         SchemeKind::ModelBased,
@@ -39,6 +43,7 @@ impl SchemeKind {
         SchemeKind::Scheme2Rounded,
         SchemeKind::PaperScheme1,
         SchemeKind::GlobalScheme,
+        SchemeKind::Robust,
     ];
 
     /// File-name-safe identifier.
@@ -52,6 +57,7 @@ impl SchemeKind {
             SchemeKind::Scheme2Rounded => "scheme2_rounded",
             SchemeKind::PaperScheme1 => "paper_scheme1_gains",
             SchemeKind::GlobalScheme => "global_scheme",
+            SchemeKind::Robust => "robust",
         }
     }
 
@@ -66,6 +72,7 @@ impl SchemeKind {
             SchemeKind::Scheme2Rounded => "Optimal scheme 2 (rounded, as the paper)",
             SchemeKind::PaperScheme1 => "Paper's scheme 1 gains (reference)",
             SchemeKind::GlobalScheme => "Global scheme",
+            SchemeKind::Robust => "Robust scheme",
         }
     }
 
@@ -78,7 +85,7 @@ impl SchemeKind {
             SchemeKind::ModelBased => Some(2),
             SchemeKind::Scheme1 => Some(3),
             SchemeKind::Scheme2 | SchemeKind::Scheme2Rounded => Some(4),
-            SchemeKind::PaperScheme1 | SchemeKind::GlobalScheme => None,
+            SchemeKind::PaperScheme1 | SchemeKind::GlobalScheme | SchemeKind::Robust => None,
         }
     }
 
@@ -124,12 +131,96 @@ pub struct ScenarioRuns {
     /// The global methods from the same start, in [`wmr_tuner::global::GlobalMethod::ALL`]
     /// order.
     pub global: Vec<GlobalTuning>,
+    /// The robust tuning behind [`SchemeKind::Robust`].
+    pub robust: Option<RobustStudy>,
+    /// Every model-based scheme on the sampled plants, in [`SchemeKind::ALL`] order.
+    pub robustness: Vec<Robustness>,
+}
+
+/// The robust tuning of one scenario: the gradient method then CMA-ES on the worst case over
+/// the default uncertainty set, from the global scheme's gains.
+#[derive(Clone, Debug)]
+pub struct RobustStudy {
+    pub gradient: Tuning,
+    pub search: GlobalTuning,
+}
+
+/// One plant's run of a scheme, or why it does not count (it failed or broke a velocity
+/// limit).
+#[derive(Clone, Debug)]
+pub struct PlantRun {
+    pub plant: PlantSample,
+    pub result: Result<Metrics, String>,
+}
+
+/// One scheme on the plants of an uncertainty set.
+#[derive(Clone, Debug)]
+pub struct PlantSet {
+    pub runs: Vec<PlantRun>,
+}
+
+impl PlantSet {
+    /// The nominal plant's settling time (the first plant is the nominal one).
+    pub fn nominal_settling_time(&self) -> Option<f64> {
+        self.runs[0].result.as_ref().ok().map(|m| m.settling_time)
+    }
+
+    /// The worst settling time, `None` if some plant failed.
+    pub fn worst_settling_time(&self) -> Option<f64> {
+        self.runs.iter().try_fold(f64::MIN, |worst, run| {
+            run.result.as_ref().ok().map(|m| worst.max(m.settling_time))
+        })
+    }
+
+    /// Plants that keep every limit: ran, the velocity limits and both torque limits held.
+    pub fn keeping(&self, limits: [f64; 2]) -> usize {
+        self.runs
+            .iter()
+            .filter(|run| {
+                run.result
+                    .as_ref()
+                    .is_ok_and(|m| m.tau1_max <= limits[0] && m.tau2_max <= limits[1])
+            })
+            .count()
+    }
+
+    /// The largest peak torque over its limit among the plants that ran.
+    pub fn worst_torque_ratio(&self, limits: [f64; 2]) -> Option<f64> {
+        self.runs
+            .iter()
+            .filter_map(|run| run.result.as_ref().ok())
+            .map(|m| (m.tau1_max / limits[0]).max(m.tau2_max / limits[1]))
+            .reduce(f64::max)
+    }
+
+    /// The settling times of the plants that ran.
+    pub fn settling_times(&self) -> Vec<f64> {
+        self.runs
+            .iter()
+            .filter_map(|run| run.result.as_ref().ok().map(|m| m.settling_time))
+            .collect()
+    }
+}
+
+/// One model-based scheme's robustness: on the default set the robust scheme was tuned on,
+/// and on a larger held-out set it never saw.
+#[derive(Clone, Debug)]
+pub struct Robustness {
+    pub kind: SchemeKind,
+    pub gains: [f64; 5],
+    pub tuning_set: PlantSet,
+    pub held_out: PlantSet,
 }
 
 impl ScenarioRuns {
     /// The run of a scheme, if it exists.
     pub fn run(&self, kind: SchemeKind) -> Option<&SchemeRun> {
         self.runs.iter().find(|r| r.kind == kind)
+    }
+
+    /// The robustness of a scheme, if it was evaluated.
+    pub fn robustness(&self, kind: SchemeKind) -> Option<&Robustness> {
+        self.robustness.iter().find(|r| r.kind == kind)
     }
 
     /// The global method whose scheme is the global scheme: the lowest `J`, the first on a tie.

@@ -16,6 +16,8 @@ fn reproduce_writes_tables_series_figures_and_report() {
         "3",
         "--budget",
         "40",
+        "--robust-budget",
+        "30",
         "--quiet",
     ]);
     for file in [
@@ -40,6 +42,11 @@ fn reproduce_writes_tables_series_figures_and_report() {
         "tables/global.md",
         "tables/global.csv",
         "series/circle_global_scheme.csv",
+        "series/spiral_robust.csv",
+        "tables/robustness.csv",
+        "figures/parabolic_robustness.svg",
+        "logs/circle_robust_iterations.csv",
+        "logs/spiral_robust_cmaes.csv",
     ] {
         let path = out_dir.join(file);
         assert!(path.is_file(), "{} missing", path.display());
@@ -89,6 +96,33 @@ fn reproduce_writes_tables_series_figures_and_report() {
     assert!(global.starts_with("scenario,method,settling_time"));
     // Gradient, multi-start, CMA-ES, the global scheme and the paper, per scenario.
     assert_eq!(global.lines().count(), 1 + 3 * 5, "{global}");
+
+    // The robust scheme: in the summary, and every model-based scheme in the robustness table.
+    assert!(
+        summary.contains("\nparabolic,robust,model_based,"),
+        "{summary}"
+    );
+    assert!(report.contains("## Gains for a real robot"));
+    assert!(report.contains("figures/circle_robustness.svg"));
+    let robustness = std::fs::read_to_string(out_dir.join("tables/robustness.csv")).unwrap();
+    assert!(
+        robustness.starts_with("scenario,scheme,k1,"),
+        "{robustness}"
+    );
+    for line in robustness.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), 13, "{line}");
+        // Plants keeping the limits are counts out of 13 and 69.
+        let kept: usize = cells[9].parse().unwrap();
+        let held_out: usize = cells[11].parse().unwrap();
+        assert!(kept <= 13 && held_out <= 69, "{line}");
+        if cells[1] == "robust" {
+            assert_eq!(
+                kept, 13,
+                "the robust scheme keeps every tuning plant: {line}"
+            );
+        }
+    }
 }
 
 #[test]
@@ -103,6 +137,8 @@ fn the_html_page_has_every_table_and_escapes_its_text() {
         "2",
         "--budget",
         "20",
+        "--robust-budget",
+        "20",
         "--threads",
         "1",
         "--quiet",
@@ -114,8 +150,8 @@ fn the_html_page_has_every_table_and_escapes_its_text() {
         "{on_disk} files on disk: {stdout}"
     );
     let html = std::fs::read_to_string(out_dir.join("index.html")).unwrap();
-    // Per scenario: the comparison, the details and the global methods' table.
-    assert_eq!(html.matches("<table>").count(), 9, "{html}");
+    // Per scenario: the comparison, the details, the global methods' and the robustness table.
+    assert_eq!(html.matches("<table>").count(), 12, "{html}");
     assert!(html.contains("<tr class=\"diff\"><td></td><td>ours − paper</td>"));
     assert!(html.contains("<h2 id=\"why-the-numbers-differ-from-the-paper\">"));
     assert!(html.contains("<a href=\"#why-the-numbers-differ-from-the-paper\">"));

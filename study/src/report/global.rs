@@ -368,6 +368,8 @@ mod tests {
                 plants: 1,
             },
             global: Vec::new(),
+            robust: None,
+            robustness: Vec::new(),
         }
     }
 

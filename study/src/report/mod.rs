@@ -6,6 +6,7 @@
 pub mod global;
 mod pages;
 mod plots;
+pub mod robustness;
 pub mod tables;
 
 use std::path::{Path, PathBuf};
@@ -43,6 +44,9 @@ pub fn write_all(out: &Path, reproduction: &Reproduction) -> anyhow::Result<Vec<
             written.push(path);
         }
         written.extend(plots::scenario_figures(&out.join("figures"), sr)?);
+        if !sr.robustness.is_empty() {
+            written.push(plots::robustness_figure(&out.join("figures"), sr)?);
+        }
     }
     written.extend(plots::bar_figures(&out.join("figures"), scenarios)?);
     let summary = out.join("tables").join("summary.csv");
@@ -53,6 +57,9 @@ pub fn write_all(out: &Path, reproduction: &Reproduction) -> anyhow::Result<Vec<
     let global_csv = out.join("tables").join("global.csv");
     write(&global_csv, &global::all_scenarios(scenarios).csv())?;
     written.extend([global_md, global_csv]);
+    let robustness_csv = out.join("tables").join("robustness.csv");
+    write(&robustness_csv, &robustness::all_scenarios(scenarios).csv())?;
+    written.push(robustness_csv);
 
     let blocks = pages::blocks(reproduction);
     let report = out.join("report.md");

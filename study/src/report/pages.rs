@@ -1,8 +1,8 @@
 //! The report page (`report.md`, and `index.html` from the same blocks): the summary, the
 //! tables, the figures, what the optimiser did, and why our numbers differ from the paper's.
 
-use super::plots::{bar_figure_names, scenario_figure_names};
-use super::{global, tables};
+use super::plots::{bar_figure_names, robustness_figure_name, scenario_figure_names};
+use super::{global, robustness, tables};
 use crate::page::Block;
 use crate::paper;
 use crate::runs::{Reproduction, ScenarioRuns, SchemeKind};
@@ -167,10 +167,13 @@ const FILES: &str = "\
   `tables/table3_parabolic.{md,csv}`: the comparison tables
 - `tables/summary.csv`: one line per scenario and scheme, with gains and flags
 - `tables/global.{md,csv}`: the global methods against the gradient method and the paper
+- `tables/robustness.csv`: every model-based scheme on the sampled plants (tuning and \
+  held-out sets)
 - `series/<scenario>_<scheme>.csv`: every time series \
   (t x y theta xd yd thetad xe ye thetae v w tau1 tau2)
 - `logs/<scenario>_iterations.csv`: every optimiser iteration
 - `logs/<scenario>_<multistart|cmaes>.csv`: every generation and iteration of the global searches
+- `logs/<scenario>_robust_{iterations,cmaes}.csv`: the same for the robust scheme's tuning
 - `figures/*.svg`: the figures above";
 
 /// The report, as blocks for both `report.md` and `index.html`.
@@ -189,6 +192,7 @@ pub fn blocks(r: &Reproduction) -> Vec<Block> {
         Block::Prose(
             "Contents: [summary](#summary) · [tables](#tables) · [figures](#figures) · \
              [global methods](#global-methods) · \
+             [gains for a real robot](#gains-for-a-real-robot) · \
              [why the numbers differ](#why-the-numbers-differ-from-the-paper) · \
              [files](#files). The same report for a browser: [index.html](index.html); \
              as Markdown: [report.md](report.md)."
@@ -231,6 +235,14 @@ pub fn blocks(r: &Reproduction) -> Vec<Block> {
         "{GLOBAL_INTRO} CSV: `tables/global.csv`."
     )));
     blocks.extend(global::blocks(&r.scenarios));
+    blocks.push(heading(2, "Gains for a real robot"));
+    blocks.push(Block::Prose(format!(
+        "{} CSV: `tables/robustness.csv`.",
+        robustness::INTRO
+    )));
+    for sr in r.scenarios.iter().filter(|sr| !sr.robustness.is_empty()) {
+        blocks.extend(robustness::blocks(sr, robustness_figure_name(sr.scenario)));
+    }
     blocks.push(heading(2, "Figures"));
     for sr in &r.scenarios {
         blocks.push(heading(3, sr.scenario.name()));

@@ -34,6 +34,7 @@ fn style(kind: SchemeKind) -> (RGBColor, bool) {
         SchemeKind::Scheme2Rounded => (RGBColor(181, 148, 16), true),
         SchemeKind::PaperScheme1 => (RGBColor(110, 110, 110), true),
         SchemeKind::GlobalScheme => (RGBColor(86, 180, 233), false),
+        SchemeKind::Robust => (RGBColor(0, 0, 0), false),
     }
 }
 
@@ -644,6 +645,99 @@ fn decimate(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     }
     out.push(points[points.len() - 1]);
     out
+}
+
+/// File name and caption of a scenario's robustness figure.
+pub fn robustness_figure_name(scenario: Scenario) -> (String, String) {
+    let s = scenario.name();
+    (
+        format!("{s}_robustness.svg"),
+        format!(
+            "Settling time of each model-based scheme on the held-out sampled plants ({s}): one \
+             dot per plant, red where the plant breaks a torque limit, a black triangle for the \
+             nominal plant; plants whose run fails are counted in the robustness table"
+        ),
+    )
+}
+
+/// One row per model-based scheme: the settling times of the held-out plants as dots.
+pub fn robustness_figure(dir: &Path, sr: &ScenarioRuns) -> anyhow::Result<PathBuf> {
+    let path = dir.join(robustness_figure_name(sr.scenario).0);
+    let rows = &sr.robustness;
+    let height = 120 + 48 * rows.len() as u32;
+    let title = format!(
+        "{}: settling time on {} held-out plants",
+        sr.scenario.name(),
+        rows.first().map_or(0, |r| r.held_out.runs.len())
+    );
+    {
+        let root = SVGBackend::new(&path, (960, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(svg_error(&path))?;
+        let root = root.titled(&title, (FONT, 22)).map_err(svg_error(&path))?;
+        draw_robustness(&root, sr).map_err(svg_error(&path))?;
+        root.present().map_err(svg_error(&path))?;
+    }
+    Ok(path)
+}
+
+fn draw_robustness(
+    area: &Area,
+    sr: &ScenarioRuns,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let rows = &sr.robustness;
+    let times = rows.iter().flat_map(|r| r.held_out.settling_times());
+    let hi = times.fold(1.0_f64, f64::max) * 1.05;
+    let n = rows.len();
+    let labels: Vec<&'static str> = rows.iter().map(|r| r.kind.label()).collect();
+    let mut chart = ChartBuilder::on(area)
+        .margin(8)
+        .margin_right(28)
+        .x_label_area_size(36)
+        .y_label_area_size(300)
+        .build_cartesian_2d(0.0..hi, -0.5..(n as f64 - 0.5))?;
+    chart
+        .configure_mesh()
+        .x_desc("settling time t_s [s]")
+        .y_labels(n)
+        .y_label_formatter(&|y| {
+            let i = y.round();
+            if (y - i).abs() < 1e-6 && i >= 0.0 {
+                labels.get(i as usize).copied().unwrap_or("").to_owned()
+            } else {
+                String::new()
+            }
+        })
+        .label_style((FONT, 13))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    let limits = sr.limits;
+    for (i, row) in rows.iter().enumerate() {
+        let y = i as f64;
+        let (color, _) = style(row.kind);
+        // Spread the dots a little vertically by plant index so equal times stay visible.
+        let count = row.held_out.runs.len().max(1) as f64;
+        let dots = row
+            .held_out
+            .runs
+            .iter()
+            .enumerate()
+            .filter_map(|(k, run)| run.result.as_ref().ok().map(|m| (k, m)))
+            .map(|(k, m)| {
+                let keeps = m.tau1_max <= limits[0] && m.tau2_max <= limits[1];
+                let jitter = (k as f64 / count - 0.5) * 0.5;
+                let fill = if keeps { color } else { RGBColor(220, 30, 30) };
+                Circle::new((m.settling_time, y + jitter), 3, fill.filled())
+            });
+        chart.draw_series(dots)?;
+        if let Some(t) = row.held_out.nominal_settling_time() {
+            chart.draw_series(std::iter::once(TriangleMarker::new(
+                (t, y),
+                7,
+                BLACK.filled(),
+            )))?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
