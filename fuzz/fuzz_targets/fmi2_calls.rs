@@ -1,12 +1,12 @@
 //! libFuzzer target `fmi2_calls`: the input bytes are a program of FMI 2.0 calls against the
-//! exported C API, with up to four instances alive at once, each of the three FMUs the library
-//! serves (WmrTracking, WmrController, WmrPlant: chosen by the GUID, as fmi2Instantiate does):
-//! instantiation with right and wrong arguments, the whole lifecycle, each kind's inputs
-//! (the controller's measured state, the plant's torques), getters and setters with random value references,
-//! values (NaN, infinities, subnormals), lengths and NULL arrays, steps at random points,
-//! FMU states (get, set, free, serialize, deserialize, with corrupted and forged bytes),
-//! status queries, debug logging with random categories, unsupported and Model Exchange
-//! functions, and NULL components.
+//! exported C API, with up to four instances alive at once, each of the three FMUs the
+//! library serves (WmrTracking, WmrController, WmrPlant: chosen by the GUID, as
+//! fmi2Instantiate does): instantiation with right and wrong arguments, the whole lifecycle,
+//! each kind's inputs (the controller's measured state, the plant's torques), getters and
+//! setters with random value references, values (NaN, infinities, subnormals), lengths and
+//! NULL arrays, steps at random points, FMU states (get, set, free, serialize, deserialize,
+//! with corrupted, forged and relabelled bytes), status queries, debug logging with random
+//! categories, unsupported and Model Exchange functions, and NULL components.
 //!
 //! Oracles (each a panic, which libFuzzer reports as a crash):
 //! - every status is an `fmi2Status` (0..=4); fmi2Pending never (steps are synchronous),
