@@ -21,6 +21,9 @@ pub fn worst_case(
             reason,
         };
         let m = run.map_err(|e| on_plant(e.to_string()))?;
+        if has_nan(&m) {
+            return Err(on_plant("a metric is NaN".to_owned()));
+        }
         if let Some(reason) = broken_velocity_limit(&m, velocity_limits) {
             return Err(on_plant(reason));
         }
@@ -42,26 +45,24 @@ pub fn worst_case(
             },
         });
     }
-    let worst = worst.expect("a robust experiment has the nominal plant at least");
-    let figures = [
-        worst.xe_max,
-        worst.ye_max,
-        worst.thetae_max,
-        worst.v_max,
-        worst.w_max,
-        worst.tau1_max,
-        worst.tau2_max,
-        worst.settling_time,
-        worst.band_ratio,
-    ];
-    if figures.iter().any(|x| x.is_nan()) {
-        return Err(RunError::OnPlant {
-            index: 0,
-            plant: "some sampled plant".to_owned(),
-            reason: "a metric is NaN".to_owned(),
-        });
-    }
-    Ok(worst)
+    Ok(worst.expect("a robust experiment has the nominal plant at least"))
+}
+
+/// Whether any figure of a run is NaN (which `f64::max` would silently skip).
+fn has_nan(m: &Metrics) -> bool {
+    [
+        m.xe_max,
+        m.ye_max,
+        m.thetae_max,
+        m.v_max,
+        m.w_max,
+        m.tau1_max,
+        m.tau2_max,
+        m.settling_time,
+        m.band_ratio,
+    ]
+    .iter()
+    .any(|x| x.is_nan())
 }
 
 /// Why a run broke a velocity limit, if it did.
@@ -126,6 +127,26 @@ mod tests {
         assert_eq!(
             worst_case(vec![Ok(nominal)], label, [1.5, 1.0]).unwrap(),
             nominal
+        );
+    }
+
+    #[test]
+    fn a_nan_on_any_plant_fails_the_evaluation() {
+        let mut bad = metrics(5.0, 1.0, 0.4);
+        bad.tau2_max = f64::NAN;
+        let e = worst_case(
+            vec![
+                Ok(metrics(5.0, 1.0, 0.4)),
+                Ok(metrics(6.0, 1.0, 0.4)),
+                Ok(bad),
+            ],
+            label,
+            [1.5, 1.0],
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "on sampled plant 2 (plant.m = 47): a metric is NaN"
         );
     }
 
