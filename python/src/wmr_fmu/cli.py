@@ -21,6 +21,7 @@ from fmpy.fmi1 import FMICallException
 
 from .executors import (
     DASK_FORMS,
+    DEFAULT_DASK_TIMEOUT,
     DaskTarget,
     Executor,
     dask_executor,
@@ -34,6 +35,7 @@ from .plotting import plot_runs, plot_tuning
 from .scenarios import CONTROLLERS, GAIN_NAMES, SCENARIOS, gains_parameters
 from .tuner import (
     GlobalReport,
+    Scheme,
     TuningReport,
     global_report_json,
     progress_json,
@@ -44,6 +46,7 @@ from .tuner import (
     tune,
     tune_global,
 )
+from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, UncertaintyError, load_uncertainty
 
 #: `--method` spellings, the Rust tuner's aliases included.
 _METHODS = {
@@ -129,6 +132,17 @@ def _parse_dask(text: str) -> DaskTarget:
         return parse_dask_target(text)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _parse_timeout(text: str) -> float:
+    """`--dask-timeout`: positive, finite seconds."""
+    try:
+        t = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"`{text}` is not a number of seconds") from None
+    if not (t > 0.0 and math.isfinite(t)):
+        raise argparse.ArgumentTypeError(f"--dask-timeout {text}: must be positive and finite")
+    return t
 
 
 def _parse_method(text: str) -> str:
@@ -221,6 +235,25 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="ADDRESS|local[:N]",
         help=f"run the batch evaluations on a Dask cluster: {DASK_FORMS}; the FMU is sent to"
         " the workers, results do not depend on it",
+    )
+    opt.add_argument(
+        "--dask-timeout",
+        type=_parse_timeout,
+        metavar="SECONDS",
+        help="with --dask, fail when the cluster has had no worker for this long"
+        f" (default {DEFAULT_DASK_TIMEOUT:g})",
+    )
+    opt.add_argument(
+        "--robust",
+        action="store_true",
+        help="minimise the worst case over an uncertainty set of plants (docs/OPTIMIZER.md):"
+        " the --config file's [uncertainty] table, else plant.m and plant.J +-10 %%",
+    )
+    opt.add_argument(
+        "--config",
+        metavar="TOML",
+        help="a config whose [uncertainty] table --robust samples (the Python driver reads"
+        " only that table and name; the experiment is --scenario's)",
     )
     opt.add_argument("--quiet", action="store_true", help="no progress output")
     opt.add_argument(
@@ -350,6 +383,21 @@ def _write_log(path: str, log: Sequence[IterationRecord]) -> None:
     _write_rows(path, (record_json(r) for r in log), header, rows)
 
 
+def _print_nominal(scheme: Scheme) -> None:
+    """A robust scheme's nominal run (sample 0), beside its worst case."""
+    nominal = getattr(scheme.run, "nominal", None)
+    if nominal is None:
+        return
+    if nominal.failed:
+        print(f"{'':>11}nominal plant: failed: {nominal.error}")
+        return
+    m = nominal.metrics
+    print(
+        f"{'':>11}nominal plant: t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
+        f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
+    )
+
+
 def _print_summary(report: TuningReport) -> None:
     result = report.result
     print(
@@ -357,6 +405,12 @@ def _print_summary(report: TuningReport) -> None:
         f" {result.evaluations} evaluations in {report.elapsed:.1f} s"
         f" ({result.evaluations / report.elapsed:.0f} evaluations/s, {report.workers} workers)"
     )
+    if report.uncertainty is not None:
+        u = report.uncertainty
+        print(
+            f"robust: the worst case over {u.size} plants ({', '.join(u.names)}; {u.random}"
+            f" random, seed {u.seed}), {report.simulations} simulations"
+        )
     if report.failed_runs:
         print(f"{report.failed_runs} runs failed (J = +inf); first: {report.first_failure}")
     search = report.scheme2_search
@@ -379,12 +433,15 @@ def _print_summary(report: TuningReport) -> None:
         print(f"{label:>9}: gains [{gains}]")
         if scheme.run.failed:
             print(f"{'':>11}failed: {scheme.run.error}")
+            _print_nominal(scheme)
             continue
         print(
             f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
             f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
             f" (limit {report.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+            + (" (worst case)" if report.uncertainty is not None else "")
         )
+        _print_nominal(scheme)
         if label == "scheme 2" and search is not None:
             print(
                 f"{'':>11}best 0.1 grid point keeping the limits: {search.feasible_corners} of"
@@ -474,20 +531,31 @@ def _print_global(report: GlobalReport) -> None:
         f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
         f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
         f" (limit {report.gradient.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+        + (" (worst case)" if report.gradient.uncertainty is not None else "")
     )
+    _print_nominal(scheme)
 
 
 @contextmanager
 def _executor(fmu: WmrFmu, args: argparse.Namespace) -> Iterator[Executor]:
     """The executor `--workers`/`--dask` ask for, closed afterwards."""
     if args.dask is not None:
-        executor = dask_executor(fmu, args.dask)
+        executor = dask_executor(fmu, args.dask, timeout=args.dask_timeout or DEFAULT_DASK_TIMEOUT)
     else:
         executor = local_executor(fmu, args.workers or 1)
     try:
         yield executor
     finally:
         executor.close()
+
+
+def _uncertainty(fmu: WmrFmu, args: argparse.Namespace) -> Uncertainty | None:
+    """The set `--robust` samples (`--config`'s [uncertainty], else the default), or None."""
+    if not args.robust:
+        return None
+    if args.config is None:
+        return DEFAULT_UNCERTAINTY
+    return load_uncertainty(args.config, fmu)
 
 
 def _optimize_global(args: argparse.Namespace) -> int:
@@ -523,6 +591,7 @@ def _optimize_global(args: argparse.Namespace) -> int:
             on_progress=on_progress,
             start=args.gains,
             executor=executor,
+            uncertainty=_uncertainty(fmu, args),
         )
     if args.log:
         _write_search_log(args.log, records)
@@ -554,6 +623,7 @@ def _optimize(args: argparse.Namespace) -> int:
             on_iteration=None if args.quiet else _progress,
             start=args.gains,
             executor=executor,
+            uncertainty=_uncertainty(fmu, args),
         )
         if args.plot:
             schemes = {"start": report.start, "scheme 1": report.scheme1}
@@ -600,6 +670,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f"--{flag} applies to the global methods only: add --method multistart"
                     " or --method cmaes"
                 )
+    if args.command == "optimize" and args.config is not None and not args.robust:
+        parser.error(
+            f"--config {args.config}: the Python driver reads only a config's [uncertainty]"
+            " table, which only --robust uses; add --robust"
+        )
+    if args.command == "optimize" and args.dask is None and args.dask_timeout is not None:
+        parser.error("--dask-timeout applies to --dask only")
     if args.command == "optimize" and args.dask is not None and args.workers is not None:
         parser.error(
             f"--workers {args.workers} sets the local process pool; with --dask the cluster's"
@@ -607,6 +684,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
-    except (FileNotFoundError, RuntimeError) as exc:
+    except (FileNotFoundError, RuntimeError, UncertaintyError) as exc:
         print(exc, file=sys.stderr)
         return 1

@@ -5,7 +5,9 @@ scheduler keeps and hands to every worker that joins later (a restarted one incl
 worker process extracts the FMU once into its scratch folder and caches it by SHA-256, and
 each worker thread keeps one loaded `Runner` on it. Tasks are pure (their result depends on
 their arguments only), so Dask may run one again when its worker dies: that costs a
-resubmission, not the result.
+resubmission, not the result. A cluster that has no worker at all for longer than
+`timeout` seconds (a remote cluster that lost every worker) fails the batch with an error
+naming the scheduler, rather than waiting forever.
 """
 
 from __future__ import annotations
@@ -19,9 +21,9 @@ from pathlib import Path
 from typing import Any
 
 import fmpy
-from distributed import Client, LocalCluster, WorkerPlugin, get_worker
+from distributed import Client, LocalCluster, WorkerPlugin, get_worker, wait
 
-from .executors import Batch, DaskTarget, _chunks
+from .executors import DEFAULT_DASK_TIMEOUT, Batch, DaskTarget, _chunks
 from .fmu import Runner, RunResult, WmrFmu
 
 # Worker side: one extracted FMU per worker process (by digest), one Runner per thread.
@@ -87,10 +89,20 @@ class DaskExecutor:
     `target` is a `DaskTarget` (a running scheduler's address, or a LocalCluster to start on
     this machine) or a `distributed.Client` the caller owns (then `close` leaves it open). A
     task that raises is retried up to `retries` times; one whose worker dies is rescheduled
-    by the scheduler.
+    by the scheduler. A batch fails with a RuntimeError once the cluster has had no worker for
+    `timeout` seconds.
     """
 
-    def __init__(self, fmu: WmrFmu, target: DaskTarget | Client, retries: int = 3) -> None:
+    def __init__(
+        self,
+        fmu: WmrFmu,
+        target: DaskTarget | Client,
+        retries: int = 3,
+        timeout: float = DEFAULT_DASK_TIMEOUT,
+    ) -> None:
+        if not (timeout > 0.0 and math.isfinite(timeout)):
+            raise ValueError(f"the Dask timeout must be positive and finite, got {timeout}")
+        self.timeout = timeout
         self._cluster: LocalCluster | None = None
         self._owns_client = isinstance(target, DaskTarget)
         if isinstance(target, DaskTarget):
@@ -158,12 +170,39 @@ class DaskExecutor:
             for chunk in chunks
         ]
         try:
+            self._wait(futures)
             # In submission order, whichever task finished first.
             results = self.client.gather(futures)
         finally:
             for future in futures:
                 future.release()
         return [r for chunk in results for r in chunk]
+
+    def _wait(self, futures: list[Any]) -> None:
+        """Until every task is done (or failed), checking between short waits that the
+        cluster still has a worker; none for `timeout` seconds is an error."""
+        poll = min(1.0, self.timeout / 4.0)
+        alone_since: float | None = None
+        while True:
+            try:
+                wait(futures, timeout=poll)
+                return
+            except TimeoutError:
+                pass
+            if self.client.nthreads():
+                alone_since = None
+                continue
+            now = time.monotonic()
+            if alone_since is None:
+                alone_since = now
+            elif now - alone_since >= self.timeout:
+                address = self.client.scheduler.address
+                raise RuntimeError(
+                    f"the Dask cluster at {address} has had no worker for {self.timeout:g} s"
+                    f" (--dask-timeout {self.timeout:g}); {sum(not f.done() for f in futures)}"
+                    " tasks of the batch were left unfinished: start workers for it, or"
+                    " raise the timeout"
+                )
 
     def close(self) -> None:
         if self._owns_client:

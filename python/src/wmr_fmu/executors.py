@@ -158,7 +158,16 @@ def parse_dask_target(text: str) -> DaskTarget:
     return DaskTarget(address=value)
 
 
-def dask_executor(fmu: WmrFmu, target: DaskTarget | Any, retries: int = 3) -> Executor:
+#: Seconds a Dask cluster may have no worker before a batch fails (`--dask-timeout`).
+DEFAULT_DASK_TIMEOUT = 60.0
+
+
+def dask_executor(
+    fmu: WmrFmu,
+    target: DaskTarget | Any,
+    retries: int = 3,
+    timeout: float = DEFAULT_DASK_TIMEOUT,
+) -> Executor:
     """A `DaskExecutor` (see `wmr_fmu.dask_executor`), with a clear error when the optional
     dask packages are missing."""
     try:
@@ -167,4 +176,4 @@ def dask_executor(fmu: WmrFmu, target: DaskTarget | Any, retries: int = 3) -> Ex
         raise RuntimeError(
             f"--dask needs the dask and distributed packages ({exc}): pip install 'wmr_fmu[dask]'"
         ) from None
-    return DaskExecutor(fmu, target, retries)
+    return DaskExecutor(fmu, target, retries, timeout)

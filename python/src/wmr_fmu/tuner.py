@@ -34,6 +34,7 @@ from .optimizer import (
     round_scheme2,
 )
 from .scenarios import CONTROLLERS, Scenario, gains_parameters
+from .uncertainty import Uncertainty
 
 
 def scenario_parameters(scenario: Scenario, controller: str = "model_based") -> dict[str, Any]:
@@ -76,9 +77,12 @@ class FmuEvaluator:
         self.workers = self._executor.workers
         self.failed_runs = 0
         self.first_failure: str | None = None
+        #: Single simulations run so far.
+        self.simulations = 0
 
     def run(self, gains_batch: list[Vector]) -> list[RunResult]:
         """Full runs of each gain vector, in order."""
+        self.simulations += len(gains_batch)
         return self._executor.run([{**self._base, **gains_parameters(g)} for g in gains_batch])
 
     def __call__(self, gains_batch: list[Vector]) -> list[Outcome]:
@@ -102,6 +106,22 @@ class FmuEvaluator:
 
     def __exit__(self, *_exc: object) -> None:
         self.close()
+
+
+def make_evaluator(
+    fmu: WmrFmu,
+    base: Mapping[str, Any],
+    workers: int = 1,
+    executor: Executor | None = None,
+    uncertainty: Uncertainty | None = None,
+) -> FmuEvaluator:
+    """An `FmuEvaluator`, or with `uncertainty` a `RobustEvaluator` (the worst case over its
+    samples, docs/OPTIMIZER.md "Robust tuning")."""
+    if uncertainty is None:
+        return FmuEvaluator(fmu, base, workers, executor)
+    from .robust import RobustEvaluator  # it builds on FmuEvaluator
+
+    return RobustEvaluator(fmu, base, uncertainty, workers, executor)
 
 
 @dataclass(frozen=True)
@@ -135,6 +155,10 @@ class TuningReport:
     first_failure: str | None
     workers: int
     elapsed: float
+    #: The uncertainty set of a robust tuning (None: the nominal plant only).
+    uncertainty: Uncertainty | None = None
+    #: Single simulations run (a robust evaluation is one per sample).
+    simulations: int = 0
 
 
 def _resimulate(evaluator: FmuEvaluator, gains: Vector) -> Scheme:
@@ -167,17 +191,20 @@ def tune(
     on_iteration: Callable[[IterationRecord], None] | None = None,
     start: Vector | None = None,
     executor: Executor | None = None,
+    uncertainty: Uncertainty | None = None,
 ) -> TuningReport:
     """Run Algorithm 1 on `scenario` from `start` (default: the FMU's start gains), then
     re-simulate the schemes.
 
     The batches run on `executor` (left open) if given, else on a local one of `workers`
     processes. The start is reported as the optimiser saw it, ζ0 = exp(ln ζ_start) (which can
-    differ from the given value in the last bit), like the Rust tuner does.
+    differ from the given value in the last bit), like the Rust tuner does. With
+    `uncertainty` every evaluation is the worst case over its samples (a robust tuning).
     """
     if start is None:
         start = fmu.start_gains()
-    with FmuEvaluator(fmu, scenario_parameters(scenario), workers, executor) as evaluator:
+    base = scenario_parameters(scenario)
+    with make_evaluator(fmu, base, workers, executor, uncertainty) as evaluator:
         optimizer = Optimizer(
             evaluator, (scenario.tau_max, scenario.tau_max), settings, on_iteration
         )
@@ -222,16 +249,48 @@ def tune(
             first_failure=evaluator.first_failure,
             workers=evaluator.workers,
             elapsed=elapsed,
+            uncertainty=uncertainty,
+            simulations=evaluator.simulations,
         )
+
+
+def _metrics_json(run: RunResult) -> dict[str, Any]:
+    return {k.removeprefix("metrics."): v for k, v in run.metrics.items()}
 
 
 def _scheme_json(scheme: Scheme | None) -> dict[str, Any] | None:
     if scheme is None:
         return None
-    return {
+    data: dict[str, Any] = {
         "gains": list(scheme.gains),
-        "metrics": {k.removeprefix("metrics."): v for k, v in scheme.run.metrics.items()},
+        "metrics": _metrics_json(scheme.run),
         "keeps_limits": scheme.keeps_limits,
+    }
+    nominal = getattr(scheme.run, "nominal", None)
+    if nominal is not None:
+        # A robust run: `metrics` is the worst case over the samples, this is sample 0.
+        data["failed"] = scheme.run.failed
+        data["error"] = scheme.run.error
+        data["nominal_metrics"] = _metrics_json(nominal)
+        data["samples"] = scheme.run.samples
+    return data
+
+
+def uncertainty_json(uncertainty: Uncertainty | None, samples: int) -> dict[str, Any] | None:
+    """The set of a robust tuning, as reported (None for a nominal one)."""
+    if uncertainty is None:
+        return None
+    return {
+        "samples": uncertainty.size,
+        "seed": uncertainty.seed,
+        "random": uncertainty.random,
+        "parameters": {
+            r.name: {"relative": r.relative}
+            if r.relative is not None
+            else {"min": r.low, "max": r.high}
+            for r in uncertainty.ranges
+        },
+        "simulations": samples,
     }
 
 
@@ -290,6 +349,7 @@ def report_json(report: TuningReport) -> dict[str, Any]:
         "first_failure": report.first_failure,
         "workers": report.workers,
         "elapsed": report.elapsed,
+        "robust": uncertainty_json(report.uncertainty, report.simulations),
         "log": [record_json(r) for r in result.log],
     }
 
@@ -306,6 +366,8 @@ class GlobalReport:
     first_failure: str | None
     workers: int
     elapsed: float
+    #: Single simulations of the global search (a robust evaluation is one per sample).
+    simulations: int = 0
 
 
 def tune_global(
@@ -319,6 +381,7 @@ def tune_global(
     on_progress: Callable[[Progress], None] | None = None,
     start: Vector | None = None,
     executor: Executor | None = None,
+    uncertainty: Uncertainty | None = None,
 ) -> GlobalReport:
     """`tune` from `start` (default: the FMU's start gains), then the global search `method`
     on top of its result, both on `executor` (left open) if given, else on one local
@@ -338,6 +401,7 @@ def tune_global(
             on_progress,
             start,
             used,
+            uncertainty,
         )
     finally:
         if executor is None:
@@ -354,12 +418,20 @@ def _tune_global(
     on_progress: Callable[[Progress], None] | None,
     start: Vector,
     executor: Executor,
+    uncertainty: Uncertainty | None,
 ) -> GlobalReport:
     gradient = tune(
-        fmu, scenario, settings, on_iteration=on_iteration, start=start, executor=executor
+        fmu,
+        scenario,
+        settings,
+        on_iteration=on_iteration,
+        start=start,
+        executor=executor,
+        uncertainty=uncertainty,
     )
     limits = (scenario.tau_max, scenario.tau_max)
-    with FmuEvaluator(fmu, scenario_parameters(scenario), executor=executor) as evaluator:
+    base = scenario_parameters(scenario)
+    with make_evaluator(fmu, base, executor=executor, uncertainty=uncertainty) as evaluator:
         started = time.perf_counter()
         result = explore(
             method,
@@ -389,6 +461,7 @@ def _tune_global(
             first_failure=evaluator.first_failure,
             workers=evaluator.workers,
             elapsed=elapsed,
+            simulations=evaluator.simulations,
         )
 
 
@@ -490,5 +563,6 @@ def global_report_json(report: GlobalReport) -> dict[str, Any]:
             "first_failure": report.first_failure,
             "workers": report.workers,
             "elapsed": report.elapsed,
+            "simulations": report.simulations,
         },
     }

@@ -1,0 +1,134 @@
+"""The robust evaluation (docs/OPTIMIZER.md, "Robust tuning"): one gain vector is simulated
+on every plant of an uncertainty set and the optimiser sees the worst case.
+
+A batch of gain vectors becomes one flattened batch of (gains × samples) runs on the
+executor (so a robust sweep spreads over a pool or a Dask cluster like any batch), and the
+results are regrouped by gains and combined into one `RobustRun` each. A `RobustRun` is a
+`RunResult` whose metrics are the worst case, so the optimiser, the scheme-2 grid and the
+report use it unchanged; it also carries the nominal run (sample 0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from .executors import Executor
+from .fmu import BOOLEAN_METRICS, INTEGER_METRICS, REAL_METRICS, RunResult, WmrFmu
+from .optimizer import Vector
+from .scenarios import gains_parameters
+from .tuner import FmuEvaluator
+from .uncertainty import Uncertainty
+
+#: The metrics a NaN in which makes the evaluation failed (what the optimiser reads).
+_CHECKED = (
+    "metrics.settling_time",
+    "metrics.band_ratio",
+    "metrics.tau1_max",
+    "metrics.tau2_max",
+    "metrics.v_max",
+    "metrics.w_max",
+)
+
+
+@dataclass(frozen=True)
+class RobustRun(RunResult):
+    """The worst case of one gain vector over the samples, and its nominal run."""
+
+    nominal: RunResult | None = None
+    samples: int = 0
+
+
+def _start(fmu: WmrFmu, name: str) -> float:
+    return fmu.start_value(name)
+
+
+def combine(runs: Sequence[RunResult], limits: Sequence[tuple[float, float]]) -> RobustRun:
+    """The worst case of `runs` (sample order), `limits[s]` the (v_cm1, ω_cm1) of sample s.
+
+    Failed if any sample failed, broke a velocity limit (v_max ≥ v_cm1 or w_max ≥ ω_cm1) or
+    has a NaN metric; else every Real and Integer metric is its maximum over the samples
+    (taken in order with `>`), `settled` true when all settled and
+    `torque_limit_exceeded` when any exceeded.
+    """
+    nominal = runs[0]
+    count = len(runs)
+
+    def failed(error: str, log: tuple = ()) -> RobustRun:
+        return RobustRun(
+            failed=True, metrics={}, error=error, log=log, nominal=nominal, samples=count
+        )
+
+    for s, (run, (v_cm1, w_cm1)) in enumerate(zip(runs, limits)):
+        if run.failed:
+            return failed(f"sample {s}: {run.error}", run.log)
+        m = run.metrics
+        for name in _CHECKED:
+            if math.isnan(float(m[name])):
+                return failed(f"sample {s}: {name} is NaN", run.log)
+        if m["metrics.v_max"] >= v_cm1:
+            return failed(
+                f"sample {s} broke the velocity limit: v_max = {m['metrics.v_max']}"
+                f" >= limits.v_cm1 = {v_cm1}"
+            )
+        if m["metrics.w_max"] >= w_cm1:
+            return failed(
+                f"sample {s} broke the velocity limit: w_max = {m['metrics.w_max']}"
+                f" >= limits.w_cm1 = {w_cm1}"
+            )
+    worst: dict[str, Any] = dict(nominal.metrics)
+    for run in runs[1:]:
+        m = run.metrics
+        for name in REAL_METRICS + INTEGER_METRICS:
+            if m[name] > worst[name]:
+                worst[name] = m[name]
+        worst["metrics.settled"] = worst["metrics.settled"] and m["metrics.settled"]
+        worst["metrics.torque_limit_exceeded"] = (
+            worst["metrics.torque_limit_exceeded"] or m["metrics.torque_limit_exceeded"]
+        )
+    assert set(worst) == set(REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS)
+    return RobustRun(
+        failed=False, metrics=worst, error=None, log=(), nominal=nominal, samples=count
+    )
+
+
+class RobustEvaluator(FmuEvaluator):
+    """An `FmuEvaluator` whose every run is the worst case over `uncertainty`'s samples."""
+
+    def __init__(
+        self,
+        fmu: WmrFmu,
+        base: Mapping[str, Any],
+        uncertainty: Uncertainty,
+        workers: int = 1,
+        executor: Executor | None = None,
+    ) -> None:
+        super().__init__(fmu, base, workers, executor)
+        self.uncertainty = uncertainty
+        # Nominal values: the experiment's, else the FMU's start values.
+        nominal = {n: float(self._base.get(n, _start(fmu, n))) for n in uncertainty.names}
+        self.samples = uncertainty.samples(nominal)
+        self.limits = []
+        for sample in self.samples:
+            merged = {**self._base, **sample}
+            self.limits.append(
+                tuple(
+                    float(merged.get(n, _start(fmu, n))) for n in ("limits.v_cm1", "limits.w_cm1")
+                )
+            )
+        #: Single simulations run (each robust evaluation is `len(samples)` of them).
+        self.simulations = 0
+
+    def run(self, gains_batch: list[Vector]) -> list[RunResult]:
+        """The worst case of each gain vector over the samples, in order."""
+        flat = [
+            {**self._base, **gains_parameters(g), **sample}
+            for g in gains_batch
+            for sample in self.samples
+        ]
+        runs = self._executor.run(flat)
+        self.simulations += len(runs)
+        n = len(self.samples)
+        return [combine(runs[i * n : (i + 1) * n], self.limits) for i in range(len(gains_batch))]
