@@ -305,3 +305,64 @@ def test_bad_workers_values_are_usage_errors(value: str, why: str, capsys) -> No
         build_parser().parse_args(["optimize", "--workers", value])
     assert exit_info.value.code == 2
     assert why in capsys.readouterr().err
+
+
+def test_a_cluster_that_loses_every_worker_mid_tuning_fails_after_the_timeout(
+    fmu: WmrFmu,
+) -> None:
+    # Worker threads in this process: quick to start, and closed by scaling to 0.
+    with (
+        LocalCluster(n_workers=1, processes=False, protocol="tcp://", **LOOPBACK) as local,
+        Client(local) as client,
+    ):
+        executor = DaskExecutor(fmu, client, timeout=1.0)
+        lost_at: list[float] = []
+
+        def lose_every_worker(record) -> None:
+            if record.iteration == 1:
+                local.scale(0)
+                _wait_for(client, 0)
+                lost_at.append(time.monotonic())
+
+        with pytest.raises(RuntimeError) as error:
+            tune(fmu, CIRCLE, GRADIENT, on_iteration=lose_every_worker, executor=executor)
+        waited = time.monotonic() - lost_at[0]
+        executor.close()
+        message = str(error.value)
+        assert (
+            f"the Dask cluster at {client.scheduler.address} has had no worker for 1 s" in message
+        )
+        assert "--dask-timeout 1" in message
+        assert 1.0 <= waited < 10.0, "it fails once the timeout is over, not before nor never"
+
+
+def test_robust_tuning_on_dask_equals_the_local_run(fmu: WmrFmu, cluster) -> None:
+    """Each robust evaluation is a batch of (gains x samples) runs spread over the workers."""
+    from wmr_fmu.optimizer import Optimizer
+    from wmr_fmu.robust import RobustEvaluator
+    from wmr_fmu.uncertainty import DEFAULT_UNCERTAINTY
+
+    client = _client_with(cluster, 2)
+    spiral = SCENARIOS["spiral"]
+    limits = (spiral.tau_max, spiral.tau_max)
+    base = scenario_parameters(spiral)
+    results = []
+    for executor in (InProcess(fmu), DaskExecutor(fmu, client)):
+        with RobustEvaluator(fmu, base, DEFAULT_UNCERTAINTY, executor=executor) as evaluator:
+            results.append(Optimizer(evaluator, limits, GRADIENT).run(fmu.start_gains()))
+            assert evaluator.simulations == 13 * results[-1].evaluations
+        executor.close()
+    assert results[0] == results[1]
+
+
+def test_bad_dask_timeouts_are_usage_errors(capsys) -> None:
+    from wmr_fmu.cli import main
+
+    for value in ("0", "-1", "inf", "x"):
+        with pytest.raises(SystemExit) as exit_info:
+            build_parser().parse_args(["optimize", "--dask", "local:1", "--dask-timeout", value])
+        assert exit_info.value.code == 2
+    with pytest.raises(SystemExit) as exit_info:
+        main(["optimize", "--dask-timeout", "5"])
+    assert exit_info.value.code == 2
+    assert "--dask-timeout applies to --dask only" in capsys.readouterr().err
