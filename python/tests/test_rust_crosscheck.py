@@ -144,3 +144,83 @@ def test_multistart_matches_the_rust_tuner(
     assert _close(
         python["scheme"]["metrics"]["settling_time"], rust["scheme"]["metrics"]["settling_time"]
     )
+
+
+@pytest.fixture(scope="module")
+def robust_tuner(tuner_binary: Path) -> Path:
+    """The tuner, if it has `--robust` yet (docs/OPTIMIZER.md, "Robust tuning")."""
+    done = subprocess.run(
+        [str(tuner_binary), "optimize", "--help"], capture_output=True, text=True, check=False
+    )
+    if "--robust" not in done.stdout:
+        pytest.skip(f"{tuner_binary} has no optimize --robust; the robust cross-check did not run")
+    return tuner_binary
+
+
+def test_robust_optimiser_matches_the_rust_tuner(
+    fmu: WmrFmu, fmu_file: Path, robust_tuner: Path, tmp_path: Path
+) -> None:
+    """The same worst-case iterates (the default set: 13 plants), stop and scheme 1."""
+    from wmr_fmu.optimizer import Optimizer
+    from wmr_fmu.robust import RobustEvaluator
+    from wmr_fmu.tuner import record_json
+    from wmr_fmu.uncertainty import DEFAULT_UNCERTAINTY
+
+    circle = SCENARIOS["circle"]
+    rust_log = tmp_path / "rust.jsonl"
+    rust = _tuner(
+        robust_tuner, fmu_file, f"optimize --scenario circle --robust --quiet --log {rust_log}"
+    )
+    with RobustEvaluator(fmu, scenario_parameters(circle), DEFAULT_UNCERTAINTY) as evaluator:
+        ours = Optimizer(evaluator, (circle.tau_max, circle.tau_max)).run(fmu.start_gains())
+    theirs_log = [json.loads(line) for line in rust_log.read_text().splitlines()]
+    assert len(ours.log) == len(theirs_log)
+    for record, theirs in zip(ours.log, theirs_log):
+        mine = record_json(record)
+        for key in mine:
+            assert _close(mine[key], theirs[key]), (mine["iteration"], key, mine, theirs)
+    assert (ours.stop, ours.iterations, ours.evaluations) == (
+        rust["stop"],
+        rust["iterations"],
+        rust["evaluations"],
+    )
+    assert ours.best is not None
+    assert _close(list(ours.best.zeta), rust["scheme1"]["gains"])
+
+
+def test_robust_multistart_matches_the_rust_tuner(
+    fmu: WmrFmu, fmu_file: Path, robust_tuner: Path
+) -> None:
+    from wmr_fmu.global_search import search
+    from wmr_fmu.robust import RobustEvaluator
+    from wmr_fmu.uncertainty import DEFAULT_UNCERTAINTY
+
+    circle = SCENARIOS["circle"]
+    rust = _tuner(
+        robust_tuner,
+        fmu_file,
+        "optimize --scenario circle --robust --method multistart --budget 120 --seed 3"
+        " --max-iterations 10 --quiet",
+    )["global"]
+    with RobustEvaluator(fmu, scenario_parameters(circle), DEFAULT_UNCERTAINTY) as evaluator:
+        ours = search(
+            "multistart",
+            evaluator,
+            (circle.tau_max, circle.tau_max),
+            fmu.start_gains(),
+            Settings(max_iterations=10),
+            GlobalSettings(budget=120, seed=3),
+        )
+    assert ours.evaluations == rust["evaluations"]
+    assert len(ours.runs) == len(rust["runs"]) > 0
+    for mine, theirs in zip(ours.runs, rust["runs"]):
+        assert (mine.kind, mine.index, mine.steps, mine.evaluations, mine.stop) == (
+            theirs["kind"],
+            theirs["index"],
+            theirs["steps"],
+            theirs["evaluations"],
+            theirs["stop"],
+        )
+    assert (ours.best is None) == (rust["scheme"] is None)
+    if ours.best is not None:
+        assert _close(list(ours.best.point.zeta), rust["scheme"]["gains"])
