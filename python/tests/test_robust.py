@@ -123,6 +123,16 @@ def test_the_default_set(fmu: WmrFmu, tmp_path: Path) -> None:
     assert load_uncertainty(config, fmu) == DEFAULT_UNCERTAINTY
 
 
+def test_the_python_readme_table_is_a_valid_set(fmu: WmrFmu, tmp_path: Path) -> None:
+    readme = (REPO / "python" / "README.md").read_text(encoding="utf-8")
+    block = readme.split("```toml\n", 1)[1].split("```", 1)[0]
+    config = tmp_path / "readme.toml"
+    config.write_text(block)
+    u = load_uncertainty(config, fmu)
+    assert u.names == ("plant.J", "plant.m", "sensors.heading_resolution")
+    assert u.size == 1 + 8 + 8
+
+
 # --- config errors -----------------------------------------------------------------------
 
 
@@ -146,6 +156,7 @@ def test_the_default_set(fmu: WmrFmu, tmp_path: Path) -> None:
         ('"plant.mass" = { relative = 0.1 }', "\"plant.mass\" = {'relative': 0.1} is not a Real"),
         ('"metrics.v_max" = { relative = 0.1 }', "is not a Real parameter of the FMU"),
         ('"controller" = { relative = 0.1 }', "is not a Real parameter of the FMU"),
+        ("plant.m = { relative = 0.1 }", 'quote a dotted name: "plant.m" = { ... }'),
         ('"gains.k1" = { relative = 0.1 }', "is a gain the optimiser sets"),
         ('random = -1\n"plant.m" = { relative = 0.1 }', "random = -1 must be a whole number >= 0"),
         ('random = 2.0\n"plant.m" = { relative = 0.1 }', "random = 2.0 must be a whole number"),

@@ -145,6 +145,13 @@ def parse_uncertainty(table: Any, origin: str, fmu: WmrFmu) -> Uncertainty:
 def _parse_range(key: str, value: Any, reals: set[str], bad: Any) -> Range:
     quoted = f'"{key}"'
     if key not in reals:
+        if isinstance(value, dict) and not set(value) & {"relative", "min", "max"}:
+            # `plant.m = {...}` unquoted is the table plant = { m = {...} } in TOML.
+            raise bad(
+                quoted,
+                value,
+                'is not a Real parameter of the FMU; quote a dotted name: "plant.m" = { ... }',
+            )
         raise bad(quoted, value, "is not a Real parameter of the FMU (see its modelDescription)")
     if key in GAIN_NAMES:
         raise bad(quoted, value, "is a gain the optimiser sets; it cannot be uncertain")
