@@ -158,8 +158,12 @@ def test_the_python_readme_table_is_a_valid_set(fmu: WmrFmu, tmp_path: Path) -> 
         ('"controller" = { relative = 0.1 }', "is not a Real parameter of the FMU"),
         ("plant.m = { relative = 0.1 }", 'quote a dotted name: "plant.m" = { ... }'),
         ('"gains.k1" = { relative = 0.1 }', "is a gain the optimiser sets"),
-        ('random = -1\n"plant.m" = { relative = 0.1 }', "random = -1 must be a whole number >= 0"),
+        (
+            'random = -1\n"plant.m" = { relative = 0.1 }',
+            "random = -1 must be a whole number in 0..=100000",
+        ),
         ('random = 2.0\n"plant.m" = { relative = 0.1 }', "random = 2.0 must be a whole number"),
+        ('random = 100001\n"plant.m" = { relative = 0.1 }', "random = 100001 must be a whole"),
         (
             'seed = -1\n"plant.m" = { relative = 0.1 }',
             "seed = -1 must be a whole number in 0..2^64",
@@ -238,7 +242,7 @@ def _run(**metrics: float) -> RunResult:
 
 
 def test_a_velocity_break_nan_or_failure_on_any_sample_fails_the_evaluation() -> None:
-    limits = [(1.5, 2.0)] * 3
+    limits = (1.5, 2.0)
     assert not combine([_run(), _run(v_max=1.49), _run()], limits).failed
     broke = combine([_run(), _run(v_max=1.5), _run()], limits)
     assert broke.failed and "sample 1" in broke.error and "limits.v_cm1 = 1.5" in broke.error
@@ -248,17 +252,18 @@ def test_a_velocity_break_nan_or_failure_on_any_sample_fails_the_evaluation() ->
     lost = combine([_run(), failed, _run()], limits)
     assert lost.failed and lost.error.startswith("sample 1: fmi2DoStep")
     assert outcome_of(lost).failed and lost.nominal == _run()
-    # Each sample is judged against its own limits.
-    assert combine([_run(), _run(v_max=1.49)], [(1.5, 2.0), (1.4, 2.0)]).failed
+    # A NaN in any real metric of any sample, not only in what the optimiser reads.
+    assert combine([_run(), _run(thetae_max=math.nan)], limits).failed
 
 
-def test_a_sample_the_fmu_rejects_fails_the_evaluation(fmu: WmrFmu) -> None:
-    # A negative mass at a corner: the FMU refuses it at initialisation.
-    u = Uncertainty((Range("plant.m", low=-1.0, high=50.0),), random=0)
-    with RobustEvaluator(fmu, scenario_parameters(SPIRAL), u) as evaluator:
-        worst = evaluator.run([fmu.start_gains()])[0]
-    assert worst.failed and worst.error.startswith("sample 1: ")
-    assert not worst.nominal.failed
+def test_a_sample_the_fmu_rejects_is_an_error_in_the_set(fmu: WmrFmu) -> None:
+    # A negative mass at a corner: the FMU refuses it at initialisation, before any run.
+    u = Uncertainty((Range("plant.m", low=-1.0, high=50.0),), random=0, origin="config x.toml")
+    with pytest.raises(UncertaintyError) as error:
+        RobustEvaluator(fmu, scenario_parameters(SPIRAL), u)
+    message = str(error.value)
+    assert message.startswith("config x.toml [uncertainty], sampled plant 1 (plant.m = -1.0)")
+    assert "plant.m" in message.split("the FMU rejects it: ", 1)[1], "the FMU's rule"
 
 
 # --- robust against nominal tuning -------------------------------------------------------
@@ -330,20 +335,24 @@ def test_optimize_robust_reports_worst_case_and_nominal(fmu_file: Path, tmp_path
     )
     assert done.returncode in (0, 3), done.stderr
     report = json.loads(done.stdout)
-    assert report["robust"]["samples"] == 1 + 2 + 1
-    assert report["robust"]["parameters"] == {"plant.m": {"relative": 0.1}}
+    assert report["plants"] == 1 + 2 + 1
+    assert report["uncertainty"] == {
+        "seed": 1,
+        "random": 1,
+        "ranges": {"plant.m": {"relative": 0.1}},
+    }
     start = report["start"]
-    assert start["samples"] == 4
-    worst, nominal = start["metrics"], start["nominal_metrics"]
+    assert start["robust"]["plants"] == 4 and start["robust"]["failure"] is None
+    worst, nominal = start["metrics"], start["robust"]["nominal"]
     assert worst["tau2_max"] >= nominal["tau2_max"]
     assert worst["settling_time"] >= nominal["settling_time"]
-    assert report["robust"]["simulations"] >= 4 * report["evaluations"]
+    assert report["simulations"] >= 4 * report["evaluations"]
     # Schemes 1 and 2 (the grid searched on the worst case) are reported the same way.
     for name in ("scheme1", "scheme2"):
         scheme = report[name]
-        assert scheme is not None and scheme["samples"] == 4, name
+        assert scheme is not None and scheme["robust"]["plants"] == 4, name
         assert scheme["metrics"]["tau2_max"] <= 2.0, "keeps the limit on every plant"
-        assert scheme["metrics"]["tau2_max"] >= scheme["nominal_metrics"]["tau2_max"]
+        assert scheme["metrics"]["tau2_max"] >= scheme["robust"]["nominal"]["tau2_max"]
     assert report["scheme2_search"]["evaluations"] > 0
 
 
@@ -364,7 +373,8 @@ def test_the_global_methods_take_robust_too(fmu_file: Path, tmp_path: Path, meth
     out.write_text(done.stdout)
     assert done.returncode in (0, 3), done.stderr
     report = json.loads(done.stdout)
-    assert report["robust"]["samples"] == 3
+    assert report["plants"] == 3
+    assert report["uncertainty"]["ranges"] == {"plant.J": {"absolute": {"min": 5.0, "max": 6.0}}}
     scheme = report["global"]["scheme"]
     # Measured: one CMA-ES generation finds a point that keeps the limits on both plants; the
     # one-iteration gradient runs of the multi-start do not.
@@ -373,8 +383,8 @@ def test_the_global_methods_take_robust_too(fmu_file: Path, tmp_path: Path, meth
     resimulated = 0 if scheme is None else 1
     assert report["global"]["simulations"] == 3 * (report["global"]["evaluations"] + resimulated)
     if scheme is not None:
-        assert scheme["samples"] == 3
-        assert scheme["metrics"]["tau1_max"] >= scheme["nominal_metrics"]["tau1_max"]
+        assert scheme["robust"]["plants"] == 3
+        assert scheme["metrics"]["tau1_max"] >= scheme["robust"]["nominal"]["tau1_max"]
 
 
 def test_config_without_robust_is_a_usage_error(capsys, tmp_path: Path) -> None:

@@ -157,13 +157,17 @@ def robust_tuner(tuner_binary: Path) -> Path:
     return tuner_binary
 
 
+def _metrics(run) -> dict[str, Any]:
+    return {k.removeprefix("metrics."): v for k, v in run.metrics.items()}
+
+
 def test_robust_optimiser_matches_the_rust_tuner(
     fmu: WmrFmu, fmu_file: Path, robust_tuner: Path, tmp_path: Path
 ) -> None:
     """The same worst-case iterates (the default set: 13 plants), stop and scheme 1."""
     from wmr_fmu.optimizer import Optimizer
     from wmr_fmu.robust import RobustEvaluator
-    from wmr_fmu.tuner import record_json
+    from wmr_fmu.tuner import record_json, uncertainty_json
     from wmr_fmu.uncertainty import DEFAULT_UNCERTAINTY
 
     circle = SCENARIOS["circle"]
@@ -186,6 +190,16 @@ def test_robust_optimiser_matches_the_rust_tuner(
     )
     assert ours.best is not None
     assert _close(list(ours.best.zeta), rust["scheme1"]["gains"])
+    assert rust["uncertainty"] == uncertainty_json(DEFAULT_UNCERTAINTY)
+    assert rust["plants"] == DEFAULT_UNCERTAINTY.size
+    # The same plants and worst case, bit for bit: Rust's schemes re-simulated here.
+    with RobustEvaluator(fmu, scenario_parameters(circle), DEFAULT_UNCERTAINTY) as evaluator:
+        for name in ("start", "scheme1", "scheme2"):
+            theirs = rust[name]
+            mine = evaluator.run([tuple(theirs["gains"])])[0]
+            assert not mine.failed and theirs["robust"]["failure"] is None, name
+            assert _metrics(mine) == theirs["metrics"], name
+            assert _metrics(mine.nominal) == theirs["robust"]["nominal"], name
 
 
 def test_robust_multistart_matches_the_rust_tuner(

@@ -15,22 +15,24 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from fmpy.fmi1 import FMICallException
+
 from .executors import Executor
-from .fmu import BOOLEAN_METRICS, INTEGER_METRICS, REAL_METRICS, RunResult, WmrFmu
+from .fmu import (
+    BOOLEAN_METRICS,
+    INTEGER_METRICS,
+    REAL_METRICS,
+    LogCapture,
+    RunResult,
+    WmrFmu,
+)
 from .optimizer import Vector
 from .scenarios import gains_parameters
 from .tuner import FmuEvaluator
-from .uncertainty import Uncertainty
+from .uncertainty import Uncertainty, UncertaintyError
 
-#: The metrics a NaN in which makes the evaluation failed (what the optimiser reads).
-_CHECKED = (
-    "metrics.settling_time",
-    "metrics.band_ratio",
-    "metrics.tau1_max",
-    "metrics.tau2_max",
-    "metrics.v_max",
-    "metrics.w_max",
-)
+#: The velocity limits every sample must keep, as the experiment sets them.
+VELOCITY_LIMITS = ("limits.v_cm1", "limits.w_cm1")
 
 
 @dataclass(frozen=True)
@@ -41,8 +43,41 @@ class RobustRun(RunResult):
     samples: int = 0
 
 
-def _start(fmu: WmrFmu, name: str) -> float:
-    return fmu.start_value(name)
+def check_samples(fmu: WmrFmu, base: Mapping[str, Any], uncertainty: Uncertainty) -> None:
+    """Initialise one instance per sample (no step), as the FMU validates its parameters: a
+    plant the FMU refuses is an error in the set, naming the sample and the FMU's rule."""
+    capture = LogCapture()
+    slave = fmu.new_slave("wmr-check")
+    try:
+        for k, sample in enumerate(uncertainty.samples(nominal_values(fmu, base, uncertainty))):
+            capture.messages.clear()
+            slave.instantiate(callbacks=capture.callbacks())
+            try:
+                slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=fmu.stop_time)
+                fmu.set_values(slave, {**base, **sample})
+                slave.enterInitializationMode()
+                slave.exitInitializationMode()
+                slave.terminate()
+            except FMICallException as exc:
+                plant = ", ".join(f"{n} = {v!r}" for n, v in sample.items())
+                rule = "; ".join(m.message for m in capture.messages) or str(exc)
+                raise UncertaintyError(
+                    f"{uncertainty.origin} [uncertainty], sampled plant {k} ({plant}):"
+                    f" the FMU rejects it: {rule}"
+                ) from None
+            finally:
+                slave.fmi2FreeInstance(slave.component)
+                slave.component = None
+    finally:
+        slave.freeLibrary()
+        capture.close()
+
+
+def nominal_values(
+    fmu: WmrFmu, base: Mapping[str, Any], uncertainty: Uncertainty
+) -> dict[str, float]:
+    """Each uncertain parameter's nominal value: the experiment's, else the FMU's start value."""
+    return {n: float(base.get(n, fmu.start_value(n))) for n in uncertainty.names}
 
 
 def combine(runs: Sequence[RunResult], limits: Sequence[tuple[float, float]]) -> RobustRun:
@@ -61,11 +96,12 @@ def combine(runs: Sequence[RunResult], limits: Sequence[tuple[float, float]]) ->
             failed=True, metrics={}, error=error, log=log, nominal=nominal, samples=count
         )
 
-    for s, (run, (v_cm1, w_cm1)) in enumerate(zip(runs, limits)):
+    v_cm1, w_cm1 = limits
+    for s, run in enumerate(runs):
         if run.failed:
             return failed(f"sample {s}: {run.error}", run.log)
         m = run.metrics
-        for name in _CHECKED:
+        for name in REAL_METRICS:
             if math.isnan(float(m[name])):
                 return failed(f"sample {s}: {name} is NaN", run.log)
         if m["metrics.v_max"] >= v_cm1:
@@ -105,19 +141,13 @@ class RobustEvaluator(FmuEvaluator):
         workers: int = 1,
         executor: Executor | None = None,
     ) -> None:
+        # Before any executor starts: a bad set is the config's error, not a failed run.
+        check_samples(fmu, base, uncertainty)
         super().__init__(fmu, base, workers, executor)
         self.uncertainty = uncertainty
-        # Nominal values: the experiment's, else the FMU's start values.
-        nominal = {n: float(self._base.get(n, _start(fmu, n))) for n in uncertainty.names}
-        self.samples = uncertainty.samples(nominal)
-        self.limits = []
-        for sample in self.samples:
-            merged = {**self._base, **sample}
-            self.limits.append(
-                tuple(
-                    float(merged.get(n, _start(fmu, n))) for n in ("limits.v_cm1", "limits.w_cm1")
-                )
-            )
+        self.samples = uncertainty.samples(nominal_values(fmu, base, uncertainty))
+        v_cm1, w_cm1 = (float(base.get(n, fmu.start_value(n))) for n in VELOCITY_LIMITS)
+        self.limits = (v_cm1, w_cm1)
         #: Single simulations run (each robust evaluation is `len(samples)` of them).
         self.simulations = 0
 

@@ -261,36 +261,41 @@ def _metrics_json(run: RunResult) -> dict[str, Any]:
 def _scheme_json(scheme: Scheme | None) -> dict[str, Any] | None:
     if scheme is None:
         return None
-    data: dict[str, Any] = {
-        "gains": list(scheme.gains),
-        "metrics": _metrics_json(scheme.run),
-        "keeps_limits": scheme.keeps_limits,
-    }
     nominal = getattr(scheme.run, "nominal", None)
-    if nominal is not None:
-        # A robust run: `metrics` is the worst case over the samples, this is sample 0.
-        data["failed"] = scheme.run.failed
-        data["error"] = scheme.run.error
-        data["nominal_metrics"] = _metrics_json(nominal)
-        data["samples"] = scheme.run.samples
-    return data
+    if nominal is None:
+        return {
+            "gains": list(scheme.gains),
+            "metrics": _metrics_json(scheme.run),
+            "keeps_limits": scheme.keeps_limits,
+        }
+    # A robust run, as the Rust tuner reports it: `metrics` is the worst case over the
+    # samples, or the nominal run's when some sample failed (`failure` says which).
+    shown = nominal if scheme.run.failed else scheme.run
+    return {
+        "gains": list(scheme.gains),
+        "metrics": _metrics_json(shown) if not shown.failed else {},
+        "keeps_limits": scheme.keeps_limits,
+        "robust": {
+            "plants": scheme.run.samples,
+            "nominal": _metrics_json(nominal) if not nominal.failed else None,
+            "failure": scheme.run.error if scheme.run.failed else None,
+        },
+    }
 
 
-def uncertainty_json(uncertainty: Uncertainty | None, samples: int) -> dict[str, Any] | None:
-    """The set of a robust tuning, as reported (None for a nominal one)."""
+def uncertainty_json(uncertainty: Uncertainty | None) -> dict[str, Any] | None:
+    """The set of a robust tuning as the Rust tuner serialises it (None for a nominal one)."""
     if uncertainty is None:
         return None
     return {
-        "samples": uncertainty.size,
         "seed": uncertainty.seed,
         "random": uncertainty.random,
-        "parameters": {
+        "ranges": {
             r.name: {"relative": r.relative}
             if r.relative is not None
-            else {"min": r.low, "max": r.high}
+            else {"absolute": {"min": r.low, "max": r.high}}
             for r in uncertainty.ranges
         },
-        "simulations": samples,
     }
 
 
@@ -349,7 +354,9 @@ def report_json(report: TuningReport) -> dict[str, Any]:
         "first_failure": report.first_failure,
         "workers": report.workers,
         "elapsed": report.elapsed,
-        "robust": uncertainty_json(report.uncertainty, report.simulations),
+        "uncertainty": uncertainty_json(report.uncertainty),
+        "plants": 1 if report.uncertainty is None else report.uncertainty.size,
+        "simulations": report.simulations,
         "log": [record_json(r) for r in result.log],
     }
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +24,8 @@ from .scenarios import GAIN_NAMES
 MAX_PARAMETERS = 8
 DEFAULT_SEED = 1
 DEFAULT_RANDOM = 8
+#: At most this many random plants (the Rust twin's bound).
+MAX_RANDOM = 100_000
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,8 @@ class Uncertainty:
     ranges: tuple[Range, ...]
     random: int = DEFAULT_RANDOM
     seed: int = DEFAULT_SEED
+    #: Where it came from, for messages.
+    origin: str = field(default="the default set", compare=False)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -123,8 +127,12 @@ def parse_uncertainty(table: Any, origin: str, fmu: WmrFmu) -> Uncertainty:
                 raise bad("seed", value, "must be a whole number in 0..2^64")
             seed = value
         elif key == "random":
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise bad("random", value, "must be a whole number >= 0")
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int)
+                or not 0 <= value <= MAX_RANDOM
+            ):
+                raise bad("random", value, f"must be a whole number in 0..={MAX_RANDOM}")
             random = value
         else:
             ranges.append(_parse_range(key, value, reals, bad))
@@ -139,7 +147,7 @@ def parse_uncertainty(table: Any, origin: str, fmu: WmrFmu) -> Uncertainty:
             f" ({', '.join(sorted(r.name for r in ranges))}); at most {MAX_PARAMETERS} are allowed"
         )
     ranges.sort(key=lambda r: r.name.encode())
-    return Uncertainty(tuple(ranges), random, seed)
+    return Uncertainty(tuple(ranges), random, seed, f"config {origin}")
 
 
 def _parse_range(key: str, value: Any, reals: set[str], bad: Any) -> Range:
@@ -165,9 +173,9 @@ def _parse_range(key: str, value: Any, reals: set[str], bad: Any) -> Range:
         return Range(key, relative=f)
     if fields == {"min", "max"}:
         low, high = _number(value["min"]), _number(value["max"])
-        for field, number in (("min", low), ("max", high)):
+        for bound, number in (("min", low), ("max", high)):
             if number is None or not math.isfinite(number):
-                raise bad(f"{quoted} {field}", value[field], "must be a finite number")
+                raise bad(f"{quoted} {bound}", value[bound], "must be a finite number")
         assert low is not None and high is not None
         if low > high:
             raise bad(f"{quoted} min", value["min"], f"must be at most max = {value['max']!r}")
