@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from wmr_fmu.cli import main
+from wmr_fmu.config import ConfigError, load_config
 from wmr_fmu.executors import InProcess, LocalPool
 from wmr_fmu.fmu import REAL_METRICS, RunResult, WmrFmu
 from wmr_fmu.optimizer import Optimizer, Settings
@@ -24,9 +25,13 @@ from wmr_fmu.uncertainty import (
     Range,
     Uncertainty,
     UncertaintyError,
-    load_uncertainty,
     parse_uncertainty,
 )
+
+
+def load_uncertainty(path: Path, fmu: WmrFmu) -> Uncertainty:
+    return load_config(path, fmu).uncertainty
+
 
 SPIRAL = SCENARIOS["spiral"]
 SPIRAL_LIMITS = (SPIRAL.tau_max, SPIRAL.tau_max)
@@ -198,13 +203,10 @@ def test_at_most_eight_parameters(fmu: WmrFmu) -> None:
         parse_uncertainty({**eight, "robot.m": {"relative": 0.1}}, "c.toml", fmu)
 
 
-def test_a_config_setting_more_than_the_table_is_refused(fmu: WmrFmu, tmp_path: Path) -> None:
-    config = tmp_path / "spiral.toml"
-    config.write_text('[limits]\ntau1_max = 3.0\n[uncertainty]\n"plant.m" = { relative = 0.1 }\n')
-    with pytest.raises(UncertaintyError, match="limits is not read by the Python driver"):
-        load_uncertainty(config, fmu)
+def test_a_broken_config_is_refused(fmu: WmrFmu, tmp_path: Path) -> None:
+    config = tmp_path / "broken.toml"
     config.write_text("[uncertainty\n")
-    with pytest.raises(UncertaintyError, match="is not valid TOML"):
+    with pytest.raises(ConfigError, match="is not valid TOML"):
         load_uncertainty(config, fmu)
 
 
@@ -324,7 +326,8 @@ def test_one_and_two_workers_give_the_same_robust_tuning(fmu: WmrFmu) -> None:
 def test_optimize_robust_reports_worst_case_and_nominal(fmu_file: Path, tmp_path: Path) -> None:
     config = tmp_path / "small.toml"
     config.write_text('[uncertainty]\nrandom = 1\n"plant.m" = { relative = 0.1 }\n')
-    args = ["optimize", "--scenario", "circle", "--robust", "--config", str(config)]
+    # No experiment in the config: the FMU's start values, which are the circle's.
+    args = ["optimize", "--robust", "--config", str(config)]
     args += ["--max-iterations", "10", "--quiet", "--json", "--fmu", str(fmu_file)]
     done = subprocess.run(
         [sys.executable, "-m", "wmr_fmu", *args],
@@ -361,7 +364,7 @@ def test_the_global_methods_take_robust_too(fmu_file: Path, tmp_path: Path, meth
     config = tmp_path / "small.toml"
     config.write_text('[uncertainty]\nrandom = 0\n"plant.J" = { min = 5.0, max = 6.0 }\n')
     out = tmp_path / "out.json"
-    args = ["optimize", "--scenario", "circle", "--method", method, "--budget", "20"]
+    args = ["optimize", "--method", method, "--budget", "20"]
     args += ["--robust", "--config", str(config), "--max-iterations", "1", "--quiet", "--json"]
     done = subprocess.run(
         [sys.executable, "-m", "wmr_fmu", *args, "--fmu", str(fmu_file)],
@@ -387,11 +390,11 @@ def test_the_global_methods_take_robust_too(fmu_file: Path, tmp_path: Path, meth
         assert scheme["metrics"]["tau1_max"] >= scheme["robust"]["nominal"]["tau1_max"]
 
 
-def test_config_without_robust_is_a_usage_error(capsys, tmp_path: Path) -> None:
+def test_config_and_scenario_together_are_a_usage_error(capsys, tmp_path: Path) -> None:
     with pytest.raises(SystemExit) as done:
-        main(["optimize", "--config", str(tmp_path / "x.toml")])
+        main(["optimize", "--config", str(tmp_path / "x.toml"), "--scenario", "spiral"])
     assert done.value.code == 2
-    assert "add --robust" in capsys.readouterr().err
+    assert "and --scenario spiral: choose one" in capsys.readouterr().err
 
 
 def test_a_bad_table_on_the_command_line_exits_1(fmu_file: Path, tmp_path: Path, capsys) -> None:

@@ -161,22 +161,46 @@ def _metrics(run) -> dict[str, Any]:
     return {k.removeprefix("metrics."): v for k, v in run.metrics.items()}
 
 
+@pytest.mark.parametrize(
+    ("study", "max_iterations"),
+    [("--scenario circle", 100), ("--config tuner/configs/circle-robust.toml", 10)],
+)
 def test_robust_optimiser_matches_the_rust_tuner(
-    fmu: WmrFmu, fmu_file: Path, robust_tuner: Path, tmp_path: Path
+    fmu: WmrFmu,
+    fmu_file: Path,
+    robust_tuner: Path,
+    tmp_path: Path,
+    study: str,
+    max_iterations: int,
 ) -> None:
-    """The same worst-case iterates (the default set: 13 plants), stop and scheme 1."""
+    """The same worst-case iterates, stop and scheme 1, for the default set (13 plants) and
+    the shipped robust config's (17, an absolute range among them); Rust's schemes
+    re-simulated here give the same worst case and nominal run bit for bit."""
+    from wmr_fmu.config import load_config
     from wmr_fmu.optimizer import Optimizer
     from wmr_fmu.robust import RobustEvaluator
     from wmr_fmu.tuner import record_json, uncertainty_json
     from wmr_fmu.uncertainty import DEFAULT_UNCERTAINTY
 
-    circle = SCENARIOS["circle"]
+    repo = Path(__file__).resolve().parents[2]
+    if study.startswith("--config"):
+        config = load_config(repo / study.split()[1], fmu)
+        scenario, uncertainty = config.scenario, config.uncertainty
+        study = f"--config {repo / study.split()[1]}"
+    else:
+        scenario, uncertainty = SCENARIOS["circle"], DEFAULT_UNCERTAINTY
     rust_log = tmp_path / "rust.jsonl"
     rust = _tuner(
-        robust_tuner, fmu_file, f"optimize --scenario circle --robust --quiet --log {rust_log}"
+        robust_tuner,
+        fmu_file,
+        f"optimize {study} --robust --max-iterations {max_iterations} --quiet --log {rust_log}",
     )
-    with RobustEvaluator(fmu, scenario_parameters(circle), DEFAULT_UNCERTAINTY) as evaluator:
-        ours = Optimizer(evaluator, (circle.tau_max, circle.tau_max)).run(fmu.start_gains())
+    base = scenario_parameters(scenario)
+    limits = (scenario.tau_max, scenario.tau_max)
+    with RobustEvaluator(fmu, base, uncertainty) as evaluator:
+        ours = Optimizer(evaluator, limits, Settings(max_iterations=max_iterations)).run(
+            fmu.start_gains()
+        )
     theirs_log = [json.loads(line) for line in rust_log.read_text().splitlines()]
     assert len(ours.log) == len(theirs_log)
     for record, theirs in zip(ours.log, theirs_log):
@@ -190,10 +214,9 @@ def test_robust_optimiser_matches_the_rust_tuner(
     )
     assert ours.best is not None
     assert _close(list(ours.best.zeta), rust["scheme1"]["gains"])
-    assert rust["uncertainty"] == uncertainty_json(DEFAULT_UNCERTAINTY)
-    assert rust["plants"] == DEFAULT_UNCERTAINTY.size
-    # The same plants and worst case, bit for bit: Rust's schemes re-simulated here.
-    with RobustEvaluator(fmu, scenario_parameters(circle), DEFAULT_UNCERTAINTY) as evaluator:
+    assert rust["uncertainty"] == uncertainty_json(uncertainty)
+    assert rust["plants"] == uncertainty.size
+    with RobustEvaluator(fmu, base, uncertainty) as evaluator:
         for name in ("start", "scheme1", "scheme2"):
             theirs = rust[name]
             mine = evaluator.run([tuple(theirs["gains"])])[0]

@@ -14,11 +14,13 @@ import math
 import sys
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any
 
 import fmpy.util
 from fmpy.fmi1 import FMICallException
 
+from .config import ConfigError, load_config
 from .executors import (
     DASK_FORMS,
     DEFAULT_DASK_TIMEOUT,
@@ -46,7 +48,7 @@ from .tuner import (
     tune,
     tune_global,
 )
-from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, UncertaintyError, load_uncertainty
+from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, UncertaintyError
 
 #: `--method` spellings, the Rust tuner's aliases included.
 _METHODS = {
@@ -155,7 +157,9 @@ def _parse_method(text: str) -> str:
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--scenario", choices=sorted(SCENARIOS), default="circle")
+    parser.add_argument(
+        "--scenario", choices=sorted(SCENARIOS), help="a scenario of the paper (default circle)"
+    )
     parser.add_argument("--fmu", help="the FMU (default: $WMR_FMU or target/fmu/WmrTracking.fmu)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     parser.add_argument("--plot", metavar="PNG", help="write a figure to this file")
@@ -202,7 +206,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="K1,K2,K3,RHO1,RHO2",
         help="start gains (default: the FMU's start values, the paper's)",
     )
-    opt.add_argument("--max-iterations", type=int, default=Settings.max_iterations)
+    opt.add_argument(
+        "--max-iterations",
+        type=int,
+        help=f"iteration budget (default: the config's, else {Settings.max_iterations})",
+    )
     opt.add_argument(
         "--method",
         type=_parse_method,
@@ -247,13 +255,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--robust",
         action="store_true",
         help="minimise the worst case over an uncertainty set of plants (docs/OPTIMIZER.md):"
-        " the --config file's [uncertainty] table, else plant.m and plant.J +-10 %%",
+        " the config's [uncertainty] table, else plant.m and plant.J +-10 %%",
     )
     opt.add_argument(
         "--config",
         metavar="TOML",
-        help="a config whose [uncertainty] table --robust samples (the Python driver reads"
-        " only that table and name; the experiment is --scenario's)",
+        help="a study config in the Rust tuner's format (tuner/configs/) instead of --scenario",
     )
     opt.add_argument("--quiet", action="store_true", help="no progress output")
     opt.add_argument(
@@ -266,7 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    scenario = SCENARIOS[args.scenario]
+    scenario = SCENARIOS[args.scenario or "circle"]
     with WmrFmu(locate_fmu(args.fmu)) as fmu:
         gains = args.gains or fmu.start_gains()
         parameters = {
@@ -549,18 +556,38 @@ def _executor(fmu: WmrFmu, args: argparse.Namespace) -> Iterator[Executor]:
         executor.close()
 
 
-def _uncertainty(fmu: WmrFmu, args: argparse.Namespace) -> Uncertainty | None:
-    """The set `--robust` samples (`--config`'s [uncertainty], else the default), or None."""
-    if not args.robust:
-        return None
+@dataclass(frozen=True)
+class _Study:
+    """What `optimize` runs: from `--config`, else from `--scenario`, with the flags on top."""
+
+    scenario: Any
+    settings: Settings
+    start: tuple[float, ...] | None
+    uncertainty: Uncertainty | None
+
+
+def _study(fmu: WmrFmu, args: argparse.Namespace) -> _Study:
     if args.config is None:
-        return DEFAULT_UNCERTAINTY
-    return load_uncertainty(args.config, fmu)
+        return _Study(
+            SCENARIOS[args.scenario or "circle"],
+            Settings(
+                max_iterations=Settings.max_iterations
+                if args.max_iterations is None
+                else args.max_iterations
+            ),
+            args.gains,
+            DEFAULT_UNCERTAINTY if args.robust else None,
+        )
+    config = load_config(args.config, fmu)
+    return _Study(
+        config.scenario,
+        config.settings(args.max_iterations),
+        args.gains or config.start,
+        config.uncertainty if args.robust else None,
+    )
 
 
 def _optimize_global(args: argparse.Namespace) -> int:
-    scenario = SCENARIOS[args.scenario]
-    settings = Settings(max_iterations=args.max_iterations)
     defaults = GlobalSettings()
     global_settings = GlobalSettings(
         budget=defaults.budget if args.budget is None else args.budget,
@@ -580,19 +607,21 @@ def _optimize_global(args: argparse.Namespace) -> int:
         if printer is not None:
             printer(p)
 
-    with WmrFmu(locate_fmu(args.fmu)) as fmu, _executor(fmu, args) as executor:
-        report = tune_global(
-            fmu,
-            scenario,
-            args.method,
-            global_settings,
-            settings,
-            on_iteration=on_iteration,
-            on_progress=on_progress,
-            start=args.gains,
-            executor=executor,
-            uncertainty=_uncertainty(fmu, args),
-        )
+    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+        study = _study(fmu, args)
+        with _executor(fmu, args) as executor:
+            report = tune_global(
+                fmu,
+                study.scenario,
+                args.method,
+                global_settings,
+                study.settings,
+                on_iteration=on_iteration,
+                on_progress=on_progress,
+                start=study.start,
+                executor=executor,
+                uncertainty=study.uncertainty,
+            )
     if args.log:
         _write_search_log(args.log, records)
     if args.json:
@@ -613,18 +642,19 @@ def _optimize_global(args: argparse.Namespace) -> int:
 def _optimize(args: argparse.Namespace) -> int:
     if args.method != "gradient":
         return _optimize_global(args)
-    scenario = SCENARIOS[args.scenario]
-    settings = Settings(max_iterations=args.max_iterations)
-    with WmrFmu(locate_fmu(args.fmu)) as fmu, _executor(fmu, args) as executor:
-        report = tune(
-            fmu,
-            scenario,
-            settings,
-            on_iteration=None if args.quiet else _progress,
-            start=args.gains,
-            executor=executor,
-            uncertainty=_uncertainty(fmu, args),
-        )
+    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+        study = _study(fmu, args)
+        scenario = study.scenario
+        with _executor(fmu, args) as executor:
+            report = tune(
+                fmu,
+                scenario,
+                study.settings,
+                on_iteration=None if args.quiet else _progress,
+                start=study.start,
+                executor=executor,
+                uncertainty=study.uncertainty,
+            )
         if args.plot:
             schemes = {"start": report.start, "scheme 1": report.scheme1}
             runs = {
@@ -670,10 +700,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f"--{flag} applies to the global methods only: add --method multistart"
                     " or --method cmaes"
                 )
-    if args.command == "optimize" and args.config is not None and not args.robust:
+    if args.command == "optimize" and args.config is not None and args.scenario is not None:
         parser.error(
-            f"--config {args.config}: the Python driver reads only a config's [uncertainty]"
-            " table, which only --robust uses; add --robust"
+            f"--config {args.config} and --scenario {args.scenario}: choose one (a scenario is"
+            " a built-in config)"
         )
     if args.command == "optimize" and args.dask is None and args.dask_timeout is not None:
         parser.error("--dask-timeout applies to --dask only")
@@ -684,6 +714,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
-    except (FileNotFoundError, RuntimeError, UncertaintyError) as exc:
+    except (FileNotFoundError, RuntimeError, UncertaintyError, ConfigError) as exc:
         print(exc, file=sys.stderr)
         return 1

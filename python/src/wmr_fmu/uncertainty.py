@@ -1,5 +1,6 @@
 """The uncertainty set of a robust tuning (docs/OPTIMIZER.md, "Robust tuning"): the
-`[uncertainty]` table of a TOML config, its default, and the sampled plants.
+`[uncertainty]` table of a TOML config (read by `wmr_fmu.config`), its default, and the
+sampled plants.
 
 The samples are specified operation for operation (the Rust tuner draws the same ones, bit
 for bit): sample 0 is the nominal plant, then the `2^n` corners of the box, then `random`
@@ -10,10 +11,8 @@ ascending byte order of their names.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from .fmu import WmrFmu
@@ -185,27 +184,3 @@ def _parse_range(key: str, value: Any, reals: set[str], bad: Any) -> Range:
         value,
         "must have exactly the key relative, or exactly the keys min and max",
     )
-
-
-def load_uncertainty(path: str | Path, fmu: WmrFmu) -> Uncertainty:
-    """The `[uncertainty]` table of the TOML config `path`, or the default set without one."""
-    origin = str(path)
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise UncertaintyError(f"cannot read config {origin}: {exc}") from None
-    try:
-        config = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise UncertaintyError(f"config {origin} is not valid TOML: {exc}") from None
-    for key in config:
-        if key not in ("name", "uncertainty"):
-            # The Python driver takes the experiment from --scenario (see python/README.md).
-            raise UncertaintyError(
-                f"config {origin}: {key} is not read by the Python driver, which takes only"
-                " the [uncertainty] table (and name) from a config; choose the experiment"
-                " with --scenario"
-            )
-    if "uncertainty" not in config:
-        return DEFAULT_UNCERTAINTY
-    return parse_uncertainty(config["uncertainty"], origin, fmu)

@@ -1,0 +1,172 @@
+"""A study config for the Python driver: the Rust tuner's TOML format (tuner/configs/).
+
+`[section] key = v` sets the FMU parameter `section.key` (tables nest with dots, and
+`[simulation]` holds the top-level ones), `[optimizer]` the optimiser's settings, `name` the
+study's name and `[uncertainty]` the set `--robust` samples (`wmr_fmu.uncertainty`);
+everything left out keeps the FMU's start value. The names and value types are checked
+against the FMU's modelDescription, and the FMU checks the values when a run initialises.
+
+What the Python driver cannot take is refused, naming it: a stop time other than the FMU's
+(every run here covers the DefaultExperiment), different torque limits for the two wheels
+(the scenario here has one), the controller (the optimiser tunes the model-based one).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .fmu import WmrFmu
+from .optimizer import Settings
+from .scenarios import GAIN_NAMES
+from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
+
+#: The `[optimizer]` keys, those of the Rust tuner's settings (the gain box is fixed).
+OPTIMIZER_KEYS = (
+    "fd_step",
+    "active_margin",
+    "line_search_points",
+    "armijo",
+    "s0",
+    "s_max",
+    "s_min",
+    "max_iterations",
+)
+TORQUE_LIMITS = ("limits.tau1_max", "limits.tau2_max")
+
+
+class ConfigError(ValueError):
+    """A config the Python driver cannot use; the message names the file, key and rule."""
+
+
+@dataclass(frozen=True)
+class ConfigScenario:
+    """A config's experiment, in the shape of a `Scenario`: its name, its one torque limit
+    and the FMU parameters it sets."""
+
+    name: str
+    tau_max: float
+    values: tuple[tuple[str, Any], ...]
+
+    def parameters(self) -> dict[str, Any]:
+        return dict(self.values)
+
+
+@dataclass(frozen=True)
+class Config:
+    """A loaded config."""
+
+    origin: str
+    scenario: ConfigScenario
+    #: The optimiser settings the config sets (the rest keep their defaults).
+    optimizer: tuple[tuple[str, Any], ...]
+    #: The start gains: the config's `gains.*`, else the FMU's start values.
+    start: tuple[float, ...]
+    #: The `[uncertainty]` set, else the default one.
+    uncertainty: Uncertainty
+
+    def settings(self, max_iterations: int | None = None) -> Settings:
+        """The optimiser's settings, `max_iterations` (the command line's) overriding."""
+        chosen = dict(self.optimizer)
+        if max_iterations is not None:
+            chosen["max_iterations"] = max_iterations
+        try:
+            return Settings(**chosen)
+        except ValueError as exc:
+            raise ConfigError(f"config {self.origin}: [optimizer] {exc}") from None
+
+
+def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
+    if isinstance(value, dict):
+        for key, inner in value.items():
+            _flatten(f"{prefix}.{key}" if prefix else key, inner, out)
+    else:
+        out[prefix] = value
+
+
+def _check_value(origin: str, fmu: WmrFmu, name: str, value: Any) -> None:
+    variable = fmu.variables.get(name)
+    if variable is None or variable.causality != "parameter":
+        raise ConfigError(
+            f"config {origin}: {name} = {value!r} is not a parameter of the FMU {fmu.path}"
+        )
+    kind = variable.type
+    if name == "controller":
+        raise ConfigError(
+            f"config {origin}: controller = {value!r} is chosen by the command, not by a config"
+        )
+    if kind == "Real":
+        ok = isinstance(value, int | float) and not isinstance(value, bool)
+    elif kind in ("Integer", "Enumeration"):
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    else:
+        ok = isinstance(value, bool)
+    if not ok:
+        raise ConfigError(
+            f"config {origin}: {name} = {value!r} does not fit the FMU's {kind} variable"
+        )
+
+
+def load_config(path: str | Path, fmu: WmrFmu) -> Config:
+    """Read, parse and check the config `path` against `fmu`."""
+    origin = str(path)
+    try:
+        table = tomllib.loads(Path(path).read_text())
+    except OSError as exc:
+        raise ConfigError(f"cannot read config {origin}: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config {origin} is not valid TOML: {exc}") from None
+    name = "custom"
+    optimizer: dict[str, Any] = {}
+    uncertainty = DEFAULT_UNCERTAINTY
+    parameters: dict[str, Any] = {}
+    for key, value in table.items():
+        if key == "name":
+            if not isinstance(value, str):
+                raise ConfigError(f"config {origin}: name = {value!r} must be a string")
+            name = value
+        elif key == "optimizer":
+            if not isinstance(value, dict):
+                raise ConfigError(f"config {origin}: optimizer = {value!r} must be a table")
+            for field, setting in value.items():
+                if field not in OPTIMIZER_KEYS:
+                    raise ConfigError(
+                        f"config {origin}: [optimizer] has an unknown field `{field}`;"
+                        f" expected one of {', '.join(OPTIMIZER_KEYS)}"
+                    )
+                whole = field in ("line_search_points", "max_iterations")
+                kinds = int if whole else int | float
+                if isinstance(setting, bool) or not isinstance(setting, kinds):
+                    raise ConfigError(
+                        f"config {origin}: [optimizer] {field} = {setting!r} must be"
+                        f" {'a whole number' if whole else 'a number'}"
+                    )
+                optimizer[field] = float(setting) if not whole else setting
+        elif key == "uncertainty":
+            uncertainty = parse_uncertainty(value, origin, fmu)
+        elif key == "simulation" and isinstance(value, dict):
+            for inner, setting in value.items():
+                if inner == "stop_time":
+                    if setting != fmu.stop_time:
+                        raise ConfigError(
+                            f"config {origin}: simulation.stop_time = {setting!r}: the Python"
+                            f" driver runs the FMU's DefaultExperiment, stop time"
+                            f" {fmu.stop_time:g} s"
+                        )
+                else:
+                    _flatten(inner, setting, parameters)
+        else:
+            _flatten(key, value, parameters)
+    for parameter, value in parameters.items():
+        _check_value(origin, fmu, parameter, value)
+    tau1, tau2 = (float(parameters.get(n, fmu.start_value(n))) for n in TORQUE_LIMITS)
+    if tau1 != tau2:
+        raise ConfigError(
+            f"config {origin}: limits.tau1_max = {tau1:g} and limits.tau2_max = {tau2:g}: the"
+            " Python driver takes one torque limit for both wheels"
+        )
+    start = tuple(float(parameters.get(n, fmu.start_value(n))) for n in GAIN_NAMES)
+    scenario = ConfigScenario(name, tau1, tuple(parameters.items()))
+    return Config(origin, scenario, tuple(optimizer.items()), start, uncertainty)
