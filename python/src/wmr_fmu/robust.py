@@ -80,8 +80,8 @@ def nominal_values(
     return {n: float(base.get(n, fmu.start_value(n))) for n in uncertainty.names}
 
 
-def combine(runs: Sequence[RunResult], limits: Sequence[tuple[float, float]]) -> RobustRun:
-    """The worst case of `runs` (sample order), `limits[s]` the (v_cm1, ω_cm1) of sample s.
+def combine(runs: Sequence[RunResult], limits: tuple[float, float]) -> RobustRun:
+    """The worst case of `runs` (sample order); `limits` is the experiment's (v_cm1, ω_cm1).
 
     Failed if any sample failed, broke a velocity limit (v_max ≥ v_cm1 or w_max ≥ ω_cm1) or
     has a NaN metric; else every Real and Integer metric is its maximum over the samples
