@@ -453,7 +453,7 @@ def _print_summary(report: TuningReport) -> None:
             print(
                 f"{'':>11}best 0.1 grid point keeping the limits: {search.feasible_corners} of"
                 f" {search.corners} corners kept them, {search.moves} moves,"
-                f" {search.evaluations} simulations"
+                f" {search.evaluations} {'evaluations' if report.uncertainty else 'simulations'}"
             )
         elif label == "rounded":
             print(f"{'':>11}scheme 1 rounded to 0.1, as the paper")
