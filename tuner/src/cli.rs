@@ -176,6 +176,15 @@ pub struct OptimizeArgs {
     /// (.csv or .jsonl).
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
+    /// Tune against this plant (any FMI 2.0 Co-Simulation FMU with inputs tau1, tau2 and
+    /// outputs x, y, theta, v, w, or the names the config's `[plant_fmu]` table maps),
+    /// co-simulated with the controller FMU, instead of the monolithic FMU.
+    #[arg(long, value_name = "PATH")]
+    pub plant: Option<PathBuf>,
+    /// The controller FMU to co-simulate with --plant [default: WmrController.fmu next to the
+    /// monolithic FMU].
+    #[arg(long, value_name = "PATH", requires = "plant")]
+    pub controller_fmu: Option<PathBuf>,
 }
 
 /// Parses `--budget`: a whole number of simulations, at least 1.

@@ -17,6 +17,7 @@ use thiserror::Error;
 
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
+use crate::plant_map::{self, PlantMap};
 
 /// The section of the tuner's own experiment settings; its other keys are FMU variables
 /// without a prefix.
@@ -36,6 +37,8 @@ pub struct Config {
     pub stop_time: Option<f64>,
     /// The optimiser's settings (its own defaults, docs/OPTIMIZER.md).
     pub optimizer: optimizer::Settings,
+    /// `[plant_fmu]`: the names of a plant FMU's variables, for `--plant` (empty: ours).
+    pub plant_fmu: PlantMap,
 }
 
 impl Default for Config {
@@ -47,6 +50,7 @@ impl Default for Config {
             parameters: BTreeMap::new(),
             stop_time: None,
             optimizer: optimizer::Settings::default(),
+            plant_fmu: PlantMap::default(),
         }
     }
 }
@@ -192,6 +196,15 @@ impl Config {
                     config.optimizer = optimizer::Settings::deserialize(value)
                         .map_err(|e| parse_error(format!("in [optimizer]: {e}")))?;
                 }
+                (plant_map::TABLE, toml::Value::Table(entries)) => {
+                    config.plant_fmu = PlantMap::from_table(entries).map_err(parse_error)?;
+                }
+                (plant_map::TABLE, other) => {
+                    return Err(parse_error(format!(
+                        "{} = {other} must be a table of variable names",
+                        plant_map::TABLE
+                    )))
+                }
                 (SIMULATION, toml::Value::Table(entries)) => {
                     for (key, value) in entries {
                         if key == "stop_time" {
@@ -289,6 +302,12 @@ impl Config {
         }
         if !simulation.is_empty() {
             table.insert(SIMULATION.to_owned(), toml::Value::Table(simulation));
+        }
+        if !self.plant_fmu.is_empty() {
+            table.insert(
+                plant_map::TABLE.to_owned(),
+                toml::Value::Table(self.plant_fmu.to_toml()),
+            );
         }
         let optimizer = toml::Value::try_from(self.optimizer).expect("settings serialise");
         table.insert("optimizer".to_owned(), optimizer);

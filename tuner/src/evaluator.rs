@@ -1,4 +1,5 @@
-//! Runs a batch of gain vectors on all cores, each point on its own FMU instance.
+//! Runs a batch of gain vectors on all cores, each point on its own FMU instance (or its own
+//! pair of instances, for a co-simulated closed loop).
 //!
 //! Results are collected by index, and every run is a fresh instance whose result depends only
 //! on its inputs, so the thread count can never change a number.
@@ -8,14 +9,14 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 
+use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::fmu::{Experiment, Fmu, RunError};
 use crate::metrics::Metrics;
 use crate::optimizer::{Evaluation, Vector};
 
-/// A thread pool bound to one FMU experiment.
+/// A thread pool bound to one closed loop (an FMU experiment).
 pub struct BatchEvaluator<'a> {
-    fmu: &'a Fmu,
-    experiment: &'a Experiment,
+    closed_loop: Box<dyn ClosedLoop + 'a>,
     pool: rayon::ThreadPool,
     failures: AtomicUsize,
     first_failure: Mutex<Option<RunError>>,
@@ -30,14 +31,21 @@ impl<'a> BatchEvaluator<'a> {
         experiment: &'a Experiment,
         threads: Option<usize>,
     ) -> anyhow::Result<Self> {
+        Self::with_loop(Box::new(Monolithic { fmu, experiment }), threads)
+    }
+
+    /// The same for any closed loop.
+    pub fn with_loop(
+        closed_loop: Box<dyn ClosedLoop + 'a>,
+        threads: Option<usize>,
+    ) -> anyhow::Result<Self> {
         let threads = threads.unwrap_or_else(default_threads).max(1);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|i| format!("wmr-eval-{i}"))
             .build()?;
         Ok(Self {
-            fmu,
-            experiment,
+            closed_loop,
             pool,
             failures: AtomicUsize::new(0),
             first_failure: Mutex::new(None),
@@ -55,7 +63,7 @@ impl<'a> BatchEvaluator<'a> {
         self.pool.install(|| {
             points
                 .par_iter()
-                .map(|gains| self.fmu.run(self.experiment, gains))
+                .map(|gains| self.closed_loop.run(gains))
                 .collect()
         })
     }
@@ -75,7 +83,7 @@ impl<'a> BatchEvaluator<'a> {
     /// Such runs finish in any order, so the failure kept for the report is the one with the
     /// smallest gains (compared component by component), which no thread count can change.
     pub fn evaluate_one(&self, gains: &Vector) -> Evaluation {
-        match self.fmu.run(self.experiment, gains) {
+        match self.closed_loop.run(gains) {
             Ok(metrics) => metrics.evaluation(),
             Err(error) => {
                 self.failures.fetch_add(1, Ordering::Relaxed);

@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
 use crate::evaluator::BatchEvaluator;
 use crate::fmu::{Controller, Fmu};
@@ -61,8 +62,34 @@ pub fn tune_global(
     observe: impl FnMut(&Progress),
 ) -> anyhow::Result<GlobalTuning> {
     let experiment = fmu.experiment(config, Controller::ModelBased)?;
-    let evaluator = BatchEvaluator::new(fmu, &experiment, threads)?;
-    let problem = Problem::new(experiment.start_gains, experiment.torque_limits);
+    let closed_loop = Monolithic {
+        fmu,
+        experiment: &experiment,
+    };
+    tune_global_loop(
+        &closed_loop,
+        config,
+        gradient,
+        method,
+        settings,
+        threads,
+        observe,
+    )
+}
+
+/// [`tune_global`] on any closed loop; `gradient` must be [`crate::tuning::tune_loop`]'s
+/// tuning of the same loop.
+pub fn tune_global_loop(
+    closed_loop: &dyn ClosedLoop,
+    config: &Config,
+    gradient: &Tuning,
+    method: GlobalMethod,
+    settings: &GlobalSettings,
+    threads: Option<usize>,
+    observe: impl FnMut(&Progress),
+) -> anyhow::Result<GlobalTuning> {
+    let evaluator = BatchEvaluator::with_loop(Box::new(closed_loop), threads)?;
+    let problem = Problem::new(closed_loop.start_gains(), closed_loop.torque_limits());
     let reference = Reference {
         best: gradient.scheme1.as_ref().map(|s| Point {
             gains: s.gains,
@@ -87,7 +114,7 @@ pub fn tune_global(
     let scheme = outcome
         .best
         .map(|best| -> anyhow::Result<Scheme> {
-            let scheme = resimulate(fmu, &experiment, best.point.gains)?;
+            let scheme = resimulate(closed_loop, best.point.gains)?;
             // Runs are deterministic: the re-simulation must reproduce what the search saw.
             anyhow::ensure!(
                 scheme.metrics.evaluation() == best.point.evaluation,

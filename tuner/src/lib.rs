@@ -8,6 +8,7 @@
 #![forbid(unsafe_code)]
 
 pub mod cli;
+pub mod closed_loop;
 pub mod commands;
 pub mod config;
 pub mod evaluator;
@@ -18,6 +19,7 @@ pub mod grid;
 pub mod iteration_log;
 pub mod metrics;
 pub mod optimizer;
+pub mod plant_map;
 pub mod presets;
 pub mod progress;
 pub mod series;

@@ -7,9 +7,10 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use serde::Serialize;
 
+use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
 use crate::evaluator::BatchEvaluator;
-use crate::fmu::{Controller, Experiment, Fmu};
+use crate::fmu::{Controller, Fmu};
 use crate::grid::{self, GridSearch};
 use crate::metrics::Metrics;
 use crate::optimizer::{self, Iteration, Outcome, Problem, StopReason, Vector};
@@ -72,9 +73,24 @@ pub fn tune(
     observe: impl FnMut(&Iteration),
 ) -> anyhow::Result<Tuning> {
     let experiment = fmu.experiment(config, Controller::ModelBased)?;
-    let evaluator = BatchEvaluator::new(fmu, &experiment, threads)?;
-    let limits = experiment.torque_limits;
-    let problem = Problem::new(experiment.start_gains, limits);
+    let closed_loop = Monolithic {
+        fmu,
+        experiment: &experiment,
+    };
+    tune_loop(&closed_loop, config, threads, observe)
+}
+
+/// [`tune`] on any closed loop (e.g. the controller FMU co-simulated with a plant FMU); only
+/// the config's name and optimiser settings are read, the loop holds the rest.
+pub fn tune_loop(
+    closed_loop: &dyn ClosedLoop,
+    config: &Config,
+    threads: Option<usize>,
+    observe: impl FnMut(&Iteration),
+) -> anyhow::Result<Tuning> {
+    let evaluator = BatchEvaluator::with_loop(Box::new(closed_loop), threads)?;
+    let limits = closed_loop.torque_limits();
+    let problem = Problem::new(closed_loop.start_gains(), limits);
 
     let started = Instant::now();
     let outcome: Outcome = optimizer::optimize(
@@ -85,7 +101,7 @@ pub fn tune(
     )?;
     let elapsed = started.elapsed();
 
-    let resimulate = |gains: Vector| resimulate(fmu, &experiment, gains);
+    let resimulate = |gains: Vector| resimulate(closed_loop, gains);
     let start = resimulate(outcome.start.gains).context("the start gains cannot be simulated")?;
     let scheme1 = outcome
         .best
@@ -157,13 +173,9 @@ pub fn grid_objective(metrics: &Metrics, limits: [f64; 2]) -> Option<f64> {
 }
 
 /// Runs `gains` once more for the report, with its full metrics.
-pub(crate) fn resimulate(
-    fmu: &Fmu,
-    experiment: &Experiment,
-    gains: Vector,
-) -> anyhow::Result<Scheme> {
-    let metrics = fmu
-        .run(experiment, &gains)
+pub(crate) fn resimulate(closed_loop: &dyn ClosedLoop, gains: Vector) -> anyhow::Result<Scheme> {
+    let metrics = closed_loop
+        .run(&gains)
         .with_context(|| format!("re-simulating gains {gains:?}"))?;
     Ok(Scheme {
         gains,

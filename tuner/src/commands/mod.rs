@@ -10,7 +10,7 @@ use anyhow::Context;
 
 use crate::cli::{Cli, Command};
 use crate::config::{Config, ConfigError, Gains};
-use crate::fmu::{locate, Fmu};
+use crate::fmu::{cosim, locate, Fmu};
 
 pub use optimize::{print_global, print_summary};
 
@@ -26,6 +26,32 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 pub fn load_fmu(flag: Option<&std::path::Path>) -> anyhow::Result<Fmu> {
     let path = locate(flag)?;
     Fmu::load(&path).with_context(|| format!("loading {}", path.display()))
+}
+
+/// Finds and loads the controller FMU for `--plant`: `--controller-fmu`, else
+/// WmrController.fmu next to the monolithic FMU (wherever `--fmu` or the default finds it).
+pub fn load_controller(
+    flag: Option<&std::path::Path>,
+    fmu_flag: Option<&std::path::Path>,
+) -> anyhow::Result<Fmu> {
+    let path = match flag {
+        Some(path) => {
+            anyhow::ensure!(
+                path.is_file(),
+                "no controller FMU at {} (--controller-fmu)",
+                path.display()
+            );
+            path.to_path_buf()
+        }
+        None => cosim::controller_next_to(&locate(fmu_flag)?),
+    };
+    anyhow::ensure!(
+        path.is_file(),
+        "no controller FMU at {} (next to the monolithic FMU): build it with `cargo xtask \
+         bundle` in the workspace, or pass --controller-fmu PATH",
+        path.display()
+    );
+    Fmu::load(&path).with_context(|| format!("loading the controller FMU {}", path.display()))
 }
 
 /// Applies command-line overrides and validates the result again, so an override is held to

@@ -11,29 +11,58 @@ use serde::Serialize;
 
 use super::{gains_text, load_fmu, with_overrides};
 use crate::cli::OptimizeArgs;
+use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
-use crate::fmu::{Controller, Fmu};
+use crate::fmu::cosim::{CoSimulation, Plant};
+use crate::fmu::Controller;
 use crate::global::{GlobalMethod, Progress as SearchRecord, Stage};
-use crate::global_tuning::{tune_global, GlobalTuning};
+use crate::global_tuning::{tune_global_loop, GlobalTuning};
 use crate::iteration_log::{IterationLog, LogRecord, ProgressLog, RecordLog};
 use crate::optimizer::Iteration;
 use crate::progress::{Progress, SearchProgress};
-use crate::tuning::{tune, Scheme, Tuning};
+use crate::tuning::{tune_loop, Scheme, Tuning};
 
 pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
     let config = with_overrides(args.study.load()?, args.gains, args.max_iterations)?;
-    let fmu = load_fmu(fmu_flag)?;
+    match &args.plant {
+        None => {
+            let fmu = load_fmu(fmu_flag)?;
+            let experiment = fmu.experiment(&config, Controller::ModelBased)?;
+            let closed_loop = Monolithic {
+                fmu: &fmu,
+                experiment: &experiment,
+            };
+            run_loop(args, &config, &closed_loop)
+        }
+        Some(plant_path) => {
+            // Both FMUs are checked, and the config against them, before any run.
+            let controller = super::load_controller(args.controller_fmu.as_deref(), fmu_flag)?;
+            let plant = Plant::load(plant_path, &config.plant_fmu)?;
+            let closed_loop =
+                CoSimulation::new(&controller, &plant, &config, Controller::ModelBased)?;
+            run_loop(args, &config, &closed_loop)
+        }
+    }
+}
+
+fn run_loop(
+    args: &OptimizeArgs,
+    config: &Config,
+    closed_loop: &dyn ClosedLoop,
+) -> anyhow::Result<ExitCode> {
     match args.method.global() {
-        None => run_gradient(args, &config, &fmu),
-        Some(method) => run_global(args, &config, &fmu, method),
+        None => run_gradient(args, config, closed_loop),
+        Some(method) => run_global(args, config, closed_loop, method),
     }
 }
 
 /// The gradient method alone: schemes 1 and 2.
-fn run_gradient(args: &OptimizeArgs, config: &Config, fmu: &Fmu) -> anyhow::Result<ExitCode> {
-    let limits = fmu
-        .experiment(config, Controller::ModelBased)?
-        .torque_limits;
+fn run_gradient(
+    args: &OptimizeArgs,
+    config: &Config,
+    closed_loop: &dyn ClosedLoop,
+) -> anyhow::Result<ExitCode> {
+    let limits = closed_loop.torque_limits();
     let log = args
         .log
         .as_deref()
@@ -47,8 +76,8 @@ fn run_gradient(args: &OptimizeArgs, config: &Config, fmu: &Fmu) -> anyhow::Resu
         args.quiet,
     );
     let log_error = RefCell::new(None);
-    let result = tune(
-        fmu,
+    let result = tune_loop(
+        closed_loop,
         config,
         args.threads.map(usize::from),
         |it: &Iteration| {
@@ -95,7 +124,7 @@ struct GlobalReport<'a> {
 fn run_global(
     args: &OptimizeArgs,
     config: &Config,
-    fmu: &Fmu,
+    closed_loop: &dyn ClosedLoop,
     method: GlobalMethod,
 ) -> anyhow::Result<ExitCode> {
     let settings = args.global.settings();
@@ -116,7 +145,7 @@ fn run_global(
     };
 
     let bar = SearchProgress::new(&config.name, method, settings.budget, args.quiet);
-    let gradient = tune(fmu, config, threads, |it: &Iteration| {
+    let gradient = tune_loop(closed_loop, config, threads, |it: &Iteration| {
         let record = reference_record(it, settings.budget);
         bar.update(&record);
         write(&record);
@@ -128,10 +157,18 @@ fn run_global(
             return Err(e);
         }
     };
-    let global = tune_global(fmu, config, &gradient, method, &settings, threads, |p| {
-        bar.update(p);
-        write(p);
-    });
+    let global = tune_global_loop(
+        closed_loop,
+        config,
+        &gradient,
+        method,
+        &settings,
+        threads,
+        |p| {
+            bar.update(p);
+            write(p);
+        },
+    );
     bar.finish();
     let global = global?;
     finish_log(log, log_error.into_inner(), args)?;

@@ -8,6 +8,7 @@
 //! stop time, reads the outputs and frees the instance, so runs are independent and can go in
 //! parallel.
 
+pub mod cosim;
 mod locate;
 pub mod messages;
 mod parameters;
@@ -409,6 +410,16 @@ impl Fmu {
     /// Instantiates, sets up, sets the experiment's values and `gains`, and initialises an
     /// instance.
     fn start(&self, experiment: &Experiment, gains: &Vector) -> Result<InstanceCS, RunError> {
+        let mut instance = self.enter(experiment, gains)?;
+        call(
+            "fmi2ExitInitializationMode",
+            Common::exit_initialization_mode(&mut instance),
+        )?;
+        Ok(instance)
+    }
+
+    /// [`Fmu::start`] up to initialisation mode: a co-simulation master sets the inputs there.
+    fn enter(&self, experiment: &Experiment, gains: &Vector) -> Result<InstanceCS, RunError> {
         let mut instance = self
             .import
             .instantiate_cs("wmr-tuner", false, false)
@@ -447,10 +458,6 @@ impl Fmu {
         call(
             "fmi2EnterInitializationMode",
             Common::enter_initialization_mode(&mut instance),
-        )?;
-        call(
-            "fmi2ExitInitializationMode",
-            Common::exit_initialization_mode(&mut instance),
         )?;
         Ok(instance)
     }
