@@ -14,11 +14,13 @@ import math
 import sys
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import fmpy.util
 from fmpy.fmi1 import FMICallException
 
+from .cosim import CoSimExecutor, Plant, PlantError, check, controller_next_to, load_plant_map
 from .executors import (
     DASK_FORMS,
     DaskTarget,
@@ -221,6 +223,23 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="ADDRESS|local[:N]",
         help=f"run the batch evaluations on a Dask cluster: {DASK_FORMS}; the FMU is sent to"
         " the workers, results do not depend on it",
+    )
+    opt.add_argument(
+        "--plant",
+        metavar="FMU",
+        help="tune against this FMI 2.0 Co-Simulation plant (inputs tau1, tau2, outputs x, y,"
+        " theta, v, w, or the names --plant-map maps), co-simulated with the controller FMU",
+    )
+    opt.add_argument(
+        "--plant-map",
+        metavar="TOML",
+        help="a TOML file whose [plant_fmu] table maps our names to the plant's (as the Rust"
+        " tuner's config)",
+    )
+    opt.add_argument(
+        "--controller-fmu",
+        metavar="FMU",
+        help="the controller FMU for --plant (default: WmrController.fmu next to the FMU)",
     )
     opt.add_argument("--quiet", action="store_true", help="no progress output")
     opt.add_argument(
@@ -477,9 +496,38 @@ def _print_global(report: GlobalReport) -> None:
     )
 
 
+def _tuned_fmu(args: argparse.Namespace) -> WmrFmu:
+    """The monolithic FMU, or with --plant the controller FMU co-simulated with it."""
+    if getattr(args, "plant", None) is None:
+        return WmrFmu(locate_fmu(args.fmu))
+    path = Path(args.controller_fmu or controller_next_to(locate_fmu(args.fmu)))
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"controller FMU not found at {path}: build it with `cargo xtask bundle` or pass"
+            " --controller-fmu"
+        )
+    return WmrFmu(path)
+
+
 @contextmanager
 def _executor(fmu: WmrFmu, args: argparse.Namespace) -> Iterator[Executor]:
-    """The executor `--workers`/`--dask` ask for, closed afterwards."""
+    """The executor `--workers`/`--dask`/`--plant` ask for, closed afterwards."""
+    if getattr(args, "plant", None) is not None:
+        # Both FMUs and the parameters are checked before any run.
+        mapping = load_plant_map(args.plant_map) if args.plant_map else {}
+        if not Path(args.plant).is_file():
+            raise FileNotFoundError(f"plant FMU not found at {args.plant}")
+        plant = Plant(args.plant, mapping)
+        try:
+            check(fmu, plant, scenario_parameters(SCENARIOS[args.scenario]))
+            cosim = CoSimExecutor(fmu, plant, args.workers or 1)
+            try:
+                yield cosim
+            finally:
+                cosim.close()
+        finally:
+            plant.close()
+        return
     if args.dask is not None:
         executor = dask_executor(fmu, args.dask)
     else:
@@ -512,7 +560,7 @@ def _optimize_global(args: argparse.Namespace) -> int:
         if printer is not None:
             printer(p)
 
-    with WmrFmu(locate_fmu(args.fmu)) as fmu, _executor(fmu, args) as executor:
+    with _tuned_fmu(args) as fmu, _executor(fmu, args) as executor:
         report = tune_global(
             fmu,
             scenario,
@@ -546,7 +594,7 @@ def _optimize(args: argparse.Namespace) -> int:
         return _optimize_global(args)
     scenario = SCENARIOS[args.scenario]
     settings = Settings(max_iterations=args.max_iterations)
-    with WmrFmu(locate_fmu(args.fmu)) as fmu, _executor(fmu, args) as executor:
+    with _tuned_fmu(args) as fmu, _executor(fmu, args) as executor:
         report = tune(
             fmu,
             scenario,
@@ -600,6 +648,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f"--{flag} applies to the global methods only: add --method multistart"
                     " or --method cmaes"
                 )
+    if args.command == "optimize" and args.plant is None:
+        for flag in ("plant_map", "controller_fmu"):
+            if getattr(args, flag) is not None:
+                parser.error(f"--{flag.replace('_', '-')} goes with --plant")
+    if args.command == "optimize" and args.plant is not None:
+        for flag, given in (("--dask", args.dask is not None), ("--plot", args.plot is not None)):
+            if given:
+                parser.error(f"{flag} is not available with --plant")
     if args.command == "optimize" and args.dask is not None and args.workers is not None:
         parser.error(
             f"--workers {args.workers} sets the local process pool; with --dask the cluster's"
@@ -607,6 +663,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
-    except (FileNotFoundError, RuntimeError) as exc:
+    except (FileNotFoundError, RuntimeError, PlantError) as exc:
         print(exc, file=sys.stderr)
         return 1

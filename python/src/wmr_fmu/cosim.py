@@ -1,0 +1,378 @@
+"""WmrController.fmu co-simulated with any FMI 2.0 Co-Simulation plant FMU (`--plant`).
+
+The twin of the Rust tuner's `fmu/cosim.rs`. The plant is checked against a mapping of our
+names to its variable names (the `[plant_fmu]` table of a TOML file, the same table the Rust
+tuner's config takes; a name left out maps to itself) before any run: FMI 2.0 with
+CoSimulation, `tau1`, `tau2` Real inputs, `x`, `y`, `theta`, `v`, `w` Real outputs, each mapped
+parameter a settable parameter. Each run's parameters go to every FMU that has them (the
+controller by our name, the plant by its mapped name).
+
+The master, at communication step = the controller's `step_size`: plant initialised → its
+outputs to the controller's inputs → controller initialised; then at every step, plant outputs
+→ controller inputs, controller torques → plant inputs, both step (the controller's direct
+feedthrough respected, no delay). With our WmrPlant it reproduces WmrTracking.fmu bit for bit.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tomllib
+from collections.abc import Mapping
+from concurrent.futures import ProcessPoolExecutor
+from ctypes import c_double, c_uint
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import fmpy
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2Terminated
+from fmpy.model_description import ModelDescription, ModelVariable
+
+from .executors import Batch, _chunks
+from .fmu import LogCapture, RunResult, WmrFmu
+
+PLANT_INPUTS: tuple[str, ...] = ("tau1", "tau2")
+PLANT_OUTPUTS: tuple[str, ...] = ("x", "y", "theta", "v", "w")
+TABLE = "plant_fmu"
+
+
+class PlantError(ValueError):
+    """The plant FMU does not fit the mapping, or the parameters do not fit the FMUs."""
+
+
+def controller_next_to(monolithic: str | os.PathLike[str]) -> Path:
+    """WmrController.fmu in the monolithic FMU's folder, where `cargo xtask bundle` puts it."""
+    return Path(monolithic).with_name("WmrController.fmu")
+
+
+def _flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
+    names: dict[str, str] = {}
+    for key, value in table.items():
+        name = f"{prefix}.{key}" if prefix else key
+        if isinstance(value, Mapping):
+            names.update(_flatten(value, name))
+        elif isinstance(value, str) and value.strip():
+            names[name] = value
+        else:
+            raise PlantError(
+                f"{TABLE}.{name} = {value!r} must be the plant FMU's variable name, a non-empty "
+                "string"
+            )
+    return names
+
+
+def plant_map(table: Mapping[str, Any]) -> dict[str, str]:
+    """Our name → the plant's, from a `[plant_fmu]` table (dotted names nest)."""
+    names = _flatten(table)
+    seen: dict[str, str] = {}
+    for ours, theirs in names.items():
+        if theirs in seen:
+            raise PlantError(
+                f"{TABLE}.{ours} = {theirs!r}: {seen[theirs]} maps to that variable already; "
+                "each plant variable can stand for one name only"
+            )
+        seen[theirs] = ours
+    return names
+
+
+def load_plant_map(path: str | os.PathLike[str]) -> dict[str, str]:
+    """The `[plant_fmu]` table of a TOML file (a Rust tuner config, say); empty if absent."""
+    try:
+        with open(path, "rb") as f:
+            table = tomllib.load(f).get(TABLE, {})
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise PlantError(f"cannot read the plant mapping {path}: {exc}") from None
+    if not isinstance(table, Mapping):
+        raise PlantError(f"{path}: {TABLE} must be a table of variable names")
+    return plant_map(table)
+
+
+class Plant:
+    """A plant FMU checked against `mapping`, extracted once (or reusing `unzip_dir`)."""
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        mapping: Mapping[str, str] | None = None,
+        unzip_dir: str | None = None,
+    ) -> None:
+        self.path = Path(path)
+        self.mapping = dict(mapping or {})
+        md = fmpy.read_model_description(str(self.path), validate=False)
+        where = f"plant FMU {self.path}"
+        if md.fmiVersion != "2.0":
+            raise PlantError(f"{where} is FMI {md.fmiVersion}, must be FMI 2.0")
+        if md.coSimulation is None:
+            only = " (it is Model Exchange only)" if md.modelExchange is not None else ""
+            raise PlantError(
+                f"{where} has no Co-Simulation interface{only}: the tuner co-simulates it, so "
+                "it must be FMI 2.0 Co-Simulation"
+            )
+        self.model_description: ModelDescription = md
+        self.variables: dict[str, ModelVariable] = {v.name: v for v in md.modelVariables}
+        self.inputs = [self._signal(n, "input") for n in PLANT_INPUTS]
+        self.outputs = [self._signal(n, "output") for n in PLANT_OUTPUTS]
+        for ours in self.mapping:
+            if ours not in PLANT_INPUTS + PLANT_OUTPUTS:
+                self.parameter(ours)
+        self._owns_dir = unzip_dir is None
+        self.unzip_dir = str(fmpy.extract(str(self.path))) if unzip_dir is None else unzip_dir
+
+    def name(self, ours: str) -> str:
+        """The plant's name for `ours`: mapped, else the same."""
+        return self.mapping.get(ours, ours)
+
+    def _variable(self, ours: str) -> ModelVariable:
+        name = self.name(ours)
+        variable = self.variables.get(name)
+        if variable is None:
+            hint = (
+                f'; map it in the [{TABLE}] table, e.g. {ours} = "its_name"' if name == ours else ""
+            )
+            raise PlantError(
+                f'plant FMU {self.path}: no variable "{name}" (mapped from {ours}){hint}'
+            )
+        return variable
+
+    def _causality(self, ours: str, variable: ModelVariable, expected: str) -> None:
+        if variable.causality != expected:
+            raise PlantError(
+                f'plant FMU {self.path}: variable "{variable.name}" (mapped from {ours}) has '
+                f"causality {variable.causality}, must be {expected}"
+            )
+
+    def _signal(self, ours: str, causality: str) -> int:
+        variable = self._variable(ours)
+        self._causality(ours, variable, causality)
+        if variable.type != "Real":
+            raise PlantError(
+                f'plant FMU {self.path}: variable "{variable.name}" (mapped from {ours}) is '
+                f"{variable.type}, must be Real"
+            )
+        return variable.valueReference
+
+    def parameter(self, ours: str) -> ModelVariable:
+        """The settable parameter for our name `ours`."""
+        variable = self._variable(ours)
+        self._causality(ours, variable, "parameter")
+        if variable.variability not in ("fixed", "tunable"):
+            raise PlantError(
+                f'plant FMU {self.path}: parameter "{variable.name}" (mapped from {ours}) has '
+                f"variability {variable.variability}, must be fixed or tunable to be set"
+            )
+        return variable
+
+    def has_parameter(self, ours: str) -> bool:
+        variable = self.variables.get(self.name(ours))
+        return ours in self.mapping or (variable is not None and variable.causality == "parameter")
+
+    def new_slave(self) -> FMU2Slave:
+        md = self.model_description
+        return FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=self.unzip_dir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName="plant",
+        )
+
+    def close(self) -> None:
+        if self._owns_dir:
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            self._owns_dir = False
+
+
+def split_parameters(
+    controller: WmrFmu, plant: Plant, parameters: Mapping[str, Any]
+) -> tuple[dict[str, Any], dict[int, tuple[str, Any]]]:
+    """The controller's parameters by name, the plant's by value reference (with its type)."""
+    mine: dict[str, Any] = {}
+    theirs: dict[int, tuple[str, Any]] = {}
+    for name, value in parameters.items():
+        in_controller = name in controller.variables and (
+            controller.variables[name].causality == "parameter"
+        )
+        in_plant = plant.has_parameter(name)
+        if in_controller:
+            mine[name] = value
+        if in_plant:
+            variable = plant.parameter(name)
+            theirs[variable.valueReference] = (variable.type, value)
+        if not in_controller and not in_plant:
+            raise PlantError(
+                f"unknown parameter {name!r}: neither the controller FMU {controller.path} nor "
+                f"the plant FMU {plant.path} has a parameter of that name"
+            )
+    return mine, theirs
+
+
+def _set_plant(slave: FMU2Slave, values: Mapping[int, tuple[str, Any]]) -> None:
+    by_type: dict[str, tuple[list[int], list[Any]]] = {}
+    for vr, (kind, value) in values.items():
+        kind = "Integer" if kind == "Enumeration" else kind
+        refs, vals = by_type.setdefault(kind, ([], []))
+        refs.append(vr)
+        vals.append(value)
+    for kind, (refs, vals) in by_type.items():
+        if kind == "Real":
+            slave.setReal(refs, [float(v) for v in vals])
+        elif kind == "Integer":
+            slave.setInteger(refs, [int(v) for v in vals])
+        elif kind == "Boolean":
+            slave.setBoolean(refs, [bool(v) for v in vals])
+        else:
+            raise PlantError(f"plant parameters of type {kind} cannot be set")
+
+
+class CoSimRunner:
+    """Runs the closed loop, one instance of each FMU per run, on libraries loaded once."""
+
+    def __init__(self, controller: WmrFmu, plant: Plant) -> None:
+        self.controller = controller
+        self.plant = plant
+        self._c = controller.new_slave("controller")
+        self._p = plant.new_slave()
+        self._capture = LogCapture()
+        n_in, n_out = len(PLANT_INPUTS), len(PLANT_OUTPUTS)
+        self._c_state = (c_uint * n_out)(*[controller.vr(n) for n in PLANT_OUTPUTS])
+        self._c_torques = (c_uint * n_in)(*[controller.vr(n) for n in PLANT_INPUTS])
+        self._p_state = (c_uint * n_out)(*plant.outputs)
+        self._p_torques = (c_uint * n_in)(*plant.inputs)
+        self._state = (c_double * n_out)()
+        self._torques = (c_double * n_in)()
+
+    def _exchange(self) -> None:
+        c, p = self._c, self._p
+        n_in, n_out = len(PLANT_INPUTS), len(PLANT_OUTPUTS)
+        p.fmi2GetReal(p.component, self._p_state, n_out, self._state)
+        c.fmi2SetReal(c.component, self._c_state, n_out, self._state)
+        c.fmi2GetReal(c.component, self._c_torques, n_in, self._torques)
+        p.fmi2SetReal(p.component, self._p_torques, n_in, self._torques)
+
+    def run(self, parameters: Mapping[str, Any], stop_time: float | None = None) -> RunResult:
+        """One full closed-loop run to `stop_time` (default: the controller's DefaultExperiment)."""
+        stop = self.controller.stop_time if stop_time is None else stop_time
+        mine, theirs = split_parameters(self.controller, self.plant, parameters)
+        c, p = self._c, self._p
+        messages = self._capture.messages
+        messages.clear()
+        try:
+            c.instantiate(callbacks=self._capture.callbacks())
+            p.instantiate(callbacks=self._capture.callbacks())
+            c.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
+            p.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
+            self.controller.set_values(c, mine)
+            _set_plant(p, theirs)
+            c.enterInitializationMode()
+            p.enterInitializationMode()
+            p.exitInitializationMode()
+            # The controller's settling bands come from the initial state.
+            c.setReal(list(self._c_state), p.getReal(list(self._p_state)))
+            c.exitInitializationMode()
+            dt = c.getReal([self.controller.vr("step_size")])[0]
+            self._exchange()
+            steps = round(stop / dt)
+            for j in range(steps):
+                t = j * dt
+                after = stop if j + 1 == steps else (j + 1) * dt
+                for slave in (c, p):
+                    try:
+                        slave.doStep(currentCommunicationPoint=t, communicationStepSize=after - t)
+                    except FMICallException as exc:
+                        if exc.status != fmi2Discard:
+                            raise
+                        terminated = slave.getBooleanStatus(fmi2Terminated)
+                        which = "controller" if slave is c else "plant"
+                        return RunResult(
+                            failed=True,
+                            metrics={},
+                            error=f"fmi2DoStep ({which}) returned fmi2Discard "
+                            f"(terminated={terminated})",
+                            log=tuple(messages),
+                        )
+                self._exchange()
+            metrics = self.controller.read_metrics(c)
+            c.terminate()
+            p.terminate()
+            return RunResult(failed=False, metrics=metrics, error=None, log=tuple(messages))
+        except FMICallException as exc:
+            return RunResult(failed=True, metrics={}, error=str(exc), log=tuple(messages))
+        finally:
+            for slave in (c, p):
+                if slave.component is not None:
+                    slave.fmi2FreeInstance(slave.component)
+                    slave.component = None
+
+    def close(self) -> None:
+        self._c.freeLibrary()
+        self._p.freeLibrary()
+        self._capture.close()
+
+
+def check(controller: WmrFmu, plant: Plant, parameters: Mapping[str, Any]) -> None:
+    """Both FMUs initialised once with `parameters`, no step: PlantError naming the problem."""
+    split_parameters(controller, plant, parameters)
+    runner = CoSimRunner(controller, plant)
+    try:
+        result = runner.run(parameters, stop_time=controller.step_size)
+    finally:
+        runner.close()
+    if result.failed:
+        detail = "; ".join(m.message for m in result.log)
+        raise PlantError(
+            f"the FMUs refused the parameters: {result.error}" + (f": {detail}" if detail else "")
+        )
+
+
+_pool_runner: CoSimRunner | None = None
+
+
+def _init_worker(paths: tuple[str, str, str, str], mapping: dict[str, str]) -> None:
+    global _pool_runner
+    c_path, c_dir, p_path, p_dir = paths
+    _pool_runner = CoSimRunner(
+        WmrFmu(c_path, unzip_dir=c_dir), Plant(p_path, mapping, unzip_dir=p_dir)
+    )
+
+
+def _run_chunk(batch: list[dict[str, Any]]) -> list[RunResult]:
+    assert _pool_runner is not None, "worker not initialised"
+    return [_pool_runner.run(p) for p in batch]
+
+
+class CoSimExecutor:
+    """An `Executor` for the co-simulated loop: here for one worker, else a local pool of
+    spawned processes sharing the extracted FMUs."""
+
+    def __init__(self, controller: WmrFmu, plant: Plant, workers: int = 1) -> None:
+        if workers < 1:
+            raise ValueError(f"the co-simulation needs at least 1 worker process, got {workers}")
+        self.workers = workers
+        self._runner = CoSimRunner(controller, plant) if workers == 1 else None
+        self._pool = (
+            None
+            if workers == 1
+            else ProcessPoolExecutor(
+                max_workers=workers,
+                mp_context=get_context("spawn"),
+                initializer=_init_worker,
+                initargs=(
+                    (str(controller.path), controller.unzip_dir, str(plant.path), plant.unzip_dir),
+                    plant.mapping,
+                ),
+            )
+        )
+
+    def run(self, batch: Batch) -> list[RunResult]:
+        if self._runner is not None:
+            return [self._runner.run(p) for p in batch]
+        assert self._pool is not None
+        chunks = _chunks(batch, self.workers)
+        return [r for chunk in self._pool.map(_run_chunk, chunks) for r in chunk]
+
+    def close(self) -> None:
+        if self._runner is not None:
+            self._runner.close()
+        if self._pool is not None:
+            self._pool.shutdown()
