@@ -18,6 +18,7 @@ from conftest import REPO_ROOT, fmu_file_path
 
 from wmr_fmu.cli import main
 from wmr_fmu.cosim import CoSimExecutor, Plant, PlantError, check, load_plant_map, plant_map
+from wmr_fmu.executors import InProcess
 from wmr_fmu.fmu import WmrFmu
 from wmr_fmu.optimizer import Optimizer, Settings
 from wmr_fmu.scenarios import SCENARIOS, gains_parameters
@@ -79,8 +80,6 @@ def test_with_wmr_plant_the_optimiser_sees_the_monolithic_runs_bit_for_bit(
     fmu: WmrFmu, controller: WmrFmu
 ) -> None:
     settings = Settings(max_iterations=2)
-    from wmr_fmu.executors import InProcess
-
     mono = InProcess(fmu)
     try:
         expected = optimise(fmu, mono, "spiral", settings)
@@ -147,7 +146,7 @@ def test_a_plant_that_does_not_fit_is_rejected_naming_the_variable(
     # Parameters neither FMU has, and values the plant refuses, before any run.
     fitting = Plant(plant, MAPPING)
     try:
-        with pytest.raises(PlantError, match="unknown parameter 'robot.wheels'"):
+        with pytest.raises(PlantError, match=r"unknown parameter 'robot\.wheels'"):
             check(controller, fitting, {"robot.wheels": 3.0})
         with pytest.raises(PlantError, match="motor_lag must be positive"):
             check(controller, fitting, {"motor_lag": 0.0})
@@ -174,8 +173,6 @@ def test_the_cli_rejects_before_any_run(
 def test_against_a_heavier_lagging_plant_the_tuner_adapts_the_gains(
     tmp_path: Path, library: Path, fmu: WmrFmu, controller: WmrFmu
 ) -> None:
-    from wmr_fmu.executors import InProcess
-
     config = tmp_path / "map.toml"
     config.write_text("[plant_fmu]\n" + "".join(f'{k} = "{v}"\n' for k, v in MAPPING.items()))
     mapping = load_plant_map(config)
