@@ -7,6 +7,8 @@
 //! checks the values when it initialises (see [`crate::fmu::Fmu::experiment`], which also
 //! rejects a name that is not one of its parameters). Checked here: the syntax, the value
 //! types, and the tuner's own rules (its name, stop time, optimiser settings and gain box).
+//! `[plant_fmu]` is no parameter: it maps names to a plant FMU's for `--plant`
+//! ([`crate::plant_map`]).
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -452,6 +454,21 @@ mod tests {
         Config::from_toml(text, "test.toml")
             .unwrap_err()
             .to_string()
+    }
+
+    #[test]
+    fn the_plant_fmu_table_maps_names_and_sets_no_parameter() {
+        let text = "[plant_fmu]\ntau1 = \"torque_left\"\ninitial.x0 = \"x_start\"\n";
+        let config = Config::from_toml(text, "test.toml").unwrap();
+        assert!(config.parameters.is_empty());
+        assert_eq!(config.plant_fmu.plant_name("tau1"), "torque_left");
+        assert_eq!(config.plant_fmu.plant_name("initial.x0"), "x_start");
+        let again = Config::from_toml(&config.to_toml(), "again").unwrap();
+        assert_eq!(again.plant_fmu, config.plant_fmu);
+        let e = errors("plant_fmu = 3");
+        assert!(e.contains("test.toml") && e.contains("table of variable names"), "{e}");
+        let e = errors("[plant_fmu]\nx = 1.5");
+        assert!(e.contains("plant_fmu.x = 1.5 must be"), "{e}");
     }
 
     #[test]
