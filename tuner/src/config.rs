@@ -466,7 +466,10 @@ mod tests {
         let again = Config::from_toml(&config.to_toml(), "again").unwrap();
         assert_eq!(again.plant_fmu, config.plant_fmu);
         let e = errors("plant_fmu = 3");
-        assert!(e.contains("test.toml") && e.contains("table of variable names"), "{e}");
+        assert!(
+            e.contains("test.toml") && e.contains("table of variable names"),
+            "{e}"
+        );
         let e = errors("[plant_fmu]\nx = 1.5");
         assert!(e.contains("plant_fmu.x = 1.5 must be"), "{e}");
     }

@@ -26,6 +26,9 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
     let config = with_overrides(args.study.load()?, args.gains, args.max_iterations)?;
     match &args.plant {
         None => {
+            if !config.plant_fmu.is_empty() {
+                eprintln!("note: the config's [plant_fmu] table applies only with --plant");
+            }
             let fmu = load_fmu(fmu_flag)?;
             let experiment = fmu.experiment(&config, Controller::ModelBased)?;
             let closed_loop = Monolithic {
@@ -97,6 +100,7 @@ fn run_gradient(
         println!("{}", serde_json::to_string_pretty(&tuning)?);
     } else {
         print_summary(&tuning);
+        print_plant(args);
         if let Some(path) = &args.log {
             println!("iteration log written to {}", path.display());
         }
@@ -182,6 +186,7 @@ fn run_global(
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_summary(&gradient);
+        print_plant(args);
         print_global(&global);
         if let Some(path) = &args.log {
             println!("search log written to {}", path.display());
@@ -236,6 +241,16 @@ fn finish_log<R: LogRecord>(
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
+}
+
+/// Which plant the runs were against, when not the monolithic FMU's own.
+fn print_plant(args: &OptimizeArgs) {
+    if let Some(plant) = &args.plant {
+        println!(
+            "  every run: the controller FMU co-simulated with the plant FMU {}",
+            plant.display()
+        );
+    }
 }
 
 /// The global search's lines of the human summary.
