@@ -1,33 +1,28 @@
 //! What one evaluation of the optimiser runs: the closed loop for a gain vector. The monolithic
 //! FMU is one ([`Monolithic`]); the controller FMU co-simulated with a plant FMU
-//! ([`crate::fmu::cosim::CoSimulation`]) is another. The optimiser, the global methods and the
-//! scheme-2 grid search see only this interface.
+//! ([`crate::fmu::cosim::CoSimulation`]) is another. The evaluator, and through it the
+//! optimiser, the global methods and the scheme-2 grid search, see only this interface.
 
-use crate::fmu::{Experiment, Fmu, RunError};
+use crate::fmu::{Experiment, Fmu, Plant, RunError};
 use crate::metrics::Metrics;
 use crate::optimizer::Vector;
 
 /// A closed loop the tuner can run again and again, from any thread.
 pub trait ClosedLoop: Sync {
-    /// The start gains `ζ₀` of the experiment.
-    fn start_gains(&self) -> Vector;
-    /// `limits.tau1_max` and `limits.tau2_max` as the runs see them.
-    fn torque_limits(&self) -> [f64; 2];
-    /// One whole run with `gains` on fresh instances, to the stop time, then the metrics.
-    fn run(&self, gains: &Vector) -> Result<Metrics, RunError>;
+    /// The experiment every run shares: stop time, start gains, limits, sampled plants.
+    fn experiment(&self) -> &Experiment;
+    /// One whole run with `gains` on fresh instances, to the stop time, then the metrics;
+    /// `plant` is one of the experiment's sampled plants (robust), `None` the configured one.
+    fn run_on(&self, gains: &Vector, plant: Option<&Plant>) -> Result<Metrics, RunError>;
 }
 
 impl<T: ClosedLoop + ?Sized> ClosedLoop for &T {
-    fn start_gains(&self) -> Vector {
-        (**self).start_gains()
+    fn experiment(&self) -> &Experiment {
+        (**self).experiment()
     }
 
-    fn torque_limits(&self) -> [f64; 2] {
-        (**self).torque_limits()
-    }
-
-    fn run(&self, gains: &Vector) -> Result<Metrics, RunError> {
-        (**self).run(gains)
+    fn run_on(&self, gains: &Vector, plant: Option<&Plant>) -> Result<Metrics, RunError> {
+        (**self).run_on(gains, plant)
     }
 }
 
@@ -39,15 +34,11 @@ pub struct Monolithic<'a> {
 }
 
 impl ClosedLoop for Monolithic<'_> {
-    fn start_gains(&self) -> Vector {
-        self.experiment.start_gains
+    fn experiment(&self) -> &Experiment {
+        self.experiment
     }
 
-    fn torque_limits(&self) -> [f64; 2] {
-        self.experiment.torque_limits
-    }
-
-    fn run(&self, gains: &Vector) -> Result<Metrics, RunError> {
-        self.fmu.run(self.experiment, gains)
+    fn run_on(&self, gains: &Vector, plant: Option<&Plant>) -> Result<Metrics, RunError> {
+        self.fmu.run_on(self.experiment, gains, plant)
     }
 }

@@ -20,6 +20,7 @@ use thiserror::Error;
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
 use crate::plant_map::{self, PlantMap};
+use crate::uncertainty::Uncertainty;
 
 /// The section of the tuner's own experiment settings; its other keys are FMU variables
 /// without a prefix.
@@ -39,6 +40,11 @@ pub struct Config {
     pub stop_time: Option<f64>,
     /// The optimiser's settings (its own defaults, docs/OPTIMIZER.md).
     pub optimizer: optimizer::Settings,
+    /// The `[uncertainty]` table, if the config has one.
+    pub uncertainty: Option<Uncertainty>,
+    /// Tune for the worst case over the uncertainty set (`--robust`): the config's, else
+    /// [`Uncertainty::default`].
+    pub robust: bool,
     /// `[plant_fmu]`: the names of a plant FMU's variables, for `--plant` (empty: ours).
     pub plant_fmu: PlantMap,
 }
@@ -52,6 +58,8 @@ impl Default for Config {
             parameters: BTreeMap::new(),
             stop_time: None,
             optimizer: optimizer::Settings::default(),
+            uncertainty: None,
+            robust: false,
             plant_fmu: PlantMap::default(),
         }
     }
@@ -193,6 +201,15 @@ impl Config {
                 ("name", other) => {
                     return Err(parse_error(format!("name = {other} must be a string")))
                 }
+                ("uncertainty", toml::Value::Table(entries)) => {
+                    config.uncertainty =
+                        Some(Uncertainty::from_table(&entries).map_err(parse_error)?);
+                }
+                ("uncertainty", other) => {
+                    return Err(parse_error(format!(
+                        "uncertainty = {other} must be a table"
+                    )))
+                }
                 ("optimizer", value) => {
                     // Settings rejects unknown fields, naming them.
                     config.optimizer = optimizer::Settings::deserialize(value)
@@ -270,6 +287,12 @@ impl Config {
         self.get(name).and_then(Setting::real)
     }
 
+    /// The uncertainty set robust tuning uses: `None` unless [`Config::robust`].
+    pub fn robust_set(&self) -> Option<Uncertainty> {
+        self.robust
+            .then(|| self.uncertainty.clone().unwrap_or_default())
+    }
+
     /// Sets all five start gains.
     pub fn set_gains(&mut self, gains: Gains) {
         for (name, value) in GAIN_VARIABLES.iter().zip(gains.to_array()) {
@@ -313,6 +336,12 @@ impl Config {
         }
         let optimizer = toml::Value::try_from(self.optimizer).expect("settings serialise");
         table.insert("optimizer".to_owned(), optimizer);
+        if let Some(uncertainty) = &self.uncertainty {
+            table.insert(
+                "uncertainty".to_owned(),
+                toml::Value::Table(uncertainty.to_table()),
+            );
+        }
         toml::to_string(&table).expect("a Config always serialises")
     }
 

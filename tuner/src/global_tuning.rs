@@ -88,8 +88,9 @@ pub fn tune_global_loop(
     threads: Option<usize>,
     observe: impl FnMut(&Progress),
 ) -> anyhow::Result<GlobalTuning> {
-    let evaluator = BatchEvaluator::with_loop(Box::new(closed_loop), threads)?;
-    let problem = Problem::new(closed_loop.start_gains(), closed_loop.torque_limits());
+    let experiment = closed_loop.experiment();
+    let evaluator = BatchEvaluator::with_loop(closed_loop, threads)?;
+    let problem = Problem::new(experiment.start_gains, experiment.torque_limits);
     let reference = Reference {
         best: gradient.scheme1.as_ref().map(|s| Point {
             gains: s.gains,
@@ -114,7 +115,7 @@ pub fn tune_global_loop(
     let scheme = outcome
         .best
         .map(|best| -> anyhow::Result<Scheme> {
-            let scheme = resimulate(closed_loop, best.point.gains)?;
+            let scheme = resimulate(&evaluator, best.point.gains)?;
             // Runs are deterministic: the re-simulation must reproduce what the search saw.
             anyhow::ensure!(
                 scheme.metrics.evaluation() == best.point.evaluation,

@@ -22,5 +22,7 @@ pub mod optimizer;
 pub mod plant_map;
 pub mod presets;
 pub mod progress;
+pub mod robust;
 pub mod series;
 pub mod tuning;
+pub mod uncertainty;

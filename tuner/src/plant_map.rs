@@ -76,6 +76,13 @@ impl PlantMap {
         self.names.get(ours).map_or(ours, String::as_str)
     }
 
+    /// Maps `ours` to `theirs` unless `ours` is mapped already.
+    pub fn or_insert(&mut self, ours: &str, theirs: &str) {
+        self.names
+            .entry(ours.to_owned())
+            .or_insert_with(|| theirs.to_owned());
+    }
+
     /// Whether `ours` is mapped explicitly.
     pub fn is_mapped(&self, ours: &str) -> bool {
         self.names.contains_key(ours)

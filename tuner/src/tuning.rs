@@ -14,14 +14,32 @@ use crate::fmu::{Controller, Fmu};
 use crate::grid::{self, GridSearch};
 use crate::metrics::Metrics;
 use crate::optimizer::{self, Iteration, Outcome, Problem, StopReason, Vector};
+use crate::uncertainty::Uncertainty;
 
 /// A gain vector with what the FMU reports for it.
 #[derive(Clone, Debug, Serialize)]
 pub struct Scheme {
     pub gains: Vector,
+    /// The run's metrics; robust: the worst case over the sampled plants (the nominal run's
+    /// when some plant fails, see [`RobustFigures::failure`]).
     pub metrics: Metrics,
-    /// Both peak torques within the limits (direct comparison, no tolerance).
+    /// Both peak torques within the limits (direct comparison, no tolerance); robust: on
+    /// every sampled plant, none failing.
     pub keeps_limits: bool,
+    /// A robust experiment's view of the gains.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustFigures>,
+}
+
+/// A scheme on the sampled plants of a robust experiment.
+#[derive(Clone, Debug, Serialize)]
+pub struct RobustFigures {
+    /// Sampled plants, the nominal one included.
+    pub plants: usize,
+    /// The nominal plant's run.
+    pub nominal: Metrics,
+    /// Why the worst case is not defined: a plant whose run failed or broke a velocity limit.
+    pub failure: Option<String>,
 }
 
 /// The result of [`tune`].
@@ -50,6 +68,10 @@ pub struct Tuning {
     pub threads: usize,
     #[serde(serialize_with = "seconds")]
     pub elapsed: Duration,
+    /// Robust tuning's uncertainty set (`None`: the nominal plant only).
+    pub uncertainty: Option<Uncertainty>,
+    /// Simulations per evaluation: the sampled plants (1 without `--robust`).
+    pub plants: usize,
 }
 
 impl Tuning {
@@ -80,17 +102,18 @@ pub fn tune(
     tune_loop(&closed_loop, config, threads, observe)
 }
 
-/// [`tune`] on any closed loop (e.g. the controller FMU co-simulated with a plant FMU); only
-/// the config's name and optimiser settings are read, the loop holds the rest.
+/// [`tune`] on any closed loop (e.g. the controller FMU co-simulated with a plant FMU): the
+/// loop holds the experiment, the config gives the name, optimiser settings and robust set.
 pub fn tune_loop(
     closed_loop: &dyn ClosedLoop,
     config: &Config,
     threads: Option<usize>,
     observe: impl FnMut(&Iteration),
 ) -> anyhow::Result<Tuning> {
-    let evaluator = BatchEvaluator::with_loop(Box::new(closed_loop), threads)?;
-    let limits = closed_loop.torque_limits();
-    let problem = Problem::new(closed_loop.start_gains(), limits);
+    let experiment = closed_loop.experiment();
+    let evaluator = BatchEvaluator::with_loop(closed_loop, threads)?;
+    let limits = experiment.torque_limits;
+    let problem = Problem::new(experiment.start_gains, limits);
 
     let started = Instant::now();
     let outcome: Outcome = optimizer::optimize(
@@ -101,7 +124,7 @@ pub fn tune_loop(
     )?;
     let elapsed = started.elapsed();
 
-    let resimulate = |gains: Vector| resimulate(closed_loop, gains);
+    let resimulate = |gains: Vector| resimulate(&evaluator, gains);
     let start = resimulate(outcome.start.gains).context("the start gains cannot be simulated")?;
     let scheme1 = outcome
         .best
@@ -161,6 +184,8 @@ pub fn tune_loop(
         first_failure: first_failure.map(|e| e.to_string()),
         threads: evaluator.threads(),
         elapsed,
+        uncertainty: config.robust_set(),
+        plants: experiment.plants.len().max(1),
     })
 }
 
@@ -172,14 +197,42 @@ pub fn grid_objective(metrics: &Metrics, limits: [f64; 2]) -> Option<f64> {
     (keeps && metrics.settled).then(|| metrics.evaluation().objective())
 }
 
-/// Runs `gains` once more for the report, with its full metrics.
-pub(crate) fn resimulate(closed_loop: &dyn ClosedLoop, gains: Vector) -> anyhow::Result<Scheme> {
-    let metrics = closed_loop
-        .run(&gains)
-        .with_context(|| format!("re-simulating gains {gains:?}"))?;
-    Ok(Scheme {
-        gains,
-        keeps_limits: metrics.keeps_limits(),
-        metrics,
+/// Runs `gains` once more for the report, with its full metrics (robust: on every sampled
+/// plant).
+pub(crate) fn resimulate(evaluator: &BatchEvaluator, gains: Vector) -> anyhow::Result<Scheme> {
+    let context = || format!("re-simulating gains {gains:?}");
+    let mut runs = evaluator.run_plants(&gains);
+    if !evaluator.is_robust() {
+        let metrics = runs.remove(0).with_context(context)?;
+        return Ok(Scheme {
+            gains,
+            keeps_limits: metrics.keeps_limits(),
+            metrics,
+            robust: None,
+        });
+    }
+    let plants = runs.len();
+    let nominal = runs[0].clone().with_context(context)?;
+    Ok(match evaluator.worst_case(runs) {
+        Ok(worst) => Scheme {
+            gains,
+            keeps_limits: worst.keeps_limits(),
+            metrics: worst,
+            robust: Some(RobustFigures {
+                plants,
+                nominal,
+                failure: None,
+            }),
+        },
+        Err(failure) => Scheme {
+            gains,
+            keeps_limits: false,
+            metrics: nominal,
+            robust: Some(RobustFigures {
+                plants,
+                nominal,
+                failure: Some(failure.to_string()),
+            }),
+        },
     })
 }

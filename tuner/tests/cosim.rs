@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use wmr_tuner::closed_loop::ClosedLoop;
 use wmr_tuner::config::Config;
-use wmr_tuner::fmu::cosim::{CoSimulation, Plant};
+use wmr_tuner::fmu::cosim::{CoSimulation, PlantFmu};
 use wmr_tuner::fmu::{Controller, Fmu};
 use wmr_tuner::presets::Scenario;
 use wmr_tuner::tuning::{tune, tune_loop};
@@ -58,10 +58,21 @@ fn without_elapsed(json: &str) -> serde_json::Value {
 fn with_wmr_plant_the_tuning_is_the_monolithic_one_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
     let plant = fmu_dir().join("WmrPlant.fmu");
+    // A robot heavier than the controller's model, simulated at another step: the config
+    // means the same to WmrPlant (plant.* is its robot.*) as to the monolithic FMU.
+    let config = dir.path().join("heavier.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "{}\n[plant]\nm = 55.0\nJ = 6.0\n[simulation]\nstep_size = 0.02\n",
+            Scenario::Spiral.toml()
+        ),
+    )
+    .unwrap();
     let run = |log: &Path, extra: &[&str]| {
         let mut args = vec![
-            "--scenario",
-            "spiral",
+            "--config",
+            config.to_str().unwrap(),
             "--max-iterations",
             "3",
             "--json",
@@ -188,6 +199,21 @@ fn a_plant_that_does_not_fit_is_rejected_before_any_run_naming_the_variable() {
         e.contains("unknown field `robot.wheels`: neither the controller FMU"),
         "{e}"
     );
+    // The robust tuning samples our plant model's parameters, not a foreign plant's.
+    let config = dir.path().join("robust.toml");
+    std::fs::write(&config, &good).unwrap();
+    let (code, stdout, stderr) = optimize(&[
+        "--config",
+        config.to_str().unwrap(),
+        "--plant",
+        plant.to_str().unwrap(),
+        "--robust",
+    ]);
+    assert_eq!((code, stdout.as_str()), (Some(1), ""), "{stderr}");
+    assert!(
+        stderr.contains("--robust is not available with --plant"),
+        "{stderr}"
+    );
     // Model Exchange only.
     let me = foreign_plant::fmu(
         dir.path(),
@@ -232,7 +258,7 @@ fn against_a_heavier_lagging_plant_the_tuner_adapts_the_gains() {
     let budget = "\n[optimizer]\nmax_iterations = 60\n";
     let config = Config::from_toml(&foreign_config(budget), "foreign.toml").unwrap();
     let controller = Fmu::load(&fmu_dir().join("WmrController.fmu")).unwrap();
-    let plant = Plant::load(&path, &config.plant_fmu).unwrap();
+    let plant = PlantFmu::load(&path, &config.plant_fmu).unwrap();
     let foreign = CoSimulation::new(&controller, &plant, &config, Controller::ModelBased).unwrap();
 
     let monolithic = Fmu::load(&common::fmu_path()).unwrap();
@@ -253,7 +279,7 @@ fn against_a_heavier_lagging_plant_the_tuner_adapts_the_gains() {
     );
     assert_ne!(theirs1.gains, ours1.gains);
     // Our gains on the foreign plant: they break its torque limits or settle later.
-    let ours_there = foreign.run(&ours1.gains).unwrap();
+    let ours_there = foreign.run_on(&ours1.gains, None).unwrap();
     eprintln!(
         "foreign plant: its gains {:?} t_s {} tau {}/{}; ours {:?} t_s {} tau {}/{}",
         theirs1.gains,

@@ -4,9 +4,11 @@
 //! The plant is checked against the config's `[plant_fmu]` mapping when it is loaded, before
 //! any run: FMI 2.0 with a Co-Simulation interface, each input (`tau1`, `tau2`) a Real with
 //! causality input, each output (`x`, `y`, `theta`, `v`, `w`) a Real with causality output,
-//! each mapped parameter a settable parameter. Each config parameter goes to every FMU that
-//! has it (the controller by our name, the plant by its mapped name), so `robot.*` sets both
-//! the controller's model and our WmrPlant, `initial.*` only the plant.
+//! each mapped parameter a settable parameter. A config parameter goes to the controller if
+//! it has it (`robot.*`, its model of the robot, stays there), else to the plant under its
+//! mapped name (`initial.*`, the plant's own); one mapped explicitly goes to the plant too.
+//! Our WmrPlant gets [`WMR_PLANT_PARAMETERS`] built in, so the monolithic FMU's `plant.*` and
+//! `step_size` reach it.
 //!
 //! The master, at communication step = the controller's `step_size` (Gauss–Seidel, the
 //! controller's direct feedthrough respected, no delay): plant initialised → its outputs to
@@ -23,7 +25,7 @@ use fmi::fmi2::{binding::Fmi2Binding, import::Fmi2Import};
 use fmi::traits::FmiImport;
 use thiserror::Error;
 
-use super::{call, messages, step, Base, Controller, Experiment, Fmu, FmuError, RunError};
+use super::{call, messages, step, Base, Controller, Experiment, Fmu, FmuError, Plant, RunError};
 use crate::closed_loop::ClosedLoop;
 use crate::config::{Config, Setting};
 use crate::metrics::Metrics;
@@ -106,12 +108,31 @@ pub enum PlantError {
         path: PathBuf,
         message: String,
     },
+    #[error(
+        "--robust is not available with --plant: its sampled plants are parameter sets of our \
+         own plant model"
+    )]
+    Robust,
     #[error("the controller FMU: {0}")]
     Controller(#[from] FmuError),
 }
 
+/// Our WmrPlant's `modelName`: it gets [`WMR_PLANT_PARAMETERS`] on top of the config's mapping.
+pub const WMR_PLANT: &str = "WmrPlant";
+
+/// What WmrTracking's parameters are called in WmrPlant: the simulated robot `plant.*` is its
+/// `robot.*`, and it steps at the same `step_size`; so a config means the same with
+/// `--plant WmrPlant.fmu` as without.
+pub const WMR_PLANT_PARAMETERS: [(&str, &str); 5] = [
+    ("plant.m", "robot.m"),
+    ("plant.J", "robot.J"),
+    ("plant.l", "robot.l"),
+    ("plant.r", "robot.r"),
+    ("step_size", "step_size"),
+];
+
 /// A plant FMU, checked against a mapping: the value references of its signals.
-pub struct Plant {
+pub struct PlantFmu {
     path: PathBuf,
     import: Fmi2Import,
     /// Keeps the library mapped between instances (as [`Fmu`] does).
@@ -121,9 +142,9 @@ pub struct Plant {
     outputs: [u32; 5],
 }
 
-impl std::fmt::Debug for Plant {
+impl std::fmt::Debug for PlantFmu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Plant")
+        f.debug_struct("PlantFmu")
             .field("path", &self.path)
             .field("map", &self.map)
             .finish_non_exhaustive()
@@ -138,7 +159,7 @@ struct PlantSettings {
     booleans: (Vec<u32>, Vec<i32>),
 }
 
-impl Plant {
+impl PlantFmu {
     /// Loads the plant FMU at `path` and checks it against `map`, naming the first variable
     /// that does not fit.
     pub fn load(path: &Path, map: &PlantMap) -> Result<Self, PlantError> {
@@ -163,12 +184,18 @@ impl Plant {
             });
         };
         let identifier = cs.model_identifier.clone();
+        let mut map = map.clone();
+        if description.model_name == WMR_PLANT {
+            for (ours, theirs) in WMR_PLANT_PARAMETERS {
+                map.or_insert(ours, theirs);
+            }
+        }
         let library = import.binding(&identifier).map_err(import_error)?;
         let mut plant = Self {
             path: path.to_path_buf(),
             import,
             _library: library,
-            map: map.clone(),
+            map,
             inputs: [0; 2],
             outputs: [0; 5],
         };
@@ -178,7 +205,8 @@ impl Plant {
         for (i, ours) in PLANT_OUTPUTS.iter().enumerate() {
             plant.outputs[i] = plant.signal(ours, Causality::Output, "output")?;
         }
-        for (ours, _) in map.parameters() {
+        let mapped: Vec<String> = plant.map.parameters().map(|(a, _)| a.to_owned()).collect();
+        for ours in &mapped {
             plant.parameter(ours)?;
         }
         Ok(plant)
@@ -348,7 +376,7 @@ impl Plant {
 /// The controller FMU and a plant FMU bound to one experiment.
 pub struct CoSimulation<'a> {
     controller: &'a Fmu,
-    plant: &'a Plant,
+    plant: &'a PlantFmu,
     experiment: Experiment,
     plant_settings: PlantSettings,
     /// The controller's value references: its state inputs and torque outputs.
@@ -370,10 +398,13 @@ impl<'a> CoSimulation<'a> {
     /// values (each initialised once, no step), so a bad value fails here.
     pub fn new(
         controller: &'a Fmu,
-        plant: &'a Plant,
+        plant: &'a PlantFmu,
         config: &Config,
         kind: Controller,
     ) -> Result<Self, PlantError> {
+        if config.robust {
+            return Err(PlantError::Robust);
+        }
         let mut controller_config = Config {
             parameters: Default::default(),
             ..config.clone()
@@ -383,7 +414,9 @@ impl<'a> CoSimulation<'a> {
             let in_controller = controller
                 .variable(name)
                 .is_ok_and(|v| v.causality == Causality::Parameter);
-            let in_plant = plant.map.is_mapped(name) || plant.has_parameter(name);
+            // The controller's parameters stay its own (robot.* is its model) unless mapped.
+            let in_plant =
+                plant.map.is_mapped(name) || (!in_controller && plant.has_parameter(name));
             if in_controller {
                 controller_config.set(name, *setting);
             }
@@ -437,11 +470,6 @@ impl<'a> CoSimulation<'a> {
         Ok(loop_)
     }
 
-    /// The controller's experiment (its stop time, start gains, torque limits).
-    pub fn experiment(&self) -> &Experiment {
-        &self.experiment
-    }
-
     /// Plant outputs → controller inputs, controller torques → plant inputs.
     fn exchange(&self, c: &mut InstanceCS, p: &mut InstanceCS) -> Result<(), RunError> {
         let mut state = [0.0; 5];
@@ -461,18 +489,23 @@ impl<'a> CoSimulation<'a> {
 }
 
 impl ClosedLoop for CoSimulation<'_> {
-    fn start_gains(&self) -> Vector {
-        self.experiment.start_gains
+    fn experiment(&self) -> &Experiment {
+        &self.experiment
     }
 
-    fn torque_limits(&self) -> [f64; 2] {
-        self.experiment.torque_limits
-    }
-
-    fn run(&self, gains: &Vector) -> Result<Metrics, RunError> {
+    /// The experiment has no sampled plants ([`CoSimulation::new`] refuses `--robust`), so
+    /// `plant` is always `None`.
+    fn run_on(&self, gains: &Vector, plant: Option<&Plant>) -> Result<Metrics, RunError> {
+        if plant.is_some() {
+            return Err(RunError::Call {
+                call: "a co-simulated run on a sampled plant",
+                status: "not supported".to_owned(),
+                messages: Vec::new(),
+            });
+        }
         messages::clear();
         let stop = self.experiment.stop_time;
-        let mut c = self.controller.enter(&self.experiment, gains)?;
+        let mut c = self.controller.enter(&self.experiment, gains, None)?;
         let mut p = self.plant.start(&self.plant_settings, stop)?;
         // The controller's settling bands come from the initial state: set before it leaves
         // initialisation.
