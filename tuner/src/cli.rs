@@ -163,7 +163,7 @@ pub struct OptimizeArgs {
     /// Iteration budget instead of the config's (each iteration is one step or one shrink).
     #[arg(long, value_name = "N")]
     pub max_iterations: Option<usize>,
-    /// Tune for the worst case over the config's [uncertainty] set of plants (default:
+    /// Tune for the worst case over the config's `[uncertainty]` set of plants (default:
     /// plant.m and plant.J ±10 %, the corners and 8 random plants): every limit must hold on
     /// every sampled plant.
     #[arg(long)]
