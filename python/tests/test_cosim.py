@@ -67,11 +67,10 @@ def controller() -> Iterator[WmrFmu]:
         yield opened
 
 
-def optimise(fmu: WmrFmu, executor, scenario: str, settings: Settings, start=None):
+def optimise(fmu: WmrFmu, executor, scenario: str, settings: Settings, start=None, extra=None):
     limits = (SCENARIOS[scenario].tau_max,) * 2
-    with FmuEvaluator(
-        fmu, scenario_parameters(SCENARIOS[scenario]), executor=executor
-    ) as evaluator:
+    base = {**scenario_parameters(SCENARIOS[scenario]), **(extra or {})}
+    with FmuEvaluator(fmu, base, executor=executor) as evaluator:
         result = Optimizer(evaluator, limits, settings).run(start or fmu.start_gains())
     return result
 
@@ -80,16 +79,19 @@ def test_with_wmr_plant_the_optimiser_sees_the_monolithic_runs_bit_for_bit(
     fmu: WmrFmu, controller: WmrFmu
 ) -> None:
     settings = Settings(max_iterations=2)
+    # A robot heavier than the controller's model, simulated at another step: the same to
+    # WmrPlant (its robot.* is WmrTracking's plant.*) as to the monolithic FMU.
+    heavier = {"plant.m": 55.0, "plant.J": 6.0, "step_size": 0.02}
     mono = InProcess(fmu)
     try:
-        expected = optimise(fmu, mono, "spiral", settings)
+        expected = optimise(fmu, mono, "spiral", settings, extra=heavier)
     finally:
         mono.close()
     plant = Plant(FMU_DIR / "WmrPlant.fmu")
     # Two worker processes: the pool, as `--workers 2` uses it.
     split = CoSimExecutor(controller, plant, workers=2)
     try:
-        got = optimise(controller, split, "spiral", settings)
+        got = optimise(controller, split, "spiral", settings, extra=heavier)
     finally:
         split.close()
         plant.close()

@@ -4,8 +4,9 @@ The twin of the Rust tuner's `fmu/cosim.rs`. The plant is checked against a mapp
 names to its variable names (the `[plant_fmu]` table of a TOML file, the same table the Rust
 tuner's config takes; a name left out maps to itself) before any run: FMI 2.0 with
 CoSimulation, `tau1`, `tau2` Real inputs, `x`, `y`, `theta`, `v`, `w` Real outputs, each mapped
-parameter a settable parameter. Each run's parameters go to every FMU that has them (the
-controller by our name, the plant by its mapped name).
+parameter a settable parameter. A parameter goes to the controller if it has it (`robot.*`
+is its model), else to the plant under its mapped name; one mapped explicitly goes to the
+plant too. Our WmrPlant gets `WMR_PLANT_PARAMETERS` built in (`plant.*` is its `robot.*`).
 
 The master, at communication step = the controller's `step_size`: plant initialised → its
 outputs to the controller's inputs → controller initialised; then at every step, plant outputs
@@ -33,6 +34,16 @@ from fmpy.model_description import ModelDescription, ModelVariable
 from .executors import Batch, _chunks
 from .fmu import LogCapture, RunResult, WmrFmu
 
+#: Our WmrPlant's modelName: it gets `WMR_PLANT_PARAMETERS` on top of the mapping.
+WMR_PLANT = "WmrPlant"
+#: WmrTracking's simulated robot `plant.*` is WmrPlant's `robot.*`; both step at `step_size`.
+WMR_PLANT_PARAMETERS: Mapping[str, str] = {
+    "plant.m": "robot.m",
+    "plant.J": "robot.J",
+    "plant.l": "robot.l",
+    "plant.r": "robot.r",
+    "step_size": "step_size",
+}
 PLANT_INPUTS: tuple[str, ...] = ("tau1", "tau2")
 PLANT_OUTPUTS: tuple[str, ...] = ("x", "y", "theta", "v", "w")
 TABLE = "plant_fmu"
@@ -99,8 +110,9 @@ class Plant:
         unzip_dir: str | None = None,
     ) -> None:
         self.path = Path(path)
-        self.mapping = dict(mapping or {})
         md = fmpy.read_model_description(str(self.path), validate=False)
+        builtin = WMR_PLANT_PARAMETERS if md.modelName == WMR_PLANT else {}
+        self.mapping = {**builtin, **(mapping or {})}
         where = f"plant FMU {self.path}"
         if md.fmiVersion != "2.0":
             raise PlantError(f"{where} is FMI {md.fmiVersion}, must be FMI 2.0")
@@ -166,7 +178,7 @@ class Plant:
 
     def has_parameter(self, ours: str) -> bool:
         variable = self.variables.get(self.name(ours))
-        return ours in self.mapping or (variable is not None and variable.causality == "parameter")
+        return variable is not None and variable.causality == "parameter"
 
     def new_slave(self) -> FMU2Slave:
         md = self.model_description
@@ -193,7 +205,8 @@ def split_parameters(
         in_controller = name in controller.variables and (
             controller.variables[name].causality == "parameter"
         )
-        in_plant = plant.has_parameter(name)
+        # The controller's parameters stay its own (robot.* is its model) unless mapped.
+        in_plant = name in plant.mapping or (not in_controller and plant.has_parameter(name))
         if in_controller:
             mine[name] = value
         if in_plant:
