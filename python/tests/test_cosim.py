@@ -7,6 +7,7 @@ tuner/tests/foreign_plant: heavier, motor lag, other names) the tuner adapts the
 
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
 import zipfile
@@ -202,3 +203,21 @@ def test_against_a_heavier_lagging_plant_the_tuner_adapts_the_gains(
         mono.close()
         heavy.close()
         plant.close()
+
+
+def test_the_cli_with_wmr_plant_reports_what_the_monolithic_fmu_does(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    def report(*extra: str) -> dict:
+        args = ["optimize", "--scenario", "circle", "--max-iterations", "1", "--json", "--quiet"]
+        code = main([*args, *extra])
+        out = capsys.readouterr().out
+        assert code in (0, 3), out
+        data = json.loads(out)
+        data.pop("elapsed")
+        return data
+
+    mono = report()
+    split = report("--plant", str(FMU_DIR / "WmrPlant.fmu"))
+    assert split == mono
+    assert mono["evaluations"] > 1 and mono["log"]
