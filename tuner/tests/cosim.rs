@@ -214,6 +214,21 @@ fn a_plant_that_does_not_fit_is_rejected_before_any_run_naming_the_variable() {
         stderr.contains("--robust is not available with --plant"),
         "{stderr}"
     );
+    // One instance per process: not on several threads.
+    let once = foreign_plant::fmu(
+        dir.path(),
+        "once",
+        &md.replace(
+            r#"canHandleVariableCommunicationStepSize="true"/>"#,
+            r#"canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="true"/>"#,
+        ),
+    );
+    let e = rejected(dir.path(), &once, &good);
+    assert!(
+        e.contains("once.fmu can be instantiated only once per process")
+            && e.contains("--threads 1"),
+        "{e}"
+    );
     // Model Exchange only.
     let me = foreign_plant::fmu(
         dir.path(),

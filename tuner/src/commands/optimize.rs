@@ -43,6 +43,13 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
             // Both FMUs are checked, and the config against them, before any run.
             let controller = super::load_controller(args.controller_fmu.as_deref(), fmu_flag)?;
             let plant = PlantFmu::load(plant_path, &config.plant_fmu)?;
+            anyhow::ensure!(
+                !plant.single_instance() || args.threads == Some(1),
+                "plant FMU {} can be instantiated only once per process \
+                 (canBeInstantiatedOnlyOncePerProcess), so its runs cannot go in parallel: add \
+                 --threads 1",
+                plant.path().display()
+            );
             let closed_loop =
                 CoSimulation::new(&controller, &plant, &config, Controller::ModelBased)?;
             run_loop(args, &config, &closed_loop)

@@ -140,6 +140,8 @@ pub struct PlantFmu {
     map: PlantMap,
     inputs: [u32; 2],
     outputs: [u32; 5],
+    /// `canBeInstantiatedOnlyOncePerProcess`: one instance at a time, so runs on one thread.
+    single_instance: bool,
 }
 
 impl std::fmt::Debug for PlantFmu {
@@ -184,6 +186,7 @@ impl PlantFmu {
             });
         };
         let identifier = cs.model_identifier.clone();
+        let single_instance = cs.can_be_instantiated_only_once_per_process == Some(true);
         let mut map = map.clone();
         if description.model_name == WMR_PLANT {
             for (ours, theirs) in WMR_PLANT_PARAMETERS {
@@ -198,6 +201,7 @@ impl PlantFmu {
             map,
             inputs: [0; 2],
             outputs: [0; 5],
+            single_instance,
         };
         for (i, ours) in PLANT_INPUTS.iter().enumerate() {
             plant.inputs[i] = plant.signal(ours, Causality::Input, "input")?;
@@ -215,6 +219,12 @@ impl PlantFmu {
     /// Where it was loaded from.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Whether the plant allows one instance per process only
+    /// (`canBeInstantiatedOnlyOncePerProcess`): its runs cannot go in parallel.
+    pub fn single_instance(&self) -> bool {
+        self.single_instance
     }
 
     /// The plant's variable for our name `ours`, if it has one.
