@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
 use crate::evaluator::BatchEvaluator;
 use crate::fmu::{Controller, Fmu};
@@ -61,7 +62,34 @@ pub fn tune_global(
     observe: impl FnMut(&Progress),
 ) -> anyhow::Result<GlobalTuning> {
     let experiment = fmu.experiment(config, Controller::ModelBased)?;
-    let evaluator = BatchEvaluator::new(fmu, &experiment, threads)?;
+    let closed_loop = Monolithic {
+        fmu,
+        experiment: &experiment,
+    };
+    tune_global_loop(
+        &closed_loop,
+        config,
+        gradient,
+        method,
+        settings,
+        threads,
+        observe,
+    )
+}
+
+/// [`tune_global`] on any closed loop; `gradient` must be [`crate::tuning::tune_loop`]'s
+/// tuning of the same loop.
+pub fn tune_global_loop(
+    closed_loop: &dyn ClosedLoop,
+    config: &Config,
+    gradient: &Tuning,
+    method: GlobalMethod,
+    settings: &GlobalSettings,
+    threads: Option<usize>,
+    observe: impl FnMut(&Progress),
+) -> anyhow::Result<GlobalTuning> {
+    let experiment = closed_loop.experiment();
+    let evaluator = BatchEvaluator::with_loop(closed_loop, threads)?;
     let problem = Problem::new(experiment.start_gains, experiment.torque_limits);
     let reference = Reference {
         best: gradient.scheme1.as_ref().map(|s| Point {

@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use serde::Serialize;
 
+use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
 use crate::evaluator::BatchEvaluator;
 use crate::fmu::{Controller, Fmu};
@@ -94,7 +95,23 @@ pub fn tune(
     observe: impl FnMut(&Iteration),
 ) -> anyhow::Result<Tuning> {
     let experiment = fmu.experiment(config, Controller::ModelBased)?;
-    let evaluator = BatchEvaluator::new(fmu, &experiment, threads)?;
+    let closed_loop = Monolithic {
+        fmu,
+        experiment: &experiment,
+    };
+    tune_loop(&closed_loop, config, threads, observe)
+}
+
+/// [`tune`] on any closed loop (e.g. the controller FMU co-simulated with a plant FMU): the
+/// loop holds the experiment, the config gives the name, optimiser settings and robust set.
+pub fn tune_loop(
+    closed_loop: &dyn ClosedLoop,
+    config: &Config,
+    threads: Option<usize>,
+    observe: impl FnMut(&Iteration),
+) -> anyhow::Result<Tuning> {
+    let experiment = closed_loop.experiment();
+    let evaluator = BatchEvaluator::with_loop(closed_loop, threads)?;
     let limits = experiment.torque_limits;
     let problem = Problem::new(experiment.start_gains, limits);
 

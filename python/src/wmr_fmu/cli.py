@@ -15,12 +15,14 @@ import sys
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import fmpy.util
 from fmpy.fmi1 import FMICallException
 
 from .config import ConfigError, load_config
+from .cosim import CoSimExecutor, Plant, PlantError, check, controller_next_to, load_plant_map
 from .executors import (
     DASK_FORMS,
     DEFAULT_DASK_TIMEOUT,
@@ -261,6 +263,23 @@ def build_parser() -> argparse.ArgumentParser:
         "--config",
         metavar="TOML",
         help="a study config in the Rust tuner's format (tuner/configs/) instead of --scenario",
+    )
+    opt.add_argument(
+        "--plant",
+        metavar="FMU",
+        help="tune against this FMI 2.0 Co-Simulation plant (inputs tau1, tau2, outputs x, y,"
+        " theta, v, w, or the names --plant-map maps), co-simulated with the controller FMU",
+    )
+    opt.add_argument(
+        "--plant-map",
+        metavar="TOML",
+        help="a TOML file whose [plant_fmu] table maps our names to the plant's (as the Rust"
+        " tuner's config)",
+    )
+    opt.add_argument(
+        "--controller-fmu",
+        metavar="FMU",
+        help="the controller FMU for --plant (default: WmrController.fmu next to the FMU)",
     )
     opt.add_argument("--quiet", action="store_true", help="no progress output")
     opt.add_argument(
@@ -543,9 +562,43 @@ def _print_global(report: GlobalReport) -> None:
     _print_nominal(scheme)
 
 
+def _tuned_fmu(args: argparse.Namespace) -> WmrFmu:
+    """The monolithic FMU, or with --plant the controller FMU co-simulated with it."""
+    if getattr(args, "plant", None) is None:
+        return WmrFmu(locate_fmu(args.fmu))
+    path = Path(args.controller_fmu or controller_next_to(locate_fmu(args.fmu)))
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"controller FMU not found at {path}: build it with `cargo xtask bundle` or pass"
+            " --controller-fmu"
+        )
+    return WmrFmu(path)
+
+
 @contextmanager
-def _executor(fmu: WmrFmu, args: argparse.Namespace) -> Iterator[Executor]:
-    """The executor `--workers`/`--dask` ask for, closed afterwards."""
+def _executor(
+    fmu: WmrFmu, args: argparse.Namespace, study: _Study | None = None
+) -> Iterator[Executor]:
+    """The executor `--workers`/`--dask`/`--plant` ask for, closed afterwards."""
+    if getattr(args, "plant", None) is not None:
+        # Both FMUs and the parameters are checked before any run; the mapping is
+        # --plant-map's, else the --config file's [plant_fmu] table.
+        map_file = args.plant_map or args.config
+        mapping = load_plant_map(map_file) if map_file else {}
+        if not Path(args.plant).is_file():
+            raise FileNotFoundError(f"plant FMU not found at {args.plant}")
+        plant = Plant(args.plant, mapping)
+        try:
+            scenario = study.scenario if study is not None else SCENARIOS[args.scenario or "circle"]
+            check(fmu, plant, scenario_parameters(scenario))
+            cosim = CoSimExecutor(fmu, plant, args.workers or 1)
+            try:
+                yield cosim
+            finally:
+                cosim.close()
+        finally:
+            plant.close()
+        return
     if args.dask is not None:
         executor = dask_executor(fmu, args.dask, timeout=args.dask_timeout or DEFAULT_DASK_TIMEOUT)
     else:
@@ -607,9 +660,9 @@ def _optimize_global(args: argparse.Namespace) -> int:
         if printer is not None:
             printer(p)
 
-    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+    with _tuned_fmu(args) as fmu:
         study = _study(fmu, args)
-        with _executor(fmu, args) as executor:
+        with _executor(fmu, args, study) as executor:
             report = tune_global(
                 fmu,
                 study.scenario,
@@ -642,10 +695,10 @@ def _optimize_global(args: argparse.Namespace) -> int:
 def _optimize(args: argparse.Namespace) -> int:
     if args.method != "gradient":
         return _optimize_global(args)
-    with WmrFmu(locate_fmu(args.fmu)) as fmu:
+    with _tuned_fmu(args) as fmu:
         study = _study(fmu, args)
         scenario = study.scenario
-        with _executor(fmu, args) as executor:
+        with _executor(fmu, args, study) as executor:
             report = tune(
                 fmu,
                 scenario,
@@ -707,6 +760,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     if args.command == "optimize" and args.dask is None and args.dask_timeout is not None:
         parser.error("--dask-timeout applies to --dask only")
+    if args.command == "optimize" and args.plant is None:
+        for flag in ("plant_map", "controller_fmu"):
+            if getattr(args, flag) is not None:
+                parser.error(f"--{flag.replace('_', '-')} goes with --plant")
+    if args.command == "optimize" and args.plant is not None:
+        for flag, given in (("--dask", args.dask is not None), ("--plot", args.plot is not None)):
+            if given:
+                parser.error(f"{flag} is not available with --plant")
+    if args.command == "optimize" and args.plant is not None and args.robust:
+        parser.error(
+            "--robust is not available with --plant: the sampled plants are parameter sets of"
+            " our own plant model"
+        )
     if args.command == "optimize" and args.dask is not None and args.workers is not None:
         parser.error(
             f"--workers {args.workers} sets the local process pool; with --dask the cluster's"
@@ -714,6 +780,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
-    except (FileNotFoundError, RuntimeError, UncertaintyError, ConfigError) as exc:
+    except (FileNotFoundError, RuntimeError, UncertaintyError, ConfigError, PlantError) as exc:
         print(exc, file=sys.stderr)
         return 1

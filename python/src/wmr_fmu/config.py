@@ -146,6 +146,8 @@ def load_config(path: str | Path, fmu: WmrFmu) -> Config:
                 optimizer[field] = float(setting) if not whole else setting
         elif key == "uncertainty":
             uncertainty = parse_uncertainty(value, origin, fmu)
+        elif key == "plant_fmu":
+            continue  # the plant FMU's names, which --plant reads (wmr_fmu.cosim)
         elif key == "simulation" and isinstance(value, dict):
             for inner, setting in value.items():
                 if inner == "stop_time":

@@ -11,31 +11,70 @@ use serde::Serialize;
 
 use super::{gains_text, load_fmu, with_overrides};
 use crate::cli::OptimizeArgs;
+use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
-use crate::fmu::{Controller, Fmu};
+use crate::fmu::cosim::{CoSimulation, PlantFmu};
+use crate::fmu::Controller;
 use crate::global::{GlobalMethod, Progress as SearchRecord, Stage};
-use crate::global_tuning::{tune_global, GlobalTuning};
+use crate::global_tuning::{tune_global_loop, GlobalTuning};
 use crate::iteration_log::{IterationLog, LogRecord, ProgressLog, RecordLog};
 use crate::optimizer::Iteration;
 use crate::progress::{Progress, SearchProgress};
-use crate::tuning::{tune, Scheme, Tuning};
+use crate::tuning::{tune_loop, Scheme, Tuning};
 use crate::uncertainty::Range;
 
 pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
     let mut config = with_overrides(args.study.load()?, args.gains, args.max_iterations)?;
     config.robust = args.robust;
-    let fmu = load_fmu(fmu_flag)?;
+    match &args.plant {
+        None => {
+            if !config.plant_fmu.is_empty() {
+                eprintln!("note: the config's [plant_fmu] table applies only with --plant");
+            }
+            let fmu = load_fmu(fmu_flag)?;
+            let experiment = fmu.experiment(&config, Controller::ModelBased)?;
+            let closed_loop = Monolithic {
+                fmu: &fmu,
+                experiment: &experiment,
+            };
+            run_loop(args, &config, &closed_loop)
+        }
+        Some(plant_path) => {
+            // Both FMUs are checked, and the config against them, before any run.
+            let controller = super::load_controller(args.controller_fmu.as_deref(), fmu_flag)?;
+            let plant = PlantFmu::load(plant_path, &config.plant_fmu)?;
+            anyhow::ensure!(
+                !plant.single_instance() || args.threads == Some(1),
+                "plant FMU {} can be instantiated only once per process \
+                 (canBeInstantiatedOnlyOncePerProcess), so its runs cannot go in parallel: add \
+                 --threads 1",
+                plant.path().display()
+            );
+            let closed_loop =
+                CoSimulation::new(&controller, &plant, &config, Controller::ModelBased)?;
+            run_loop(args, &config, &closed_loop)
+        }
+    }
+}
+
+fn run_loop(
+    args: &OptimizeArgs,
+    config: &Config,
+    closed_loop: &dyn ClosedLoop,
+) -> anyhow::Result<ExitCode> {
     match args.method.global() {
-        None => run_gradient(args, &config, &fmu),
-        Some(method) => run_global(args, &config, &fmu, method),
+        None => run_gradient(args, config, closed_loop),
+        Some(method) => run_global(args, config, closed_loop, method),
     }
 }
 
 /// The gradient method alone: schemes 1 and 2.
-fn run_gradient(args: &OptimizeArgs, config: &Config, fmu: &Fmu) -> anyhow::Result<ExitCode> {
-    let limits = fmu
-        .experiment(config, Controller::ModelBased)?
-        .torque_limits;
+fn run_gradient(
+    args: &OptimizeArgs,
+    config: &Config,
+    closed_loop: &dyn ClosedLoop,
+) -> anyhow::Result<ExitCode> {
+    let limits = closed_loop.experiment().torque_limits;
     let log = args
         .log
         .as_deref()
@@ -49,8 +88,8 @@ fn run_gradient(args: &OptimizeArgs, config: &Config, fmu: &Fmu) -> anyhow::Resu
         args.quiet,
     );
     let log_error = RefCell::new(None);
-    let result = tune(
-        fmu,
+    let result = tune_loop(
+        closed_loop,
         config,
         args.threads.map(usize::from),
         |it: &Iteration| {
@@ -70,6 +109,7 @@ fn run_gradient(args: &OptimizeArgs, config: &Config, fmu: &Fmu) -> anyhow::Resu
         println!("{}", serde_json::to_string_pretty(&tuning)?);
     } else {
         print_summary(&tuning);
+        print_plant(args);
         if let Some(path) = &args.log {
             println!("iteration log written to {}", path.display());
         }
@@ -97,7 +137,7 @@ struct GlobalReport<'a> {
 fn run_global(
     args: &OptimizeArgs,
     config: &Config,
-    fmu: &Fmu,
+    closed_loop: &dyn ClosedLoop,
     method: GlobalMethod,
 ) -> anyhow::Result<ExitCode> {
     let settings = args.global.settings();
@@ -118,7 +158,7 @@ fn run_global(
     };
 
     let bar = SearchProgress::new(&config.name, method, settings.budget, args.quiet);
-    let gradient = tune(fmu, config, threads, |it: &Iteration| {
+    let gradient = tune_loop(closed_loop, config, threads, |it: &Iteration| {
         let record = reference_record(it, settings.budget);
         bar.update(&record);
         write(&record);
@@ -130,10 +170,18 @@ fn run_global(
             return Err(e);
         }
     };
-    let global = tune_global(fmu, config, &gradient, method, &settings, threads, |p| {
-        bar.update(p);
-        write(p);
-    });
+    let global = tune_global_loop(
+        closed_loop,
+        config,
+        &gradient,
+        method,
+        &settings,
+        threads,
+        |p| {
+            bar.update(p);
+            write(p);
+        },
+    );
     bar.finish();
     let global = global?;
     finish_log(log, log_error.into_inner(), args)?;
@@ -147,6 +195,7 @@ fn run_global(
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_summary(&gradient);
+        print_plant(args);
         print_global(&global);
         if let Some(path) = &args.log {
             println!("search log written to {}", path.display());
@@ -201,6 +250,16 @@ fn finish_log<R: LogRecord>(
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
+}
+
+/// Which plant the runs were against, when not the monolithic FMU's own.
+fn print_plant(args: &OptimizeArgs) {
+    if let Some(plant) = &args.plant {
+        println!(
+            "  every run: the controller FMU co-simulated with the plant FMU {}",
+            plant.display()
+        );
+    }
 }
 
 /// The global search's lines of the human summary.
