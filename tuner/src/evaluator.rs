@@ -9,14 +9,15 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 
+use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::fmu::{Experiment, Fmu, RunError};
 use crate::metrics::Metrics;
 use crate::optimizer::{Evaluation, Vector};
 use crate::robust;
 
-/// A thread pool bound to one FMU experiment.
+/// A thread pool bound to one closed loop (an FMU experiment).
 pub struct BatchEvaluator<'a> {
-    fmu: &'a Fmu,
+    closed_loop: Box<dyn ClosedLoop + 'a>,
     experiment: &'a Experiment,
     pool: rayon::ThreadPool,
     failures: AtomicUsize,
@@ -32,13 +33,33 @@ impl<'a> BatchEvaluator<'a> {
         experiment: &'a Experiment,
         threads: Option<usize>,
     ) -> anyhow::Result<Self> {
+        Self::build(
+            Box::new(Monolithic { fmu, experiment }),
+            experiment,
+            threads,
+        )
+    }
+
+    /// The same for any closed loop, e.g. the controller FMU co-simulated with a plant FMU.
+    pub fn with_loop(
+        closed_loop: &'a dyn ClosedLoop,
+        threads: Option<usize>,
+    ) -> anyhow::Result<Self> {
+        Self::build(Box::new(closed_loop), closed_loop.experiment(), threads)
+    }
+
+    fn build(
+        closed_loop: Box<dyn ClosedLoop + 'a>,
+        experiment: &'a Experiment,
+        threads: Option<usize>,
+    ) -> anyhow::Result<Self> {
         let threads = threads.unwrap_or_else(default_threads).max(1);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|i| format!("wmr-eval-{i}"))
             .build()?;
         Ok(Self {
-            fmu,
+            closed_loop,
             experiment,
             pool,
             failures: AtomicUsize::new(0),
@@ -65,7 +86,7 @@ impl<'a> BatchEvaluator<'a> {
             return self.pool.install(|| {
                 points
                     .par_iter()
-                    .map(|gains| self.fmu.run(self.experiment, gains))
+                    .map(|gains| self.closed_loop.run_on(gains, None))
                     .collect()
             });
         }
@@ -74,8 +95,8 @@ impl<'a> BatchEvaluator<'a> {
                 .into_par_iter()
                 .map(|k| {
                     let (point, plant) = (k / plants.len(), k % plants.len());
-                    self.fmu
-                        .run_on(self.experiment, &points[point], Some(&plants[plant]))
+                    self.closed_loop
+                        .run_on(&points[point], Some(&plants[plant]))
                 })
                 .collect()
         });
@@ -90,12 +111,12 @@ impl<'a> BatchEvaluator<'a> {
     pub fn run_plants(&self, gains: &Vector) -> Vec<Result<Metrics, RunError>> {
         let plants = &self.experiment.plants;
         if plants.is_empty() {
-            return vec![self.fmu.run(self.experiment, gains)];
+            return vec![self.closed_loop.run_on(gains, None)];
         }
         self.pool.install(|| {
             plants
                 .par_iter()
-                .map(|plant| self.fmu.run_on(self.experiment, gains, Some(plant)))
+                .map(|plant| self.closed_loop.run_on(gains, Some(plant)))
                 .collect()
         })
     }
@@ -104,11 +125,11 @@ impl<'a> BatchEvaluator<'a> {
     fn run_one(&self, gains: &Vector) -> Result<Metrics, RunError> {
         let plants = &self.experiment.plants;
         if plants.is_empty() {
-            return self.fmu.run(self.experiment, gains);
+            return self.closed_loop.run_on(gains, None);
         }
         let runs = plants
             .par_iter()
-            .map(|plant| self.fmu.run_on(self.experiment, gains, Some(plant)))
+            .map(|plant| self.closed_loop.run_on(gains, Some(plant)))
             .collect();
         self.worst_case(runs)
     }

@@ -14,13 +14,18 @@ import math
 import sys
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import fmpy.util
 from fmpy.fmi1 import FMICallException
 
+from .config import ConfigError, load_config
+from .cosim import CoSimExecutor, Plant, PlantError, check, controller_next_to, load_plant_map
 from .executors import (
     DASK_FORMS,
+    DEFAULT_DASK_TIMEOUT,
     DaskTarget,
     Executor,
     dask_executor,
@@ -34,6 +39,7 @@ from .plotting import plot_runs, plot_tuning
 from .scenarios import CONTROLLERS, GAIN_NAMES, SCENARIOS, gains_parameters
 from .tuner import (
     GlobalReport,
+    Scheme,
     TuningReport,
     global_report_json,
     progress_json,
@@ -44,6 +50,7 @@ from .tuner import (
     tune,
     tune_global,
 )
+from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, UncertaintyError
 
 #: `--method` spellings, the Rust tuner's aliases included.
 _METHODS = {
@@ -131,6 +138,17 @@ def _parse_dask(text: str) -> DaskTarget:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+def _parse_timeout(text: str) -> float:
+    """`--dask-timeout`: positive, finite seconds."""
+    try:
+        t = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"`{text}` is not a number of seconds") from None
+    if not (t > 0.0 and math.isfinite(t)):
+        raise argparse.ArgumentTypeError(f"--dask-timeout {text}: must be positive and finite")
+    return t
+
+
 def _parse_method(text: str) -> str:
     try:
         return _METHODS[text]
@@ -141,7 +159,9 @@ def _parse_method(text: str) -> str:
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--scenario", choices=sorted(SCENARIOS), default="circle")
+    parser.add_argument(
+        "--scenario", choices=sorted(SCENARIOS), help="a scenario of the paper (default circle)"
+    )
     parser.add_argument("--fmu", help="the FMU (default: $WMR_FMU or target/fmu/WmrTracking.fmu)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     parser.add_argument("--plot", metavar="PNG", help="write a figure to this file")
@@ -188,7 +208,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="K1,K2,K3,RHO1,RHO2",
         help="start gains (default: the FMU's start values, the paper's)",
     )
-    opt.add_argument("--max-iterations", type=int, default=Settings.max_iterations)
+    opt.add_argument(
+        "--max-iterations",
+        type=int,
+        help=f"iteration budget (default: the config's, else {Settings.max_iterations})",
+    )
     opt.add_argument(
         "--method",
         type=_parse_method,
@@ -222,6 +246,41 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"run the batch evaluations on a Dask cluster: {DASK_FORMS}; the FMU is sent to"
         " the workers, results do not depend on it",
     )
+    opt.add_argument(
+        "--dask-timeout",
+        type=_parse_timeout,
+        metavar="SECONDS",
+        help="with --dask, fail when the cluster has had no worker for this long"
+        f" (default {DEFAULT_DASK_TIMEOUT:g})",
+    )
+    opt.add_argument(
+        "--robust",
+        action="store_true",
+        help="minimise the worst case over an uncertainty set of plants (docs/OPTIMIZER.md):"
+        " the config's [uncertainty] table, else plant.m and plant.J +-10 %%",
+    )
+    opt.add_argument(
+        "--config",
+        metavar="TOML",
+        help="a study config in the Rust tuner's format (tuner/configs/) instead of --scenario",
+    )
+    opt.add_argument(
+        "--plant",
+        metavar="FMU",
+        help="tune against this FMI 2.0 Co-Simulation plant (inputs tau1, tau2, outputs x, y,"
+        " theta, v, w, or the names --plant-map maps), co-simulated with the controller FMU",
+    )
+    opt.add_argument(
+        "--plant-map",
+        metavar="TOML",
+        help="a TOML file whose [plant_fmu] table maps our names to the plant's (as the Rust"
+        " tuner's config)",
+    )
+    opt.add_argument(
+        "--controller-fmu",
+        metavar="FMU",
+        help="the controller FMU for --plant (default: WmrController.fmu next to the FMU)",
+    )
     opt.add_argument("--quiet", action="store_true", help="no progress output")
     opt.add_argument(
         "--log",
@@ -233,7 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    scenario = SCENARIOS[args.scenario]
+    scenario = SCENARIOS[args.scenario or "circle"]
     with WmrFmu(locate_fmu(args.fmu)) as fmu:
         gains = args.gains or fmu.start_gains()
         parameters = {
@@ -350,6 +409,21 @@ def _write_log(path: str, log: Sequence[IterationRecord]) -> None:
     _write_rows(path, (record_json(r) for r in log), header, rows)
 
 
+def _print_nominal(scheme: Scheme) -> None:
+    """A robust scheme's nominal run (sample 0), beside its worst case."""
+    nominal = getattr(scheme.run, "nominal", None)
+    if nominal is None:
+        return
+    if nominal.failed:
+        print(f"{'':>11}nominal plant: failed: {nominal.error}")
+        return
+    m = nominal.metrics
+    print(
+        f"{'':>11}nominal plant: t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
+        f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
+    )
+
+
 def _print_summary(report: TuningReport) -> None:
     result = report.result
     print(
@@ -357,6 +431,12 @@ def _print_summary(report: TuningReport) -> None:
         f" {result.evaluations} evaluations in {report.elapsed:.1f} s"
         f" ({result.evaluations / report.elapsed:.0f} evaluations/s, {report.workers} workers)"
     )
+    if report.uncertainty is not None:
+        u = report.uncertainty
+        print(
+            f"robust: the worst case over {u.size} plants ({', '.join(u.names)}; {u.random}"
+            f" random, seed {u.seed}), {report.simulations} simulations"
+        )
     if report.failed_runs:
         print(f"{report.failed_runs} runs failed (J = +inf); first: {report.first_failure}")
     search = report.scheme2_search
@@ -379,17 +459,20 @@ def _print_summary(report: TuningReport) -> None:
         print(f"{label:>9}: gains [{gains}]")
         if scheme.run.failed:
             print(f"{'':>11}failed: {scheme.run.error}")
+            _print_nominal(scheme)
             continue
         print(
             f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
             f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
             f" (limit {report.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+            + (" (worst case)" if report.uncertainty is not None else "")
         )
+        _print_nominal(scheme)
         if label == "scheme 2" and search is not None:
             print(
                 f"{'':>11}best 0.1 grid point keeping the limits: {search.feasible_corners} of"
                 f" {search.corners} corners kept them, {search.moves} moves,"
-                f" {search.evaluations} simulations"
+                f" {search.evaluations} {'evaluations' if report.uncertainty else 'simulations'}"
             )
         elif label == "rounded":
             print(f"{'':>11}scheme 1 rounded to 0.1, as the paper")
@@ -474,14 +557,50 @@ def _print_global(report: GlobalReport) -> None:
         f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
         f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
         f" (limit {report.gradient.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+        + (" (worst case)" if report.gradient.uncertainty is not None else "")
     )
+    _print_nominal(scheme)
+
+
+def _tuned_fmu(args: argparse.Namespace) -> WmrFmu:
+    """The monolithic FMU, or with --plant the controller FMU co-simulated with it."""
+    if getattr(args, "plant", None) is None:
+        return WmrFmu(locate_fmu(args.fmu))
+    path = Path(args.controller_fmu or controller_next_to(locate_fmu(args.fmu)))
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"controller FMU not found at {path}: build it with `cargo xtask bundle` or pass"
+            " --controller-fmu"
+        )
+    return WmrFmu(path)
 
 
 @contextmanager
-def _executor(fmu: WmrFmu, args: argparse.Namespace) -> Iterator[Executor]:
-    """The executor `--workers`/`--dask` ask for, closed afterwards."""
+def _executor(
+    fmu: WmrFmu, args: argparse.Namespace, study: _Study | None = None
+) -> Iterator[Executor]:
+    """The executor `--workers`/`--dask`/`--plant` ask for, closed afterwards."""
+    if getattr(args, "plant", None) is not None:
+        # Both FMUs and the parameters are checked before any run; the mapping is
+        # --plant-map's, else the --config file's [plant_fmu] table.
+        map_file = args.plant_map or args.config
+        mapping = load_plant_map(map_file) if map_file else {}
+        if not Path(args.plant).is_file():
+            raise FileNotFoundError(f"plant FMU not found at {args.plant}")
+        plant = Plant(args.plant, mapping)
+        try:
+            scenario = study.scenario if study is not None else SCENARIOS[args.scenario or "circle"]
+            check(fmu, plant, scenario_parameters(scenario))
+            cosim = CoSimExecutor(fmu, plant, args.workers or 1)
+            try:
+                yield cosim
+            finally:
+                cosim.close()
+        finally:
+            plant.close()
+        return
     if args.dask is not None:
-        executor = dask_executor(fmu, args.dask)
+        executor = dask_executor(fmu, args.dask, timeout=args.dask_timeout or DEFAULT_DASK_TIMEOUT)
     else:
         executor = local_executor(fmu, args.workers or 1)
     try:
@@ -490,9 +609,38 @@ def _executor(fmu: WmrFmu, args: argparse.Namespace) -> Iterator[Executor]:
         executor.close()
 
 
+@dataclass(frozen=True)
+class _Study:
+    """What `optimize` runs: from `--config`, else from `--scenario`, with the flags on top."""
+
+    scenario: Any
+    settings: Settings
+    start: tuple[float, ...] | None
+    uncertainty: Uncertainty | None
+
+
+def _study(fmu: WmrFmu, args: argparse.Namespace) -> _Study:
+    if args.config is None:
+        return _Study(
+            SCENARIOS[args.scenario or "circle"],
+            Settings(
+                max_iterations=Settings.max_iterations
+                if args.max_iterations is None
+                else args.max_iterations
+            ),
+            args.gains,
+            DEFAULT_UNCERTAINTY if args.robust else None,
+        )
+    config = load_config(args.config, fmu)
+    return _Study(
+        config.scenario,
+        config.settings(args.max_iterations),
+        args.gains or config.start,
+        config.uncertainty if args.robust else None,
+    )
+
+
 def _optimize_global(args: argparse.Namespace) -> int:
-    scenario = SCENARIOS[args.scenario]
-    settings = Settings(max_iterations=args.max_iterations)
     defaults = GlobalSettings()
     global_settings = GlobalSettings(
         budget=defaults.budget if args.budget is None else args.budget,
@@ -512,18 +660,21 @@ def _optimize_global(args: argparse.Namespace) -> int:
         if printer is not None:
             printer(p)
 
-    with WmrFmu(locate_fmu(args.fmu)) as fmu, _executor(fmu, args) as executor:
-        report = tune_global(
-            fmu,
-            scenario,
-            args.method,
-            global_settings,
-            settings,
-            on_iteration=on_iteration,
-            on_progress=on_progress,
-            start=args.gains,
-            executor=executor,
-        )
+    with _tuned_fmu(args) as fmu:
+        study = _study(fmu, args)
+        with _executor(fmu, args, study) as executor:
+            report = tune_global(
+                fmu,
+                study.scenario,
+                args.method,
+                global_settings,
+                study.settings,
+                on_iteration=on_iteration,
+                on_progress=on_progress,
+                start=study.start,
+                executor=executor,
+                uncertainty=study.uncertainty,
+            )
     if args.log:
         _write_search_log(args.log, records)
     if args.json:
@@ -544,17 +695,19 @@ def _optimize_global(args: argparse.Namespace) -> int:
 def _optimize(args: argparse.Namespace) -> int:
     if args.method != "gradient":
         return _optimize_global(args)
-    scenario = SCENARIOS[args.scenario]
-    settings = Settings(max_iterations=args.max_iterations)
-    with WmrFmu(locate_fmu(args.fmu)) as fmu, _executor(fmu, args) as executor:
-        report = tune(
-            fmu,
-            scenario,
-            settings,
-            on_iteration=None if args.quiet else _progress,
-            start=args.gains,
-            executor=executor,
-        )
+    with _tuned_fmu(args) as fmu:
+        study = _study(fmu, args)
+        scenario = study.scenario
+        with _executor(fmu, args, study) as executor:
+            report = tune(
+                fmu,
+                scenario,
+                study.settings,
+                on_iteration=None if args.quiet else _progress,
+                start=study.start,
+                executor=executor,
+                uncertainty=study.uncertainty,
+            )
         if args.plot:
             schemes = {"start": report.start, "scheme 1": report.scheme1}
             runs = {
@@ -600,6 +753,26 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f"--{flag} applies to the global methods only: add --method multistart"
                     " or --method cmaes"
                 )
+    if args.command == "optimize" and args.config is not None and args.scenario is not None:
+        parser.error(
+            f"--config {args.config} and --scenario {args.scenario}: choose one (a scenario is"
+            " a built-in config)"
+        )
+    if args.command == "optimize" and args.dask is None and args.dask_timeout is not None:
+        parser.error("--dask-timeout applies to --dask only")
+    if args.command == "optimize" and args.plant is None:
+        for flag in ("plant_map", "controller_fmu"):
+            if getattr(args, flag) is not None:
+                parser.error(f"--{flag.replace('_', '-')} goes with --plant")
+    if args.command == "optimize" and args.plant is not None:
+        for flag, given in (("--dask", args.dask is not None), ("--plot", args.plot is not None)):
+            if given:
+                parser.error(f"{flag} is not available with --plant")
+    if args.command == "optimize" and args.plant is not None and args.robust:
+        parser.error(
+            "--robust is not available with --plant: the sampled plants are parameter sets of"
+            " our own plant model"
+        )
     if args.command == "optimize" and args.dask is not None and args.workers is not None:
         parser.error(
             f"--workers {args.workers} sets the local process pool; with --dask the cluster's"
@@ -607,6 +780,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
-    except (FileNotFoundError, RuntimeError) as exc:
+    except (FileNotFoundError, RuntimeError, UncertaintyError, ConfigError, PlantError) as exc:
         print(exc, file=sys.stderr)
         return 1
