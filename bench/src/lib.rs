@@ -21,6 +21,7 @@ use wmr_tuner::config::Config;
 use wmr_tuner::fmu::{Controller, Experiment, Fmu};
 use wmr_tuner::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 
+pub mod floor;
 pub mod summary;
 
 /// One circle simulation runs to 80 s: 8,000 Euler steps of 10 ms.

@@ -22,6 +22,7 @@ use std::hint::black_box;
 use std::io::Write as _;
 use std::time::{Duration, Instant};
 
+use wmr_bench::floor::floor_run;
 use wmr_bench::summary::{Interleaved, Scaling, TunerReport};
 use wmr_bench::{circle, cores, fmu_path, model_run, run_tuner, CApi, Outcome, PackagedFmu};
 
@@ -49,6 +50,7 @@ fn profile(path: &str, runs: u32) {
     let c_api;
     let fmu;
     let evaluate: Box<dyn Fn() -> Outcome + '_> = match path {
+        "floor" => Box::new(|| floor_run(black_box(&params)).expect("the floor runs the circle")),
         "a" => Box::new(|| model_run(black_box(&params))),
         "b" => {
             c_api = CApi::default();
