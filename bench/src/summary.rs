@@ -61,9 +61,13 @@ pub fn criterion_timing(criterion: &Path, group: &str, id: &str) -> Result<Timin
     })
 }
 
-/// One `wmr-bench-run interleave` round: raw nanoseconds per evaluation of (a), (b), (c).
+/// One `wmr-bench-run interleave` round: raw nanoseconds per evaluation of the floor and of
+/// (a), (b), (c).
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 pub struct Interleaved {
+    /// The floor ([`crate::floor`]); absent from rounds written before it existed.
+    #[serde(default)]
+    pub floor_ns: Vec<u64>,
     /// (a) model loop.
     pub a_ns: Vec<u64>,
     /// (b) C API in-process.

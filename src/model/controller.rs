@@ -31,6 +31,7 @@ pub struct Acceleration {
 }
 
 /// Runs the selected controller.
+#[inline(always)]
 pub fn acceleration(params: &Params, input: &ControlInput) -> Acceleration {
     match params.controller {
         ControllerKind::ModelBased => model_based::acceleration(params, input),

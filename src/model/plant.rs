@@ -20,7 +20,16 @@ pub struct Pose {
 impl Pose {
     /// Pose rate of a unicycle with body velocities `v`, `w` (eqs. 1 and 3).
     pub fn rate(&self, v: f64, w: f64) -> Pose {
-        let (sin, cos) = self.theta.sin_cos();
+        self.rate_at(self.heading(), v, w)
+    }
+
+    /// `(sin θ, cos θ)`, which the rate (1) and the error rotation (6) share.
+    pub fn heading(&self) -> (f64, f64) {
+        self.theta.sin_cos()
+    }
+
+    /// [`Pose::rate`] with this pose's [`Pose::heading`] already at hand.
+    pub fn rate_at(&self, (sin, cos): (f64, f64), v: f64, w: f64) -> Pose {
         Pose {
             x: -v * sin,
             y: v * cos,
@@ -30,7 +39,12 @@ impl Pose {
 
     /// One explicit Euler step.
     pub fn advanced(&self, v: f64, w: f64, dt: f64) -> Pose {
-        let rate = self.rate(v, w);
+        self.advanced_at(self.heading(), v, w, dt)
+    }
+
+    /// [`Pose::advanced`] with this pose's [`Pose::heading`] already at hand.
+    pub fn advanced_at(&self, heading: (f64, f64), v: f64, w: f64, dt: f64) -> Pose {
+        let rate = self.rate_at(heading, v, w);
         Pose {
             x: self.x + dt * rate.x,
             y: self.y + dt * rate.y,
@@ -90,9 +104,20 @@ impl RobotState {
     /// The plant's step: one explicit Euler step of (1) and (16) under `torques`. Both the
     /// closed loop and the plant FMU step with this function, so they agree bit for bit.
     pub fn advanced(&self, robot: &Robot, torques: Torques, dt: f64) -> RobotState {
+        self.advanced_at(self.pose.heading(), robot, torques, dt)
+    }
+
+    /// [`RobotState::advanced`] with the pose's [`Pose::heading`] already at hand.
+    pub fn advanced_at(
+        &self,
+        heading: (f64, f64),
+        robot: &Robot,
+        torques: Torques,
+        dt: f64,
+    ) -> RobotState {
         let (v_dot, w_dot) = robot.accelerations(torques);
         RobotState {
-            pose: self.pose.advanced(self.v, self.w, dt),
+            pose: self.pose.advanced_at(heading, self.v, self.w, dt),
             v: self.v + dt * v_dot,
             w: self.w + dt * w_dot,
         }

@@ -144,6 +144,7 @@ impl RelativeBand {
 
 impl SettlingTracker {
     /// Records the magnitude of the error at time `t`.
+    #[inline]
     pub fn record(&mut self, t: f64, magnitude: f64) {
         match self {
             Self::Fixed(tracker) => tracker.record(t, magnitude),

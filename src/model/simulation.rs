@@ -64,7 +64,26 @@ impl Sample {
         reference_pose: Pose,
         reference: ReferenceVelocity,
     ) -> Sample {
-        let error = TrackingError::between(&state.pose, &reference_pose);
+        Self::measured_at(
+            params,
+            state,
+            state.pose.heading(),
+            reference_pose,
+            reference,
+        )
+    }
+
+    /// [`Sample::measured`] with the robot's [`Pose::heading`] already at hand (the loop
+    /// computes it once for this rotation and the next Euler step).
+    #[inline(always)]
+    pub fn measured_at(
+        params: &Params,
+        state: RobotState,
+        heading: (f64, f64),
+        reference_pose: Pose,
+        reference: ReferenceVelocity,
+    ) -> Sample {
+        let error = TrackingError::between_at(&state.pose, heading, &reference_pose);
         let input = ControlInput {
             v: state.v,
             w: state.w,
@@ -112,6 +131,13 @@ pub fn reference_at(params: &Params, t: f64, inputs: ReferenceVelocity) -> Refer
         ReferenceSource::Internal => params.reference.velocity_at(t),
         ReferenceSource::Inputs => inputs,
     }
+}
+
+/// Whether every value is finite and within the divergence bound: one test, since a sum of
+/// magnitudes within the bound has every term within it, and a NaN or infinity fails it.
+/// A false alarm (a sum just over it) only costs the exact [`diverged_quantity`].
+pub fn within_bound(values: &[f64]) -> bool {
+    values.iter().map(|v| v.abs()).sum::<f64>() <= DIVERGENCE_BOUND
 }
 
 /// The first quantity beyond the divergence bound or not finite.
@@ -257,50 +283,62 @@ impl Simulation {
     /// One Euler step to the next sample. On divergence the current sample is kept and
     /// every later call fails the same way.
     pub fn step(&mut self) -> Result<(), Divergence> {
+        self.step_at(self.sample.pose.heading()).map(|_| ())
+    }
+
+    /// [`Simulation::step`] with the current pose's [`Pose::heading`] at hand; returns the
+    /// new pose's, which the new sample's error rotation used and the next step needs.
+    fn step_at(&mut self, heading: (f64, f64)) -> Result<(f64, f64), Divergence> {
         if let Some(divergence) = &self.diverged {
             return Err(divergence.clone());
         }
         let dt = self.params.step_size;
-        let s = self.sample;
+        let s = &self.sample;
         let t_next = self.start_time + (self.index + 1) as f64 * dt;
         // The plant's step, then the controller's on the new state.
         let state = s
             .state()
-            .advanced(&self.params.robot, self.applied_torques(), dt);
+            .advanced_at(heading, &self.params.robot, self.applied_torques(), dt);
         let (reference_pose, reference) =
             advance_reference(&self.params, s.reference_pose, s.reference, t_next);
-        let next = Sample::measured(&self.params, state, reference_pose, reference);
-
-        let previous = std::mem::replace(&mut self.sample, next);
-        if let Some(divergence) = self.check() {
-            self.sample = previous;
+        let next_heading = state.pose.heading();
+        let next =
+            Sample::measured_at(&self.params, state, next_heading, reference_pose, reference);
+        if let Some(divergence) = self.check(&next) {
             self.diverged = Some(divergence.clone());
             return Err(divergence);
         }
-        self.metrics
-            .commit_control(&previous.torques, previous.guarded);
+        let s = &self.sample;
+        self.metrics.commit_control(&s.torques, s.guarded);
         self.index += 1;
-        let s = self.sample;
-        self.metrics.record_state(t_next, &s.error, s.v, s.w);
-        Ok(())
+        self.sample = next;
+        self.metrics
+            .record_state(t_next, &next.error, next.v, next.w);
+        Ok(next_heading)
     }
 
-    /// Called before the index moves on, so `self.time()` is the last good sample's time.
-    fn check(&self) -> Option<Divergence> {
-        let s = &self.sample;
-        let quantities = [
-            ("x", s.pose.x),
-            ("y", s.pose.y),
-            ("theta", s.pose.theta),
-            ("v", s.v),
-            ("w", s.w),
-            ("xd", s.reference_pose.x),
-            ("yd", s.reference_pose.y),
-            ("thetad", s.reference_pose.theta),
-            ("tau1", s.torques.tau1),
-            ("tau2", s.torques.tau2),
+    /// Whether the candidate sample `s` diverged; called before the index moves on, so
+    /// `self.time()` is the last good sample's time.
+    fn check(&self, s: &Sample) -> Option<Divergence> {
+        let values = [
+            s.pose.x,
+            s.pose.y,
+            s.pose.theta,
+            s.v,
+            s.w,
+            s.reference_pose.x,
+            s.reference_pose.y,
+            s.reference_pose.theta,
+            s.torques.tau1,
+            s.torques.tau2,
         ];
-        diverged_quantity(quantities).map(|(quantity, value)| Divergence {
+        if within_bound(&values) {
+            return None;
+        }
+        let names = [
+            "x", "y", "theta", "v", "w", "xd", "yd", "thetad", "tau1", "tau2",
+        ];
+        diverged_quantity(names.into_iter().zip(values)).map(|(quantity, value)| Divergence {
             time: self.time(),
             quantity: quantity.to_owned(),
             value,
@@ -311,8 +349,10 @@ impl Simulation {
     /// millionth of a step), so communication points off the grid hold the last sample.
     pub fn advance_to(&mut self, target: f64) -> Result<(), Divergence> {
         let last = last_index(self.start_time, self.params.step_size, target);
+        // Each step hands its new heading on to the next: one sin_cos a step fewer.
+        let mut heading = self.sample.pose.heading();
         while (self.index as f64) < last {
-            self.step()?;
+            heading = self.step_at(heading)?;
         }
         Ok(())
     }

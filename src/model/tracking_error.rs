@@ -36,7 +36,11 @@ impl TrackingError {
     // (6)'s whole 3×3 product gives the same bits but multiplies by its zeros every step:
     // 12 instructions a step more (callgrind), so only the rotation block is a matrix.
     pub fn between(q: &Pose, qd: &Pose) -> Self {
-        let (sin, cos) = q.theta.sin_cos();
+        Self::between_at(q, q.heading(), qd)
+    }
+
+    /// [`TrackingError::between`] with the robot's [`Pose::heading`] already at hand.
+    pub fn between_at(q: &Pose, (sin, cos): (f64, f64), qd: &Pose) -> Self {
         let rotation = Matrix2::new(-sin, cos, -cos, -sin);
         let e = rotation * Vector2::new(qd.x - q.x, qd.y - q.y);
         Self {

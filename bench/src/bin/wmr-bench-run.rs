@@ -1,6 +1,6 @@
 //! `wmr-bench-run`: the two measurements of `scripts/bench.sh` that criterion cannot make.
 //!
-//! - `wmr-bench-run interleave SECONDS FILE`: times paths (a), (b) and (c) in turn, one
+//! - `wmr-bench-run interleave SECONDS FILE`: times the floor and paths (a), (b), (c) in turn, one
 //!   evaluation each per round, for SECONDS, and appends the raw per-evaluation times as one
 //!   JSON line to FILE. Criterion times the paths one after another, so a build starting
 //!   on the shared machine between two of them skews their ratio; interleaved, every path
@@ -9,11 +9,11 @@
 //!   core (through the tuner's command line) with the same number of plain model runs on one
 //!   thread and on every core, and appends the times as one JSON line. The model runs give
 //!   the machine's parallel capacity at that moment, the ceiling for the tuner's speed-up.
-//! - `wmr-bench-run profile a|b|c [RUNS]`: one warm-up evaluation, then RUNS evaluations inside
+//! - `wmr-bench-run profile floor|a|b|c [RUNS]`: one warm-up evaluation, then RUNS evaluations inside
 //!   [`measured`], for a profiler. Instruction counts do not care how busy the machine is:
 //!
 //!   ```text
-//!   valgrind --tool=callgrind --toggle-collect='*measured*' target/release/wmr-bench-run profile b 3
+//!   valgrind --tool=callgrind --toggle-collect=wmr_bench_run::measured target/release/wmr-bench-run profile b 3
 //!   ```
 //!
 //!   counts just the evaluations (setup and FMU extraction are outside the collected function).
@@ -25,6 +25,7 @@ use std::time::{Duration, Instant};
 use wmr_bench::floor::floor_run;
 use wmr_bench::summary::{Interleaved, Scaling, TunerReport};
 use wmr_bench::{circle, cores, fmu_path, model_run, run_tuner, CApi, Outcome, PackagedFmu};
+use wmr_tracking::model::Params;
 
 /// Everything inside this function is what the profile shows.
 #[inline(never)]
@@ -34,6 +35,11 @@ fn measured(runs: u32, evaluate: &dyn Fn() -> Outcome) -> Outcome {
         last = black_box(evaluate());
     }
     last
+}
+
+/// The floor's run of the circle, which it covers.
+fn floor(params: &Params) -> Outcome {
+    floor_run(params).expect("the floor covers the circle")
 }
 
 fn load_fmu() -> PackagedFmu {
@@ -50,7 +56,7 @@ fn profile(path: &str, runs: u32) {
     let c_api;
     let fmu;
     let evaluate: Box<dyn Fn() -> Outcome + '_> = match path {
-        "floor" => Box::new(|| floor_run(black_box(&params)).expect("the floor runs the circle")),
+        "floor" => Box::new(|| floor(black_box(&params))),
         "a" => Box::new(|| model_run(black_box(&params))),
         "b" => {
             c_api = CApi::default();
@@ -73,6 +79,7 @@ fn interleave(seconds: f64, file: &str) {
     let c_api = CApi::default();
     let fmu = load_fmu();
     let expected = model_run(&params);
+    assert_eq!(floor(&params), expected, "the floor computes what (a) does");
     assert_eq!(c_api.run(), expected, "(b) computes what (a) does");
     assert_eq!(fmu.run(), expected, "(c) computes what (a) does");
     let time = |samples: &mut Vec<u64>, evaluate: &dyn Fn() -> Outcome| {
@@ -84,9 +91,10 @@ fn interleave(seconds: f64, file: &str) {
     let deadline = Instant::now() + Duration::from_secs_f64(seconds);
     // Warm-up rounds first (caches, branch predictors, CPU frequency), then the timed ones.
     for _ in 0..20 {
-        black_box((model_run(&params), c_api.run(), fmu.run()));
+        black_box((floor(&params), model_run(&params), c_api.run(), fmu.run()));
     }
     while Instant::now() < deadline || run.a_ns.len() < 30 {
+        time(&mut run.floor_ns, &|| floor(black_box(&params)));
         time(&mut run.a_ns, &|| model_run(black_box(&params)));
         time(&mut run.b_ns, &|| c_api.run());
         time(&mut run.c_ns, &|| fmu.run());
@@ -94,8 +102,9 @@ fn interleave(seconds: f64, file: &str) {
     append(file, &run);
     let median = |s: &[u64]| wmr_bench::summary::median(s) / 1e3;
     println!(
-        "interleaved, {} rounds: median (a) {:.1} µs, (b) {:.1} µs, (c) {:.1} µs",
+        "interleaved, {} rounds: median floor {:.1} µs, (a) {:.1} µs, (b) {:.1} µs, (c) {:.1} µs",
         run.a_ns.len(),
+        median(&run.floor_ns),
         median(&run.a_ns),
         median(&run.b_ns),
         median(&run.c_ns)
@@ -186,7 +195,7 @@ fn append(file: &str, value: &impl serde::Serialize) {
 
 fn usage(problem: &str) -> ! {
     eprintln!(
-        "{problem}\nusage: wmr-bench-run interleave SECONDS FILE\n       wmr-bench-run scaling SECONDS FILE\n       wmr-bench-run profile a|b|c [RUNS]"
+        "{problem}\nusage: wmr-bench-run interleave SECONDS FILE\n       wmr-bench-run scaling SECONDS FILE\n       wmr-bench-run profile floor|a|b|c [RUNS]"
     );
     std::process::exit(2);
 }
