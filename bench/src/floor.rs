@@ -9,8 +9,8 @@
 //! checks all three scenarios). Three `sin_cos` per step: the robot heading's serves both
 //! the error rotation and the next Euler step.
 //!
-//! Only the model-based controller with the internal reference profile and non-zero initial
-//! errors (fixed settling bands) is covered: the case the tuner evaluates.
+//! Only the model-based controller with the internal reference profile, ideal sensors and
+//! non-zero initial errors (fixed settling bands) is covered: the case the tuner evaluates.
 
 use std::f64::consts::PI;
 
@@ -22,7 +22,7 @@ use crate::{Outcome, STOP_TIME};
 /// Why the floor cannot run a case.
 #[derive(Debug, PartialEq)]
 pub enum Unsupported {
-    /// Not the model-based controller with the internal reference profile.
+    /// Not the model-based controller with the internal reference profile and ideal sensors.
     Case,
     /// An initial error is zero, so a settling band would be relative.
     RelativeBand,
@@ -32,8 +32,11 @@ pub enum Unsupported {
 
 /// One 80 s run from `params`, as [`crate::model_run`] computes it.
 pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
+    let sn = params.sensors;
+    let ideal = [sn.position, sn.heading, sn.speed, sn.turn_rate] == [0.0; 4];
     if params.controller != ControllerKind::ModelBased
         || params.reference.source != ReferenceSource::Internal
+        || !ideal
     {
         return Err(Unsupported::Case);
     }
@@ -41,8 +44,10 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
     let (k1, k2, k3, rho1, rho2) = (g.k1, g.k2, g.k3, g.rho1, g.rho2);
     let lim = params.limits;
     let (v1, v2, w1, w2) = (lim.v_cm1, lim.v_cm2, lim.w_cm1, lim.w_cm2);
+    // The controller's model of the robot (inverse dynamics), and the simulated robot.
     let rb = params.robot;
     let (m, j, l, r) = (rb.m, rb.j, rb.l, rb.r);
+    let pl = params.plant;
     let rf = params.reference;
     let dt = params.step_size;
     let saturate = params.actuator_saturation;
@@ -54,7 +59,7 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
     let (v_bound, w_bound) = (v1 - 0.01 * v_gap, w1 - 0.01 * w_gap);
     let inertia = j / l;
     let half_r = 0.5 * r;
-    let (mr, jr) = (m * r, j * r);
+    let (mr, jr, pl_l) = (pl.m * pl.r, pl.j * pl.r, pl.l);
     const TWO_PI: f64 = 2.0 * PI;
     const BOUND: f64 = 1e12;
 
@@ -141,7 +146,7 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
         };
         // The plant (1), (16), and the reference, one Euler step each.
         let v_dot = (ta1 + ta2) / mr;
-        let w_dot = (ta1 - ta2) * l / jr;
+        let w_dot = (ta1 - ta2) * pl_l / jr;
         let (nx, ny, nth) = (x + dt * (-v * sin), y + dt * (v * cos), th + dt * w);
         let (nv, nw) = (v + dt * v_dot, w + dt * w_dot);
         let (sd, cd) = thd.sin_cos();
@@ -339,6 +344,13 @@ mod tests {
         assert_eq!(outcome, model_run(&params));
         params.actuator_saturation = true;
         assert_eq!(floor_run(&params), Ok(model_run(&params)));
+        // The simulated robot apart from the controller's model.
+        params.actuator_saturation = false;
+        params.plant.m *= 1.2;
+        params.plant.l *= 0.9;
+        let mismatched = floor_run(&params).unwrap();
+        assert_ne!(mismatched, outcome);
+        assert_eq!(mismatched, model_run(&params));
     }
 
     #[test]
@@ -349,5 +361,8 @@ mod tests {
         let mut params = Params::scenario(Scenario::Circle);
         params.initial.theta0 = params.reference.thetad0;
         assert_eq!(floor_run(&params), Err(Unsupported::RelativeBand));
+        let mut params = Params::scenario(Scenario::Circle);
+        params.sensors.heading = 0.01;
+        assert_eq!(floor_run(&params), Err(Unsupported::Case));
     }
 }
