@@ -167,10 +167,11 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
             + tau1.abs()
             + tau2.abs();
         // One test for all ten (a NaN or an infinity fails it too); exact only on failure.
-        if !(sum <= BOUND)
-            && [x, y, th, v, w, xd, yd, thd, tau1, tau2]
-                .iter()
-                .any(|q| !(q.abs() <= BOUND))
+        let within = |q: f64| q.abs() <= BOUND;
+        if !within(sum)
+            && ![x, y, th, v, w, xd, yd, thd, tau1, tau2]
+                .into_iter()
+                .all(within)
         {
             return Err(Unsupported::Diverged);
         }

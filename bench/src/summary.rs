@@ -16,7 +16,11 @@ use serde::{Deserialize, Serialize};
 pub const CALLGRIND_RUNS: u32 = 3;
 
 /// The per-path rows: key and what is timed.
-pub const PATHS: [(&str, &str); 5] = [
+pub const PATHS: [(&str, &str); 6] = [
+    (
+        "floor",
+        "the floor: the same arithmetic as one hand-inlined loop",
+    ),
     ("a", "model loop, direct Rust call"),
     ("b", "FMI C API, in-process (harness)"),
     ("c", "packaged FMU, `fmi` crate (instantiate … free)"),
@@ -135,6 +139,12 @@ impl Scaling {
         self.threads as f64 * median(&self.model_one_ns) / median(&self.model_all_ns)
     }
 
+    /// The one-thread tuning's wall time over that of as many plain model runs on one
+    /// thread (medians): what the command costs beyond its simulations.
+    pub fn overhead(&self) -> f64 {
+        median(&self.tuning_one_ns) / median(&self.model_one_ns)
+    }
+
     /// Rounds measured.
     pub fn rounds(&self) -> usize {
         self.tuning_one_ns.len()
@@ -173,6 +183,17 @@ pub const QUIET_CAPACITY: f64 = 0.9;
 
 /// Quiet rounds needed for a verdict on the parallel speed-up.
 pub const QUIET_ROUNDS: usize = 3;
+
+/// Paths (a)–(c) may cost at most this multiple of the floor, in instructions and in time.
+pub const FLOOR_LIMIT: f64 = 1.3;
+
+/// A tuning on 2 cores must run at least this many times as many simulations per second as
+/// on one (issue 14; 1.7 before).
+pub const SPEEDUP_LIMIT: f64 = 1.8;
+
+/// A whole one-thread tuning may take at most this multiple of its simulations run back to
+/// back (the serial overhead: process start, FMU load, re-simulations, batch hand-offs).
+pub const OVERHEAD_LIMIT: f64 = 1.15;
 
 /// One round of `bench/fmpy_bench.py`: raw nanoseconds per evaluation of (d) and (d0).
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -306,10 +327,25 @@ impl Run {
         Some(find(list, num)?.median_ns / find(list, den)?.median_ns)
     }
 
-    /// The four targets of issue 5.
+    /// The targets of issues 5 and 14.
     pub fn verdicts(&self) -> Vec<Verdict> {
         let ir = |key| find(&self.instructions, key).map(|n| n as f64);
         let ir_ratio = |n, d| Some(ir(n)? / ir(d)?);
+        // Against the floor both measures must pass: instructions repeat, time is what users wait.
+        let over_floor = |ratio, num| {
+            let side_by_side = Self::ratio(&self.side_by_side, num, "floor");
+            let instructions = ir_ratio(num, "floor");
+            let measured: Vec<f64> = [side_by_side, instructions].into_iter().flatten().collect();
+            Verdict {
+                ratio,
+                side_by_side,
+                criterion: Self::ratio(&self.criterion, num, "floor"),
+                instructions,
+                target: "≤ 1.3 (time and instructions)",
+                pass: (!measured.is_empty()).then(|| measured.iter().all(|&r| r <= FLOOR_LIMIT)),
+                note: "not measured".to_owned(),
+            }
+        };
         let at_most = |ratio, num, den, limit: f64, target| {
             let side_by_side = Self::ratio(&self.side_by_side, num, den);
             // (d) has no criterion figure; compare it with criterion's (c) then.
@@ -340,7 +376,7 @@ impl Run {
         let (pass, note) = match (&self.scaling, &quiet) {
             // Only two or more cores can show a parallel speed-up at all.
             _ if self.cores < 2 => (None, "needs 2 cores".to_owned()),
-            (_, Some(q)) => (Some(q.speedup() >= 1.7), String::new()),
+            (_, Some(q)) => (Some(q.speedup() >= SPEEDUP_LIMIT), String::new()),
             // The target cannot be shown while another job holds a core: no verdict then.
             (Some(all), None) => (
                 None,
@@ -351,11 +387,20 @@ impl Run {
                 ),
             ),
             (None, None) => match criterion_speedup {
-                Some(s) => (Some(s >= 1.7), String::new()),
+                Some(s) => (Some(s >= SPEEDUP_LIMIT), String::new()),
                 None => (None, "not measured".to_owned()),
             },
         };
+        // The one-thread tuning against as many model runs on one thread, taken right after
+        // it in the same round (the quiet rounds when there are enough, else all).
+        let overhead = self.scaling.as_ref().and_then(|all| {
+            let rounds = quiet.clone().unwrap_or_else(|| all.clone());
+            (rounds.rounds() > 0).then(|| rounds.overhead())
+        });
         vec![
+            over_floor("(a)/floor", "a"),
+            over_floor("(b)/floor", "b"),
+            over_floor("(c)/floor", "c"),
             at_most("(b)/(a)", "b", "a", 1.10, "≤ 1.10"),
             at_most("(c)/(a)", "c", "a", 1.5, "≤ 1.5"),
             at_most("(d)/(c)", "d", "c", 2.0, "≤ 2"),
@@ -364,9 +409,18 @@ impl Run {
                 side_by_side: side_speedup,
                 criterion: criterion_speedup,
                 instructions: None,
-                target: "≥ 1.7 on 2 cores",
+                target: "≥ 1.8 on 2 cores",
                 pass,
                 note,
+            },
+            Verdict {
+                ratio: "(e) tuning, 1 thread ÷ its simulations back to back",
+                side_by_side: overhead,
+                criterion: None,
+                instructions: None,
+                target: "≤ 1.15",
+                pass: overhead.map(|r| r <= OVERHEAD_LIMIT),
+                note: "not measured".to_owned(),
             },
         ]
     }
@@ -564,7 +618,8 @@ mod tests {
             tuning_all: Some(timing(600.0)),
             ..Run::default()
         };
-        let v = run.verdicts();
+        // The three verdicts against the floor come first (see the next test).
+        let v = &run.verdicts()[3..];
         assert_eq!(v[0].pass, Some(true));
         assert_eq!((v[0].criterion, v[0].instructions), (None, Some(1.01)));
         assert_eq!(
@@ -580,7 +635,7 @@ mod tests {
             cores: 1,
             ..run.clone()
         };
-        assert_eq!(one_core.verdicts()[3].pass, None);
+        assert_eq!(one_core.verdicts()[6].pass, None);
         assert!(one_core.markdown().contains("**FAIL**"));
         // Side by side wins, over the quiet rounds only; without enough of them, no verdict.
         let round = |one: u64, all: u64, model_one: u64, model_all: u64| Scaling {
@@ -601,7 +656,7 @@ mod tests {
             ]),
             ..run.clone()
         };
-        let v = busy.verdicts();
+        let v = &busy.verdicts()[3..];
         assert_eq!((v[3].side_by_side, v[3].pass), (None, None));
         assert!(v[3].note.contains("inconclusive"), "{}", v[3].note);
         // The last two are out: the machine was busy, or the one-thread half was slowed.
@@ -614,11 +669,65 @@ mod tests {
             ..run
         };
         assert_eq!(quiet.scaling.as_ref().unwrap().quiet().rounds(), 3);
-        let v = quiet.verdicts();
+        let v = &quiet.verdicts()[3..];
         assert_eq!((v[3].side_by_side, v[3].pass), (Some(1.25), Some(false)));
+        // 100 ns of tuning against 10 ns of model runs in the quiet rounds: 10× over.
+        assert_eq!((v[4].side_by_side, v[4].pass), (Some(10.0), Some(false)));
         assert!(quiet
             .markdown()
             .contains("| quiet (≥ 90% of the cores): 3 |"));
+    }
+
+    #[test]
+    fn verdicts_against_the_floor_need_time_and_instructions() {
+        let run = Run {
+            side_by_side: vec![
+                ("floor".into(), timing(1.0)),
+                ("a".into(), timing(1.2)),
+                ("b".into(), timing(1.25)),
+                ("c".into(), timing(1.35)),
+            ],
+            instructions: vec![("floor".into(), 100), ("a".into(), 125), ("b".into(), 140)],
+            ..Run::default()
+        };
+        let v = run.verdicts();
+        assert_eq!(v[0].ratio, "(a)/floor");
+        assert_eq!(
+            (v[0].side_by_side, v[0].instructions),
+            (Some(1.2), Some(1.25))
+        );
+        assert_eq!(v[0].pass, Some(true));
+        assert_eq!(
+            v[1].pass,
+            Some(false),
+            "1.40 instructions fail though 1.25 in time passes"
+        );
+        assert_eq!(v[2].pass, Some(false), "1.35 in time, no instruction count");
+        let nothing = Run::default().verdicts();
+        assert_eq!(
+            (nothing[0].pass, nothing[0].note.as_str()),
+            (None, "not measured")
+        );
+        // A tuning 1.1× its simulations passes, 1.2× fails; no scaling rounds, no verdict.
+        let round = |one: u64, model_one: u64| Scaling {
+            threads: 2,
+            tuning_one_ns: vec![one],
+            tuning_all_ns: vec![one / 2],
+            tuner_one_ns: vec![one],
+            tuner_all_ns: vec![one / 2],
+            model_runs: 1,
+            model_one_ns: vec![model_one],
+            model_all_ns: vec![model_one],
+        };
+        for (one, pass) in [(110, true), (120, false)] {
+            let tuned = Run {
+                cores: 2,
+                scaling: Scaling::merge(&[round(one, 100), round(one, 100), round(one, 100)]),
+                ..Run::default()
+            };
+            assert_eq!(tuned.verdicts()[7].pass, Some(pass), "{one}");
+        }
+        assert_eq!(nothing[7].pass, None);
     }
 
     #[test]

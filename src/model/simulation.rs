@@ -444,6 +444,27 @@ mod tests {
     }
 
     #[test]
+    fn one_test_bounds_every_value() {
+        assert!(within_bound(&[1.0, -2.0, 0.0]));
+        assert!(within_bound(&[DIVERGENCE_BOUND, 0.0]));
+        for bad in [
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            -1.5 * DIVERGENCE_BOUND,
+        ] {
+            assert!(!within_bound(&[1.0, bad, 2.0]), "{bad}");
+        }
+        // Each within but the sum beyond: a false alarm, which the exact check clears.
+        let values = [0.75 * DIVERGENCE_BOUND, 0.75 * DIVERGENCE_BOUND];
+        assert!(!within_bound(&values));
+        assert_eq!(
+            diverged_quantity([("a", values[0]), ("b", values[1])]),
+            None
+        );
+    }
+
+    #[test]
     fn divergence_is_reported_and_sticky() {
         let mut params = Params {
             controller: ControllerKind::Backstepping,

@@ -25,7 +25,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let missing = |what: &str, e: &dyn std::fmt::Display| eprintln!("summary: no {what}: {e}");
 
-    for (key, id) in [("a", "a_model"), ("b", "b_c_api"), ("c", "c_fmu")] {
+    for (key, id) in [
+        ("floor", "floor"),
+        ("a", "a_model"),
+        ("b", "b_c_api"),
+        ("c", "c_fmu"),
+    ] {
         match criterion_timing(&criterion, "evaluation", id) {
             Ok(t) => run.criterion.push((key.to_owned(), t)),
             Err(e) => missing(id, &e),
@@ -39,6 +44,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .flat_map(|r| pick(r).iter().copied())
                     .collect()
             };
+            let floor = all(|r| &r.floor_ns);
+            if !floor.is_empty() {
+                run.side_by_side
+                    .push(("floor".to_owned(), timing_of(&floor)));
+            }
             run.side_by_side
                 .push(("a".to_owned(), timing_of(&all(|r| &r.a_ns))));
             run.side_by_side
@@ -76,7 +86,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Ok(_) => missing("fmpy timings", &"the file is empty"),
         Err(e) => missing("fmpy timings", &e),
     }
-    for (key, _) in &PATHS[..3] {
+    for (key, _) in &PATHS[..4] {
         match callgrind_total(&out.join(format!("callgrind.{key}.out"))) {
             Ok(total) => run
                 .instructions
