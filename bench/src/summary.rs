@@ -139,10 +139,12 @@ impl Scaling {
         self.threads as f64 * median(&self.model_one_ns) / median(&self.model_all_ns)
     }
 
-    /// The one-thread tuning's wall time over that of as many plain model runs on one
-    /// thread (medians): what the command costs beyond its simulations.
+    /// The one-thread scheme-1 tuning by the tuner's clock (Algorithm 1, start to scheme 1)
+    /// over as many plain model runs on one thread (medians): what the tuning costs beyond
+    /// its simulations. The command's later scheme-2 grid search has its own simulations,
+    /// and its process start and FMU load are outside that clock.
     pub fn overhead(&self) -> f64 {
-        median(&self.tuning_one_ns) / median(&self.model_one_ns)
+        median(&self.tuner_one_ns) / median(&self.model_one_ns)
     }
 
     /// Rounds measured.
@@ -191,8 +193,8 @@ pub const FLOOR_LIMIT: f64 = 1.3;
 /// on one (issue 14; 1.7 before).
 pub const SPEEDUP_LIMIT: f64 = 1.8;
 
-/// A whole one-thread tuning may take at most this multiple of its simulations run back to
-/// back (the serial overhead: process start, FMU load, re-simulations, batch hand-offs).
+/// A one-thread scheme-1 tuning may take at most this multiple of its simulations run back
+/// to back as model runs (what instantiation, the optimiser and the batch hand-offs add).
 pub const OVERHEAD_LIMIT: f64 = 1.15;
 
 /// One round of `bench/fmpy_bench.py`: raw nanoseconds per evaluation of (d) and (d0).
@@ -391,8 +393,8 @@ impl Run {
                 None => (None, "not measured".to_owned()),
             },
         };
-        // The one-thread tuning against as many model runs on one thread, taken right after
-        // it in the same round (the quiet rounds when there are enough, else all).
+        // The one-thread scheme-1 tuning against as many model runs on one thread, taken
+        // right after it in the same round (the quiet rounds when there are enough, else all).
         let overhead = self.scaling.as_ref().and_then(|all| {
             let rounds = quiet.clone().unwrap_or_else(|| all.clone());
             (rounds.rounds() > 0).then(|| rounds.overhead())
@@ -414,7 +416,8 @@ impl Run {
                 note,
             },
             Verdict {
-                ratio: "(e) tuning, 1 thread ÷ its simulations back to back",
+                ratio:
+                    "(e) scheme-1 tuning (tuner's clock), 1 thread ÷ its simulations as model runs",
                 side_by_side: overhead,
                 criterion: None,
                 instructions: None,
@@ -486,8 +489,9 @@ impl Run {
             let per_eval = elapsed_ns / report.evaluations.max(1) as f64;
             let _ = writeln!(
                 w,
-                "\nOne tuning = {} simulations in {} iterations, plus 3 re-simulations and the FMU \
-                 load; on one thread the tuner's own clock gives {} per simulation, {:.2}× (c).",
+                "\nOne scheme-1 tuning = {} simulations in {} iterations (the command adds the \
+                 FMU load, the re-simulations and the scheme-2 grid search); on one thread the \
+                 tuner's own clock gives {} per simulation, {:.2}× (c).",
                 report.evaluations,
                 report.iterations,
                 duration(per_eval),
@@ -708,10 +712,11 @@ mod tests {
             (nothing[0].pass, nothing[0].note.as_str()),
             (None, "not measured")
         );
-        // A tuning 1.1× its simulations passes, 1.2× fails; no scaling rounds, no verdict.
+        // A scheme-1 tuning 1.1× its simulations passes, 1.2× fails; no rounds, no verdict.
+        // The command's wall time (with its grid search) is not what this verdict is on.
         let round = |one: u64, model_one: u64| Scaling {
             threads: 2,
-            tuning_one_ns: vec![one],
+            tuning_one_ns: vec![3 * one],
             tuning_all_ns: vec![one / 2],
             tuner_one_ns: vec![one],
             tuner_all_ns: vec![one / 2],
