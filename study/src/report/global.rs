@@ -339,6 +339,7 @@ mod tests {
             gains: [1.0; 5],
             metrics: metrics(ts, [50.0, 50.0]),
             keeps_limits: true,
+            robust: None,
         };
         ScenarioRuns {
             scenario: Scenario::Parabolic,
@@ -363,8 +364,12 @@ mod tests {
                 first_failure: None,
                 threads: 1,
                 elapsed: Duration::ZERO,
+                uncertainty: None,
+                plants: 1,
             },
             global: Vec::new(),
+            robust: None,
+            robustness: Vec::new(),
         }
     }
 
