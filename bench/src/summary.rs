@@ -394,11 +394,17 @@ impl Run {
             },
         };
         // The one-thread scheme-1 tuning against as many model runs on one thread, taken
-        // right after it in the same round (the quiet rounds when there are enough, else all).
-        let overhead = self.scaling.as_ref().and_then(|all| {
-            let rounds = quiet.clone().unwrap_or_else(|| all.clone());
-            (rounds.rounds() > 0).then(|| rounds.overhead())
-        });
+        // right after it in the same round; only quiet rounds, as above, since another job
+        // slowing one half of a round and not the other fakes any ratio.
+        let overhead = quiet.as_ref().map(Scaling::overhead);
+        let overhead_note = match &self.scaling {
+            Some(all) if overhead.is_none() => format!(
+                "inconclusive: fewer than {QUIET_ROUNDS} quiet rounds (all {}: {:.3})",
+                all.rounds(),
+                all.overhead()
+            ),
+            _ => "not measured".to_owned(),
+        };
         vec![
             over_floor("(a)/floor", "a"),
             over_floor("(b)/floor", "b"),
@@ -423,7 +429,7 @@ impl Run {
                 instructions: None,
                 target: "≤ 1.15",
                 pass: overhead.map(|r| r <= OVERHEAD_LIMIT),
-                note: "not measured".to_owned(),
+                note: overhead_note,
             },
         ]
     }
@@ -663,6 +669,11 @@ mod tests {
         let v = &busy.verdicts()[3..];
         assert_eq!((v[3].side_by_side, v[3].pass), (None, None));
         assert!(v[3].note.contains("inconclusive"), "{}", v[3].note);
+        assert_eq!(
+            v[4].pass, None,
+            "no overhead verdict from busy rounds either"
+        );
+        assert!(v[4].note.contains("inconclusive"), "{}", v[4].note);
         // The last two are out: the machine was busy, or the one-thread half was slowed.
         let rounds: Vec<Scaling> = (0..3)
             .map(|_| round(100, 80, 10, 10))
