@@ -18,6 +18,11 @@ impl Sensors {
         }
     }
 
+    /// Whether every quantity is measured exactly (the default): the state itself.
+    pub fn ideal(&self) -> bool {
+        self.exact_pose() && self.speed == 0.0 && self.turn_rate == 0.0
+    }
+
     /// Whether the pose is measured exactly, so the measured errors are the true ones.
     pub fn exact_pose(&self) -> bool {
         self.position == 0.0 && self.heading == 0.0

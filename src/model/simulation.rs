@@ -86,7 +86,12 @@ impl Sample {
         reference: ReferenceVelocity,
     ) -> Sample {
         let error = TrackingError::between_at(&state.pose, heading, &reference_pose);
-        let seen = params.sensors.measure(&state);
+        // Ideal sensors skip the rounding: checked once, not per quantity in the hot loop.
+        let seen = if params.sensors.ideal() {
+            state
+        } else {
+            params.sensors.measure(&state)
+        };
         let seen_error = if params.sensors.exact_pose() {
             error
         } else {
