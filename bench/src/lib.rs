@@ -1,6 +1,8 @@
 //! The paths the benchmarks time, as plain functions, so the criterion benches, the
 //! callgrind driver (`wmr-bench-run`) and the tests all run exactly the same code:
 //!
+//! - the floor ([`floor::floor_run`]): the same arithmetic as one hand-inlined loop, the
+//!   yardstick for the others;
 //! - (a) [`model_run`]: the model loop called directly;
 //! - (b) [`CApi::run`]: the exported FMI C API in-process, through the harness;
 //! - (c) [`PackagedFmu::run`]: the packaged FMU through the tuner's own runner

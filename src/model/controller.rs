@@ -31,6 +31,7 @@ pub struct Acceleration {
 }
 
 /// Runs the selected controller.
+// Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
 #[inline(always)]
 pub fn acceleration(params: &Params, input: &ControlInput) -> Acceleration {
     match params.controller {

@@ -102,6 +102,7 @@ impl Metrics {
     }
 
     /// Records the state-dependent terms of a new sample.
+    // Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
     #[inline(always)]
     pub fn record_state(&mut self, t: f64, error: &TrackingError, v: f64, w: f64) {
         self.xe_max = self.xe_max.max(error.xe.abs());

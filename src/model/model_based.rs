@@ -94,6 +94,7 @@ fn guard(barrier: &Barrier, u: f64, u_dot: f64, dt: f64) -> (f64, bool) {
 }
 
 /// Acceleration command (17), then the velocity guard.
+// Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
 #[inline(always)]
 pub fn acceleration(params: &Params, input: &ControlInput) -> Acceleration {
     let g = params.gains;

@@ -144,6 +144,7 @@ impl RelativeBand {
 
 impl SettlingTracker {
     /// Records the magnitude of the error at time `t`.
+    // Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
     #[inline]
     pub fn record(&mut self, t: f64, magnitude: f64) {
         match self {

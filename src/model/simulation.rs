@@ -77,6 +77,7 @@ impl Sample {
 
     /// [`Sample::measured`] with the robot's [`Pose::heading`] already at hand (the loop
     /// computes it once for this rotation and the next Euler step).
+    // Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
     #[inline(always)]
     pub fn measured_at(
         params: &Params,
