@@ -144,3 +144,120 @@ def test_multistart_matches_the_rust_tuner(
     assert _close(
         python["scheme"]["metrics"]["settling_time"], rust["scheme"]["metrics"]["settling_time"]
     )
+
+
+@pytest.fixture(scope="module")
+def robust_tuner(tuner_binary: Path) -> Path:
+    """The tuner, if it has `--robust` yet (docs/OPTIMIZER.md, "Robust tuning")."""
+    done = subprocess.run(
+        [str(tuner_binary), "optimize", "--help"], capture_output=True, text=True, check=False
+    )
+    if "--robust" not in done.stdout:
+        pytest.skip(f"{tuner_binary} has no optimize --robust; the robust cross-check did not run")
+    return tuner_binary
+
+
+def _metrics(run) -> dict[str, Any]:
+    return {k.removeprefix("metrics."): v for k, v in run.metrics.items()}
+
+
+@pytest.mark.parametrize(
+    ("study", "max_iterations"),
+    [("--scenario circle", 100), ("--config tuner/configs/circle-robust.toml", 10)],
+)
+def test_robust_optimiser_matches_the_rust_tuner(
+    fmu: WmrFmu,
+    fmu_file: Path,
+    robust_tuner: Path,
+    tmp_path: Path,
+    study: str,
+    max_iterations: int,
+) -> None:
+    """The same worst-case iterates, stop and scheme 1, for the default set (13 plants) and
+    the shipped robust config's (17, an absolute range among them); Rust's schemes
+    re-simulated here give the same worst case and nominal run bit for bit."""
+    from wmr_fmu.config import load_config
+    from wmr_fmu.optimizer import Optimizer
+    from wmr_fmu.robust import RobustEvaluator
+    from wmr_fmu.tuner import record_json, uncertainty_json
+    from wmr_fmu.uncertainty import DEFAULT_UNCERTAINTY
+
+    repo = Path(__file__).resolve().parents[2]
+    if study.startswith("--config"):
+        config = load_config(repo / study.split()[1], fmu)
+        scenario, uncertainty = config.scenario, config.uncertainty
+        study = f"--config {repo / study.split()[1]}"
+    else:
+        scenario, uncertainty = SCENARIOS["circle"], DEFAULT_UNCERTAINTY
+    rust_log = tmp_path / "rust.jsonl"
+    rust = _tuner(
+        robust_tuner,
+        fmu_file,
+        f"optimize {study} --robust --max-iterations {max_iterations} --quiet --log {rust_log}",
+    )
+    base = scenario_parameters(scenario)
+    limits = (scenario.tau_max, scenario.tau_max)
+    with RobustEvaluator(fmu, base, uncertainty) as evaluator:
+        ours = Optimizer(evaluator, limits, Settings(max_iterations=max_iterations)).run(
+            fmu.start_gains()
+        )
+    theirs_log = [json.loads(line) for line in rust_log.read_text().splitlines()]
+    assert len(ours.log) == len(theirs_log)
+    for record, theirs in zip(ours.log, theirs_log):
+        mine = record_json(record)
+        for key in mine:
+            assert _close(mine[key], theirs[key]), (mine["iteration"], key, mine, theirs)
+    assert (ours.stop, ours.iterations, ours.evaluations) == (
+        rust["stop"],
+        rust["iterations"],
+        rust["evaluations"],
+    )
+    assert ours.best is not None
+    assert _close(list(ours.best.zeta), rust["scheme1"]["gains"])
+    assert rust["uncertainty"] == uncertainty_json(uncertainty)
+    assert rust["plants"] == uncertainty.size
+    with RobustEvaluator(fmu, base, uncertainty) as evaluator:
+        for name in ("start", "scheme1", "scheme2"):
+            theirs = rust[name]
+            mine = evaluator.run([tuple(theirs["gains"])])[0]
+            assert not mine.failed and theirs["robust"]["failure"] is None, name
+            assert _metrics(mine) == theirs["metrics"], name
+            assert _metrics(mine.nominal) == theirs["robust"]["nominal"], name
+
+
+def test_robust_multistart_matches_the_rust_tuner(
+    fmu: WmrFmu, fmu_file: Path, robust_tuner: Path
+) -> None:
+    from wmr_fmu.global_search import search
+    from wmr_fmu.robust import RobustEvaluator
+    from wmr_fmu.uncertainty import DEFAULT_UNCERTAINTY
+
+    circle = SCENARIOS["circle"]
+    rust = _tuner(
+        robust_tuner,
+        fmu_file,
+        "optimize --scenario circle --robust --method multistart --budget 120 --seed 3"
+        " --max-iterations 10 --quiet",
+    )["global"]
+    with RobustEvaluator(fmu, scenario_parameters(circle), DEFAULT_UNCERTAINTY) as evaluator:
+        ours = search(
+            "multistart",
+            evaluator,
+            (circle.tau_max, circle.tau_max),
+            fmu.start_gains(),
+            Settings(max_iterations=10),
+            GlobalSettings(budget=120, seed=3),
+        )
+    assert ours.evaluations == rust["evaluations"]
+    assert len(ours.runs) == len(rust["runs"]) > 0
+    for mine, theirs in zip(ours.runs, rust["runs"]):
+        assert (mine.kind, mine.index, mine.steps, mine.evaluations, mine.stop) == (
+            theirs["kind"],
+            theirs["index"],
+            theirs["steps"],
+            theirs["evaluations"],
+            theirs["stop"],
+        )
+    assert (ours.best is None) == (rust["scheme"] is None)
+    if ours.best is not None:
+        assert _close(list(ours.best.point.zeta), rust["scheme"]["gains"])

@@ -7,6 +7,8 @@
 //! checks the values when it initialises (see [`crate::fmu::Fmu::experiment`], which also
 //! rejects a name that is not one of its parameters). Checked here: the syntax, the value
 //! types, and the tuner's own rules (its name, stop time, optimiser settings and gain box).
+//! `[plant_fmu]` is no parameter: it maps names to a plant FMU's for `--plant`
+//! ([`crate::plant_map`]).
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -17,6 +19,7 @@ use thiserror::Error;
 
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
+use crate::plant_map::{self, PlantMap};
 use crate::uncertainty::Uncertainty;
 
 /// The section of the tuner's own experiment settings; its other keys are FMU variables
@@ -42,6 +45,8 @@ pub struct Config {
     /// Tune for the worst case over the uncertainty set (`--robust`): the config's, else
     /// [`Uncertainty::default`].
     pub robust: bool,
+    /// `[plant_fmu]`: the names of a plant FMU's variables, for `--plant` (empty: ours).
+    pub plant_fmu: PlantMap,
 }
 
 impl Default for Config {
@@ -55,6 +60,7 @@ impl Default for Config {
             optimizer: optimizer::Settings::default(),
             uncertainty: None,
             robust: false,
+            plant_fmu: PlantMap::default(),
         }
     }
 }
@@ -209,6 +215,15 @@ impl Config {
                     config.optimizer = optimizer::Settings::deserialize(value)
                         .map_err(|e| parse_error(format!("in [optimizer]: {e}")))?;
                 }
+                (plant_map::TABLE, toml::Value::Table(entries)) => {
+                    config.plant_fmu = PlantMap::from_table(entries).map_err(parse_error)?;
+                }
+                (plant_map::TABLE, other) => {
+                    return Err(parse_error(format!(
+                        "{} = {other} must be a table of variable names",
+                        plant_map::TABLE
+                    )))
+                }
                 (SIMULATION, toml::Value::Table(entries)) => {
                     for (key, value) in entries {
                         if key == "stop_time" {
@@ -312,6 +327,12 @@ impl Config {
         }
         if !simulation.is_empty() {
             table.insert(SIMULATION.to_owned(), toml::Value::Table(simulation));
+        }
+        if !self.plant_fmu.is_empty() {
+            table.insert(
+                plant_map::TABLE.to_owned(),
+                toml::Value::Table(self.plant_fmu.to_toml()),
+            );
         }
         let optimizer = toml::Value::try_from(self.optimizer).expect("settings serialise");
         table.insert("optimizer".to_owned(), optimizer);
@@ -462,6 +483,24 @@ mod tests {
         Config::from_toml(text, "test.toml")
             .unwrap_err()
             .to_string()
+    }
+
+    #[test]
+    fn the_plant_fmu_table_maps_names_and_sets_no_parameter() {
+        let text = "[plant_fmu]\ntau1 = \"torque_left\"\ninitial.x0 = \"x_start\"\n";
+        let config = Config::from_toml(text, "test.toml").unwrap();
+        assert!(config.parameters.is_empty());
+        assert_eq!(config.plant_fmu.plant_name("tau1"), "torque_left");
+        assert_eq!(config.plant_fmu.plant_name("initial.x0"), "x_start");
+        let again = Config::from_toml(&config.to_toml(), "again").unwrap();
+        assert_eq!(again.plant_fmu, config.plant_fmu);
+        let e = errors("plant_fmu = 3");
+        assert!(
+            e.contains("test.toml") && e.contains("table of variable names"),
+            "{e}"
+        );
+        let e = errors("[plant_fmu]\nx = 1.5");
+        assert!(e.contains("plant_fmu.x = 1.5 must be"), "{e}");
     }
 
     #[test]
