@@ -1,6 +1,8 @@
 //! The paths the benchmarks time, as plain functions, so the criterion benches, the
 //! callgrind driver (`wmr-bench-run`) and the tests all run exactly the same code:
 //!
+//! - the floor ([`floor::floor_run`]): the same arithmetic as one hand-inlined loop, the
+//!   yardstick for the others;
 //! - (a) [`model_run`]: the model loop called directly;
 //! - (b) [`CApi::run`]: the exported FMI C API in-process, through the harness;
 //! - (c) [`PackagedFmu::run`]: the packaged FMU through the tuner's own runner
@@ -21,6 +23,7 @@ use wmr_tuner::config::Config;
 use wmr_tuner::fmu::{Controller, Experiment, Fmu};
 use wmr_tuner::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 
+pub mod floor;
 pub mod summary;
 
 /// One circle simulation runs to 80 s: 8,000 Euler steps of 10 ms.
