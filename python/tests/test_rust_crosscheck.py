@@ -148,12 +148,11 @@ def test_multistart_matches_the_rust_tuner(
 
 @pytest.fixture(scope="module")
 def robust_tuner(tuner_binary: Path) -> Path:
-    """The tuner, if it has `--robust` yet (docs/OPTIMIZER.md, "Robust tuning")."""
+    """The tuner, which must have `--robust` (docs/OPTIMIZER.md, "Robust tuning")."""
     done = subprocess.run(
         [str(tuner_binary), "optimize", "--help"], capture_output=True, text=True, check=False
     )
-    if "--robust" not in done.stdout:
-        pytest.skip(f"{tuner_binary} has no optimize --robust; the robust cross-check did not run")
+    assert "--robust" in done.stdout, f"{tuner_binary} has no optimize --robust"
     return tuner_binary
 
 
