@@ -25,6 +25,7 @@ use fmi::fmi2::{binding::Fmi2Binding, import::Fmi2Import};
 use fmi::traits::FmiImport;
 use thiserror::Error;
 
+use super::values::Values;
 use super::{call, messages, step, Base, Controller, Experiment, Fmu, FmuError, Plant, RunError};
 use crate::closed_loop::ClosedLoop;
 use crate::config::{Config, Setting};
@@ -154,12 +155,7 @@ impl std::fmt::Debug for PlantFmu {
 }
 
 /// The plant's parameter settings, resolved to value references.
-#[derive(Clone, Debug, Default)]
-struct PlantSettings {
-    reals: (Vec<u32>, Vec<f64>),
-    integers: (Vec<u32>, Vec<i32>),
-    booleans: (Vec<u32>, Vec<i32>),
-}
+type PlantSettings = Values;
 
 impl PlantFmu {
     /// Loads the plant FMU at `path` and checks it against `map`, naming the first variable
@@ -312,37 +308,15 @@ impl PlantFmu {
         origin: &str,
     ) -> Result<(), PlantError> {
         let variable = self.parameter(ours)?;
-        let vr = variable.value_reference;
-        let bad = |expected| PlantError::BadSetting {
-            origin: origin.to_owned(),
-            name: ours.to_owned(),
-            plant_name: self.map.plant_name(ours).to_owned(),
-            value: setting.to_string(),
-            expected,
-        };
-        match (&variable.elem, setting) {
-            (ScalarVariableElement::Real(_), setting) => {
-                let value = setting.real().ok_or_else(|| bad("Real"))?;
-                settings.reals.0.push(vr);
-                settings.reals.1.push(value);
-            }
-            (
-                ScalarVariableElement::Integer(_) | ScalarVariableElement::Enumeration,
-                Setting::Integer(i),
-            ) => {
-                let value = i32::try_from(i).map_err(|_| bad("Integer"))?;
-                settings.integers.0.push(vr);
-                settings.integers.1.push(value);
-            }
-            (ScalarVariableElement::Boolean(_), Setting::Boolean(b)) => {
-                settings.booleans.0.push(vr);
-                settings.booleans.1.push(i32::from(b));
-            }
-            (ScalarVariableElement::Boolean(_), _) => return Err(bad("Boolean")),
-            (ScalarVariableElement::String, _) => return Err(bad("String")),
-            (_, _) => return Err(bad("Integer or Enumeration")),
-        }
-        Ok(())
+        settings
+            .push(variable.value_reference, &variable.elem, setting)
+            .map_err(|expected| PlantError::BadSetting {
+                origin: origin.to_owned(),
+                name: ours.to_owned(),
+                plant_name: self.map.plant_name(ours).to_owned(),
+                value: setting.to_string(),
+                expected,
+            })
     }
 
     /// Instantiates, sets up and parameterises a plant instance, and initialises it.
@@ -359,18 +333,14 @@ impl PlantFmu {
             "fmi2SetupExperiment (plant)",
             Common::setup_experiment(&mut instance, None, 0.0, Some(stop)),
         )?;
-        let (vrs, values) = &settings.reals;
-        if !vrs.is_empty() {
-            call("fmi2SetReal (plant)", instance.set_real(vrs, values))?;
-        }
-        let (vrs, values) = &settings.integers;
-        if !vrs.is_empty() {
-            call("fmi2SetInteger (plant)", instance.set_integer(vrs, values))?;
-        }
-        let (vrs, values) = &settings.booleans;
-        if !vrs.is_empty() {
-            call("fmi2SetBoolean (plant)", instance.set_boolean(vrs, values))?;
-        }
+        settings.set_on(
+            &mut instance,
+            [
+                "fmi2SetReal (plant)",
+                "fmi2SetInteger (plant)",
+                "fmi2SetBoolean (plant)",
+            ],
+        )?;
         call(
             "fmi2EnterInitializationMode (plant)",
             Common::enter_initialization_mode(&mut instance),

@@ -12,6 +12,7 @@ pub mod cosim;
 mod locate;
 pub mod messages;
 mod parameters;
+mod values;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -28,11 +29,12 @@ pub use parameters::{
     VELOCITY_LIMIT_VARIABLES,
 };
 
-use crate::config::{Config, Setting};
+use crate::config::Config;
 use crate::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 use crate::optimizer::Vector;
 use crate::series::Sample;
 use crate::uncertainty::{PlantSample, Uncertainty};
+use values::Values;
 
 /// The internal step, read back to sample a time series on the FMU's own grid.
 const STEP_SIZE: &str = "step_size";
@@ -132,9 +134,7 @@ pub struct Experiment {
     /// constraint).
     pub torque_limits: [f64; 2],
     controller_vr: u32,
-    reals: (Vec<u32>, Vec<f64>),
-    integers: (Vec<u32>, Vec<i32>),
-    booleans: (Vec<u32>, Vec<i32>),
+    values: Values,
     gain_vrs: [u32; 5],
     /// The sampled plants of a robust experiment, the nominal one first; empty for a
     /// nominal experiment.
@@ -326,9 +326,7 @@ impl Fmu {
             start_gains,
             torque_limits,
             controller_vr: self.resolve(CONTROLLER_VARIABLE, Base::Enumeration)?,
-            reals: Default::default(),
-            integers: Default::default(),
-            booleans: Default::default(),
+            values: Values::default(),
             gain_vrs: self.resolve_all(&GAIN_VARIABLES, Base::Real)?,
             plants: Vec::new(),
             velocity_limits,
@@ -352,35 +350,15 @@ impl Fmu {
             if GAIN_VARIABLES.contains(&name.as_str()) {
                 continue; // the start gains, set on every run
             }
-            let vr = variable.value_reference;
-            let bad = |expected| FmuError::BadSetting {
-                origin: origin(),
-                name: name.clone(),
-                value: setting.to_string(),
-                expected,
-            };
-            match (&variable.elem, *setting) {
-                (ScalarVariableElement::Real(_), setting) => {
-                    let value = setting.real().ok_or_else(|| bad("Real"))?;
-                    experiment.reals.0.push(vr);
-                    experiment.reals.1.push(value);
-                }
-                (
-                    ScalarVariableElement::Integer(_) | ScalarVariableElement::Enumeration,
-                    Setting::Integer(i),
-                ) => {
-                    let value = i32::try_from(i).map_err(|_| bad("Integer"))?;
-                    experiment.integers.0.push(vr);
-                    experiment.integers.1.push(value);
-                }
-                (ScalarVariableElement::Boolean(_), Setting::Boolean(b)) => {
-                    experiment.booleans.0.push(vr);
-                    experiment.booleans.1.push(i32::from(b));
-                }
-                (ScalarVariableElement::Boolean(_), _) => return Err(bad("Boolean")),
-                (ScalarVariableElement::String, _) => return Err(bad("String")),
-                (_, _) => return Err(bad("Integer or Enumeration")),
-            }
+            experiment
+                .values
+                .push(variable.value_reference, &variable.elem, *setting)
+                .map_err(|expected| FmuError::BadSetting {
+                    origin: origin(),
+                    name: name.clone(),
+                    value: setting.to_string(),
+                    expected,
+                })?;
         }
         self.check(&experiment, None, &config.origin)?;
         if let Some(uncertainty) = config.robust_set() {
@@ -552,18 +530,10 @@ impl Fmu {
                 &[experiment.controller.value()],
             ),
         )?;
-        let (vrs, values) = &experiment.reals;
-        if !vrs.is_empty() {
-            call("fmi2SetReal", instance.set_real(vrs, values))?;
-        }
-        let (vrs, values) = &experiment.integers;
-        if !vrs.is_empty() {
-            call("fmi2SetInteger", instance.set_integer(vrs, values))?;
-        }
-        let (vrs, values) = &experiment.booleans;
-        if !vrs.is_empty() {
-            call("fmi2SetBoolean", instance.set_boolean(vrs, values))?;
-        }
+        experiment.values.set_on(
+            &mut instance,
+            ["fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean"],
+        )?;
         if let Some(plant) = plant {
             call("fmi2SetReal", instance.set_real(&plant.vrs, &plant.values))?;
         }
