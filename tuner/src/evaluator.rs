@@ -121,17 +121,14 @@ impl<'a> BatchEvaluator<'a> {
         })
     }
 
-    /// One point's result on the calling thread's pool: its worst case when robust.
+    /// One point's result (called from inside the pool): its worst case when robust.
     fn run_one(&self, gains: &Vector) -> Result<Metrics, RunError> {
-        let plants = &self.experiment.plants;
-        if plants.is_empty() {
-            return self.closed_loop.run_on(gains, None);
+        if self.is_robust() {
+            // `install` from a thread of the same pool runs in place.
+            self.worst_case(self.run_plants(gains))
+        } else {
+            self.closed_loop.run_on(gains, None)
         }
-        let runs = plants
-            .par_iter()
-            .map(|plant| self.closed_loop.run_on(gains, Some(plant)))
-            .collect();
-        self.worst_case(runs)
     }
 
     /// The worst case of one point's runs on the experiment's plants.

@@ -50,19 +50,10 @@ pub fn worst_case(
 
 /// Whether any figure of a run is NaN (which `f64::max` would silently skip).
 fn has_nan(m: &Metrics) -> bool {
-    [
-        m.xe_max,
-        m.ye_max,
-        m.thetae_max,
-        m.v_max,
-        m.w_max,
-        m.tau1_max,
-        m.tau2_max,
-        m.settling_time,
-        m.band_ratio,
-    ]
-    .iter()
-    .any(|x| x.is_nan())
+    m.table_row()
+        .into_iter()
+        .chain([m.band_ratio])
+        .any(f64::is_nan)
 }
 
 /// Why a run broke a velocity limit, if it did.

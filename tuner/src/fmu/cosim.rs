@@ -26,7 +26,10 @@ use fmi::traits::FmiImport;
 use thiserror::Error;
 
 use super::values::Values;
-use super::{call, messages, step, Base, Controller, Experiment, Fmu, FmuError, Plant, RunError};
+use super::{
+    call, communication_grid, messages, step, Base, Controller, Experiment, Fmu, FmuError, Plant,
+    RunError,
+};
 use crate::closed_loop::ClosedLoop;
 use crate::config::{Config, Setting};
 use crate::metrics::Metrics;
@@ -505,15 +508,7 @@ impl ClosedLoop for CoSimulation<'_> {
             c.get_real(&[self.controller.outputs.step_size], &mut dt),
         )?;
         self.exchange(&mut c, &mut p)?;
-        let steps = (stop / dt[0]).round() as usize;
-        for j in 0..steps {
-            let t = j as f64 * dt[0];
-            // The last communication point is the stop time exactly, as in Fmu::run_series.
-            let next = if j + 1 == steps {
-                stop
-            } else {
-                (j + 1) as f64 * dt[0]
-            };
+        for (t, next) in communication_grid(stop, dt[0]) {
             step(&mut c, t, next - t)?;
             step(&mut p, t, next - t)?;
             self.exchange(&mut c, &mut p)?;

@@ -468,18 +468,10 @@ impl Fmu {
             "fmi2GetReal",
             instance.get_real(&[self.outputs.step_size], &mut dt),
         )?;
-        let stop = experiment.stop_time;
-        let steps = (stop / dt[0]).round() as usize;
-        let mut samples = Vec::with_capacity(steps + 1);
+        let grid = communication_grid(experiment.stop_time, dt[0]);
+        let mut samples = Vec::with_capacity(grid.len() + 1);
         samples.push(self.read_sample(&mut instance, 0.0)?);
-        for j in 0..steps {
-            let t = j as f64 * dt[0];
-            // The last communication point is the stop time exactly, never a rounding past it.
-            let next = if j + 1 == steps {
-                stop
-            } else {
-                (j + 1) as f64 * dt[0]
-            };
+        for (t, next) in grid {
             step(&mut instance, t, next - t)?;
             samples.push(self.read_sample(&mut instance, next)?);
         }
@@ -633,6 +625,20 @@ impl Fmu {
             expected: expected.name(),
         }
     }
+}
+
+/// The communication steps `(t, next)` on the FMU's own grid `j·dt` up to `stop`; the last
+/// point is the stop time exactly, never a rounding past it.
+fn communication_grid(stop: f64, dt: f64) -> impl ExactSizeIterator<Item = (f64, f64)> {
+    let steps = (stop / dt).round() as usize;
+    (0..steps).map(move |j| {
+        let next = if j + 1 == steps {
+            stop
+        } else {
+            (j + 1) as f64 * dt
+        };
+        (j as f64 * dt, next)
+    })
 }
 
 /// One `fmi2DoStep`; `fmi2Discard` is the model's divergence signal.
