@@ -14,6 +14,7 @@
 
 use std::f64::consts::PI;
 
+use wmr_tracking::model::maths;
 use wmr_tracking::model::params::{ControllerKind, ReferenceSource};
 use wmr_tracking::model::Params;
 
@@ -79,13 +80,13 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
             let xe = -sin * dx + cos * dy;
             let ye = -cos * dx + -sin * dy;
             let a = thd - th;
-            let wrapped = a - TWO_PI * ((a + PI) / TWO_PI).floor();
+            let wrapped = a - TWO_PI * maths::floor((a + PI) / TWO_PI);
             let the = if wrapped <= -PI {
                 wrapped + TWO_PI
             } else {
                 wrapped
             };
-            let (sin_e, cos_e) = the.sin_cos();
+            let (sin_e, cos_e) = maths::sin_cos(the);
             let rxe = ye * w - v + vd * cos_e;
             let rye = -xe * w + vd * sin_e;
             let rthe = wd - w;
@@ -114,9 +115,9 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
         }};
     }
 
-    let (mut sin, mut cos) = th.sin_cos();
+    let (mut sin, mut cos) = maths::sin_cos(th);
     let (mut xe, mut ye, mut the, mut tau1, mut tau2, mut guarded) = sample!(sin, cos);
-    let position = xe.hypot(ye);
+    let position = maths::hypot(xe, ye);
     if !(position > 0.0 && the.abs() > 0.0) {
         return Err(Unsupported::RelativeBand);
     }
@@ -132,7 +133,7 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
     trackers[2].record(t0, the.abs());
     let (mut tau1_max, mut tau2_max, mut guard_steps) = (0.0_f64, 0.0_f64, 0_u32);
 
-    let last = ((STOP_TIME - t0) / dt + 1e-6).floor();
+    let last = maths::floor((STOP_TIME - t0) / dt + 1e-6);
     let mut index: u64 = 0;
     while (index as f64) < last {
         let t = t0 + (index + 1) as f64 * dt;
@@ -149,12 +150,12 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
         let w_dot = (ta1 - ta2) * pl_l / jr;
         let (nx, ny, nth) = (x + dt * (-v * sin), y + dt * (v * cos), th + dt * w);
         let (nv, nw) = (v + dt * v_dot, w + dt * w_dot);
-        let (sd, cd) = thd.sin_cos();
+        let (sd, cd) = maths::sin_cos(thd);
         let (nxd, nyd, nthd) = (xd + dt * (-vd * sd), yd + dt * (vd * cd), thd + dt * wd);
         let (pt1, pt2, pg) = (tau1, tau2, guarded);
         (x, y, th, v, w, xd, yd, thd) = (nx, ny, nth, nv, nw, nxd, nyd, nthd);
         (vd, wd) = (rf.vd0 + rf.vd1 * t, rf.wd0 + rf.wd1 * t);
-        (sin, cos) = th.sin_cos();
+        (sin, cos) = maths::sin_cos(th);
         (xe, ye, the, tau1, tau2, guarded) = sample!(sin, cos);
         let sum = x.abs()
             + y.abs()
@@ -244,7 +245,7 @@ fn minimiser(u_ai: f64, cm1: f64, cm2: f64, c: f64) -> f64 {
 fn cost(u: f64, u_ai: f64, cm1: f64, cm2: f64, gap: f64) -> f64 {
     let d = u - u_ai;
     let f = if u.abs() > cm2 {
-        -((cm1 - u.abs()) / gap).ln()
+        -maths::ln((cm1 - u.abs()) / gap)
     } else {
         0.0
     };

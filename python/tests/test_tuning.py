@@ -115,13 +115,23 @@ def _check_scheme2(report) -> float:
     return ts
 
 
-@pytest.mark.parametrize("scenario", ["circle", "spiral", "parabolic"])
-def test_scheme2_keeps_every_limit(fmu: WmrFmu, scenario: str) -> None:
+@pytest.mark.parametrize(
+    ("scenario", "rounding_keeps_the_limits"),
+    [("circle", False), ("spiral", False), ("parabolic", True)],
+)
+def test_scheme2_keeps_every_limit(
+    fmu: WmrFmu, scenario: str, rounding_keeps_the_limits: bool
+) -> None:
     report = tune(fmu, SCENARIOS[scenario])
-    _check_scheme2(report)
-    # The paper's rounding breaks a limit here (issue 13): the search is what keeps them.
-    assert report.scheme2_rounded is not None
-    assert not _keeps_every_limit(report.scheme2_rounded.run.metrics, SCENARIOS[scenario].tau_max)
+    ts = _check_scheme2(report)
+    # The paper's rounding breaks a limit in the circle and the spiral (issue 13): the search
+    # is what keeps them. In the parabolic scenario it keeps them, and the search beats it.
+    rounded = report.scheme2_rounded
+    assert rounded is not None
+    keeps = _keeps_every_limit(rounded.run.metrics, SCENARIOS[scenario].tau_max)
+    assert keeps == rounding_keeps_the_limits
+    if keeps:
+        assert ts < rounded.run.metrics["metrics.settling_time"]
 
 
 @pytest.mark.parametrize(("scenario", "iterations"), [("circle", 4), ("spiral", 3)])

@@ -13,6 +13,7 @@ use super::snapshot;
 use super::state_machine::{Function, MachineState};
 use super::status::{discard, error, Failure, FmiResult, Status};
 use super::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES};
+use crate::model::maths;
 use crate::model::params::Params;
 
 /// Largest relative-band buffer reserved up front (samples): a longer run grows it instead of
@@ -322,7 +323,7 @@ impl Instance {
             let capacity = m
                 .stop_time
                 .map_or(0.0, |stop| {
-                    ((stop - m.start_time) / m.params.step_size).ceil() + 1.0
+                    maths::ceil((stop - m.start_time) / m.params.step_size) + 1.0
                 })
                 .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
             let simulation =

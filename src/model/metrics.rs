@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::maths;
 use super::plant::Torques;
 use super::settling::{FixedBand, RelativeBand, Settling, SettlingTracker};
 use super::tracking_error::TrackingError;
@@ -77,7 +78,7 @@ impl Metrics {
     /// Trackers for the band `fraction` of the initial error; `capacity` is the expected
     /// number of samples, reserved only when an initial error is zero (relative band).
     pub fn new(fraction: f64, initial: &TrackingError, capacity: usize) -> Self {
-        let position = initial.xe.hypot(initial.ye);
+        let position = maths::hypot(initial.xe, initial.ye);
         let tracker = |initial_magnitude: f64| {
             if initial_magnitude > 0.0 {
                 SettlingTracker::Fixed(FixedBand::new(fraction * initial_magnitude))

@@ -5,6 +5,7 @@
 pub mod backstepping;
 pub mod controller;
 pub mod controller_run;
+pub mod maths;
 pub mod metrics;
 pub mod model_based;
 pub mod params;

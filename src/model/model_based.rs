@@ -3,6 +3,7 @@
 #![forbid(unsafe_code)]
 
 use super::controller::{Acceleration, ControlInput};
+use super::maths;
 use super::params::Params;
 
 /// Fraction of `cm1 − cm2` the guard keeps between the next velocity and the limit `cm1`.
@@ -21,7 +22,7 @@ impl Barrier {
     /// Barrier (24); only defined for `|u| < cm1`.
     pub fn f(&self, u: f64) -> f64 {
         if u.abs() > self.cm2 {
-            -((self.cm1 - u.abs()) / (self.cm1 - self.cm2)).ln()
+            -maths::ln((self.cm1 - u.abs()) / (self.cm1 - self.cm2))
         } else {
             0.0
         }
@@ -101,7 +102,7 @@ pub fn acceleration(params: &Params, input: &ControlInput) -> Acceleration {
     let e = input.error;
     let r = input.reference;
     let (v, w) = (input.v, input.w);
-    let (sin_e, cos_e) = e.thetae.sin_cos();
+    let (sin_e, cos_e) = maths::sin_cos(e.thetae);
     let rate = e.rate(v, w, r.vd, r.wd);
 
     // Auxiliary velocities (5) and their exact derivatives through (7).

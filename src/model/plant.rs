@@ -4,6 +4,7 @@
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
+use super::maths;
 use super::params::Robot;
 
 /// Planar pose; the heading is measured from the y axis, as in the paper.
@@ -25,7 +26,7 @@ impl Pose {
 
     /// `(sin θ, cos θ)`, which the rate (1) and the error rotation (6) share.
     pub fn heading(&self) -> (f64, f64) {
-        self.theta.sin_cos()
+        maths::sin_cos(self.theta)
     }
 
     /// [`Pose::rate`] with this pose's [`Pose::heading`] already at hand.

@@ -1,6 +1,7 @@
 //! What the controller measures: the robot's state rounded to the sensors' resolutions.
 #![forbid(unsafe_code)]
 
+use super::maths;
 use super::params::Sensors;
 use super::plant::{Pose, RobotState};
 
@@ -33,7 +34,7 @@ impl Sensors {
 /// itself for resolution 0.
 fn quantised(value: f64, resolution: f64) -> f64 {
     if resolution > 0.0 {
-        resolution * (value / resolution).round()
+        resolution * maths::round(value / resolution)
     } else {
         value
     }

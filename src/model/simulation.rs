@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::controller::{self, ControlInput};
+use super::maths;
 use super::metrics::{Metrics, Summary};
 use super::params::{ParamError, Params, ReferenceSource};
 use super::plant::{Pose, RobotState, Torques};
@@ -167,7 +168,7 @@ pub fn diverged_quantity(
 /// computed once: a loop on `start + (j+1)·dt <= target` would never end where adding dt no
 /// longer changes a huge start time.
 pub fn last_index(start_time: f64, step_size: f64, target: f64) -> f64 {
-    ((target - start_time) / step_size + 1e-6).floor()
+    maths::floor((target - start_time) / step_size + 1e-6)
 }
 
 /// The initial robot state of the parameters.
@@ -444,7 +445,7 @@ mod tests {
         };
         let mut sim = run(params, 0.0);
         let e = sim.sample().error;
-        let v_c = 0.2 * e.thetae.cos() + 5.0 * e.xe;
+        let v_c = 0.2 * maths::cos(e.thetae) + 5.0 * e.xe;
         sim.step().unwrap();
         assert!((sim.sample().v - v_c).abs() < 1e-9);
     }

@@ -2,6 +2,7 @@
 #![forbid(unsafe_code)]
 
 use super::controller::ControlInput;
+use super::maths;
 use super::params::SlidingModeGains;
 
 /// Smallest magnitude allowed for the denominator `1 + Q·xe`.
@@ -12,7 +13,7 @@ pub fn sig(s: f64, a: f64) -> f64 {
     if s == 0.0 {
         0.0
     } else {
-        s.signum() * s.abs().powf(a)
+        s.signum() * maths::powf(s.abs(), a)
     }
 }
 
@@ -21,7 +22,7 @@ pub fn velocity_command(gains: &SlidingModeGains, input: &ControlInput) -> (f64,
     let e = input.error;
     let r = input.reference;
     let s1 = e.xe;
-    let s2 = e.thetae + (r.vd * e.ye).atan();
+    let s2 = e.thetae + maths::atan(r.vd * e.ye);
     let scale = 1.0 + (r.vd * e.ye).powi(2);
     let q = r.vd / scale;
     let p = e.ye / scale;
@@ -31,9 +32,9 @@ pub fn velocity_command(gains: &SlidingModeGains, input: &ControlInput) -> (f64,
         // Keep the sign so the command stays continuous from the side it came from.
         denominator = MIN_DENOMINATOR.copysign(denominator);
     }
-    let w_c = (r.wd + q * r.vd * e.thetae.sin() + p * r.vd_dot + reach2) / denominator;
+    let w_c = (r.wd + q * r.vd * maths::sin(e.thetae) + p * r.vd_dot + reach2) / denominator;
     let reach1 = gains.alpha1 * s1 + gains.beta1 * sig(s1, gains.p1 / gains.q1);
-    let v_c = w_c * e.ye + r.vd * e.thetae.cos() + reach1;
+    let v_c = w_c * e.ye + r.vd * maths::cos(e.thetae) + reach1;
     (v_c, w_c)
 }
 

@@ -6,6 +6,7 @@ use std::f64::consts::PI;
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
+use super::maths;
 use super::plant::Pose;
 
 /// `[xe, ye, θe]` with θe wrapped to (−π, π].
@@ -21,7 +22,7 @@ pub struct TrackingError {
 
 /// Wraps an angle to (−π, π].
 pub fn wrap_angle(angle: f64) -> f64 {
-    let wrapped = angle - 2.0 * PI * ((angle + PI) / (2.0 * PI)).floor();
+    let wrapped = angle - 2.0 * PI * maths::floor((angle + PI) / (2.0 * PI));
     // floor puts −π in range and +π out of it; the convention here is the reverse.
     if wrapped <= -PI {
         wrapped + 2.0 * PI
@@ -53,8 +54,8 @@ impl TrackingError {
     /// Exact rates (7) for robot velocities `v, w` and reference velocities `vd, wd`.
     pub fn rate(&self, v: f64, w: f64, vd: f64, wd: f64) -> Self {
         Self {
-            xe: self.ye * w - v + vd * self.thetae.cos(),
-            ye: -self.xe * w + vd * self.thetae.sin(),
+            xe: self.ye * w - v + vd * maths::cos(self.thetae),
+            ye: -self.xe * w + vd * maths::sin(self.thetae),
             thetae: wd - w,
         }
     }

@@ -6,6 +6,7 @@
 #![forbid(unsafe_code)]
 
 mod documentation;
+mod maths_imports;
 mod ssp;
 mod symbols;
 
@@ -129,6 +130,8 @@ fn package(fmu: Fmu, binary: &[u8], path: &Path) -> Result<()> {
     let identifier = fmu.model_identifier();
     symbols::check_exports(binary)
         .with_context(|| format!("checking the exports of {identifier}.so"))?;
+    maths_imports::check_no_c_maths(binary)
+        .with_context(|| format!("checking the imports of {identifier}.so"))?;
     let description = wmr_tracking::model_description(fmu);
     if !description.contains(&format!("modelIdentifier=\"{identifier}\"")) {
         bail!("the description of {identifier} names another modelIdentifier");
