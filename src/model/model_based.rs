@@ -20,6 +20,7 @@ pub struct Barrier {
 
 impl Barrier {
     /// Barrier (24); only defined for `|u| < cm1`.
+    #[inline]
     pub fn f(&self, u: f64) -> f64 {
         if u.abs() > self.cm2 {
             -maths::ln((self.cm1 - u.abs()) / (self.cm1 - self.cm2))
@@ -29,6 +30,7 @@ impl Barrier {
     }
 
     /// Indicator (20).
+    #[inline]
     pub fn h(&self, u: f64) -> f64 {
         if u.abs() > self.cm2 {
             1.0
@@ -38,11 +40,13 @@ impl Barrier {
     }
 
     /// Where the minimiser (26)–(27) leaves the kink at `cm2` (MODEL.md's corrected C).
+    #[inline]
     pub fn c(&self) -> f64 {
         self.cm2 + 1.0 / (self.cm1 - self.cm2)
     }
 
     /// The minimiser `u_mp` of `½(u − u_ai)² + f(u)` (26)–(27).
+    #[inline]
     pub fn minimiser(&self, u_ai: f64) -> f64 {
         let magnitude = u_ai.abs();
         if magnitude > self.c() {
@@ -56,16 +60,19 @@ impl Barrier {
     }
 
     /// The cost `½(u − u_ai)² + f(u)` that `u_mp` minimises.
+    #[inline]
     pub fn cost(&self, u: f64, u_ai: f64) -> f64 {
         0.5 * (u - u_ai).powi(2) + self.f(u)
     }
 
     /// Lyapunov term (22)–(23): the cost above its minimum, so `V ≥ 0`.
+    #[inline]
     pub fn lyapunov(&self, u: f64, u_ai: f64, u_mp: f64) -> f64 {
         self.cost(u, u_ai) - self.cost(u_mp, u_ai)
     }
 
     /// `Ã = 1/A` of (18)–(19), 0 where `A = 0`.
+    #[inline]
     pub fn a_inverse(&self, u: f64, u_ai: f64) -> f64 {
         let a = (u - u_ai) + u.signum() * self.h(u) / (self.cm1 - u.abs());
         if a == 0.0 {
@@ -76,12 +83,14 @@ impl Barrier {
     }
 
     /// The largest |u| the guard lets the next step reach.
+    #[inline]
     pub fn guard_bound(&self) -> f64 {
         self.cm1 - GUARD_MARGIN * (self.cm1 - self.cm2)
     }
 }
 
 /// Limits `u̇` so that `u + u̇·dt` stays within the guard bound; returns whether it bit.
+#[inline]
 fn guard(barrier: &Barrier, u: f64, u_dot: f64, dt: f64) -> (f64, bool) {
     let bound = barrier.guard_bound();
     let next = u + u_dot * dt;
@@ -103,7 +112,7 @@ pub fn acceleration(params: &Params, input: &ControlInput) -> Acceleration {
     let r = input.reference;
     let (v, w) = (input.v, input.w);
     let (sin_e, cos_e) = maths::sin_cos(e.thetae);
-    let rate = e.rate(v, w, r.vd, r.wd);
+    let rate = e.rate_at((sin_e, cos_e), v, w, r.vd, r.wd);
 
     // Auxiliary velocities (5) and their exact derivatives through (7).
     let v_ai = r.vd * cos_e + g.k1 * e.xe;

@@ -53,9 +53,15 @@ impl TrackingError {
 
     /// Exact rates (7) for robot velocities `v, w` and reference velocities `vd, wd`.
     pub fn rate(&self, v: f64, w: f64, vd: f64, wd: f64) -> Self {
+        self.rate_at(maths::sin_cos(self.thetae), v, w, vd, wd)
+    }
+
+    /// [`TrackingError::rate`] with `(sin θe, cos θe)` already at hand.
+    #[inline]
+    pub fn rate_at(&self, (sin_e, cos_e): (f64, f64), v: f64, w: f64, vd: f64, wd: f64) -> Self {
         Self {
-            xe: self.ye * w - v + vd * maths::cos(self.thetae),
-            ye: -self.xe * w + vd * maths::sin(self.thetae),
+            xe: self.ye * w - v + vd * cos_e,
+            ye: -self.xe * w + vd * sin_e,
             thetae: wd - w,
         }
     }
