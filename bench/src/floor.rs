@@ -1,6 +1,8 @@
 //! The floor: one 80 s run as a single hand-inlined loop of exactly the arithmetic the FMU
-//! must do per step, with none of the model crate's types or functions (issue 14). It is
-//! the yardstick for paths (a)–(c): what they cost above it is abstraction, not arithmetic.
+//! must do per step, with none of the model crate's types or functions (issue 14) but its
+//! maths functions (`model::maths`, the `libm` crate), so that the ratio measures our
+//! overhead, not the maths library. It is the yardstick for paths (a)–(c): what they cost
+//! above it is abstraction, not arithmetic.
 //!
 //! Per step: the plant's Euler step (1), (16); the reference's; the errors (6) with θe
 //! wrapped; the model-based law (5), (17)–(29) and the velocity guard; the inverse dynamics
