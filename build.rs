@@ -8,7 +8,10 @@ use std::io::Cursor;
 
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
-use variables::{table, Causality, Fmu, Kind, Variable, ENUM_TYPES, UNITS};
+use variables::{
+    dependencies, table, Causality, DependencyKind, Fmu, Kind, Phase, Var, Variable, ENUM_TYPES,
+    UNITS,
+};
 
 /// Namespace for the GUID: any fixed UUID works; this one is the project's.
 const GUID_NAMESPACE: uuid::Uuid = uuid::uuid!("6f0c2d4e-8a51-4a0e-9a63-2b7d1c9e4f10");
@@ -229,38 +232,35 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     close(&mut w, "ModelVariables");
 
     // ModelStructure refers to variables by their 1-based position in ModelVariables.
-    let indices = |causality: Causality| -> Vec<(usize, &Variable)> {
-        variables
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| v.causality == causality)
-            .map(|(i, v)| (i + 1, v))
-            .collect()
-    };
-    let inputs: Vec<String> = indices(Causality::Input)
-        .iter()
-        .map(|(i, _)| i.to_string())
-        .collect();
+    let index_of = |var: Var| variables.iter().position(|v| v.var == var).map(|i| i + 1);
     open(&mut w, "ModelStructure", &[]);
-    for section in ["Outputs", "InitialUnknowns"] {
+    for (section, phase) in [
+        ("Outputs", Phase::CommunicationPoint),
+        ("InitialUnknowns", Phase::Initialization),
+    ] {
         open(&mut w, section, &[]);
-        for (index, v) in indices(Causality::Output) {
-            let mut attributes = vec![("index", index.to_string())];
-            // The split FMUs declare their feedthrough: every controller output but the
-            // integrated reference pose is computed from the inputs at the same instant; the
-            // plant's outputs are its state. WmrTracking keeps the default (all inputs).
-            if section == "Outputs" {
-                let dependencies = match fmu {
-                    Fmu::Tracking => None,
-                    Fmu::Controller if ["xd", "yd", "thetad"].contains(&v.name) => {
-                        Some(String::new())
-                    }
-                    Fmu::Controller => Some(inputs.join(" ")),
-                    Fmu::Plant => Some(String::new()),
-                };
-                if let Some(dependencies) = dependencies {
-                    attributes.push(("dependencies", dependencies));
-                }
+        for v in variables.iter().filter(|v| v.causality == Causality::Output) {
+            let index = index_of(v.var).expect("an output of this FMU");
+            let known = dependencies(fmu, v.var, phase);
+            let indices: Vec<String> = known
+                .iter()
+                .map(|(var, _)| index_of(*var).expect("a known of this FMU").to_string())
+                .collect();
+            let mut attributes = vec![
+                ("index", index.to_string()),
+                ("dependencies", indices.join(" ")),
+            ];
+            // The kinds only where they say more than the default ("dependent"): an output
+            // that starts as a parameter.
+            if known.iter().any(|(_, kind)| *kind == DependencyKind::Constant) {
+                let kinds: Vec<&str> = known
+                    .iter()
+                    .map(|(_, kind)| match kind {
+                        DependencyKind::Constant => "constant",
+                        DependencyKind::Dependent => "dependent",
+                    })
+                    .collect();
+                attributes.push(("dependenciesKind", kinds.join(" ")));
             }
             empty(&mut w, "Unknown", &attributes);
         }

@@ -209,3 +209,181 @@ fn the_other_fmus_descriptions_come_from_the_same_declarations() {
         assert_eq!(outputs, output_positions, "{}", fmu.model_identifier());
     }
 }
+
+/// One `<Unknown>`: its index and, if given, its dependencies and their kinds.
+#[derive(Debug)]
+struct Unknown {
+    index: usize,
+    dependencies: Option<Vec<usize>>,
+    kinds: Option<Vec<String>>,
+}
+
+/// A description's variable names (by 1-based index) and its Outputs and InitialUnknowns.
+fn model_structure(xml: &str) -> (Vec<String>, Vec<Unknown>, Vec<Unknown>) {
+    let mut reader = Reader::from_str(xml);
+    let (mut names, mut outputs, mut initial) = (Vec::new(), Vec::new(), Vec::new());
+    let mut section = String::new();
+    let list = |text: Option<String>| -> Option<Vec<String>> {
+        text.map(|t| t.split_whitespace().map(str::to_owned).collect())
+    };
+    loop {
+        match reader.read_event().expect("well-formed XML") {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                match name.as_str() {
+                    "ScalarVariable" => names.push(attribute(&e, "name").unwrap()),
+                    "Outputs" | "InitialUnknowns" | "Derivatives" => section = name,
+                    "Unknown" => {
+                        let unknown = Unknown {
+                            index: attribute(&e, "index").unwrap().parse().unwrap(),
+                            dependencies: list(attribute(&e, "dependencies")).map(|d| {
+                                d.iter().map(|i| i.parse().expect("an index")).collect()
+                            }),
+                            kinds: list(attribute(&e, "dependenciesKind")),
+                        };
+                        match section.as_str() {
+                            "Outputs" => outputs.push(unknown),
+                            "InitialUnknowns" => initial.push(unknown),
+                            other => panic!("an Unknown under {other}"),
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    (names, outputs, initial)
+}
+
+/// The committed description of `fmu` (equal to the generated one, `committed_copies_are_fresh`).
+fn committed(fmu: wmr_tracking::variables::Fmu) -> String {
+    use wmr_tracking::variables::Fmu;
+    let file = match fmu {
+        Fmu::Tracking => "modelDescription.xml".to_owned(),
+        other => format!("{}.modelDescription.xml", other.model_identifier()),
+    };
+    let path = format!("{}/modelDescription/{file}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// Each FMU's `<Unknown>`s by name: (dependencies by name, kinds), for Outputs and
+/// InitialUnknowns.
+type Declared = std::collections::BTreeMap<String, (Vec<String>, Vec<String>)>;
+
+fn declared(fmu: wmr_tracking::variables::Fmu) -> (Declared, Declared) {
+    let (names, outputs, initial) = model_structure(&committed(fmu));
+    let by_name = |unknowns: Vec<Unknown>| -> Declared {
+        unknowns
+            .into_iter()
+            .map(|u| {
+                let dependencies = u.dependencies.unwrap_or_else(|| {
+                    panic!("{}: {} has no dependencies", fmu.model_identifier(), names[u.index - 1])
+                });
+                assert!(
+                    dependencies.windows(2).all(|w| w[0] < w[1]),
+                    "FMI 2.0 lists dependencies by ascending index"
+                );
+                let kinds = u.kinds.unwrap_or_else(|| vec!["dependent".into(); dependencies.len()]);
+                assert_eq!(kinds.len(), dependencies.len(), "one kind per dependency");
+                let on = dependencies.iter().map(|i| names[i - 1].clone()).collect();
+                (names[u.index - 1].clone(), (on, kinds))
+            })
+            .collect()
+    };
+    (by_name(outputs), by_name(initial))
+}
+
+#[test]
+fn every_unknowns_dependencies_are_the_tables() {
+    use wmr_tracking::variables::{dependencies, row, table, DependencyKind, Fmu, Phase};
+    for fmu in Fmu::ALL {
+        let (outputs, initial) = declared(fmu);
+        for (phase, described) in [
+            (Phase::CommunicationPoint, &outputs),
+            (Phase::Initialization, &initial),
+        ] {
+            let expected: Declared = table(fmu)
+                .filter(|v| v.causality == Causality::Output)
+                .map(|v| {
+                    let known = dependencies(fmu, v.var, phase);
+                    let names = known.iter().map(|(k, _)| row(*k).name.to_owned()).collect();
+                    let kinds = known
+                        .iter()
+                        .map(|(_, kind)| match kind {
+                            DependencyKind::Dependent => "dependent".to_owned(),
+                            DependencyKind::Constant => "constant".to_owned(),
+                        })
+                        .collect();
+                    (v.name.to_owned(), (names, kinds))
+                })
+                .collect();
+            assert_eq!(described, &expected, "{} {phase:?}", fmu.model_identifier());
+        }
+    }
+}
+
+#[test]
+fn the_declared_dependencies_say_what_the_model_does() {
+    use wmr_tracking::variables::Fmu;
+    let deps = |d: &Declared, name: &str| d[name].0.join(" ");
+    let (plant_outputs, plant_initial) = declared(Fmu::Plant);
+    // The plant's outputs are its state: no feedthrough of the torques, and at
+    // initialisation each is its start parameter (so no loop with the controller).
+    assert!(plant_outputs.values().all(|(on, _)| on.is_empty()));
+    for (state, start) in [
+        ("x", "initial.x0"),
+        ("y", "initial.y0"),
+        ("theta", "initial.theta0"),
+        ("v", "initial.v0"),
+        ("w", "initial.w0"),
+    ] {
+        assert_eq!(plant_initial[state], (vec![start.to_owned()], vec!["constant".to_owned()]));
+    }
+    let (controller, controller_initial) = declared(Fmu::Controller);
+    let every_input = "x y theta v w input.vd input.wd input.vd_dot input.wd_dot";
+    assert_eq!(deps(&controller, "tau1"), every_input);
+    assert_eq!(deps(&controller, "metrics.guard_steps"), every_input);
+    assert_eq!(deps(&controller, "xe"), "x y theta");
+    assert_eq!(deps(&controller, "thetae"), "theta");
+    assert_eq!(deps(&controller, "metrics.v_max"), "v");
+    assert_eq!(deps(&controller, "vd"), "input.vd");
+    assert_eq!(deps(&controller, "xd"), "");
+    // At initialisation the torques also read the parameters of the law, but not the
+    // settling band or the torque limits, which only the metrics use.
+    let tau = deps(&controller_initial, "tau1");
+    for known in ["gains.k1", "backstepping.c1", "limits.v_cm1", "robot.m", "step_size", "x"] {
+        assert!(tau.split(' ').any(|k| k == known), "tau1 reads {known}: {tau}");
+    }
+    for known in ["settling_band", "limits.tau1_max"] {
+        assert!(!tau.split(' ').any(|k| k == known), "tau1 ignores {known}: {tau}");
+    }
+    assert_eq!(
+        deps(&controller_initial, "xd"),
+        "reference.xd0",
+        "the reference starts at its parameter"
+    );
+    let (tracking, tracking_initial) = declared(Fmu::Tracking);
+    assert_eq!(deps(&tracking, "x"), "");
+    assert_eq!(deps(&tracking, "xe"), "");
+    assert_eq!(deps(&tracking, "tau1"), "input.vd input.wd input.vd_dot input.wd_dot");
+    let xe = deps(&tracking_initial, "xe");
+    assert_eq!(xe, "reference.xd0 reference.yd0 initial.x0 initial.y0 initial.theta0");
+    assert!(!deps(&tracking_initial, "tau1").contains("plant."), "the simulated robot acts only over a step");
+}
+
+#[test]
+fn each_fmu_describes_its_own_robot() {
+    use wmr_tracking::variables::{row, Fmu, Var};
+    let mass = row(Var::Mass);
+    assert_eq!(mass.in_fmu(Fmu::Plant).unwrap().description, "Mass of the simulated robot");
+    let controller = mass.in_fmu(Fmu::Controller).unwrap().description;
+    assert!(controller.contains("controller's model") && !controller.contains("plant.m"));
+    assert!(mass.in_fmu(Fmu::Tracking).unwrap().description.contains("plant.m"));
+    for fmu in Fmu::ALL {
+        let xml = committed(fmu);
+        let plant_words = xml.contains("name=\"robot.m\" valueReference=\"23\" description=\"Mass of the simulated robot\"");
+        assert_eq!(plant_words, fmu == Fmu::Plant, "{}", fmu.model_identifier());
+    }
+}

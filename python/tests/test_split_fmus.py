@@ -171,20 +171,28 @@ def test_each_fmu_has_its_own_guid_and_rejects_the_others(
 
 
 def test_the_declared_feedthrough(fmus: dict[str, WmrFmu]) -> None:
-    def dependents(fmu: WmrFmu) -> dict[str, list[str]]:
-        md = fmu.model_description
-        return {u.variable.name: sorted(d.name for d in (u.dependencies or [])) for u in md.outputs}
+    """fmpy reads the exact dependencies: the torques follow every input, the errors only
+    the pose, the reference pose none; the plant's outputs none, and at initialisation only
+    their start parameters (so an importer finds no loop through the torques)."""
+
+    def dependents(unknowns: list[Any]) -> dict[str, list[str]]:
+        return {u.variable.name: sorted(d.name for d in (u.dependencies or [])) for u in unknowns}
 
     inputs = sorted(
         v.name
         for v in fmus["WmrController"].model_description.modelVariables
         if v.causality == "input"
     )
-    controller = dependents(fmus["WmrController"])
-    for name in ("tau1", "tau2", "xe", "ye", "thetae", "metrics.settling_time"):
+    controller = dependents(fmus["WmrController"].model_description.outputs)
+    for name in ("tau1", "tau2", "metrics.tau1_max", "metrics.guard_steps"):
         assert controller[name] == inputs
+    for name in ("xe", "ye", "metrics.settling_time"):
+        assert controller[name] == ["theta", "x", "y"]
     assert controller["xd"] == []
-    assert all(deps == [] for deps in dependents(fmus["WmrPlant"]).values())
+    plant = fmus["WmrPlant"].model_description
+    assert all(deps == [] for deps in dependents(plant.outputs).values())
+    initial = dependents(plant.initialUnknowns)
+    assert initial == {n: [f"initial.{n}0"] for n in STATE}
 
 
 def test_controller_outputs_follow_the_inputs_last_set_before_and_after_a_step(

@@ -96,8 +96,8 @@ fn bundle(debug: bool, out: Option<PathBuf>) -> Result<Vec<PathBuf>> {
     Ok(written)
 }
 
-/// Writes the SSP archive: SystemStructure.ssd, the split FMUs and one parameter set per
-/// scenario under resources/.
+/// Writes the SSP archive: the variants' SSDs and parameter sets, and the split FMUs under
+/// resources/.
 fn package_system(fmus: &[PathBuf], path: &Path) -> Result<()> {
     let file = std::fs::File::create(path)?;
     let mut zip = ZipWriter::new(file);
@@ -105,8 +105,10 @@ fn package_system(fmus: &[PathBuf], path: &Path) -> Result<()> {
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::default())
         .unix_permissions(0o644);
-    zip.start_file("SystemStructure.ssd", options)?;
-    zip.write_all(ssp::system_structure().as_bytes())?;
+    for (name, document) in ssp::documents() {
+        zip.start_file(name, options)?;
+        zip.write_all(document.as_bytes())?;
+    }
     for (_, fmu) in ssp::ELEMENTS {
         let name = format!("{}.fmu", fmu.model_identifier());
         let source = fmus
@@ -115,10 +117,6 @@ fn package_system(fmus: &[PathBuf], path: &Path) -> Result<()> {
             .with_context(|| format!("{name} was not packaged"))?;
         zip.start_file(format!("resources/{name}"), options)?;
         zip.write_all(&std::fs::read(source)?)?;
-    }
-    for (name, scenario) in ssp::SCENARIOS {
-        zip.start_file(format!("resources/{name}.ssv"), options)?;
-        zip.write_all(ssp::parameter_set(name, scenario).as_bytes())?;
     }
     zip.finish()?;
     Ok(())

@@ -1,21 +1,29 @@
-//! `target/fmu/WmrTracking.ssp`: an SSP 1.0 archive with WmrController.fmu and WmrPlant.fmu,
-//! their connections and the circle scenario's parameters, so an SSP-aware tool loads the
-//! closed loop in one step; plus one SSV 1.0 parameter set per scenario
-//! (`resources/<scenario>.ssv`, names `<element>.<variable>`) that a tool applies to the
-//! system to select that scenario (fmpy: `simulate_ssp(..., parameter_set=read_ssv(ssp,
-//! "resources/spiral.ssv"))`).
+//! `target/fmu/WmrTracking.ssp`: an SSP 1.0 archive with WmrController.fmu and WmrPlant.fmu
+//! and their connections, in one variant per scenario (SSP 1.0 §3: several `.ssd` files at
+//! the root, `SystemStructure.ssd` the default). Each variant binds its scenario's SSV 1.0
+//! parameter set (`resources/<scenario>.ssv`, names `<element>.<variable>`) at system level
+//! and nowhere else, so no binding at another level can override it (OMSimulator applies a
+//! system's set first and its components' last; the standard ranks them the other way).
+//! An OpenModelica annotation gives OMSimulator's importer the system type it requires (a
+//! fixed-step master at the controller's `step_size`); other tools ignore it.
 
 use std::fmt::Write as _;
 
 use wmr_tracking::model::{Params, Scenario};
 use wmr_tracking::variables::{table, Causality, Fmu, Kind};
 
-/// The scenarios a parameter set is written for, by name (`resources/<name>.ssv`).
+/// The scenarios, by name: each has `<name>.ssd` and `resources/<name>.ssv`.
 pub const SCENARIOS: [(&str, Scenario); 3] = [
     ("circle", Scenario::Circle),
     ("spiral", Scenario::Spiral),
     ("parabolic", Scenario::Parabolic),
 ];
+
+/// The default variant's scenario (the FMUs' own start values).
+const DEFAULT: &str = "circle";
+
+/// OMSimulator's namespace for its vendor annotations, as its own exports declare it.
+const OMS_NAMESPACE: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 const NAMESPACES: &str = r#"xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues""#;
 
@@ -40,9 +48,30 @@ fn escape(text: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// One component: its connected inputs and its outputs as connectors, the scenario's Real parameters it
-/// has as a parameter binding.
-fn component(out: &mut String, name: &str, fmu: Fmu, params: &Params) {
+/// Every XML document of the archive but the FMUs: (path in the archive, contents).
+pub fn documents() -> Vec<(String, String)> {
+    let mut documents = vec![(
+        "SystemStructure.ssd".to_owned(),
+        system_structure("WmrTracking", DEFAULT),
+    )];
+    for (name, _) in SCENARIOS {
+        documents.push((
+            format!("{name}.ssd"),
+            system_structure(&format!("WmrTracking_{name}"), name),
+        ));
+    }
+    for (name, scenario) in SCENARIOS {
+        documents.push((
+            format!("resources/{name}.ssv"),
+            parameter_set(name, scenario),
+        ));
+    }
+    documents
+}
+
+/// One component: its connected inputs and its outputs as connectors; no parameter
+/// binding (the system's binding reaches its variables by their hierarchical names).
+fn component(out: &mut String, name: &str, fmu: Fmu) {
     let id = fmu.model_identifier();
     let _ = writeln!(
         out,
@@ -78,28 +107,7 @@ fn component(out: &mut String, name: &str, fmu: Fmu, params: &Params) {
             escape(v.name)
         );
     }
-    out.push_str("        </ssd:Connectors>\n");
-    out.push_str("        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n");
-    out.push_str("            <ssd:ParameterValues>\n");
-    out.push_str(r#"              <ssv:ParameterSet version="1.0" name="circle">"#);
-    out.push_str("\n                <ssv:Parameters>\n");
-    parameters(out, "                  ", "", fmu, params);
-    out.push_str("                </ssv:Parameters>\n              </ssv:ParameterSet>\n");
-    out.push_str("            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n");
-    out.push_str("        </ssd:ParameterBindings>\n      </ssd:Component>\n");
-}
-
-/// One `ssv:Parameter` line per Real parameter of `fmu` in `params`, named `prefix` + name.
-fn parameters(out: &mut String, indent: &str, prefix: &str, fmu: Fmu, params: &Params) {
-    for v in table(fmu).filter(|v| v.causality == Causality::Parameter) {
-        if let Some(value) = params.real(v.var) {
-            let _ = writeln!(
-                out,
-                r#"{indent}<ssv:Parameter name="{}"><ssv:Real value="{value:?}"/></ssv:Parameter>"#,
-                escape(&format!("{prefix}{}", v.name))
-            );
-        }
-    }
+    out.push_str("        </ssd:Connectors>\n      </ssd:Component>\n");
 }
 
 /// `resources/<name>.ssv`: the scenario's Real parameters of both elements, as a parameter
@@ -110,24 +118,40 @@ pub fn parameter_set(name: &str, scenario: Scenario) -> String {
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet {NAMESPACES} version=\"1.0\" name=\"{name}\">\n  <ssv:Parameters>\n"
     );
     for (element, fmu) in ELEMENTS {
-        parameters(&mut out, "    ", &format!("{element}."), fmu, &params);
+        for v in table(fmu).filter(|v| v.causality == Causality::Parameter) {
+            if let Some(value) = params.real(v.var) {
+                let _ = writeln!(
+                    out,
+                    r#"    <ssv:Parameter name="{}"><ssv:Real value="{value:?}"/></ssv:Parameter>"#,
+                    escape(&format!("{element}.{}", v.name))
+                );
+            }
+        }
     }
     out.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
     out
 }
 
-/// `SystemStructure.ssd`.
-pub fn system_structure() -> String {
-    let params = Params::scenario(Scenario::Circle);
+/// A variant: the system named `model` with the parameter set of `scenario` bound at system
+/// level.
+fn system_structure(model: &str, scenario: &str) -> String {
+    let (_, which) = SCENARIOS
+        .into_iter()
+        .find(|(name, _)| *name == scenario)
+        .expect("a declared scenario");
+    let step_size = Params::scenario(which).step_size;
     let mut out = format!(
         r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription {NAMESPACES} version="1.0" name="WmrTracking" generationTool="wmr-tracking xtask">
-  <ssd:System name="WmrTracking" description="WmrController driving WmrPlant: the closed loop of WmrTracking.fmu, split at the torques and the measured state">
+<ssd:SystemStructureDescription {NAMESPACES} xmlns:oms="{OMS_NAMESPACE}" version="1.0" name="{model}" generationTool="wmr-tracking xtask">
+  <ssd:System name="WmrTracking" description="WmrController driving WmrPlant: the closed loop of WmrTracking.fmu, split at the torques and the measured state; the {scenario} scenario">
+    <ssd:ParameterBindings>
+      <ssd:ParameterBinding source="resources/{scenario}.ssv"/>
+    </ssd:ParameterBindings>
     <ssd:Elements>
 "#,
     );
     for (name, fmu) in ELEMENTS {
-        component(&mut out, name, fmu, &params);
+        component(&mut out, name, fmu);
     }
     out.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
     for (from, to, variable) in CONNECTIONS {
@@ -136,8 +160,24 @@ pub fn system_structure() -> String {
             r#"      <ssd:Connection startElement="{from}" startConnector="{variable}" endElement="{to}" endConnector="{variable}"/>"#
         );
     }
-    out.push_str("    </ssd:Connections>\n  </ssd:System>\n");
-    out.push_str(r#"  <ssd:DefaultExperiment startTime="0.0" stopTime="80.0"/>"#);
-    out.push_str("\n</ssd:SystemStructureDescription>\n");
+    out.push_str("    </ssd:Connections>\n");
+    // OMSimulator reads the system type from the first annotation of the system, by these
+    // qualified names; "oms-ma" is its fixed-step master.
+    let _ = write!(
+        out,
+        r#"    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations>
+          <oms:SimulationInformation>
+            <oms:FixedStepMaster description="oms-ma" stepSize="{step_size:?}" absoluteTolerance="0.0001" relativeTolerance="0.0001"/>
+          </oms:SimulationInformation>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0.0" stopTime="80.0"/>
+</ssd:SystemStructureDescription>
+"#
+    );
     out
 }
