@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrController" guid="{5f3c1a15-ea93-55d5-9086-ff68ade09be1}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrController" guid="{6b0deb3f-47af-5b50-b144-77a178219c19}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WmrController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -127,16 +127,16 @@
     <ScalarVariable name="limits.tau2_max" valueReference="22" description="Torque limit of wheel 2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0.0" start="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (WmrTracking simulates plant.m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (its inverse dynamics)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0.0" start="50.0"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (WmrTracking simulates plant.J)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (its inverse dynamics)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0.0" start="5.4"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (WmrTracking simulates plant.l)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (its inverse dynamics)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.25"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (WmrTracking simulates plant.r)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (its inverse dynamics)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="sensors.position_resolution" valueReference="81" description="Resolution of the measured x and y (0 = exact)" causality="parameter" variability="fixed" initial="exact">
@@ -193,13 +193,13 @@
     <ScalarVariable name="input.wd_dot" valueReference="46" description="Time derivative of input.wd" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="x" valueReference="47" description="Robot x" causality="input" variability="continuous">
+    <ScalarVariable name="x" valueReference="47" description="Measured robot x" causality="input" variability="continuous">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="y" valueReference="48" description="Robot y" causality="input" variability="continuous">
+    <ScalarVariable name="y" valueReference="48" description="Measured robot y" causality="input" variability="continuous">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="theta" valueReference="49" description="Robot heading (from the y axis)" causality="input" variability="continuous">
+    <ScalarVariable name="theta" valueReference="49" description="Measured robot heading (from the y axis)" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="xd" valueReference="50" description="Reference x" causality="output" variability="continuous">
@@ -226,10 +226,10 @@
     <ScalarVariable name="thetae" valueReference="57" description="Heading error, wrapped to (-pi, pi]" causality="output" variability="continuous">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="v" valueReference="58" description="Robot speed" causality="input" variability="continuous">
+    <ScalarVariable name="v" valueReference="58" description="Measured robot speed" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="w" valueReference="59" description="Robot turn rate" causality="input" variability="continuous">
+    <ScalarVariable name="w" valueReference="59" description="Measured robot turn rate" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="tau1" valueReference="60" description="Commanded torque of wheel 1" causality="output" variability="continuous">
@@ -289,55 +289,55 @@
       <Unknown index="48" dependencies=""/>
       <Unknown index="49" dependencies=""/>
       <Unknown index="50" dependencies=""/>
-      <Unknown index="51" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="52" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="53" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="54" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="55" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="51" dependencies="41"/>
+      <Unknown index="52" dependencies="42"/>
+      <Unknown index="53" dependencies="45 46 47"/>
+      <Unknown index="54" dependencies="45 46 47"/>
+      <Unknown index="55" dependencies="47"/>
       <Unknown index="58" dependencies="41 42 43 44 45 46 47 56 57"/>
       <Unknown index="59" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="60" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="61" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="62" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="63" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="64" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="60" dependencies="45 46 47"/>
+      <Unknown index="61" dependencies="45 46 47"/>
+      <Unknown index="62" dependencies="47"/>
+      <Unknown index="63" dependencies="56"/>
+      <Unknown index="64" dependencies="57"/>
       <Unknown index="65" dependencies="41 42 43 44 45 46 47 56 57"/>
       <Unknown index="66" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="67" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="68" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="69" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="70" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="71" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="72" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="67" dependencies="45 46 47"/>
+      <Unknown index="68" dependencies="45 46 47"/>
+      <Unknown index="69" dependencies="45 46 47"/>
+      <Unknown index="70" dependencies="47"/>
+      <Unknown index="71" dependencies="45 46 47"/>
+      <Unknown index="72" dependencies="45 46 47"/>
       <Unknown index="73" dependencies="41 42 43 44 45 46 47 56 57"/>
       <Unknown index="74" dependencies="41 42 43 44 45 46 47 56 57"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
-      <Unknown index="67"/>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="73"/>
-      <Unknown index="74"/>
+      <Unknown index="48" dependencies="36" dependenciesKind="constant"/>
+      <Unknown index="49" dependencies="37" dependenciesKind="constant"/>
+      <Unknown index="50" dependencies="38" dependenciesKind="constant"/>
+      <Unknown index="51" dependencies="31 32 33 41"/>
+      <Unknown index="52" dependencies="31 34 35 42"/>
+      <Unknown index="53" dependencies="36 37 45 46 47"/>
+      <Unknown index="54" dependencies="36 37 45 46 47"/>
+      <Unknown index="55" dependencies="38 47"/>
+      <Unknown index="58" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="59" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="60" dependencies="36 37 45 46 47"/>
+      <Unknown index="61" dependencies="36 37 45 46 47"/>
+      <Unknown index="62" dependencies="38 47"/>
+      <Unknown index="63" dependencies="56"/>
+      <Unknown index="64" dependencies="57"/>
+      <Unknown index="65" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="66" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="67" dependencies="36 37 38 40 45 46 47"/>
+      <Unknown index="68" dependencies="36 37 40 45 46 47"/>
+      <Unknown index="69" dependencies="36 37 40 45 46 47"/>
+      <Unknown index="70" dependencies="38 40 47"/>
+      <Unknown index="71" dependencies="36 37 38 40 45 46 47"/>
+      <Unknown index="72" dependencies="36 37 38 40 45 46 47"/>
+      <Unknown index="73" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="74" dependencies="1 2 3 4 5 6 17 18 19 20 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

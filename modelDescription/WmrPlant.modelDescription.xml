@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrPlant" guid="{d762e0e8-780a-5c69-8938-0186bba69ba1}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrPlant" guid="{7833a73f-726c-5c20-8044-077ab7b35016}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WmrPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -61,16 +61,16 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="80.0" stepSize="0.01"/>
   <ModelVariables>
-    <ScalarVariable name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (WmrTracking simulates plant.m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.m" valueReference="23" description="Mass of the simulated robot" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0.0" start="50.0"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (WmrTracking simulates plant.J)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.J" valueReference="24" description="Yaw inertia of the simulated robot" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0.0" start="5.4"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (WmrTracking simulates plant.l)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.l" valueReference="25" description="Half the wheel track of the simulated robot" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.25"/>
     </ScalarVariable>
-    <ScalarVariable name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (WmrTracking simulates plant.r)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robot.r" valueReference="26" description="Wheel radius of the simulated robot" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="initial.x0" valueReference="35" description="Robot x at t = 0" causality="parameter" variability="fixed" initial="exact">
@@ -106,10 +106,10 @@
     <ScalarVariable name="w" valueReference="59" description="Robot turn rate" causality="output" variability="continuous">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tau1" valueReference="60" description="Commanded torque of wheel 1" causality="input" variability="continuous">
+    <ScalarVariable name="tau1" valueReference="60" description="Torque applied to wheel 1" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="tau2" valueReference="61" description="Commanded torque of wheel 2" causality="input" variability="continuous">
+    <ScalarVariable name="tau2" valueReference="61" description="Torque applied to wheel 2" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
@@ -122,11 +122,11 @@
       <Unknown index="15" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="15"/>
+      <Unknown index="11" dependencies="5" dependenciesKind="constant"/>
+      <Unknown index="12" dependencies="6" dependenciesKind="constant"/>
+      <Unknown index="13" dependencies="7" dependenciesKind="constant"/>
+      <Unknown index="14" dependencies="8" dependenciesKind="constant"/>
+      <Unknown index="15" dependencies="9" dependenciesKind="constant"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

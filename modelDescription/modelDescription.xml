@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{11ffe2f2-a8ef-546d-ac40-96b7f334da20}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{5ceae3b6-121c-56b8-9d3c-8964d7cfd3c0}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -316,68 +316,68 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
-      <Unknown index="67"/>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="73"/>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
-      <Unknown index="76"/>
-      <Unknown index="77"/>
-      <Unknown index="78"/>
-      <Unknown index="79"/>
-      <Unknown index="80"/>
-      <Unknown index="81"/>
-      <Unknown index="82"/>
-      <Unknown index="83"/>
-      <Unknown index="84"/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies="51"/>
+      <Unknown index="62" dependencies="52"/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies="51 52 53 54"/>
+      <Unknown index="69" dependencies="51 52 53 54"/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+      <Unknown index="73" dependencies=""/>
+      <Unknown index="74" dependencies=""/>
+      <Unknown index="75" dependencies="51 52 53 54"/>
+      <Unknown index="76" dependencies="51 52 53 54"/>
+      <Unknown index="77" dependencies=""/>
+      <Unknown index="78" dependencies=""/>
+      <Unknown index="79" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies="51 52 53 54"/>
+      <Unknown index="84" dependencies="51 52 53 54"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
-      <Unknown index="67"/>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="73"/>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
-      <Unknown index="76"/>
-      <Unknown index="77"/>
-      <Unknown index="78"/>
-      <Unknown index="79"/>
-      <Unknown index="80"/>
-      <Unknown index="81"/>
-      <Unknown index="82"/>
-      <Unknown index="83"/>
-      <Unknown index="84"/>
+      <Unknown index="55" dependencies="43" dependenciesKind="constant"/>
+      <Unknown index="56" dependencies="44" dependenciesKind="constant"/>
+      <Unknown index="57" dependencies="45" dependenciesKind="constant"/>
+      <Unknown index="58" dependencies="40" dependenciesKind="constant"/>
+      <Unknown index="59" dependencies="41" dependenciesKind="constant"/>
+      <Unknown index="60" dependencies="42" dependenciesKind="constant"/>
+      <Unknown index="61" dependencies="35 36 37 51"/>
+      <Unknown index="62" dependencies="35 38 39 52"/>
+      <Unknown index="63" dependencies="40 41 43 44 45"/>
+      <Unknown index="64" dependencies="40 41 43 44 45"/>
+      <Unknown index="65" dependencies="42 45"/>
+      <Unknown index="66" dependencies="46" dependenciesKind="constant"/>
+      <Unknown index="67" dependencies="47" dependenciesKind="constant"/>
+      <Unknown index="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="69" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="70" dependencies="40 41 43 44 45"/>
+      <Unknown index="71" dependencies="40 41 43 44 45"/>
+      <Unknown index="72" dependencies="42 45"/>
+      <Unknown index="73" dependencies="46"/>
+      <Unknown index="74" dependencies="47"/>
+      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="77" dependencies="40 41 42 43 44 45 49"/>
+      <Unknown index="78" dependencies="40 41 43 44 45 49"/>
+      <Unknown index="79" dependencies="40 41 43 44 45 49"/>
+      <Unknown index="80" dependencies="42 45 49"/>
+      <Unknown index="81" dependencies="40 41 42 43 44 45 49"/>
+      <Unknown index="82" dependencies="40 41 42 43 44 45 49"/>
+      <Unknown index="83" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="84" dependencies="1 2 3 4 5 6 17 18 19 20 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

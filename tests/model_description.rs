@@ -342,7 +342,7 @@ fn the_declared_dependencies_say_what_the_model_does() {
         assert_eq!(plant_initial[state], (vec![start.to_owned()], vec!["constant".to_owned()]));
     }
     let (controller, controller_initial) = declared(Fmu::Controller);
-    let every_input = "x y theta v w input.vd input.wd input.vd_dot input.wd_dot";
+    let every_input = "input.vd input.wd input.vd_dot input.wd_dot x y theta v w";
     assert_eq!(deps(&controller, "tau1"), every_input);
     assert_eq!(deps(&controller, "metrics.guard_steps"), every_input);
     assert_eq!(deps(&controller, "xe"), "x y theta");
