@@ -239,7 +239,10 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
         ("InitialUnknowns", Phase::Initialization),
     ] {
         open(&mut w, section, &[]);
-        for v in variables.iter().filter(|v| v.causality == Causality::Output) {
+        for v in variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
             let index = index_of(v.var).expect("an output of this FMU");
             let known = dependencies(fmu, v.var, phase);
             let indices: Vec<String> = known
@@ -252,7 +255,10 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
             ];
             // The kinds only where they say more than the default ("dependent"): an output
             // that starts as a parameter.
-            if known.iter().any(|(_, kind)| *kind == DependencyKind::Constant) {
+            if known
+                .iter()
+                .any(|(_, kind)| *kind == DependencyKind::Constant)
+            {
                 let kinds: Vec<&str> = known
                     .iter()
                     .map(|(_, kind)| match kind {

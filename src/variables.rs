@@ -519,6 +519,7 @@ macro_rules! of {
 /// What the model-based law and its velocity guard read: the measured state,
 /// the reference pose and velocities with their source and slopes, the selected controller,
 /// its gains, the velocity limits, the step and the sensors' resolutions.
+#[rustfmt::skip]
 const GUARD_INPUTS: &[Var] = {
     use Var::*;
     &[
@@ -530,6 +531,7 @@ const GUARD_INPUTS: &[Var] = {
 
 /// What a commanded torque reads beyond that: the baselines' gains and the controller's model
 /// of the robot (the inverse dynamics (32)).
+#[rustfmt::skip]
 const TORQUE_INPUTS: &[Var] = {
     use Var::*;
     &[

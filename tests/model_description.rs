@@ -236,9 +236,8 @@ fn model_structure(xml: &str) -> (Vec<String>, Vec<Unknown>, Vec<Unknown>) {
                     "Unknown" => {
                         let unknown = Unknown {
                             index: attribute(&e, "index").unwrap().parse().unwrap(),
-                            dependencies: list(attribute(&e, "dependencies")).map(|d| {
-                                d.iter().map(|i| i.parse().expect("an index")).collect()
-                            }),
+                            dependencies: list(attribute(&e, "dependencies"))
+                                .map(|d| d.iter().map(|i| i.parse().expect("an index")).collect()),
                             kinds: list(attribute(&e, "dependenciesKind")),
                         };
                         match section.as_str() {
@@ -279,13 +278,19 @@ fn declared(fmu: wmr_tracking::variables::Fmu) -> (Declared, Declared) {
             .into_iter()
             .map(|u| {
                 let dependencies = u.dependencies.unwrap_or_else(|| {
-                    panic!("{}: {} has no dependencies", fmu.model_identifier(), names[u.index - 1])
+                    panic!(
+                        "{}: {} has no dependencies",
+                        fmu.model_identifier(),
+                        names[u.index - 1]
+                    )
                 });
                 assert!(
                     dependencies.windows(2).all(|w| w[0] < w[1]),
                     "FMI 2.0 lists dependencies by ascending index"
                 );
-                let kinds = u.kinds.unwrap_or_else(|| vec!["dependent".into(); dependencies.len()]);
+                let kinds = u
+                    .kinds
+                    .unwrap_or_else(|| vec!["dependent".into(); dependencies.len()]);
                 assert_eq!(kinds.len(), dependencies.len(), "one kind per dependency");
                 let on = dependencies.iter().map(|i| names[i - 1].clone()).collect();
                 (names[u.index - 1].clone(), (on, kinds))
@@ -339,7 +344,10 @@ fn the_declared_dependencies_say_what_the_model_does() {
         ("v", "initial.v0"),
         ("w", "initial.w0"),
     ] {
-        assert_eq!(plant_initial[state], (vec![start.to_owned()], vec!["constant".to_owned()]));
+        assert_eq!(
+            plant_initial[state],
+            (vec![start.to_owned()], vec!["constant".to_owned()])
+        );
     }
     let (controller, controller_initial) = declared(Fmu::Controller);
     let every_input = "input.vd input.wd input.vd_dot input.wd_dot x y theta v w";
@@ -353,11 +361,24 @@ fn the_declared_dependencies_say_what_the_model_does() {
     // At initialisation the torques also read the parameters of the law, but not the
     // settling band or the torque limits, which only the metrics use.
     let tau = deps(&controller_initial, "tau1");
-    for known in ["gains.k1", "backstepping.c1", "limits.v_cm1", "robot.m", "step_size", "x"] {
-        assert!(tau.split(' ').any(|k| k == known), "tau1 reads {known}: {tau}");
+    for known in [
+        "gains.k1",
+        "backstepping.c1",
+        "limits.v_cm1",
+        "robot.m",
+        "step_size",
+        "x",
+    ] {
+        assert!(
+            tau.split(' ').any(|k| k == known),
+            "tau1 reads {known}: {tau}"
+        );
     }
     for known in ["settling_band", "limits.tau1_max"] {
-        assert!(!tau.split(' ').any(|k| k == known), "tau1 ignores {known}: {tau}");
+        assert!(
+            !tau.split(' ').any(|k| k == known),
+            "tau1 ignores {known}: {tau}"
+        );
     }
     assert_eq!(
         deps(&controller_initial, "xd"),
@@ -367,23 +388,41 @@ fn the_declared_dependencies_say_what_the_model_does() {
     let (tracking, tracking_initial) = declared(Fmu::Tracking);
     assert_eq!(deps(&tracking, "x"), "");
     assert_eq!(deps(&tracking, "xe"), "");
-    assert_eq!(deps(&tracking, "tau1"), "input.vd input.wd input.vd_dot input.wd_dot");
+    assert_eq!(
+        deps(&tracking, "tau1"),
+        "input.vd input.wd input.vd_dot input.wd_dot"
+    );
     let xe = deps(&tracking_initial, "xe");
-    assert_eq!(xe, "reference.xd0 reference.yd0 initial.x0 initial.y0 initial.theta0");
-    assert!(!deps(&tracking_initial, "tau1").contains("plant."), "the simulated robot acts only over a step");
+    assert_eq!(
+        xe,
+        "reference.xd0 reference.yd0 initial.x0 initial.y0 initial.theta0"
+    );
+    assert!(
+        !deps(&tracking_initial, "tau1").contains("plant."),
+        "the simulated robot acts only over a step"
+    );
 }
 
 #[test]
 fn each_fmu_describes_its_own_robot() {
     use wmr_tracking::variables::{row, Fmu, Var};
     let mass = row(Var::Mass);
-    assert_eq!(mass.in_fmu(Fmu::Plant).unwrap().description, "Mass of the simulated robot");
+    assert_eq!(
+        mass.in_fmu(Fmu::Plant).unwrap().description,
+        "Mass of the simulated robot"
+    );
     let controller = mass.in_fmu(Fmu::Controller).unwrap().description;
     assert!(controller.contains("controller's model") && !controller.contains("plant.m"));
-    assert!(mass.in_fmu(Fmu::Tracking).unwrap().description.contains("plant.m"));
+    assert!(mass
+        .in_fmu(Fmu::Tracking)
+        .unwrap()
+        .description
+        .contains("plant.m"));
     for fmu in Fmu::ALL {
         let xml = committed(fmu);
-        let plant_words = xml.contains("name=\"robot.m\" valueReference=\"23\" description=\"Mass of the simulated robot\"");
+        let plant_words = xml.contains(
+            "name=\"robot.m\" valueReference=\"23\" description=\"Mass of the simulated robot\"",
+        );
         assert_eq!(plant_words, fmu == Fmu::Plant, "{}", fmu.model_identifier());
     }
 }

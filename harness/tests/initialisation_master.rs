@@ -67,7 +67,13 @@ fn outputs(instance: &Instance, fmu: Fmu) -> Vec<(&'static str, u64)> {
                     (s, i[0] as u64)
                 }
             };
-            assert_eq!(status, Status::Ok, "{} of {}", v.name, fmu.model_identifier());
+            assert_eq!(
+                status,
+                Status::Ok,
+                "{} of {}",
+                v.name,
+                fmu.model_identifier()
+            );
             (v.name, value)
         })
         .collect()
@@ -119,8 +125,16 @@ fn reading_the_plants_initial_outputs_first_reproduces_wmr_tracking_bit_for_bit(
             assert_eq!(status, Status::Ok);
             assert_eq!(p.set_reals(&vrs(&TORQUES), &torques), Status::Ok);
             // The first exchange, still in Initialization Mode, is already the monolithic one.
-            assert_eq!(reals(&c, &shared), reals(&tracking, &shared), "{label}: t = 0");
-            assert_eq!(reals(&p, &STATE), reals(&tracking, &STATE), "{label}: t = 0");
+            assert_eq!(
+                reals(&c, &shared),
+                reals(&tracking, &shared),
+                "{label}: t = 0"
+            );
+            assert_eq!(
+                reals(&p, &STATE),
+                reals(&tracking, &STATE),
+                "{label}: t = 0"
+            );
             // The controller leaves initialisation first here, the reverse of
             // c_api_split.rs: the order does not matter once the inputs are set.
             assert_eq!(c.exit_initialization_mode(), Status::Ok);
@@ -138,7 +152,11 @@ fn reading_the_plants_initial_outputs_first_reproduces_wmr_tracking_bit_for_bit(
                 let (_, torques) = c.get_reals(&vrs(&TORQUES));
                 assert_eq!(p.set_reals(&vrs(&TORQUES), &torques), Status::Ok);
             }
-            assert_eq!(reals(&c, &shared), reals(&tracking, &shared), "{label}: end");
+            assert_eq!(
+                reals(&c, &shared),
+                reals(&tracking, &shared),
+                "{label}: end"
+            );
         }
     }
 }
@@ -199,7 +217,12 @@ fn baselines() -> Vec<Baseline> {
             &[],
         ),
         with("sensors", sensors, 0.0, &[]),
-        with("spiral from t = 1", Params::scenario(Scenario::Spiral), 1.0, &[]),
+        with(
+            "spiral from t = 1",
+            Params::scenario(Scenario::Spiral),
+            1.0,
+            &[],
+        ),
         with("reference inputs", inputs, 0.0, &reference),
     ]
 }
@@ -207,7 +230,7 @@ fn baselines() -> Vec<Baseline> {
 /// Another valid value of `v`, near `value`.
 fn perturbed(v: &Variable, value: Value) -> Value {
     match (value, v.kind) {
-        (Value::Real(x), _) if x == 0.0 => Value::Real(0.01),
+        (Value::Real(0.0), _) => Value::Real(0.01),
         (Value::Real(x), _) => Value::Real(x * 1.01),
         (Value::Boolean(b), _) => Value::Boolean(!b),
         (Value::Integer(i), Kind::Enumeration { declared_type, .. }) => {
@@ -304,7 +327,10 @@ fn a_known_outside_an_unknowns_dependencies_never_changes_it() {
                             fmu.model_identifier(),
                             baseline.name,
                             known.name,
-                            declared.iter().map(|(k, _)| row(*k).name).collect::<Vec<_>>()
+                            declared
+                                .iter()
+                                .map(|(k, _)| row(*k).name)
+                                .collect::<Vec<_>>()
                         );
                     }
                 }
