@@ -1,8 +1,8 @@
 //! The declaration of every model variable, one line each (Reference-FMUs' `config.h`).
 //!
 //! `declarations!` holds the table and hands it to a callback macro; each consumer turns the
-//! same lines into what it needs: this file the [`Var`] enum and [`VARIABLES`], build.rs the
-//! modelDescription.xml, `model::slots` the parameter access (from which `Params::default`
+//! same lines into what it needs: this file the [`Var`] enum, [`VARIABLES`] and each output's
+//! [`dependencies`], build.rs the modelDescription.xml, `model::slots` the parameter access (from which `Params::default`
 //! sets the starts), `model::rules` the validation, and `fmi2::access` the inputs and
 //! outputs. So a parameter is declared once.
 //!
@@ -27,8 +27,9 @@
 ///   into each FMU's ModelStructure;
 /// - the description, then `Fmu = "…"` where an FMU's own reads differently.
 ///
-/// `declarations!(callback)` hands the rows to `callback` without the last two columns
-/// (what the places, slots and rules need); `declarations!(@all callback)` with every column.
+/// `declarations!(callback)` hands the rows to `callback` without the sources and the
+/// per-FMU descriptions (what the places, slots and rules read), `declarations!(@all
+/// callback)` with every column.
 macro_rules! declarations {
     ($callback:ident) => {
         $crate::variables::declarations! { @rows [$crate::variables::without_sources] [$callback] }
