@@ -8,6 +8,7 @@ multistart|cmaes` runs a global method on top of the gradient method (docs/OPTIM
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
@@ -19,10 +20,21 @@ from pathlib import Path
 from typing import Any
 
 import fmpy.util
+import numpy as np
 from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.simulation import Recorder
 
 from .config import ConfigError, load_config
-from .cosim import CoSimExecutor, Plant, PlantError, check, controller_next_to, load_plant_map
+from .cosim import (
+    CoSimExecutor,
+    CoSimRunner,
+    Plant,
+    PlantError,
+    check,
+    controller_next_to,
+    load_plant_map,
+)
 from .executors import (
     DASK_FORMS,
     DEFAULT_DASK_TIMEOUT,
@@ -32,7 +44,17 @@ from .executors import (
     local_executor,
     parse_dask_target,
 )
-from .fmu import LogMessage, WmrFmu, final_metrics, locate_fmu
+from .fmu import (
+    BOOLEAN_METRICS,
+    INTEGER_METRICS,
+    REAL_METRICS,
+    SIGNALS,
+    LogMessage,
+    RunResult,
+    WmrFmu,
+    final_metrics,
+    locate_fmu,
+)
 from .global_search import GlobalSettings, Progress
 from .optimizer import IterationRecord, Settings
 from .plotting import plot_runs, plot_tuning
@@ -149,6 +171,32 @@ def _parse_timeout(text: str) -> float:
     return t
 
 
+#: What `simulate --require` can check.
+REQUIREMENTS = ("limits", "settled")
+
+
+def _parse_requirements(text: str) -> tuple[str, ...]:
+    """`--require limits,settled`: a comma-separated list, as the Rust tuner takes it."""
+    names = tuple(part.strip() for part in text.split(","))
+    for name in names:
+        if name not in REQUIREMENTS:
+            raise argparse.ArgumentTypeError(
+                f"invalid requirement {name!r} (choose from {', '.join(REQUIREMENTS)})"
+            )
+    return names
+
+
+def _parse_seconds(text: str) -> float:
+    """`--max-settling-time`: positive, finite seconds."""
+    try:
+        t = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"`{text}` is not a number of seconds") from None
+    if not (t > 0.0 and math.isfinite(t)):
+        raise argparse.ArgumentTypeError(f"{text} s: must be positive and finite")
+    return t
+
+
 def _parse_method(text: str) -> str:
     try:
         return _METHODS[text]
@@ -199,6 +247,42 @@ def build_parser() -> argparse.ArgumentParser:
         "--output-interval", type=float, help="recording interval (default: the FMU step, 0.01 s)"
     )
     sim.add_argument("--out", metavar="CSV", help="write the recorded signals to this file")
+    sim.add_argument(
+        "--config",
+        metavar="TOML",
+        help="a study config in the Rust tuner's format (tuner/configs/) instead of --scenario",
+    )
+    sim.add_argument(
+        "--require",
+        type=_parse_requirements,
+        default=(),
+        metavar="limits,settled",
+        help="exit 1 with a one-line reason when the run breaks one: limits (the torque limits"
+        " and the velocity limits v_cm1, w_cm1), settled (settles within the run); for CI jobs",
+    )
+    sim.add_argument(
+        "--max-settling-time",
+        type=_parse_seconds,
+        metavar="S",
+        help="exit 1 when the run settles later than S seconds (implies --require settled)",
+    )
+    sim.add_argument(
+        "--plant",
+        metavar="FMU",
+        help="simulate against this FMI 2.0 Co-Simulation plant (inputs tau1, tau2, outputs x,"
+        " y, theta, v, w, or the names --plant-map maps), co-simulated with the controller FMU",
+    )
+    sim.add_argument(
+        "--plant-map",
+        metavar="TOML",
+        help="a TOML file whose [plant_fmu] table maps our names to the plant's (default: the"
+        " --config file's)",
+    )
+    sim.add_argument(
+        "--controller-fmu",
+        metavar="FMU",
+        help="the controller FMU for --plant (default: WmrController.fmu next to the FMU)",
+    )
 
     opt = commands.add_parser("optimize", help="tune the model-based gains (Algorithm 1)")
     _add_common(opt)
@@ -291,25 +375,131 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _simulation_study(
+    fmu: WmrFmu, args: argparse.Namespace, plant: Plant | None
+) -> tuple[Any, tuple[float, ...]]:
+    """The scenario (or config) to simulate and its gains: --gains, else the config's, else
+    the FMU's start values. With a plant, the config's parameters of the plant go to it."""
+    if args.config is None:
+        scenario = SCENARIOS[args.scenario or "circle"]
+        return scenario, args.gains or fmu.start_gains()
+    takes = (lambda n: n in plant.mapping or plant.has_parameter(n)) if plant else (lambda _: False)
+    config = load_config(args.config, fmu, elsewhere=takes)
+    return config.scenario, args.gains or config.start
+
+
+def _open_plant(args: argparse.Namespace) -> Plant:
+    """`--plant`, checked against --plant-map's mapping, else the --config file's."""
+    map_file = args.plant_map or args.config
+    mapping = load_plant_map(map_file) if map_file else {}
+    if not Path(args.plant).is_file():
+        raise FileNotFoundError(f"plant FMU not found at {args.plant}")
+    return Plant(args.plant, mapping)
+
+
+def _record_plant_run(
+    fmu: WmrFmu, plant: Plant, parameters: dict[str, Any]
+) -> tuple[np.ndarray, RunResult]:
+    """The controller FMU against the plant, recorded at every communication point: the same
+    columns as `WmrFmu.simulate`'s (the signals, then the metrics)."""
+    check(fmu, plant, parameters)
+    runner = CoSimRunner(fmu, plant)
+    names = list(SIGNALS + REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS)
+    recorders: list[Recorder] = []
+
+    def observe(slave: FMU2Slave, t: float) -> None:
+        # fmpy's own recorder, so the columns and types are simulate_fmu's.
+        if not recorders:
+            recorders.append(Recorder(slave, fmu.model_description, names, interval=0.0))
+        recorders[0].sample(t, force=True)
+
+    try:
+        run = runner.run(parameters, observe=observe)
+    finally:
+        runner.close()
+    if not recorders:
+        return np.array([], dtype=[("time", np.float64)]), run
+    return recorders[0].result(), run
+
+
+def _number(value: float) -> str:
+    """A float as the Rust tuner prints it: shortest round trip, no `.0` on whole numbers."""
+    value = float(value)
+    return str(int(value)) if value.is_integer() else repr(value)
+
+
+def _violation(
+    fmu: WmrFmu, args: argparse.Namespace, parameters: dict[str, Any], metrics: dict[str, Any]
+) -> str | None:
+    """The first requirement of --require / --max-settling-time the run breaks, as one line
+    (the Rust tuner's `requirements.rs` wording); None when it meets them all."""
+    required = set(args.require)
+    if args.max_settling_time is not None:
+        required.add("settled")
+
+    def limit(name: str) -> float:
+        return float(parameters.get(name, fmu.start_value(name)))
+
+    if "limits" in required:
+        if metrics["torque_limit_exceeded"]:
+            for wheel in ("tau1", "tau2"):
+                value, bound = metrics[f"{wheel}_max"], limit(f"limits.{wheel}_max")
+                if value > bound:
+                    return (
+                        f"metrics.{wheel}_max = {_number(value)} exceeds"
+                        f" limits.{wheel}_max = {_number(bound)}"
+                    )
+            return "metrics.torque_limit_exceeded = true (the FMU's verdict on the torque limits)"
+        for figure, name in (("v_max", "limits.v_cm1"), ("w_max", "limits.w_cm1")):
+            if metrics[figure] >= limit(name):
+                value, bound = _number(metrics[figure]), _number(limit(name))
+                return f"metrics.{figure} = {value} reaches {name} = {bound}"
+    if "settled" in required:
+        if not metrics["settled"]:
+            return (
+                "the run does not settle: metrics.settled = false (metrics.band_ratio ="
+                f" {_number(metrics['band_ratio'])} at the end, must be <= 1)"
+            )
+        bound = args.max_settling_time
+        if bound is not None and metrics["settling_time"] > bound:
+            return (
+                "the run settles too late: metrics.settling_time ="
+                f" {_number(metrics['settling_time'])} s exceeds --max-settling-time"
+                f" {_number(bound)} s"
+            )
+    return None
+
+
 def _simulate(args: argparse.Namespace) -> int:
-    scenario = SCENARIOS[args.scenario or "circle"]
-    with WmrFmu(locate_fmu(args.fmu)) as fmu:
-        gains = args.gains or fmu.start_gains()
+    with _tuned_fmu(args) as fmu, contextlib.ExitStack() as cleanup:
+        plant = None if args.plant is None else _open_plant(args)
+        if plant is not None:
+            cleanup.callback(plant.close)
+        scenario, gains = _simulation_study(fmu, args, plant)
         parameters = {
             **scenario_parameters(scenario, args.controller),
-            **({} if args.gains is None else gains_parameters(args.gains)),
+            **gains_parameters(gains),
             **dict(args.set),
         }
         messages: list[LogMessage] = []
-        try:
-            result = fmu.simulate(
-                parameters, args.output_interval or fmu.step_size, messages=messages
-            )
-        except FMICallException as exc:
-            print(f"simulation failed: {exc}", file=sys.stderr)
-            for m in messages:
-                print(f"  {m}", file=sys.stderr)
-            return 1
+        if plant is not None:
+            result, run = _record_plant_run(fmu, plant, parameters)
+            messages.extend(run.log)
+            if run.failed and len(result) == 0:
+                print(f"simulation failed: {run.error}", file=sys.stderr)
+                for m in messages:
+                    print(f"  {m}", file=sys.stderr)
+                return 1
+        else:
+            try:
+                result = fmu.simulate(
+                    parameters, args.output_interval or fmu.step_size, messages=messages
+                )
+            except FMICallException as exc:
+                print(f"simulation failed: {exc}", file=sys.stderr)
+                for m in messages:
+                    print(f"  {m}", file=sys.stderr)
+                return 1
         stop_time = fmu.stop_time
         if args.out:
             fmpy.util.write_csv(args.out, result)
@@ -320,33 +510,48 @@ def _simulate(args: argparse.Namespace) -> int:
                 f"{scenario.name}, {args.controller}",
                 (scenario.tau_max, scenario.tau_max),
             )
-    metrics = {k.removeprefix("metrics."): v for k, v in final_metrics(result).items()}
+        metrics = {k.removeprefix("metrics."): v for k, v in final_metrics(result).items()}
+        failure = _violation(fmu, args, parameters, metrics)
     end_time = float(result["time"][-1])
     keeps = not metrics["torque_limit_exceeded"]
+    required = sorted(set(args.require) | ({"settled"} if args.max_settling_time else set()))
     if args.json:
         # The Rust tuner's `simulate --json` fields, plus where a diverged run stopped.
-        _print_json(
-            {
-                "scenario": scenario.name,
-                "controller": args.controller,
-                "gains": list(gains),
-                "torque_limits": [scenario.tau_max, scenario.tau_max],
-                "keeps_limits": keeps,
-                "samples": len(result),
-                "metrics": metrics,
-                "end_time": end_time,
-                "diverged": end_time < stop_time,
+        report = {
+            "scenario": scenario.name,
+            "controller": args.controller,
+            "gains": list(gains),
+            "torque_limits": [scenario.tau_max, scenario.tau_max],
+            "keeps_limits": keeps,
+            "samples": len(result),
+            "metrics": metrics,
+            "end_time": end_time,
+            "diverged": end_time < stop_time,
+        }
+        if args.plant is not None:
+            report["plant"] = args.plant
+        if required:
+            report["requirements"] = {
+                "required": required,
+                "max_settling_time": args.max_settling_time,
+                "failure": failure,
             }
-        )
+        _print_json(report)
     else:
         for name, value in metrics.items():
             print(f"{name:>22} = {value}")
         print(f"{'keeps_limits':>22} = {keeps} (limit {scenario.tau_max:g} N·m)")
+        if required and failure is None:
+            bound = f" (t_s <= {args.max_settling_time:g} s)" if args.max_settling_time else ""
+            print(f"requirements met: {', '.join(required)}{bound}")
     if end_time < stop_time:
-        # fmi2Discard: simulate_fmu kept the samples up to the last successful step.
+        # fmi2Discard: the samples end at the last successful step.
         print(f"the run diverged: the FMU stopped it at t = {end_time:g} s", file=sys.stderr)
         for m in messages:
             print(f"  {m}", file=sys.stderr)
+        return 1
+    if failure is not None:
+        print(f"error: requirement not met: {failure}", file=sys.stderr)
         return 1
     return 0
 
@@ -760,7 +965,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     if args.command == "optimize" and args.dask is None and args.dask_timeout is not None:
         parser.error("--dask-timeout applies to --dask only")
-    if args.command == "optimize" and args.plant is None:
+    if args.command == "simulate" and args.config is not None and args.scenario is not None:
+        parser.error(
+            f"--config {args.config} and --scenario {args.scenario}: choose one (a scenario is"
+            " a built-in config)"
+        )
+    if args.command == "simulate" and args.plant is not None and args.output_interval:
+        parser.error("--output-interval is not available with --plant: it records every step")
+    if args.plant is None:
         for flag in ("plant_map", "controller_fmu"):
             if getattr(args, flag) is not None:
                 parser.error(f"--{flag.replace('_', '-')} goes with --plant")

@@ -14,6 +14,7 @@ What the Python driver cannot take is refused, naming it: a stop time other than
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -109,8 +110,11 @@ def _check_value(origin: str, fmu: WmrFmu, name: str, value: Any) -> None:
         )
 
 
-def load_config(path: str | Path, fmu: WmrFmu) -> Config:
-    """Read, parse and check the config `path` against `fmu`."""
+def load_config(
+    path: str | Path, fmu: WmrFmu, elsewhere: Callable[[str], bool] = lambda _: False
+) -> Config:
+    """Read, parse and check the config `path` against `fmu`; a parameter `elsewhere` accepts
+    goes to another FMU (a co-simulated plant's), which checks it."""
     origin = str(path)
     try:
         table = tomllib.loads(Path(path).read_text())
@@ -162,7 +166,8 @@ def load_config(path: str | Path, fmu: WmrFmu) -> Config:
         else:
             _flatten(key, value, parameters)
     for parameter, value in parameters.items():
-        _check_value(origin, fmu, parameter, value)
+        if not (elsewhere(parameter) and parameter not in fmu.variables):
+            _check_value(origin, fmu, parameter, value)
     tau1, tau2 = (float(parameters.get(n, fmu.start_value(n))) for n in TORQUE_LIMITS)
     if tau1 != tau2:
         raise ConfigError(

@@ -19,7 +19,7 @@ from __future__ import annotations
 import os
 import shutil
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor
 from ctypes import c_double, c_uint
 from multiprocessing import get_context
@@ -51,6 +51,34 @@ TABLE = "plant_fmu"
 
 class PlantError(ValueError):
     """The plant FMU does not fit the mapping, or the parameters do not fit the FMUs."""
+
+
+#: The command that preloads the host's libpython (the Rust tuner needs it for such plants).
+PRELOAD_LIBPYTHON = (
+    "LD_PRELOAD=$(python3 -c 'import sysconfig as s; "
+    'print(s.get_config_var("LIBDIR") + "/" + s.get_config_var("LDLIBRARY"))\')'
+)
+
+
+def load_failure(message: str) -> str:
+    """Why a plant's shared library did not load, from the loader's message: the missing
+    symbol named, with how to preload libpython when it is one of Python's (the Rust tuner's
+    `fmu/library.rs` says the same)."""
+    _, found, rest = message.partition("undefined symbol: ")
+    symbol = rest.replace(",", " ").split()[0] if found and rest.split() else None
+    if symbol is None:
+        return f"its library cannot be loaded: {message}"
+    if symbol.startswith(("Py", "_Py")):
+        return (
+            f"its library needs libpython's symbol `{symbol}` ({message}): the FMU embeds Python"
+            " (PythonFMU exports such FMUs) and expects the host to provide libpython; rerun with"
+            f" it preloaded, e.g. {PRELOAD_LIBPYTHON} wmr-tuner …, and with the FMU's Python"
+            " dependencies installed"
+        )
+    return (
+        f"its library needs the symbol `{symbol}`, which no loaded library provides ({message});"
+        " `ldd -r` on the library lists what it needs"
+    )
 
 
 def controller_next_to(monolithic: str | os.PathLike[str]) -> Path:
@@ -182,12 +210,20 @@ class Plant:
 
     def new_slave(self) -> FMU2Slave:
         md = self.model_description
-        return FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=self.unzip_dir,
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName="plant",
-        )
+        cwd = os.getcwd()
+        try:
+            return FMU2Slave(
+                guid=md.guid,
+                unzipDirectory=self.unzip_dir,
+                modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName="plant",
+            )
+        except Exception as exc:  # fmpy wraps the loader's OSError in a bare Exception
+            raise PlantError(
+                f"cannot load plant FMU {self.path}: {load_failure(str(exc))}"
+            ) from None
+        finally:
+            os.chdir(cwd)  # fmpy loads from the library's folder and stays there on failure
 
     def close(self) -> None:
         if self._owns_dir:
@@ -263,8 +299,16 @@ class CoSimRunner:
         c.fmi2GetReal(c.component, self._c_torques, n_in, self._torques)
         p.fmi2SetReal(p.component, self._p_torques, n_in, self._torques)
 
-    def run(self, parameters: Mapping[str, Any], stop_time: float | None = None) -> RunResult:
-        """One full closed-loop run to `stop_time` (default: the controller's DefaultExperiment)."""
+    def run(
+        self,
+        parameters: Mapping[str, Any],
+        stop_time: float | None = None,
+        observe: Callable[[FMU2Slave, float], None] | None = None,
+    ) -> RunResult:
+        """One full closed-loop run to `stop_time` (default: the controller's DefaultExperiment).
+
+        `observe(controller, t)` sees the controller after every exchange, the first at t = 0
+        (`simulate --plant` records its outputs there)."""
         stop = self.controller.stop_time if stop_time is None else stop_time
         mine, theirs = split_parameters(self.controller, self.plant, parameters)
         c, p = self._c, self._p
@@ -285,6 +329,8 @@ class CoSimRunner:
             c.exitInitializationMode()
             dt = c.getReal([self.controller.vr("step_size")])[0]
             self._exchange()
+            if observe is not None:
+                observe(c, 0.0)
             steps = round(stop / dt)
             for j in range(steps):
                 t = j * dt
@@ -305,6 +351,8 @@ class CoSimRunner:
                             log=tuple(messages),
                         )
                 self._exchange()
+                if observe is not None:
+                    observe(c, after)
             metrics = self.controller.read_metrics(c)
             c.terminate()
             p.terminate()
