@@ -9,6 +9,7 @@ use crate::config::{Config, ConfigError, Gains};
 use crate::fmu::Controller;
 use crate::global::{GlobalMethod, GlobalSettings};
 use crate::presets::Scenario;
+use crate::requirements::{parse_max_settling_time, Requirement};
 
 /// Tunes the WmrTracking FMU's model-based controller for the shortest settling time under
 /// torque limits (the paper's Algorithm 1, or global methods on top of it).
@@ -97,6 +98,23 @@ pub struct SimulateArgs {
     /// Print the metrics as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Exit 1 with a one-line reason when the run breaks one: `limits` (the torque limits and
+    /// the velocity limits v_cm1, w_cm1), `settled` (settles within the run). For CI jobs.
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "limits,settled")]
+    pub require: Vec<Requirement>,
+    /// Exit 1 when the run settles later than this many seconds (implies `--require
+    /// settled`).
+    #[arg(long, value_name = "S", value_parser = parse_max_settling_time)]
+    pub max_settling_time: Option<f64>,
+    /// Simulate against this plant (any FMI 2.0 Co-Simulation FMU with inputs tau1, tau2 and
+    /// outputs x, y, theta, v, w, or the names the config's `[plant_fmu]` table maps),
+    /// co-simulated with the controller FMU, instead of the monolithic FMU.
+    #[arg(long, value_name = "PATH")]
+    pub plant: Option<PathBuf>,
+    /// The controller FMU to co-simulate with --plant [default: WmrController.fmu next to the
+    /// monolithic FMU].
+    #[arg(long, value_name = "PATH", requires = "plant")]
+    pub controller_fmu: Option<PathBuf>,
 }
 
 /// How `optimize` tunes.
@@ -321,6 +339,51 @@ mod tests {
         .is_err());
         let cli = Cli::try_parse_from(["wmr-tuner", "optimize", "--scenario", "spiral"]).unwrap();
         assert!(matches!(cli.command, Command::Optimize(_)));
+    }
+
+    #[test]
+    fn require_takes_a_comma_separated_list() {
+        let cli = Cli::try_parse_from([
+            "wmr-tuner",
+            "simulate",
+            "--scenario",
+            "circle",
+            "--require",
+            "limits,settled",
+            "--max-settling-time",
+            "20",
+        ])
+        .unwrap();
+        let Command::Simulate(args) = cli.command else {
+            panic!("not simulate")
+        };
+        assert_eq!(args.require, [Requirement::Limits, Requirement::Settled]);
+        assert_eq!(args.max_settling_time, Some(20.0));
+        for bad in [["--require", "fast"], ["--max-settling-time", "0"]] {
+            let err = Cli::try_parse_from(
+                ["wmr-tuner", "simulate", "--scenario", "circle"]
+                    .into_iter()
+                    .chain(bad),
+            )
+            .unwrap_err();
+            assert!(
+                matches!(
+                    err.kind(),
+                    ErrorKind::InvalidValue | ErrorKind::ValueValidation
+                ),
+                "{err}"
+            );
+        }
+        let err = Cli::try_parse_from([
+            "wmr-tuner",
+            "simulate",
+            "--scenario",
+            "circle",
+            "--controller-fmu",
+            "c.fmu",
+        ])
+        .unwrap_err();
+        assert_eq!(err.kind(), ErrorKind::MissingRequiredArgument, "{err}");
     }
 
     #[test]

@@ -56,8 +56,8 @@ fn has_nan(m: &Metrics) -> bool {
         .any(f64::is_nan)
 }
 
-/// Why a run broke a velocity limit, if it did.
-fn broken_velocity_limit(m: &Metrics, [v_cm1, w_cm1]: [f64; 2]) -> Option<String> {
+/// Why a run broke a velocity limit, if it did (`|v| < v_cm1`, `|ω| < ω_cm1`, MODEL.md).
+pub(crate) fn broken_velocity_limit(m: &Metrics, [v_cm1, w_cm1]: [f64; 2]) -> Option<String> {
     if m.v_max >= v_cm1 {
         Some(format!(
             "metrics.v_max = {} reaches limits.v_cm1 = {v_cm1}",

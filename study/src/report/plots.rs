@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::anyhow;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use wmr_tuner::presets::Scenario;
@@ -23,19 +25,90 @@ const FONT: &str = "sans-serif";
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
-/// A scheme's colour (a colour-blind-safe palette), and whether its line is dashed.
-fn style(kind: SchemeKind) -> (RGBColor, bool) {
-    match kind {
-        SchemeKind::Backstepping => (RGBColor(0, 114, 178), false),
-        SchemeKind::SlidingMode => (RGBColor(230, 159, 0), false),
-        SchemeKind::ModelBased => (RGBColor(0, 158, 115), false),
-        SchemeKind::Scheme1 => (RGBColor(213, 94, 0), false),
-        SchemeKind::Scheme2 => (RGBColor(204, 121, 167), false),
-        SchemeKind::Scheme2Rounded => (RGBColor(181, 148, 16), true),
-        SchemeKind::PaperScheme1 => (RGBColor(110, 110, 110), true),
-        SchemeKind::GlobalScheme => (RGBColor(86, 180, 233), false),
-        SchemeKind::Robust => (RGBColor(0, 0, 0), false),
+/// The Okabe–Ito palette (colour-blind safe), without its yellow (too faint on white), and a
+/// neutral grey: nine colours for ten series, so one pair differs by its dash only.
+mod palette {
+    use plotters::style::RGBColor;
+    pub const BLACK: RGBColor = RGBColor(0, 0, 0);
+    pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
+    pub const SKY_BLUE: RGBColor = RGBColor(86, 180, 233);
+    pub const BLUISH_GREEN: RGBColor = RGBColor(0, 158, 115);
+    pub const BLUE: RGBColor = RGBColor(0, 114, 178);
+    pub const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+    pub const REDDISH_PURPLE: RGBColor = RGBColor(204, 121, 167);
+    pub const GREY: RGBColor = RGBColor(110, 110, 110);
+}
+
+/// A line's dash pattern.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Dash {
+    Solid,
+    Dashed,
+    Dotted,
+    LongDash,
+}
+
+impl Dash {
+    /// Dash length and gap in pixels (`None`: solid).
+    fn pattern(self) -> Option<(u32, u32)> {
+        match self {
+            Dash::Solid => None,
+            Dash::Dashed => Some((6, 4)),
+            Dash::Dotted => Some((2, 3)),
+            Dash::LongDash => Some((14, 4)),
+        }
     }
+}
+
+/// How a series is drawn: its colour and dash. Every series of a figure has its own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct LineStyle {
+    color: RGBColor,
+    dash: Dash,
+}
+
+/// The reference path of the trajectory figures.
+const REFERENCE: LineStyle = LineStyle {
+    color: palette::BLACK,
+    dash: Dash::Dashed,
+};
+
+/// A scheme's style. Variants of one scheme share its colour with another dash (paper's
+/// scheme 1, the robust scheme tuned from the global one); bars, which have no dash, only
+/// use the first six, which all differ in colour.
+fn style(kind: SchemeKind) -> LineStyle {
+    let (color, dash) = match kind {
+        SchemeKind::Backstepping => (palette::BLUE, Dash::Solid),
+        SchemeKind::SlidingMode => (palette::ORANGE, Dash::Solid),
+        SchemeKind::ModelBased => (palette::BLUISH_GREEN, Dash::Solid),
+        SchemeKind::Scheme1 => (palette::VERMILLION, Dash::Solid),
+        SchemeKind::Scheme2 => (palette::REDDISH_PURPLE, Dash::Solid),
+        SchemeKind::Scheme2Rounded => (palette::GREY, Dash::Dashed),
+        SchemeKind::PaperScheme1 => (palette::VERMILLION, Dash::Dotted),
+        SchemeKind::GlobalScheme => (palette::SKY_BLUE, Dash::Solid),
+        SchemeKind::Robust => (palette::SKY_BLUE, Dash::LongDash),
+    };
+    LineStyle { color, dash }
+}
+
+/// Draws one curve in its style, with a legend swatch that shows the dash too.
+fn draw_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: Vec<(f64, f64)>,
+    line: LineStyle,
+    label: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let stroke = ShapeStyle::from(line.color).stroke_width(2);
+    let series = match line.dash.pattern() {
+        None => chart.draw_series(LineSeries::new(points, stroke))?,
+        Some((size, gap)) => chart.draw_series(DashedLineSeries::new(points, size, gap, stroke))?,
+    };
+    // A solid swatch is one dash as long as the swatch.
+    let (size, gap) = line.dash.pattern().unwrap_or((28, 1));
+    series
+        .label(label)
+        .legend(move |(x, y)| DashedPathElement::new([(x, y), (x + 28, y)], size, gap, stroke));
+    Ok(())
 }
 
 /// A time-series panel: which signal, its axis label, and whether every scheme sets the axis.
@@ -213,22 +286,13 @@ fn draw_panel(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()?;
     for run in &sr.runs {
-        let (color, dashed) = style(run.kind);
         let points = decimate(
             run.samples
                 .iter()
                 .map(|s| (s.t, (panel.value)(s).clamp(lo, hi)))
                 .collect(),
         );
-        let style = ShapeStyle::from(color).stroke_width(if dashed { 1 } else { 2 });
-        let series = if dashed {
-            chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?
-        } else {
-            chart.draw_series(LineSeries::new(points, style))?
-        };
-        series
-            .label(run.kind.label())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
+        draw_line(&mut chart, points, style(run.kind), run.kind.label())?;
     }
     if let Some(limit) = panel.limit {
         let line =
@@ -297,27 +361,15 @@ fn trajectory(path: &Path, title: &str, sr: &ScenarioRuns) -> anyhow::Result<()>
             .label_style((FONT, 13))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()?;
-        chart
-            .draw_series(DashedLineSeries::new(
-                decimate(reference.clone()),
-                8,
-                5,
-                BLACK.stroke_width(2),
-            ))?
-            .label("Reference")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        draw_line(
+            &mut chart,
+            decimate(reference.clone()),
+            REFERENCE,
+            "Reference",
+        )?;
         for run in &sr.runs {
-            let (color, dashed) = style(run.kind);
             let points = decimate(run.samples.iter().map(|s| (s.x, s.y)).collect());
-            let style = ShapeStyle::from(color).stroke_width(if dashed { 1 } else { 2 });
-            let series = if dashed {
-                chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?
-            } else {
-                chart.draw_series(LineSeries::new(points, style))?
-            };
-            series.label(run.kind.label()).legend(move |(x, y)| {
-                PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+            draw_line(&mut chart, points, style(run.kind), run.kind.label())?;
         }
         if let Some(first) = sr.runs.first().and_then(|r| r.samples.first()) {
             chart.draw_series(std::iter::once(Circle::new(
@@ -570,7 +622,7 @@ where
         for (k, kind) in BAR_SCHEMES.iter().enumerate() {
             let x0 = g as f64 + 0.1 + width * k as f64;
             let x1 = x0 + width * 0.9;
-            let (color, _) = style(*kind);
+            let color = style(*kind).color;
             if group.ours[k].is_finite() {
                 chart.draw_series(std::iter::once(Rectangle::new(
                     [(x0, bottom), (x1, group.ours[k])],
@@ -590,7 +642,7 @@ where
 
 fn draw_bar_legend(area: &Area) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
     for (k, kind) in BAR_SCHEMES.iter().enumerate() {
-        let (color, _) = style(*kind);
+        let color = style(*kind).color;
         let y = 80 + 30 * k as i32;
         area.draw(&Rectangle::new([(10, y), (30, y + 16)], color.filled()))?;
         area.draw(&Text::new(kind.label(), (38, y + 2), (FONT, 14)))?;
@@ -713,7 +765,7 @@ fn draw_robustness(
     let limits = sr.limits;
     for (i, row) in rows.iter().enumerate() {
         let y = i as f64;
-        let (color, _) = style(row.kind);
+        let color = style(row.kind).color;
         // Spread the dots a little vertically by plant index so equal times stay visible.
         let count = row.held_out.runs.len().max(1) as f64;
         let dots = row
@@ -743,6 +795,107 @@ fn draw_robustness(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The series of a time-series figure, as `draw_panel` draws them.
+    fn time_series_styles() -> Vec<(&'static str, LineStyle)> {
+        SchemeKind::ALL
+            .iter()
+            .map(|&k| (k.label(), style(k)))
+            .collect()
+    }
+
+    /// The series of a trajectory figure: the reference, then the schemes.
+    fn trajectory_styles() -> Vec<(&'static str, LineStyle)> {
+        std::iter::once(("Reference", REFERENCE))
+            .chain(time_series_styles())
+            .collect()
+    }
+
+    fn assert_distinct<T: PartialEq + std::fmt::Debug>(figure: &str, series: &[(&str, T)]) {
+        for (i, (a, style_a)) in series.iter().enumerate() {
+            for (b, style_b) in &series[i + 1..] {
+                assert_ne!(style_a, style_b, "{figure}: {a} and {b} are drawn alike");
+            }
+        }
+    }
+
+    #[test]
+    fn no_two_series_of_a_figure_share_a_style() {
+        assert_eq!(trajectory_styles().len(), 10);
+        assert_distinct("time series", &time_series_styles());
+        assert_distinct("trajectory", &trajectory_styles());
+        // Bars are filled: their colour alone tells them apart.
+        let bars: Vec<_> = BAR_SCHEMES
+            .iter()
+            .map(|&k| (k.label(), style(k).color))
+            .collect();
+        assert_distinct("bars", &bars);
+    }
+
+    #[test]
+    fn every_colour_is_colour_blind_safe() {
+        let safe = [
+            palette::BLACK,
+            palette::ORANGE,
+            palette::SKY_BLUE,
+            palette::BLUISH_GREEN,
+            palette::BLUE,
+            palette::VERMILLION,
+            palette::REDDISH_PURPLE,
+            palette::GREY,
+        ];
+        // The Okabe–Ito values, so a typo in the palette cannot pass.
+        let okabe_ito = [
+            (0, 0, 0),
+            (230, 159, 0),
+            (86, 180, 233),
+            (0, 158, 115),
+            (0, 114, 178),
+            (213, 94, 0),
+            (204, 121, 167),
+        ];
+        for (colour, rgb) in safe.iter().zip(okabe_ito) {
+            assert_eq!((colour.0, colour.1, colour.2), rgb);
+        }
+        for (label, line) in trajectory_styles() {
+            assert!(safe.contains(&line.color), "{label}: {:?}", line.color);
+        }
+    }
+
+    #[test]
+    fn a_trajectory_legend_shows_each_dash() {
+        let dir = std::env::temp_dir().join(format!("wmr-plots-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("legend.svg");
+        {
+            let root = SVGBackend::new(&path, (300, 200)).into_drawing_area();
+            let mut chart = ChartBuilder::on(&root)
+                .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+                .unwrap();
+            for (label, line) in trajectory_styles() {
+                draw_line(&mut chart, Vec::new(), line, label).unwrap();
+            }
+            chart.configure_series_labels().draw().unwrap();
+            root.present().unwrap();
+        }
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        // The series have no points, so every stroke is a legend swatch: one for a solid
+        // line, one per dash for a dashed one.
+        let strokes = |rgb: RGBColor| {
+            let stroke = format!("stroke=\"#{:02X}{:02X}{:02X}\"", rgb.0, rgb.1, rgb.2);
+            svg.matches(&stroke).count()
+        };
+        assert_eq!(strokes(palette::ORANGE), 1, "{svg}");
+        assert!(
+            strokes(palette::GREY) >= 2,
+            "scheme 2 rounded is solid: {svg}"
+        );
+        assert!(
+            strokes(palette::BLACK) >= 2,
+            "the reference is solid: {svg}"
+        );
+    }
 
     #[test]
     fn decimation_keeps_spikes_and_ends() {

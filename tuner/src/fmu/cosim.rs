@@ -27,20 +27,26 @@ use thiserror::Error;
 
 use super::values::Values;
 use super::{
-    call, communication_grid, messages, step, Base, Controller, Experiment, Fmu, FmuError, Plant,
-    RunError,
+    call, communication_grid, library, messages, step, Base, Controller, Experiment, Fmu, FmuError,
+    Plant, RunError,
 };
 use crate::closed_loop::ClosedLoop;
 use crate::config::{Config, Setting};
 use crate::metrics::Metrics;
 use crate::optimizer::Vector;
 use crate::plant_map::{PlantMap, PLANT_INPUTS, PLANT_OUTPUTS};
+use crate::series::Sample;
 
 /// The plant FMU does not fit, or the config does not fit the pair of FMUs.
 #[derive(Debug, Error)]
 pub enum PlantError {
     #[error("cannot import plant FMU {path}: {source}")]
     Import { path: PathBuf, source: fmi::Error },
+    #[error("cannot load plant FMU {path}: {failure}")]
+    Library {
+        path: PathBuf,
+        failure: library::LoadFailure,
+    },
     #[error("plant FMU {path} is FMI {version}, must be FMI 2.0")]
     Version { path: PathBuf, version: String },
     #[error(
@@ -192,7 +198,13 @@ impl PlantFmu {
                 map.or_insert(ours, theirs);
             }
         }
-        let library = import.binding(&identifier).map_err(import_error)?;
+        let library = library::load(&import, &identifier).map_err(|e| match e {
+            library::LoadError::Library(failure) => PlantError::Library {
+                path: path.to_path_buf(),
+                failure,
+            },
+            library::LoadError::Import(source) => import_error(source),
+        })?;
         let mut plant = Self {
             path: path.to_path_buf(),
             import,
@@ -469,23 +481,24 @@ impl<'a> CoSimulation<'a> {
         )?;
         Ok(())
     }
-}
 
-impl ClosedLoop for CoSimulation<'_> {
-    fn experiment(&self) -> &Experiment {
-        &self.experiment
+    /// One run sampled at every communication point (the controller's outputs after each
+    /// exchange, the first at t = 0), then the metrics: `simulate --plant`.
+    pub fn run_series(&self, gains: &Vector) -> Result<(Vec<Sample>, Metrics), RunError> {
+        let mut samples = Vec::new();
+        let metrics = self.run_observed(gains, |c, t| {
+            samples.push(self.controller.read_sample(c, t)?);
+            Ok(())
+        })?;
+        Ok((samples, metrics))
     }
 
-    /// The experiment has no sampled plants ([`CoSimulation::new`] refuses `--robust`), so
-    /// `plant` is always `None`.
-    fn run_on(&self, gains: &Vector, plant: Option<&Plant>) -> Result<Metrics, RunError> {
-        if plant.is_some() {
-            return Err(RunError::Call {
-                call: "a co-simulated run on a sampled plant",
-                status: "not supported".to_owned(),
-                messages: Vec::new(),
-            });
-        }
+    /// The closed loop to the stop time; `observe` sees the controller after every exchange.
+    fn run_observed(
+        &self,
+        gains: &Vector,
+        mut observe: impl FnMut(&mut InstanceCS, f64) -> Result<(), RunError>,
+    ) -> Result<Metrics, RunError> {
         messages::clear();
         let stop = self.experiment.stop_time;
         let mut c = self.controller.enter(&self.experiment, gains, None)?;
@@ -508,15 +521,36 @@ impl ClosedLoop for CoSimulation<'_> {
             c.get_real(&[self.controller.outputs.step_size], &mut dt),
         )?;
         self.exchange(&mut c, &mut p)?;
+        observe(&mut c, 0.0)?;
         for (t, next) in communication_grid(stop, dt[0]) {
             step(&mut c, t, next - t)?;
             step(&mut p, t, next - t)?;
             self.exchange(&mut c, &mut p)?;
+            observe(&mut c, next)?;
         }
         let metrics = self.controller.read_metrics(&mut c)?;
         call("fmi2Terminate", Common::terminate(&mut c))?;
         call("fmi2Terminate (plant)", Common::terminate(&mut p))?;
         Ok(metrics)
+    }
+}
+
+impl ClosedLoop for CoSimulation<'_> {
+    fn experiment(&self) -> &Experiment {
+        &self.experiment
+    }
+
+    /// The experiment has no sampled plants ([`CoSimulation::new`] refuses `--robust`), so
+    /// `plant` is always `None`.
+    fn run_on(&self, gains: &Vector, plant: Option<&Plant>) -> Result<Metrics, RunError> {
+        if plant.is_some() {
+            return Err(RunError::Call {
+                call: "a co-simulated run on a sampled plant",
+                status: "not supported".to_owned(),
+                messages: Vec::new(),
+            });
+        }
+        self.run_observed(gains, |_, _| Ok(()))
     }
 }
 

@@ -9,6 +9,7 @@
 //! parallel.
 
 pub mod cosim;
+pub mod library;
 mod locate;
 pub mod messages;
 mod parameters;
@@ -50,6 +51,11 @@ pub enum FmuError {
     NotFound { origin: String, tried: Vec<PathBuf> },
     #[error("cannot import FMU {path}: {source}")]
     Import { path: PathBuf, source: fmi::Error },
+    #[error("cannot load FMU {path}: {failure}")]
+    Library {
+        path: PathBuf,
+        failure: library::LoadFailure,
+    },
     #[error("FMU {path} has no Co-Simulation interface")]
     NotCoSimulation { path: PathBuf },
     #[error("FMU {path} has no variable `{name}`")]
@@ -223,7 +229,13 @@ impl Fmu {
             })?
             .model_identifier
             .clone();
-        let library = import.binding(&identifier).map_err(import_error)?;
+        let library = library::load(&import, &identifier).map_err(|e| match e {
+            library::LoadError::Library(failure) => FmuError::Library {
+                path: path.to_path_buf(),
+                failure,
+            },
+            library::LoadError::Import(source) => import_error(source),
+        })?;
         let model_name = description.model_name.clone();
         let guid = description.guid.clone();
         let mut fmu = Self {

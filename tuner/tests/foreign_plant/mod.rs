@@ -21,13 +21,25 @@ pub fn model_description() -> String {
 
 /// Compiles the plant once into `dir` and returns the library's path.
 pub fn library(dir: &Path) -> PathBuf {
-    let out = dir.join(format!("{IDENTIFIER}.so"));
+    library_needing(dir, None)
+}
+
+/// The plant compiled to need `host_symbol` from the host process (as PythonFMU's libraries
+/// need libpython's), which no library provides: the loader refuses it.
+pub fn library_needing(dir: &Path, host_symbol: Option<&str>) -> PathBuf {
+    let out = dir.join(match host_symbol {
+        None => format!("{IDENTIFIER}.so"),
+        Some(symbol) => format!("{IDENTIFIER}-{symbol}.so"),
+    });
     if out.is_file() {
         return out;
     }
-    let status = Command::new("cc")
-        .args(["-shared", "-fPIC", "-O2", "-o"])
-        .arg(&out)
+    let mut cc = Command::new("cc");
+    cc.args(["-shared", "-fPIC", "-O2", "-o"]).arg(&out);
+    if let Some(symbol) = host_symbol {
+        cc.arg(format!("-DHOST_SYMBOL={symbol}"));
+    }
+    let status = cc
         .arg(source_dir().join("plant.c"))
         .arg("-lm")
         .status()
@@ -41,7 +53,18 @@ pub fn library(dir: &Path) -> PathBuf {
 
 /// `dir/NAME.fmu` with `description` as its modelDescription.xml and the compiled plant.
 pub fn fmu(dir: &Path, name: &str, description: &str) -> PathBuf {
-    let library = std::fs::read(library(dir)).expect("the compiled plant is readable");
+    fmu_needing(dir, name, description, None)
+}
+
+/// [`fmu`] with the library of [`library_needing`].
+pub fn fmu_needing(
+    dir: &Path,
+    name: &str,
+    description: &str,
+    host_symbol: Option<&str>,
+) -> PathBuf {
+    let library =
+        std::fs::read(library_needing(dir, host_symbol)).expect("the compiled plant is readable");
     let path = dir.join(format!("{name}.fmu"));
     let file = std::fs::File::create(&path).expect("the FMU file can be created");
     let mut zip = zip::ZipWriter::new(file);

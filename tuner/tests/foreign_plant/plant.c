@@ -31,6 +31,14 @@ typedef struct {
 } fmi2CallbackFunctions;
 
 #define EXPORT __attribute__((visibility("default")))
+
+#ifdef HOST_SYMBOL
+/* Built with -DHOST_SYMBOL=NAME, the library needs NAME from the host process, as PythonFMU's
+ * need libpython's `_Py_NoneStruct`: a data reference, so the loader resolves it at dlopen
+ * even with lazy binding, and fails when nothing provides it. */
+extern char HOST_SYMBOL;
+EXPORT const void *host_symbol_address = &HOST_SYMBOL;
+#endif
 #define GUID "{4d1c7a52-98e3-4f0b-a6d2-5e3b9c0f7a11}"
 #define N_REALS 18
 
