@@ -45,7 +45,7 @@ enum Dash {
     Solid,
     Dashed,
     Dotted,
-    LongDash,
+    LongDashed,
 }
 
 impl Dash {
@@ -55,7 +55,7 @@ impl Dash {
             Dash::Solid => None,
             Dash::Dashed => Some((6, 4)),
             Dash::Dotted => Some((2, 3)),
-            Dash::LongDash => Some((14, 4)),
+            Dash::LongDashed => Some((14, 4)),
         }
     }
 }
@@ -86,7 +86,7 @@ fn style(kind: SchemeKind) -> LineStyle {
         SchemeKind::Scheme2Rounded => (palette::GREY, Dash::Dashed),
         SchemeKind::PaperScheme1 => (palette::VERMILLION, Dash::Dotted),
         SchemeKind::GlobalScheme => (palette::SKY_BLUE, Dash::Solid),
-        SchemeKind::Robust => (palette::SKY_BLUE, Dash::LongDash),
+        SchemeKind::Robust => (palette::SKY_BLUE, Dash::LongDashed),
     };
     LineStyle { color, dash }
 }

@@ -19,13 +19,9 @@ pub fn model_description() -> String {
         .expect("the foreign plant's modelDescription.xml is readable")
 }
 
-/// Compiles the plant once into `dir` and returns the library's path.
-pub fn library(dir: &Path) -> PathBuf {
-    library_needing(dir, None)
-}
-
-/// The plant compiled to need `host_symbol` from the host process (as PythonFMU's libraries
-/// need libpython's), which no library provides: the loader refuses it.
+/// Compiles the plant once into `dir` and returns the library's path; with `host_symbol`, a
+/// plant that needs that symbol from the host process (as PythonFMU's libraries need
+/// libpython's), which no library provides, so the loader refuses it.
 pub fn library_needing(dir: &Path, host_symbol: Option<&str>) -> PathBuf {
     let out = dir.join(match host_symbol {
         None => format!("{IDENTIFIER}.so"),
