@@ -5,7 +5,10 @@
 //! `modelDescription/` from the variable table.
 #![forbid(unsafe_code)]
 
+mod binary_checks;
+mod cross_test;
 mod documentation;
+mod platforms;
 mod ssp;
 mod symbols;
 
@@ -37,9 +40,16 @@ enum Task {
         /// FMUs go next to it.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Carry a binary for every platform (linux64, aarch64-linux, win64, darwin64), each
+        /// checked; installs the cross toolchain when missing (scripts/install-cross.sh).
+        #[arg(long, conflicts_with = "debug")]
+        all_platforms: bool,
     },
     /// Rewrite the descriptions in modelDescription/ and README.md's variables table.
     Codegen,
+    /// Run target/fmu/WmrTracking.fmu's win64 and aarch64-linux binaries under wine and
+    /// qemu-user and compare every output with linux64's (after `bundle --all-platforms`).
+    CrossTest,
 }
 
 fn workspace_root() -> PathBuf {
@@ -75,11 +85,19 @@ fn build_library(root: &Path, debug: bool) -> Result<PathBuf> {
     Ok(library)
 }
 
-fn bundle(debug: bool, out: Option<PathBuf>) -> Result<Vec<PathBuf>> {
+fn bundle(debug: bool, out: Option<PathBuf>, all_platforms: bool) -> Result<Vec<PathBuf>> {
     let root = workspace_root();
-    let library = build_library(&root, debug)?;
-    let binary =
-        std::fs::read(&library).with_context(|| format!("reading {}", library.display()))?;
+    let all = if all_platforms {
+        Some(platforms::build_all(&root, &target_dir(&root))?)
+    } else {
+        None
+    };
+    let host = if all.is_none() {
+        let library = build_library(&root, debug)?;
+        std::fs::read(&library).with_context(|| format!("reading {}", library.display()))?
+    } else {
+        Vec::new()
+    };
     let tracking = out.unwrap_or_else(|| target_dir(&root).join("fmu").join("WmrTracking.fmu"));
     let mut written = Vec::new();
     for fmu in Fmu::ALL {
@@ -87,7 +105,16 @@ fn bundle(debug: bool, out: Option<PathBuf>) -> Result<Vec<PathBuf>> {
             Fmu::Tracking => tracking.clone(),
             other => tracking.with_file_name(format!("{}.fmu", other.model_identifier())),
         };
-        package(fmu, &binary, &path).with_context(|| format!("packaging {}", path.display()))?;
+        let binaries = match &all {
+            Some(all) => all.binaries(fmu)?,
+            None => {
+                let identifier = fmu.model_identifier();
+                symbols::check_exports(&host)
+                    .with_context(|| format!("checking the exports of {identifier}.so"))?;
+                vec![(format!("binaries/linux64/{identifier}.so"), host.clone())]
+            }
+        };
+        package(fmu, &binaries, &path).with_context(|| format!("packaging {}", path.display()))?;
         written.push(path);
     }
     let system = tracking.with_extension("ssp");
@@ -124,11 +151,9 @@ fn package_system(fmus: &[PathBuf], path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Writes the FMU `fmu` with the library `binary` to `path`.
-fn package(fmu: Fmu, binary: &[u8], path: &Path) -> Result<()> {
+/// Writes the FMU `fmu` with its `binaries` (path in the archive, bytes) to `path`.
+fn package(fmu: Fmu, binaries: &[(String, Vec<u8>)], path: &Path) -> Result<()> {
     let identifier = fmu.model_identifier();
-    symbols::check_exports(binary)
-        .with_context(|| format!("checking the exports of {identifier}.so"))?;
     let description = wmr_tracking::model_description(fmu);
     if !description.contains(&format!("modelIdentifier=\"{identifier}\"")) {
         bail!("the description of {identifier} names another modelIdentifier");
@@ -146,12 +171,14 @@ fn package(fmu: Fmu, binary: &[u8], path: &Path) -> Result<()> {
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::default());
     let documentation = documentation::index_html(fmu);
-    let so_name = format!("binaries/linux64/{identifier}.so");
-    let entries: [(&str, &[u8], u32); 3] = [
-        ("modelDescription.xml", description.as_bytes(), 0o644),
-        (&so_name, binary, 0o755),
-        ("documentation/index.html", documentation.as_bytes(), 0o644),
-    ];
+    let mut entries: Vec<(&str, &[u8], u32)> =
+        vec![("modelDescription.xml", description.as_bytes(), 0o644)];
+    entries.extend(
+        binaries
+            .iter()
+            .map(|(n, b)| (n.as_str(), b.as_slice(), 0o755)),
+    );
+    entries.push(("documentation/index.html", documentation.as_bytes(), 0o644));
     for (name, bytes, mode) in entries {
         zip.start_file(name, options.unix_permissions(mode))?;
         zip.write_all(bytes)?;
@@ -190,12 +217,20 @@ fn codegen() -> Result<()> {
 
 fn main() -> Result<()> {
     match Cli::parse().task {
-        Task::Bundle { debug, out } => {
-            for fmu in bundle(debug, out)? {
+        Task::Bundle {
+            debug,
+            out,
+            all_platforms,
+        } => {
+            for fmu in bundle(debug, out, all_platforms)? {
                 println!("wrote {}", fmu.display());
             }
         }
         Task::Codegen => codegen()?,
+        Task::CrossTest => {
+            let root = workspace_root();
+            cross_test::cross_test(&root, &target_dir(&root))?;
+        }
     }
     Ok(())
 }

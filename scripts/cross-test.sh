@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The all-platform FMUs, built and run: installs the cross toolchain when missing
+# (scripts/install-cross.sh, through the xtask), packages the three FMUs with binaries for
+# linux64, aarch64-linux, win64 and darwin64 (each checked: exports, glibc 2.17, Mach-O),
+# validates each with fmpy, then runs the win64 binary under wine and the aarch64-linux one
+# under qemu-user through the same C host as linux64 and compares every output bit for bit.
+# The cross builds are cached in target/<triple>/, so a second run is quick.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+# shellcheck source=lib/steps.sh
+source scripts/lib/steps.sh
+
+step "all platforms: package linux64, aarch64-linux, win64, darwin64 (cross builds cached)"
+cargo xtask bundle --all-platforms
+step "all platforms: fmpy validate"
+python="$(scripts/python-env.sh)"
+"$python" - target/fmu/WmrTracking.fmu target/fmu/WmrController.fmu target/fmu/WmrPlant.fmu <<'PY'
+import sys
+from fmpy import supported_platforms
+from fmpy.validation import validate_fmu
+failed = False
+for fmu in sys.argv[1:]:
+    problems = validate_fmu(fmu)
+    for problem in problems:
+        print(f"fmpy validate {fmu}: {problem}", file=sys.stderr)
+    failed |= bool(problems)
+    print(f"fmpy validate {fmu}: {len(problems)} problems; platforms {supported_platforms(fmu)}")
+sys.exit(1 if failed else 0)
+PY
+step "all platforms: win64 under wine, aarch64-linux under qemu, against linux64"
+cargo xtask cross-test
+steps_done "all platforms checked"

@@ -1,0 +1,359 @@
+//! `cargo xtask cross-test`: runs the packaged FMUs' binaries for every platform this machine
+//! can run (linux64 natively, win64 under wine, aarch64-linux under qemu-user) through the
+//! same small C host (tests/cross-host/fmi_host.c, compiled for each), and fails unless every
+//! platform's transcript equals linux64's byte for byte: 3 controllers × 3 scenarios, every
+//! output at every 0.01 s, and a bad GUID, a parameter out of range and a saved state restored.
+//! darwin64 cannot run here; `cargo xtask bundle --all-platforms` checks it.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use anyhow::{bail, ensure, Context, Result};
+use wmr_tracking::model::{ControllerKind, Params, Scenario};
+use wmr_tracking::variables::{table, Causality, Fmu, Kind};
+
+use crate::ssp::SCENARIOS;
+
+/// The communication step of every run.
+const STEP: f64 = 0.01;
+/// The scenarios' duration (MODEL.md §2).
+const STOP: f64 = 80.0;
+const CONTROLLERS: [(&str, ControllerKind); 3] = [
+    ("backstepping", ControllerKind::Backstepping),
+    ("sliding_mode", ControllerKind::SlidingMode),
+    ("model_based", ControllerKind::ModelBased),
+];
+
+/// A platform the host runs on here: (folder, library extension, how to compile the host,
+/// how to run it).
+struct Runner {
+    folder: &'static str,
+    extension: &'static str,
+    compiler: &'static str,
+    host_file: &'static str,
+    /// The program and arguments that run the host (empty: run it directly).
+    prefix: Vec<String>,
+}
+
+fn runners() -> Vec<Runner> {
+    vec![
+        Runner {
+            folder: "linux64",
+            extension: "so",
+            compiler: "gcc",
+            host_file: "fmi_host",
+            prefix: vec![],
+        },
+        Runner {
+            folder: "win64",
+            extension: "dll",
+            compiler: "x86_64-w64-mingw32-gcc",
+            host_file: "fmi_host.exe",
+            prefix: vec!["/usr/lib/wine/wine64".into()],
+        },
+        Runner {
+            folder: "aarch64-linux",
+            extension: "so",
+            compiler: "aarch64-linux-gnu-gcc",
+            host_file: "fmi_host",
+            prefix: vec![
+                "qemu-aarch64".into(),
+                "-L".into(),
+                "/usr/aarch64-linux-gnu".into(),
+            ],
+        },
+    ]
+}
+
+fn hex(x: f64) -> String {
+    format!("{:016x}", x.to_bits())
+}
+
+fn vr(name: &str) -> Result<u32> {
+    table(Fmu::Tracking)
+        .find(|v| v.name == name)
+        .map(|v| v.value_reference())
+        .with_context(|| format!("WmrTracking has no variable {name}"))
+}
+
+/// The `outputs` lines: every output of WmrTracking, by type.
+fn outputs() -> String {
+    let mut lines = String::new();
+    for (tag, wanted) in [("r", 0), ("i", 1), ("b", 2)] {
+        let vrs: Vec<String> = table(Fmu::Tracking)
+            .filter(|v| v.causality == Causality::Output)
+            .filter(|v| {
+                let kind = match v.kind {
+                    Kind::Real { .. } => 0,
+                    Kind::Boolean { .. } => 2,
+                    _ => 1,
+                };
+                kind == wanted
+            })
+            .map(|v| v.value_reference().to_string())
+            .collect();
+        let _ = writeln!(lines, "outputs {tag} {}", vrs.join(" "));
+    }
+    lines
+}
+
+/// Instantiate WmrTracking and set `params`' Reals and the controller, up to initialisation.
+fn start(params: &Params, controller: ControllerKind) -> Result<String> {
+    let mut script = format!(
+        "instantiate {}\nsetup {}\nenter\n",
+        wmr_tracking::guid(Fmu::Tracking),
+        hex(STOP)
+    );
+    for v in table(Fmu::Tracking).filter(|v| v.causality == Causality::Parameter) {
+        if let Some(value) = params.real(v.var) {
+            let _ = writeln!(script, "real {} {}", v.value_reference(), hex(value));
+        }
+    }
+    let _ = writeln!(script, "int {} {}", vr("controller")?, controller as i32);
+    script.push_str(&outputs());
+    Ok(script)
+}
+
+/// The cases: (name, host script).
+fn cases() -> Result<Vec<(String, String)>> {
+    let steps = (STOP / STEP).round() as u32;
+    let mut cases = Vec::new();
+    for (scenario_name, scenario) in SCENARIOS {
+        for (controller_name, controller) in CONTROLLERS {
+            let mut script = start(&Params::scenario(scenario), controller)?;
+            let _ = write!(script, "exit\nsteps {steps} {}\nfree\n", hex(STEP));
+            cases.push((format!("{scenario_name}-{controller_name}"), script));
+        }
+    }
+    let bad_guid = format!(
+        "instantiate {}\ninstantiate not-a-guid\n",
+        wmr_tracking::guid(Fmu::Plant)
+    );
+    cases.push(("bad-guid".into(), bad_guid));
+    let mut out_of_range = start(
+        &Params::scenario(Scenario::Circle),
+        ControllerKind::ModelBased,
+    )?;
+    let _ = write!(
+        out_of_range,
+        "real {} {}\nexit\nfree\n",
+        vr("limits.v_cm2")?,
+        hex(1.6)
+    );
+    cases.push(("out-of-range".into(), out_of_range));
+    let mut state = start(
+        &Params::scenario(Scenario::Parabolic),
+        ControllerKind::SlidingMode,
+    )?;
+    let step = hex(STEP);
+    let _ = write!(
+        state,
+        "exit\nsteps 500 {step}\ngetstate\nroundtrip\nsteps 300 {step}\nsetstate\nsteps 300 {step}\nfree\n"
+    );
+    cases.push(("saved-state".into(), state));
+    Ok(cases)
+}
+
+/// The zip entries of `fmu` under `binaries/<folder>/`, extracted to `dir`.
+fn extract(fmu: &Path, folder: &str, dir: &Path) -> Result<PathBuf> {
+    let file = std::fs::File::open(fmu).with_context(|| format!("opening {}", fmu.display()))?;
+    let mut zip = zip::ZipArchive::new(file)?;
+    let prefix = format!("binaries/{folder}/");
+    let name = zip
+        .file_names()
+        .find(|n| n.starts_with(&prefix) && n.len() > prefix.len())
+        .map(str::to_owned)
+        .with_context(|| format!("{} carries no binaries/{folder}", fmu.display()))?;
+    let mut entry = zip.by_name(&name)?;
+    std::fs::create_dir_all(dir)?;
+    let out = dir.join(name.rsplit('/').next().unwrap_or(&name));
+    let mut sink = std::fs::File::create(&out)?;
+    std::io::copy(&mut entry, &mut sink)?;
+    Ok(out)
+}
+
+fn compile(compiler: &str, source: &Path, out: &Path, extra: &[&str]) -> Result<()> {
+    let status = Command::new(compiler)
+        .args(["-std=c99", "-O1", "-Wall", "-Wextra", "-Werror"])
+        .arg("-o")
+        .arg(out)
+        .arg(source)
+        .args(extra)
+        .status()
+        .with_context(|| format!("running {compiler}"))?;
+    ensure!(
+        status.success(),
+        "{compiler} failed on {}",
+        source.display()
+    );
+    Ok(())
+}
+
+/// Runs `script` through the host on `runner`'s platform; the transcript.
+fn run(runner: &Runner, host: &Path, library: &Path, script: &Path, work: &Path) -> Result<String> {
+    let mut command = match runner.prefix.split_first() {
+        Some((program, args)) => {
+            let mut c = Command::new(program);
+            c.args(args).arg(host);
+            c
+        }
+        None => Command::new(host),
+    };
+    command
+        .arg(library)
+        .arg(script)
+        .env("WINEPREFIX", work.join("wineprefix"))
+        .env("WINEDEBUG", "-all")
+        .stdin(Stdio::null());
+    let output = command
+        .output()
+        .with_context(|| format!("running the {} host", runner.folder))?;
+    ensure!(
+        output.status.success(),
+        "the {} host failed ({}): {}",
+        runner.folder,
+        output.status,
+        String::from_utf8_lossy(&output.stderr)
+    );
+    Ok(String::from_utf8(output.stdout)?)
+}
+
+/// The first line where `other` differs from `reference`, as a one-line report.
+fn first_difference(reference: &str, other: &str) -> Option<String> {
+    let (mut a, mut b) = (reference.lines(), other.lines());
+    for line in 1.. {
+        match (a.next(), b.next()) {
+            (None, None) => return None,
+            (x, y) if x == y => continue,
+            (x, y) => {
+                let cut = |s: Option<&str>| {
+                    s.map_or("(end)".to_owned(), |s| s.chars().take(160).collect())
+                };
+                return Some(format!(
+                    "line {line}: linux64 `{}`, here `{}`",
+                    cut(x),
+                    cut(y)
+                ));
+            }
+        }
+    }
+    None
+}
+
+/// What the linux64 transcripts themselves must show.
+fn check_reference(case: &str, transcript: &str) -> Result<()> {
+    match case {
+        "bad-guid" => ensure!(
+            transcript.contains("is the GUID of WmrPlant, but this library is WmrTracking"),
+            "the bad GUID was not refused as WmrPlant's:\n{transcript}"
+        ),
+        "out-of-range" => ensure!(
+            transcript.contains("limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5"),
+            "the parameter out of range was not named:\n{transcript}"
+        ),
+        "saved-state" => {
+            let runs: Vec<&str> = transcript.split("> steps\n").skip(2).collect();
+            let segment = |s: &str| s.split("> ").next().unwrap_or("").to_owned();
+            ensure!(
+                runs.len() == 2 && segment(runs[0]) == segment(runs[1]),
+                "the run after fmi2SetFMUstate differs from the run it was saved before"
+            );
+            ensure!(
+                !transcript.contains("status 3"),
+                "a state call failed:\n{transcript}"
+            );
+        }
+        _ => {
+            let is_step = |l: &&str| {
+                l.len() > 17 && l[..16].bytes().all(|b| b.is_ascii_hexdigit()) && &l[16..17] == " "
+            };
+            let steps = transcript.lines().filter(is_step).count();
+            ensure!(
+                steps >= (STOP / STEP) as usize,
+                "{case} stopped after {steps} steps"
+            );
+        }
+    }
+    Ok(())
+}
+
+pub fn cross_test(root: &Path, target_dir: &Path) -> Result<()> {
+    let fmu = target_dir.join("fmu").join("WmrTracking.fmu");
+    let work = target_dir.join("cross-test");
+    let source = root.join("tests/cross-host/fmi_host.c");
+    let scripts = work.join("scripts");
+    std::fs::create_dir_all(&scripts)?;
+    let cases = cases()?;
+    for (name, script) in &cases {
+        std::fs::write(scripts.join(format!("{name}.txt")), script)?;
+    }
+
+    let mut reference: Vec<String> = Vec::new();
+    let (mut passed, mut failed) = (0, 0);
+    for runner in runners() {
+        let dir = work.join(runner.folder);
+        let library = extract(&fmu, runner.folder, &dir)?;
+        ensure!(
+            library.extension().is_some_and(|e| e == runner.extension),
+            "{} is not a .{} library",
+            library.display(),
+            runner.extension
+        );
+        let host = dir.join(runner.host_file);
+        let libs: &[&str] = if runner.folder == "win64" {
+            &[]
+        } else {
+            &["-ldl"]
+        };
+        compile(runner.compiler, &source, &host, libs)?;
+        if runner.folder == "win64" {
+            // Wine 8.0 lacks bcryptprimitives.dll (std's ProcessPrng): a test-only stand-in
+            // next to the host, never packaged. Real Windows 10 and later has the DLL.
+            compile(
+                runner.compiler,
+                &root.join("tests/cross-host/bcryptprimitives.c"),
+                &dir.join("bcryptprimitives.dll"),
+                &["-shared", "-ladvapi32"],
+            )?;
+        }
+        let started = Instant::now();
+        for (index, (name, _)) in cases.iter().enumerate() {
+            let script = scripts.join(format!("{name}.txt"));
+            let transcript = run(&runner, &host, &library, &script, &work)
+                .with_context(|| format!("case {name}"))?;
+            std::fs::write(dir.join(format!("{name}.out")), &transcript)?;
+            if runner.folder == "linux64" {
+                check_reference(name, &transcript).with_context(|| format!("case {name}"))?;
+                reference.push(transcript);
+                passed += 1;
+                continue;
+            }
+            match first_difference(&reference[index], &transcript) {
+                None => passed += 1,
+                Some(difference) => {
+                    failed += 1;
+                    eprintln!(
+                        "cross-test: {name} on {}: differs at {difference}",
+                        runner.folder
+                    );
+                }
+            }
+        }
+        eprintln!(
+            "cross-test: {} ran {} cases in {:.1} s",
+            runner.folder,
+            cases.len(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    println!("cross-test: {passed} passed, {failed} failed");
+    if failed > 0 {
+        bail!(
+            "{failed} cases differ from linux64 (transcripts in {})",
+            work.display()
+        );
+    }
+    Ok(())
+}
