@@ -5,6 +5,8 @@ pub mod access;
 pub mod ffi;
 pub mod instance;
 pub mod logging;
+#[cfg(any(windows, target_os = "macos"))]
+mod own_file;
 pub mod packaging;
 pub mod run;
 pub mod snapshot;
