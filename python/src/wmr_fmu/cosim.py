@@ -33,6 +33,7 @@ from fmpy.model_description import ModelDescription, ModelVariable
 
 from .executors import Batch, _chunks
 from .fmu import LogCapture, RunResult, WmrFmu
+from .platform import library_path
 
 #: Our WmrPlant's modelName: it gets `WMR_PLANT_PARAMETERS` on top of the mapping.
 WMR_PLANT = "WmrPlant"
@@ -187,6 +188,7 @@ class Plant:
             unzipDirectory=self.unzip_dir,
             modelIdentifier=md.coSimulation.modelIdentifier,
             instanceName="plant",
+            libraryPath=library_path(self.unzip_dir, md.coSimulation.modelIdentifier),
         )
 
     def close(self) -> None:

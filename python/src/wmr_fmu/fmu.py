@@ -32,6 +32,7 @@ from fmpy.fmi2 import (
 from fmpy.logging import addLoggerProxy
 from fmpy.model_description import ModelDescription, ModelVariable
 
+from .platform import library_path
 from .scenarios import GAIN_NAMES
 
 #: python/src/wmr_fmu/fmu.py → the repository root.
@@ -235,6 +236,7 @@ class WmrFmu:
             unzipDirectory=self.unzip_dir,
             modelIdentifier=md.coSimulation.modelIdentifier,
             instanceName=instance_name,
+            libraryPath=library_path(self.unzip_dir, md.coSimulation.modelIdentifier),
         )
 
     def set_values(self, slave: FMU2Slave, values: Mapping[str, Any]) -> None:

@@ -192,6 +192,8 @@ impl PlantFmu {
                 map.or_insert(ours, theirs);
             }
         }
+        super::native_binary::prefer_native(&import, &identifier)
+            .map_err(|e| import_error(fmi::Error::Io(e)))?;
         let library = import.binding(&identifier).map_err(import_error)?;
         let mut plant = Self {
             path: path.to_path_buf(),

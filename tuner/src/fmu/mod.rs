@@ -11,6 +11,7 @@
 pub mod cosim;
 mod locate;
 pub mod messages;
+mod native_binary;
 mod parameters;
 mod values;
 
@@ -223,6 +224,8 @@ impl Fmu {
             })?
             .model_identifier
             .clone();
+        native_binary::prefer_native(&import, &identifier)
+            .map_err(|e| import_error(fmi::Error::Io(e)))?;
         let library = import.binding(&identifier).map_err(import_error)?;
         let model_name = description.model_name.clone();
         let guid = description.guid.clone();
