@@ -34,9 +34,11 @@ fi
     exit 2
 }
 
-# What install-system-deps.sh, python-env.sh and reliability.sh install, beyond the base image
-# (which has libclang-cpp14, llvm-14, valgrind and python3-venv).
-packages=(libclang-dev libclang-14-dev libclang1-14 libclang-common-14-dev libclang-rt-14-dev)
+# What install-system-deps.sh, python-env.sh, reliability.sh and install-cross.sh install,
+# beyond the base image (which has libclang-cpp14, llvm-14, valgrind and python3-venv).
+packages=(libclang-dev libclang-14-dev libclang1-14 libclang-common-14-dev libclang-rt-14-dev
+    rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu
+    libc6-dev-arm64-cross lld-22 wine64 qemu-user)
 installed=()
 for package in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q 'install ok installed' &&

@@ -2,8 +2,10 @@
 # Runs every test of the project on a fresh machine: installs what is missing (libclang for
 # the fmi crate's bindgen, the Python venv with fmpy), checks formatting, lints and docs,
 # packages the FMU, then runs the Rust tests (model, in-process C API, packaged FMU through
-# the fmi crate, tuner and study end to end), the Python interoperability suite (fmpy) and the
-# reliability suite (valgrind, fuzzing). Each step prints how long it took.
+# the fmi crate, tuner and study end to end), the Python interoperability suite (fmpy), the
+# reliability suite (valgrind, fuzzing) and the all-platform FMUs (scripts/cross-test.sh:
+# Windows under wine, Linux ARM under qemu, bit for bit against linux64; macOS checked). Each
+# step prints how long it took.
 #
 # The Rust tests build with `--release --config .cargo/tests-in-release.toml`: the release
 # build's dependencies (compiled once, shared with the packaged FMU and the tuner), and debug
@@ -41,5 +43,8 @@ python_env_wait
 
 step "reliability: fuzzing, valgrind, memory"
 scripts/reliability.sh
+
+step "all platforms (scripts/cross-test.sh; leaves the all-platform FMUs in target/fmu)"
+scripts/cross-test.sh
 
 steps_done "all tests passed"

@@ -10,7 +10,7 @@ use anyhow::{bail, ensure, Context, Result};
 use object::elf;
 use object::macho;
 use object::read::elf::{ElfFile64, FileHeader, Sym};
-use object::read::macho::{FatArch, MachHeader, MachOFatFile32, MachOFile64};
+use object::read::macho::{FatArch, LoadCommandVariant, MachHeader, MachOFatFile32, MachOFile64};
 use object::{Endianness, Object, ObjectSymbol};
 
 use crate::symbols::FMI2_FUNCTIONS;
@@ -181,23 +181,26 @@ fn check_macho(cputype: u32, file_name: &str, binary: &[u8]) -> Result<()> {
         if command.cmd() == macho::LC_CODE_SIGNATURE {
             signed = true;
         }
-        if command.cmd() == macho::LC_ID_DYLIB {
-            let dylib = command.dylib()?.context("LC_ID_DYLIB")?;
-            id = Some(
-                String::from_utf8_lossy(command.string(endian, dylib.dylib.name)?).into_owned(),
-            );
-        } else if let Some(dylib) = command.dylib()? {
-            let name = String::from_utf8_lossy(command.string(endian, dylib.dylib.name)?);
-            if name != "/usr/lib/libSystem.B.dylib" {
-                bail!("the library links {name}; only libSystem is allowed");
+        match command.variant()? {
+            LoadCommandVariant::IdDylib(dylib) => {
+                let name = command.string(endian, dylib.dylib.name)?;
+                id = Some(String::from_utf8_lossy(name).into_owned());
             }
-        } else if let Some(build) = command.build_version()? {
-            ensure!(
-                build.platform.get(endian) == macho::PLATFORM_MACOS,
-                "LC_BUILD_VERSION platform {}, not macOS",
-                build.platform.get(endian)
-            );
-            minos = Some(build.minos.get(endian));
+            LoadCommandVariant::Dylib(dylib) => {
+                let name = String::from_utf8_lossy(command.string(endian, dylib.dylib.name)?);
+                if name != "/usr/lib/libSystem.B.dylib" {
+                    bail!("the library links {name}; only libSystem is allowed");
+                }
+            }
+            LoadCommandVariant::BuildVersion(build) => {
+                ensure!(
+                    build.platform.get(endian) == macho::PLATFORM_MACOS,
+                    "LC_BUILD_VERSION platform {}, not macOS",
+                    build.platform.get(endian)
+                );
+                minos = Some(build.minos.get(endian));
+            }
+            _ => {}
         }
     }
     ensure!(
