@@ -40,6 +40,18 @@ pub fn check(kind: Kind, file_name: &str, binary: &[u8]) -> Result<()> {
     }
 }
 
+/// The single-architecture binaries in `binary`: each slice of a universal Mach-O, or itself.
+pub fn slices(binary: &[u8]) -> Result<Vec<&[u8]>> {
+    match MachOFatFile32::parse(binary) {
+        Ok(fat) => fat
+            .arches()
+            .iter()
+            .map(|arch| Ok(arch.data(binary)?))
+            .collect(),
+        Err(_) => Ok(vec![binary]),
+    }
+}
+
 /// Fails unless the exported names are exactly the FMI 2.0 functions.
 fn only_fmi2(exported: &BTreeSet<String>) -> Result<()> {
     let wanted: BTreeSet<String> = FMI2_FUNCTIONS.iter().map(|f| (*f).to_owned()).collect();

@@ -8,6 +8,7 @@
 mod binary_checks;
 mod cross_test;
 mod documentation;
+mod maths_imports;
 mod platforms;
 mod ssp;
 mod symbols;
@@ -154,6 +155,12 @@ fn package_system(fmus: &[PathBuf], path: &Path) -> Result<()> {
 /// Writes the FMU `fmu` with its `binaries` (path in the archive, bytes) to `path`.
 fn package(fmu: Fmu, binaries: &[(String, Vec<u8>)], path: &Path) -> Result<()> {
     let identifier = fmu.model_identifier();
+    for (name, binary) in binaries {
+        for slice in binary_checks::slices(binary)? {
+            maths_imports::check_no_c_maths(slice)
+                .with_context(|| format!("checking the imports of {name}"))?;
+        }
+    }
     let description = wmr_tracking::model_description(fmu);
     if !description.contains(&format!("modelIdentifier=\"{identifier}\"")) {
         bail!("the description of {identifier} names another modelIdentifier");
