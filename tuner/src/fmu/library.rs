@@ -71,7 +71,11 @@ impl fmt::Display for LoadFailure {
 }
 
 /// Loads the FMU's shared library, explaining a failure; other import errors pass through.
+/// This machine's own binary is bound, also where the FMU keeps it in a folder the fmi crate
+/// does not read (`super::native_binary`).
 pub fn load(import: &Fmi2Import, identifier: &str) -> Result<Fmi2Binding, LoadError> {
+    super::native_binary::prefer_native(import, identifier)
+        .map_err(|e| LoadError::Import(fmi::Error::Io(e)))?;
     import.binding(identifier).map_err(LoadError::from)
 }
 

@@ -12,6 +12,7 @@ pub mod cosim;
 pub mod library;
 mod locate;
 pub mod messages;
+mod native_binary;
 mod parameters;
 mod values;
 
