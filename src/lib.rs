@@ -1,7 +1,8 @@
 //! Wheeled-mobile-robot trajectory tracking under velocity and torque limits (Luo et al.),
 //! as a pure Rust model ([`model`]) and an FMI 2.0 Co-Simulation FMU ([`fmi2`]).
 //!
-//! `unsafe` is confined to the FMI boundary module `fmi2::ffi`; every other module forbids it.
+//! `unsafe` is confined to the FMI boundary module `fmi2::ffi` and its sibling `fmi2::own_file`
+//! (the library's own file name from the Windows and macOS loaders); every other module forbids it.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 

@@ -1,5 +1,6 @@
 //! The exported FMI 2.0 C API: thin shims that null-check and length-check their arguments,
-//! catch every panic, and delegate to the safe [`Instance`]. The only `unsafe` in the crate.
+//! catch every panic, and delegate to the safe [`Instance`]. With `own_file` (the loader's
+//! answer to "which file am I" on Windows and macOS), the only `unsafe` in the crate.
 //!
 //! # Safety
 //! Every exported function relies on the FMI 2.0 contract: a non-NULL component is one this
