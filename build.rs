@@ -4,6 +4,9 @@
 #[path = "src/variables.rs"]
 mod variables;
 
+#[path = "build/fmi3_description.rs"]
+mod fmi3_description;
+
 use std::io::Cursor;
 
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
@@ -229,37 +232,25 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     close(&mut w, "ModelVariables");
 
     // ModelStructure refers to variables by their 1-based position in ModelVariables.
-    let indices = |causality: Causality| -> Vec<(usize, &Variable)> {
-        variables
+    let index = |v: &Variable| {
+        1 + variables
             .iter()
-            .enumerate()
-            .filter(|(_, v)| v.causality == causality)
-            .map(|(i, v)| (i + 1, v))
-            .collect()
+            .position(|other| other.var == v.var)
+            .expect("a variable of this FMU")
     };
-    let inputs: Vec<String> = indices(Causality::Input)
-        .iter()
-        .map(|(i, _)| i.to_string())
-        .collect();
     open(&mut w, "ModelStructure", &[]);
     for section in ["Outputs", "InitialUnknowns"] {
         open(&mut w, section, &[]);
-        for (index, v) in indices(Causality::Output) {
-            let mut attributes = vec![("index", index.to_string())];
-            // The split FMUs declare their feedthrough: every controller output but the
-            // integrated reference pose is computed from the inputs at the same instant; the
-            // plant's outputs are its state. WmrTracking keeps the default (all inputs).
+        for v in variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
+            let mut attributes = vec![("index", index(v).to_string())];
             if section == "Outputs" {
-                let dependencies = match fmu {
-                    Fmu::Tracking => None,
-                    Fmu::Controller if ["xd", "yd", "thetad"].contains(&v.name) => {
-                        Some(String::new())
-                    }
-                    Fmu::Controller => Some(inputs.join(" ")),
-                    Fmu::Plant => Some(String::new()),
-                };
-                if let Some(dependencies) = dependencies {
-                    attributes.push(("dependencies", dependencies));
+                if let Some(dependencies) = output_dependencies(fmu, v, &variables) {
+                    let indices: Vec<String> =
+                        dependencies.iter().map(|d| index(d).to_string()).collect();
+                    attributes.push(("dependencies", indices.join(" ")));
                 }
             }
             empty(&mut w, "Unknown", &attributes);
@@ -271,6 +262,31 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     let mut xml = String::from_utf8(w.into_inner().into_inner()).unwrap();
     xml.push('\n');
     xml
+}
+
+/// The inputs the output `v` of `fmu` depends on at the same instant, or None for the
+/// default (all of them). Both versions' descriptions declare these.
+///
+/// The split FMUs declare their feedthrough: every controller output but the integrated
+/// reference pose is computed from the inputs at the same instant; the plant's outputs are
+/// its state. WmrTracking keeps the default.
+fn output_dependencies<'a>(
+    fmu: Fmu,
+    v: &Variable,
+    variables: &'a [Variable],
+) -> Option<Vec<&'a Variable>> {
+    let inputs = || {
+        variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .collect()
+    };
+    match fmu {
+        Fmu::Tracking => None,
+        Fmu::Controller if ["xd", "yd", "thetad"].contains(&v.name) => Some(Vec::new()),
+        Fmu::Controller => Some(inputs()),
+        Fmu::Plant => Some(Vec::new()),
+    }
 }
 
 /// The description of `fmu` and its GUID.
@@ -295,6 +311,18 @@ fn main() {
         std::fs::write(out.join(file), xml).expect("OUT_DIR is writable");
         println!(
             "cargo:rustc-env=WMR_GUID_{}={guid}",
+            identifier.to_uppercase()
+        );
+    }
+    println!("cargo:rerun-if-changed=build/fmi3_description.rs");
+    std::fs::create_dir_all(out.join("fmi3")).expect("OUT_DIR is writable");
+    for fmu in Fmu::ALL {
+        let (xml, token) = fmi3_description::generate(fmu);
+        let identifier = fmu.model_identifier();
+        let file = format!("{identifier}.modelDescription.xml");
+        std::fs::write(out.join("fmi3").join(file), xml).expect("OUT_DIR is writable");
+        println!(
+            "cargo:rustc-env=WMR_TOKEN3_{}={token}",
             identifier.to_uppercase()
         );
     }

@@ -1,11 +1,15 @@
 //! Wheeled-mobile-robot trajectory tracking under velocity and torque limits (Luo et al.),
-//! as a pure Rust model ([`model`]) and an FMI 2.0 Co-Simulation FMU ([`fmi2`]).
+//! as a pure Rust model ([`model`]) and FMI 2.0 and FMI 3.0 Co-Simulation FMUs ([`fmi2`],
+//! [`fmi3`]) over one instance core ([`core`]).
 //!
-//! `unsafe` is confined to the FMI boundary module `fmi2::ffi`; every other module forbids it.
+//! `unsafe` is confined to the FMI boundary: `fmi2::ffi`, `fmi3::ffi` and the helpers they
+//! share (`core::boundary`); every other module forbids it.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod core;
 pub mod fmi2;
+pub mod fmi3;
 pub mod model;
 pub mod variables;
 
@@ -43,6 +47,48 @@ pub const fn guid(fmu: Fmu) -> &'static str {
         Fmu::Controller => env!("WMR_GUID_WMRCONTROLLER"),
         Fmu::Plant => env!("WMR_GUID_WMRPLANT"),
     }
+}
+
+/// The generated FMI 3.0 modelDescription.xml of `fmu`.
+pub const fn model_description3(fmu: Fmu) -> &'static str {
+    match fmu {
+        Fmu::Tracking => include_str!(concat!(
+            env!("OUT_DIR"),
+            "/fmi3/WmrTracking.modelDescription.xml"
+        )),
+        Fmu::Controller => include_str!(concat!(
+            env!("OUT_DIR"),
+            "/fmi3/WmrController.modelDescription.xml"
+        )),
+        Fmu::Plant => include_str!(concat!(
+            env!("OUT_DIR"),
+            "/fmi3/WmrPlant.modelDescription.xml"
+        )),
+    }
+}
+
+/// The FMI 3.0 instantiationToken of `fmu`: a UUID v5 of its FMI 3.0 description without it.
+pub const fn instantiation_token(fmu: Fmu) -> &'static str {
+    match fmu {
+        Fmu::Tracking => env!("WMR_TOKEN3_WMRTRACKING"),
+        Fmu::Controller => env!("WMR_TOKEN3_WMRCONTROLLER"),
+        Fmu::Plant => env!("WMR_TOKEN3_WMRPLANT"),
+    }
+}
+
+/// The token of `fmu`'s description in `version`: the GUID or the instantiationToken.
+pub const fn token(fmu: Fmu, version: crate::core::FmiVersion) -> &'static str {
+    match version {
+        crate::core::FmiVersion::Fmi2 => guid(fmu),
+        crate::core::FmiVersion::Fmi3 => instantiation_token(fmu),
+    }
+}
+
+/// The FMU whose FMI 3.0 instantiationToken is `token`, if any.
+pub fn fmu_of_token(token: &str) -> Option<Fmu> {
+    Fmu::ALL
+        .into_iter()
+        .find(|fmu| instantiation_token(*fmu) == token)
 }
 
 /// The FMU whose GUID is `guid`, if any.

@@ -351,6 +351,14 @@ pub const UNITS: &[(&str, [i32; 4])] = &[
     ("kg.m2", [1, 2, 0, 0]),
 ];
 
+/// (unit, display unit, factor): the display units FMI 3.0 descriptions declare (a value in
+/// the display unit is `factor` times the value in the unit).
+pub const DISPLAY_UNITS: &[(&str, &str, f64)] = &[
+    ("rad", "deg", 180.0 / std::f64::consts::PI),
+    ("rad/s", "deg/s", 180.0 / std::f64::consts::PI),
+    ("rad/s2", "deg/s2", 180.0 / std::f64::consts::PI),
+];
+
 // The type column's constructors.
 
 const fn real(start: f64, unit: &'static str) -> Kind {

@@ -1,5 +1,6 @@
 //! The exported FMI 2.0 C API: thin shims that null-check and length-check their arguments,
-//! catch every panic, and delegate to the safe [`Instance`]. The only `unsafe` in the crate.
+//! catch every panic, and delegate to the safe [`Instance`]. With `fmi3::ffi` and the
+//! helpers both share (`core::boundary`), the only `unsafe` in the crate.
 //!
 //! # Safety
 //! Every exported function relies on the FMI 2.0 contract: a non-NULL component is one this
@@ -19,16 +20,17 @@
     clippy::missing_safety_doc
 )]
 
-use std::cell::UnsafeCell;
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_uint, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::instance::{Instance, StatusKind};
 use super::logging::{LogSink, NoLog};
 use super::packaging::packaged_as;
 use super::state_machine::Function;
 use super::status::{error, FmiResult, Status};
+use crate::core::boundary::{
+    c_string, category_names, free, handle, out, slice, slice_mut, text, with_instance, Component,
+};
 use crate::variables::Fmu;
 
 // fmi2TypesPlatform.h's types over std::ffi's C types, which are libc's; `size_t` arguments
@@ -73,10 +75,6 @@ struct HostLogger {
     environment: fmi2ComponentEnvironment,
 }
 
-fn c_string(text: &str) -> CString {
-    CString::new(text.replace('\0', "\u{FFFD}")).expect("interior NULs were replaced")
-}
-
 impl LogSink for HostLogger {
     fn log(&self, instance_name: &str, status: Status, category: &str, message: &str) {
         let name = c_string(instance_name);
@@ -97,102 +95,6 @@ impl LogSink for HostLogger {
     }
 }
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| (*s).to_owned())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".to_owned())
-}
-
-/// What an `fmi2Component` points to: the instance, behind a flag that makes a call arriving
-/// while another is in progress (a logger calling back, a second thread) fail, not alias.
-struct Component {
-    busy: AtomicBool,
-    /// Set while such a refusal is being logged: a logger that calls back from that message
-    /// is refused without a message, so refusals cannot recurse.
-    refusing: AtomicBool,
-    /// For the refusal message: the instance, which holds its own sink, is borrowed then.
-    logger: Option<HostLogger>,
-    name: String,
-    instance: UnsafeCell<Instance>,
-}
-
-/// Holds a component's `busy` flag; clears it when dropped, also on unwinding.
-struct Busy<'a>(&'a AtomicBool);
-
-impl Drop for Busy<'_> {
-    fn drop(&mut self) {
-        self.0.store(false, Ordering::Release);
-    }
-}
-
-impl Component {
-    fn new(instance: Instance, logger: Option<HostLogger>) -> Self {
-        Self {
-            busy: AtomicBool::new(false),
-            refusing: AtomicBool::new(false),
-            logger,
-            name: instance.name().to_owned(),
-            instance: UnsafeCell::new(instance),
-        }
-    }
-
-    /// The exclusive right to the instance, or None (logged) while another call holds it.
-    fn enter(&self, function: &str) -> Option<Busy<'_>> {
-        if self
-            .busy
-            .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
-            .is_ok()
-        {
-            return Some(Busy(&self.busy));
-        }
-        if !self.refusing.swap(true, Ordering::AcqRel) {
-            if let Some(logger) = &self.logger {
-                let message = format!(
-                    "{function}: refused, another call on this instance is in progress \
-                     (a logger must not call back into the instance it logs for); \
-                     the instance is unchanged"
-                );
-                let _ = catch_unwind(AssertUnwindSafe(|| {
-                    logger.log(&self.name, Status::Error, "logStatusError", &message)
-                }));
-            }
-            self.refusing.store(false, Ordering::Release);
-        }
-        None
-    }
-}
-
-/// Runs `body` on the instance behind `c` as `function`; NULL is an error, a panic is Fatal,
-/// a call while another on the same instance is in progress is an error.
-fn with_instance<T>(
-    c: fmi2Component,
-    function: Function,
-    body: impl FnOnce(&mut Instance) -> FmiResult<T>,
-) -> Result<T, Status> {
-    if c.is_null() {
-        return Err(Status::Error);
-    }
-    // SAFETY: a non-NULL component is, by the FMI contract, a pointer this library returned
-    // from fmi2Instantiate and has not freed. Only shared references to it are made here.
-    let component = unsafe { &*c.cast::<Component>() };
-    let Some(_busy) = component.enter(function.name()) else {
-        return Err(Status::Error);
-    };
-    // SAFETY: `_busy` holds the flag until this function returns, so this is the only
-    // reference to the instance; a re-entrant call is refused by `enter` above.
-    let instance = unsafe { &mut *component.instance.get() };
-    match catch_unwind(AssertUnwindSafe(|| instance.call(function, body))) {
-        Ok(result) => result,
-        Err(payload) => {
-            let what = panic_message(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| instance.fail_fatally(function, &what)));
-            Err(Status::Fatal)
-        }
-    }
-}
-
 fn status(result: Result<(), Status>) -> fmi2Status {
     match result {
         Ok(()) => Status::Ok as fmi2Status,
@@ -206,66 +108,6 @@ fn call(
     body: impl FnOnce(&mut Instance) -> FmiResult,
 ) -> fmi2Status {
     status(with_instance(c, function, body))
-}
-
-/// A slice from a C array; NULL is allowed only when the length is zero.
-///
-/// # Safety
-/// A non-NULL `ptr` must point to `len` initialised values that outlive the call.
-unsafe fn slice<'a, T>(ptr: *const T, len: usize, what: &str) -> FmiResult<&'a [T]> {
-    if len == 0 {
-        Ok(&[])
-    } else if ptr.is_null() {
-        error(format!("{what} is NULL but its length is {len}"))
-    } else if len > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        error(format!("{what} has an impossible length {len}"))
-    } else {
-        // SAFETY: non-NULL, length in range; validity is the caller's contract above.
-        Ok(unsafe { std::slice::from_raw_parts(ptr, len) })
-    }
-}
-
-/// A mutable slice from a C array; NULL is allowed only when the length is zero.
-///
-/// # Safety
-/// A non-NULL `ptr` must point to `len` writable values that outlive the call.
-unsafe fn slice_mut<'a, T>(ptr: *mut T, len: usize, what: &str) -> FmiResult<&'a mut [T]> {
-    if len == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        error(format!("{what} is NULL but its length is {len}"))
-    } else if len > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        error(format!("{what} has an impossible length {len}"))
-    } else {
-        // SAFETY: non-NULL, length in range; validity is the caller's contract above.
-        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, len) })
-    }
-}
-
-/// A writable out-parameter.
-///
-/// # Safety
-/// A non-NULL `ptr` must be valid for writes.
-unsafe fn out<'a, T>(ptr: *mut T, what: &str) -> FmiResult<&'a mut T> {
-    if ptr.is_null() {
-        error(format!("{what} is NULL"))
-    } else {
-        // SAFETY: non-NULL; validity is the caller's contract above.
-        Ok(unsafe { &mut *ptr })
-    }
-}
-
-/// A C string argument, or None for NULL.
-///
-/// # Safety
-/// A non-NULL `ptr` must be NUL-terminated.
-unsafe fn text(ptr: fmi2String) -> Option<String> {
-    // SAFETY: non-NULL, NUL-terminated by the caller's contract.
-    (!ptr.is_null()).then(|| {
-        unsafe { CStr::from_ptr(ptr) }
-            .to_string_lossy()
-            .into_owned()
-    })
 }
 
 #[no_mangle]
@@ -369,31 +211,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
         };
         let instance = Instance::new(fmu, &name, sink, loggingOn != 0);
         instance.log(Status::Ok, "logEvents", "instantiated");
-        Box::into_raw(Box::new(Component::new(instance, logger))).cast::<c_void>()
+        let refusals = logger.map(|logger| Box::new(logger) as Box<dyn LogSink>);
+        Component::new(instance, refusals).into_handle()
     }));
     made.unwrap_or(std::ptr::null_mut())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    if c.is_null() {
-        return;
-    }
-    {
-        // SAFETY: `c` came from fmi2Instantiate (Box::into_raw) and is not freed yet.
-        let component = unsafe { &*c.cast::<Component>() };
-        match component.enter(Function::FreeInstance.name()) {
-            // Held until the box is taken: nothing else can be using it then.
-            Some(busy) => std::mem::forget(busy),
-            // From inside a call on this instance (its logger): freeing would pull the
-            // instance from under that call. Refused and logged; it stays alive.
-            None => return,
-        }
-    }
-    // SAFETY: as above, and the host frees it once; the busy flag is held, so no call on it
-    // is in progress.
-    let component = unsafe { Box::from_raw(c.cast::<Component>()) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(component)));
+    // SAFETY: `c` is NULL or came from fmi2Instantiate and is not freed yet.
+    unsafe { free(c, Function::FreeInstance) }
 }
 
 #[no_mangle]
@@ -405,15 +232,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> fmi2Status {
     call(c, Function::SetDebugLogging, |instance| {
         // SAFETY: `categories` holds `nCategories` C strings by the FMI contract.
-        let pointers = unsafe { slice(categories, nCategories, "categories") }?;
-        let mut names = Vec::with_capacity(pointers.len());
-        for pointer in pointers {
-            // SAFETY: each entry is a NUL-terminated string or NULL.
-            match unsafe { text(*pointer) } {
-                Some(name) => names.push(name),
-                None => return error("a category name is NULL"),
-            }
-        }
+        let names = unsafe { category_names(categories, nCategories) }?;
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
         instance.set_debug_logging(loggingOn != 0, &names)
     })
@@ -576,10 +395,6 @@ pub unsafe extern "C" fn fmi2SetString(
         unsafe { slice(value, nvr, "value")? };
         instance.no_strings(vrs, "fmi2SetString")
     })
-}
-
-fn handle(state: fmi2FMUstate) -> Option<usize> {
-    (!state.is_null()).then_some(state as usize)
 }
 
 #[no_mangle]
@@ -851,7 +666,7 @@ mod tests {
     fn a_panic_becomes_fatal_with_a_message_and_the_instance_can_still_be_freed() {
         let log = Collector::default();
         let instance = Instance::new(Fmu::Tracking, "panicky", Box::new(log.clone()), false);
-        let c = Box::into_raw(Box::new(Component::new(instance, None))).cast::<c_void>();
+        let c = Component::new(instance, None).into_handle();
         let result: Result<(), Status> =
             with_instance(c, Function::Reset, |_| panic!("deliberate test panic"));
         assert_eq!(result, Err(Status::Fatal));

@@ -1,14 +1,10 @@
-//! The FMI 2.0 Co-Simulation layer: the access to the declared variables, the call-sequence rules, a safe
-//! instance, the serialised-state format, and the thin `extern "C"` boundary.
+//! The FMI 2.0 Co-Simulation layer: the thin `extern "C"` boundary over the shared
+//! [`crate::core`], and the library's packaged name. The core's modules are re-exported under
+//! their old paths, so importers of `fmi2::instance` and the like keep working.
 
-pub mod access;
 pub mod ffi;
-pub mod instance;
-pub mod logging;
 pub mod packaging;
-pub mod run;
-pub mod snapshot;
-pub mod state_machine;
-pub mod status;
+
+pub use crate::core::{access, instance, logging, run, snapshot, state_machine, status};
 /// The declarations, as the FMI layer has always named them.
 pub use crate::variables;

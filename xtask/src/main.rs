@@ -1,11 +1,13 @@
-//! `cargo xtask bundle`: builds the cdylib, checks that every FMI 2.0 symbol is exported, and
-//! writes `target/fmu/WmrTracking.fmu`, `WmrController.fmu` and `WmrPlant.fmu` (the same
+//! `cargo xtask bundle`: builds the cdylib, checks that every FMI 2.0 and FMI 3.0 symbol is
+//! exported, and writes `target/fmu/WmrTracking.fmu`, `WmrController.fmu` and `WmrPlant.fmu`
+//! and their FMI 3.0 versions under `target/fmu/fmi3/` (the same
 //! library in each, named after the FMU's modelIdentifier; it tells the FMUs apart by their
 //! GUID and by its file name). `cargo xtask codegen` refreshes the committed descriptions in
 //! `modelDescription/` from the variable table.
 #![forbid(unsafe_code)]
 
 mod documentation;
+mod fmi3;
 mod ssp;
 mod symbols;
 
@@ -93,6 +95,7 @@ fn bundle(debug: bool, out: Option<PathBuf>) -> Result<Vec<PathBuf>> {
     let system = tracking.with_extension("ssp");
     package_system(&written, &system).with_context(|| format!("packaging {}", system.display()))?;
     written.push(system);
+    written.extend(fmi3::bundle(&binary, &fmi3::directory(&tracking))?);
     Ok(written)
 }
 
@@ -175,6 +178,13 @@ fn codegen() -> Result<()> {
         let path = root.join(committed_description(fmu));
         std::fs::create_dir_all(path.parent().expect("has a parent"))?;
         std::fs::write(&path, wmr_tracking::model_description(fmu))
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    for fmu in Fmu::ALL {
+        let path = root.join(fmi3::committed_description(fmu));
+        std::fs::create_dir_all(path.parent().expect("has a parent"))?;
+        std::fs::write(&path, wmr_tracking::model_description3(fmu))
             .with_context(|| format!("writing {}", path.display()))?;
         println!("wrote {}", path.display());
     }

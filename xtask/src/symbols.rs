@@ -54,19 +54,24 @@ pub const FMI2_FUNCTIONS: &[&str] = &[
 
 /// Fails, naming them, if any FMI 2.0 function is not a defined dynamic symbol.
 pub fn check_exports(binary: &[u8]) -> Result<()> {
+    let missing = missing_exports(binary, FMI2_FUNCTIONS)?;
+    if !missing.is_empty() {
+        bail!("the library does not export {}", missing.join(", "));
+    }
+    Ok(())
+}
+
+/// The functions of `expected` that are not defined dynamic symbols of `binary`.
+pub fn missing_exports<'a>(binary: &[u8], expected: &[&'a str]) -> Result<Vec<&'a str>> {
     let file = object::File::parse(binary)?;
     let exported: std::collections::HashSet<&str> = file
         .dynamic_symbols()
         .filter(|s| s.is_definition() && s.is_global())
         .filter_map(|s| s.name().ok())
         .collect();
-    let missing: Vec<&str> = FMI2_FUNCTIONS
+    Ok(expected
         .iter()
         .copied()
         .filter(|f| !exported.contains(f))
-        .collect();
-    if !missing.is_empty() {
-        bail!("the library does not export {}", missing.join(", "));
-    }
-    Ok(())
+        .collect())
 }

@@ -1,4 +1,6 @@
-//! The byte format of a serialised FMU state: a header that names the format and the FMU,
+//! The byte format of a serialised FMU state: a header that names the format and the FMU
+//! (by its FMI 2.0 GUID or FMI 3.0 instantiationToken, so a state restores only into an
+//! instance of the same FMU and version),
 //! the payload's length and CRC-32, then the payload (postcard). Anything truncated,
 //! oversized, corrupted or from another FMU is rejected whole.
 #![forbid(unsafe_code)]
@@ -49,21 +51,21 @@ pub enum DecodeError {
     Inconsistent(String),
 }
 
-/// Serialises a state.
-pub fn encode(state: &ModelState, fmu: Fmu) -> Vec<u8> {
+/// Serialises a state of an instance whose description carries `token`.
+pub fn encode(state: &ModelState, token: &'static str) -> Vec<u8> {
     let payload = postcard::to_stdvec(state).expect("a model state always serialises");
     let mut bytes = Vec::with_capacity(HEADER_LEN + payload.len());
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    bytes.extend_from_slice(guid_bytes(fmu));
+    bytes.extend_from_slice(guid_bytes(token));
     bytes.extend_from_slice(&(payload.len() as u32).to_le_bytes());
     bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
     bytes.extend_from_slice(&payload);
     bytes
 }
 
-fn guid_bytes(fmu: Fmu) -> &'static [u8] {
-    let guid = crate::guid(fmu).as_bytes();
+fn guid_bytes(token: &'static str) -> &'static [u8] {
+    let guid = token.as_bytes();
     debug_assert_eq!(guid.len(), GUID_LEN);
     guid
 }
@@ -72,8 +74,9 @@ fn u32_at(bytes: &[u8], at: usize) -> u32 {
     u32::from_le_bytes(bytes[at..at + 4].try_into().expect("four bytes"))
 }
 
-/// Parses and checks serialised bytes.
-pub fn decode(bytes: &[u8], fmu: Fmu) -> Result<ModelState, DecodeError> {
+/// Parses and checks serialised bytes for an instance of `fmu` whose description carries
+/// `token`.
+pub fn decode(bytes: &[u8], fmu: Fmu, token: &'static str) -> Result<ModelState, DecodeError> {
     if bytes.len() < HEADER_LEN {
         return Err(DecodeError::Truncated(bytes.len()));
     }
@@ -85,10 +88,10 @@ pub fn decode(bytes: &[u8], fmu: Fmu) -> Result<ModelState, DecodeError> {
         return Err(DecodeError::Version(version));
     }
     let guid = &bytes[8..8 + GUID_LEN];
-    if guid != guid_bytes(fmu) {
+    if guid != guid_bytes(token) {
         return Err(DecodeError::Guid(
             String::from_utf8_lossy(guid).into_owned(),
-            crate::guid(fmu),
+            token,
         ));
     }
     let declared = u32_at(bytes, 8 + GUID_LEN) as usize;

@@ -1,5 +1,6 @@
-//! A safe FMI 2.0 Co-Simulation instance: every exported function delegates here, through
-//! [`Instance::call`], which checks the call-sequence table first and logs every failure.
+//! A safe Co-Simulation instance of either FMI version: every exported function delegates
+//! here, through [`Instance::call`], which checks the call-sequence table first and logs
+//! every failure. The version only picks the rules, the C names in messages and the token.
 #![forbid(unsafe_code)]
 
 use std::collections::HashMap;
@@ -12,8 +13,9 @@ use super::run::Run;
 use super::snapshot;
 use super::state_machine::{Function, MachineState};
 use super::status::{discard, error, Failure, FmiResult, Status};
-use super::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES};
+use super::FmiVersion;
 use crate::model::params::Params;
+use crate::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES};
 
 /// Largest relative-band buffer reserved up front (samples): a longer run grows it instead of
 /// reserving memory it may never use.
@@ -54,6 +56,7 @@ impl ModelState {
 /// One FMU instance.
 pub struct Instance {
     fmu: Fmu,
+    version: FmiVersion,
     name: String,
     sink: Box<dyn LogSink>,
     filter: CategoryFilter,
@@ -115,21 +118,41 @@ fn lookup(fmu: Fmu, vr: u32) -> FmiResult<Variable> {
     }
 }
 
-fn kind_name(kind: &Kind) -> &'static str {
-    match kind {
-        Kind::Real { .. } => "a Real",
-        Kind::Integer { .. } => "an Integer",
-        Kind::Boolean { .. } => "a Boolean",
-        Kind::Enumeration { .. } => "an Enumeration",
+/// The type's name with its article, in `version`'s terms.
+fn kind_name(kind: &Kind, version: FmiVersion) -> &'static str {
+    match (kind, version) {
+        (Kind::Real { .. }, FmiVersion::Fmi2) => "a Real",
+        (Kind::Real { .. }, FmiVersion::Fmi3) => "a Float64",
+        (Kind::Integer { .. }, FmiVersion::Fmi2) => "an Integer",
+        (Kind::Integer { .. }, FmiVersion::Fmi3) => "an Int32",
+        (Kind::Boolean { .. }, _) => "a Boolean",
+        (Kind::Enumeration { .. }, _) => "an Enumeration",
     }
 }
 
-fn wrong_type<T>(v: &Variable, expected: &str, function: &str) -> FmiResult<T> {
-    error(format!(
-        "{} is {}, not {expected}; {function} cannot access it",
-        describe(v),
-        kind_name(&v.kind)
-    ))
+/// What `function` accesses, with its article ("a Float32" for fmi3GetFloat32).
+fn accessed_type(function: Function, version: FmiVersion) -> String {
+    let real = Kind::Real {
+        start: None,
+        unit: None,
+        min: None,
+        max: None,
+    };
+    match function {
+        Function::GetReal | Function::SetReal => kind_name(&real, version).to_owned(),
+        Function::GetInteger | Function::SetInteger => format!(
+            "{} or Enumeration",
+            kind_name(&Kind::Integer { start: None }, version)
+        ),
+        Function::GetBoolean | Function::SetBoolean => "a Boolean".to_owned(),
+        Function::GetInt64 | Function::SetInt64 => "an Int64 or Enumeration".to_owned(),
+        Function::GetOther(name) | Function::SetOther(name) => {
+            let ty = name.get(7..).unwrap_or(name);
+            let article = if ty.starts_with('I') { "an" } else { "a" };
+            format!("{article} {ty}")
+        }
+        _ => "a String".to_owned(),
+    }
 }
 
 /// A status this FMU cannot give through the function asked: fmi2Discard, which in
@@ -157,8 +180,20 @@ fn unavailable<T>(kind: StatusKind) -> FmiResult<T> {
 impl Instance {
     /// A new instance of `fmu` in state Instantiated with every start value.
     pub fn new(fmu: Fmu, name: &str, sink: Box<dyn LogSink>, logging_on: bool) -> Self {
+        Self::new_in(FmiVersion::Fmi2, fmu, name, sink, logging_on)
+    }
+
+    /// A new instance of `fmu` made through `version`'s API.
+    pub fn new_in(
+        version: FmiVersion,
+        fmu: Fmu,
+        name: &str,
+        sink: Box<dyn LogSink>,
+        logging_on: bool,
+    ) -> Self {
         Self {
             fmu,
+            version,
             name: name.to_owned(),
             sink,
             filter: CategoryFilter::new(logging_on),
@@ -170,6 +205,17 @@ impl Instance {
     /// The FMU this instance is one of.
     pub fn fmu(&self) -> Fmu {
         self.fmu
+    }
+
+    /// The FMI version the instance was made through.
+    pub fn version(&self) -> FmiVersion {
+        self.version
+    }
+
+    /// The token the instance's description carries (FMI 2.0's GUID, FMI 3.0's
+    /// instantiationToken): it marks the instance's serialised states.
+    pub fn token(&self) -> &'static str {
+        crate::token(self.fmu, self.version)
     }
 
     /// The instance name given to fmi2Instantiate.
@@ -196,28 +242,30 @@ impl Instance {
         function: Function,
         body: impl FnOnce(&mut Self) -> FmiResult<T>,
     ) -> Result<T, Status> {
-        self.log(Status::Ok, "logCalls", function.name());
+        let version = self.version;
+        let name = function.name_in(version);
+        self.log(Status::Ok, "logCalls", name);
         let state = self.model.machine;
-        let result = if function.allowed_in(state) {
+        let result = if function.allowed_in_version(version, state) {
             body(self)
-        } else if function.allowed_states() == 0 {
-            error(format!(
-                "{} is a Model Exchange function; this FMU supports Co-Simulation only",
-                function.name()
-            ))
+        } else if function.allowed_states_in(version) == 0 {
+            match version {
+                FmiVersion::Fmi2 => error(format!(
+                    "{name} is a Model Exchange function; this FMU supports Co-Simulation only"
+                )),
+                FmiVersion::Fmi3 => error(format!(
+                    "{name} is not available: {}",
+                    function.never_allowed_because()
+                )),
+            }
         } else {
             error(format!(
-                "{} is not allowed in state {}",
-                function.name(),
-                state.name()
+                "{name} is not allowed in state {}",
+                state.name_in(version)
             ))
         };
         result.map_err(|Failure { status, message }| {
-            self.log(
-                status,
-                status.category(),
-                &format!("{}: {message}", function.name()),
-            );
+            self.log(status, status.category(), &format!("{name}: {message}"));
             match status {
                 // Fatal is final: a forbidden call there must not downgrade it to Error,
                 // from which fmi2Reset would revive the instance.
@@ -239,7 +287,7 @@ impl Instance {
             "logStatusFatal",
             &format!(
                 "{}: internal error, the instance is unusable: {what}",
-                function.name()
+                function.name_in(self.version)
             ),
         );
     }
@@ -352,7 +400,7 @@ impl Instance {
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
-                return wrong_type(&v, "a Real", "fmi2GetReal");
+                return self.wrong_type(&v, Function::GetReal);
             }
             let Value::Real(x) = self.value(&v)? else {
                 unreachable!("a Real variable has a Real place")
@@ -362,17 +410,39 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2GetInteger (Integer and Enumeration variables).
+    /// fmi2GetInteger (Integer and Enumeration variables); fmi3GetInt32 (Int32 variables:
+    /// FMI 3.0 reads Enumerations with fmi3GetInt64).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> FmiResult {
+        let enumerations = self.version == FmiVersion::Fmi2;
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(self.fmu, *vr)?;
-            if !matches!(v.kind, Kind::Integer { .. } | Kind::Enumeration { .. }) {
-                return wrong_type(&v, "an Integer or Enumeration", "fmi2GetInteger");
+            let accepted = match v.kind {
+                Kind::Integer { .. } => true,
+                Kind::Enumeration { .. } => enumerations,
+                _ => false,
+            };
+            if !accepted {
+                return self.wrong_type(&v, Function::GetInteger);
             }
             let Value::Integer(i) = self.value(&v)? else {
                 unreachable!("an Integer variable has an Integer place")
             };
             *value = i;
+        }
+        Ok(())
+    }
+
+    /// fmi3GetInt64: the Enumeration variables (this FMU has no Int64 ones).
+    pub fn get_int64(&mut self, vrs: &[u32], values: &mut [i64]) -> FmiResult {
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let v = lookup(self.fmu, *vr)?;
+            if !matches!(v.kind, Kind::Enumeration { .. }) {
+                return self.wrong_type(&v, Function::GetInt64);
+            }
+            let Value::Integer(i) = self.value(&v)? else {
+                unreachable!("an Enumeration variable has an Integer place")
+            };
+            *value = i64::from(i);
         }
         Ok(())
     }
@@ -383,7 +453,7 @@ impl Instance {
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Boolean { .. }) {
-                return wrong_type(&v, "a Boolean", "fmi2GetBoolean");
+                return self.wrong_type(&v, Function::GetBoolean);
             }
             let Value::Boolean(b) = self.value(&v)? else {
                 unreachable!("a Boolean variable has a Boolean place")
@@ -393,13 +463,35 @@ impl Instance {
         Ok(())
     }
 
+    /// A refusal of `v` by `function`, which accesses another type.
+    fn wrong_type<T>(&self, v: &Variable, function: Function) -> FmiResult<T> {
+        error(format!(
+            "{} is {}, not {}; {} cannot access it",
+            describe(v),
+            kind_name(&v.kind, self.version),
+            accessed_type(function, self.version),
+            function.name_in(self.version)
+        ))
+    }
+
     /// fmi2GetString / fmi2SetString: this FMU has no String variables.
     pub fn no_strings(&self, vrs: &[u32], function: &str) -> FmiResult {
+        let function = if function.contains("Set") {
+            Function::SetString
+        } else {
+            Function::GetString
+        };
+        self.no_variables_of(vrs, function)
+    }
+
+    /// A getter or setter of a type this FMU has no variable of (strings; in FMI 3.0 also
+    /// Float32, the other integers and Binary): any value reference is refused.
+    pub fn no_variables_of(&self, vrs: &[u32], function: Function) -> FmiResult {
         match vrs.first() {
             None => Ok(()),
             Some(vr) => {
                 let v = lookup(self.fmu, *vr)?;
-                wrong_type(&v, "a String", function)
+                self.wrong_type(&v, function)
             }
         }
     }
@@ -417,7 +509,7 @@ impl Instance {
                 error(format!(
                     "{} is a fixed parameter and cannot be set after initialisation (state {})",
                     describe(v),
-                    self.model.machine.name()
+                    self.model.machine.name_in(self.version)
                 ))
             }
             _ => Ok(()),
@@ -482,7 +574,7 @@ impl Instance {
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
-                return wrong_type(&v, "a Real", "fmi2SetReal");
+                return self.wrong_type(&v, Function::SetReal);
             }
             self.settable(&v)?;
             if !value.is_finite() {
@@ -500,22 +592,47 @@ impl Instance {
         self.changed(parameters)
     }
 
-    /// fmi2SetInteger (Enumeration parameters); all values are checked before any is applied.
+    /// fmi2SetInteger (Enumeration parameters); fmi3SetInt32, which has nothing to set (the
+    /// only Int32 variable is an output). All values are checked before any is applied.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
+        if self.version == FmiVersion::Fmi3 {
+            let Some(vr) = vrs.first() else {
+                return Ok(());
+            };
+            let v = lookup(self.fmu, *vr)?;
+            if v.causality == Causality::Output {
+                return error(format!("{} is an output and cannot be set", describe(&v)));
+            }
+            return self.wrong_type(&v, Function::SetInteger);
+        }
+        let values: Vec<i64> = values.iter().map(|v| i64::from(*v)).collect();
+        self.set_enumerations(vrs, &values, Function::SetInteger)
+    }
+
+    /// fmi3SetInt64: the Enumeration parameters; all values are checked before any is applied.
+    pub fn set_int64(&mut self, vrs: &[u32], values: &[i64]) -> FmiResult {
+        self.set_enumerations(vrs, values, Function::SetInt64)
+    }
+
+    fn set_enumerations(&mut self, vrs: &[u32], values: &[i64], function: Function) -> FmiResult {
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
             let Kind::Enumeration { declared_type, .. } = v.kind else {
                 if v.causality == Causality::Output {
                     return error(format!("{} is an output and cannot be set", describe(&v)));
                 }
-                return wrong_type(&v, "an Integer or Enumeration", "fmi2SetInteger");
+                return self.wrong_type(&v, function);
             };
             self.settable(&v)?;
             let ty = ENUM_TYPES
                 .iter()
                 .find(|t| t.name == declared_type)
                 .expect("declared");
-            if !ty.items.iter().any(|(_, item, _)| item == value) {
+            if !ty
+                .items
+                .iter()
+                .any(|(_, item, _)| i64::from(*item) == *value)
+            {
                 let items: Vec<String> = ty
                     .items
                     .iter()
@@ -529,7 +646,8 @@ impl Instance {
             }
         }
         for (vr, value) in vrs.iter().zip(values) {
-            self.assign(&lookup(self.fmu, *vr)?, Value::Integer(*value));
+            let item = i32::try_from(*value).expect("an item is an i32");
+            self.assign(&lookup(self.fmu, *vr)?, Value::Integer(item));
         }
         self.changed(true)
     }
@@ -545,7 +663,7 @@ impl Instance {
                 if v.causality == Causality::Output {
                     return error(format!("{} is an output and cannot be set", describe(&v)));
                 }
-                return wrong_type(&v, "a Boolean", "fmi2SetBoolean");
+                return self.wrong_type(&v, Function::SetBoolean);
             }
             self.settable(&v)?;
         }
@@ -614,6 +732,17 @@ impl Instance {
                 })
             }
         }
+    }
+
+    /// The time the last step reached: its end, or where a diverging run stopped.
+    pub fn last_successful_time(&self) -> f64 {
+        self.model.last_successful_time
+    }
+
+    /// Whether the run cannot continue (a step diverged): FMI 2.0's fmi2Terminated, FMI
+    /// 3.0's terminateSimulation.
+    pub fn terminated(&self) -> bool {
+        self.model.terminated
     }
 
     /// fmi2GetRealStatus: only fmi2LastSuccessfulTime.
@@ -703,17 +832,18 @@ impl Instance {
 
     /// fmi2SerializedFMUstateSize.
     pub fn serialized_size(&self, handle: usize) -> FmiResult<usize> {
-        Ok(snapshot::encode(self.snapshot(handle)?, self.fmu).len())
+        Ok(snapshot::encode(self.snapshot(handle)?, self.token()).len())
     }
 
     /// fmi2SerializeFMUstate into a buffer of exactly the size fmi2SerializedFMUstateSize gave.
     pub fn serialize_state(&self, handle: usize, buffer: &mut [u8]) -> FmiResult {
-        let bytes = snapshot::encode(self.snapshot(handle)?, self.fmu);
+        let bytes = snapshot::encode(self.snapshot(handle)?, self.token());
         if buffer.len() != bytes.len() {
             return error(format!(
-                "the buffer holds {} bytes but the serialized FMU state has {} (ask fmi2SerializedFMUstateSize)",
+                "the buffer holds {} bytes but the serialized FMU state has {} (ask {})",
                 buffer.len(),
-                bytes.len()
+                bytes.len(),
+                Function::SerializedFmuStateSize.name_in(self.version)
             ));
         }
         buffer.copy_from_slice(&bytes);
@@ -722,7 +852,7 @@ impl Instance {
 
     /// fmi2DeSerializeFMUstate: a new state from bytes, rejected whole if anything is off.
     pub fn deserialize_state(&mut self, bytes: &[u8], existing: Option<usize>) -> FmiResult<usize> {
-        let state = snapshot::decode(bytes, self.fmu).map_err(|e| Failure {
+        let state = snapshot::decode(bytes, self.fmu, self.token()).map_err(|e| Failure {
             status: Status::Error,
             message: format!("the serialized FMU state is invalid: {e}"),
         })?;

@@ -1,0 +1,225 @@
+//! The FMI 3.0 modelDescription.xml of each FMU, from the same declarations as the FMI 2.0
+//! one (`src/variables.rs`) and the same dependencies (`output_dependencies`). What differs
+//! is FMI 3.0's schema: typed variable elements, value references in `<ModelStructure>`,
+//! display units, and the Co-Simulation capabilities FMI 3.0 added (all false here).
+
+use super::variables::{table, Causality, Fmu, Kind, Variable, DISPLAY_UNITS, ENUM_TYPES, UNITS};
+use super::{close, empty, open, output_dependencies, real, Xml, GUID_NAMESPACE, LOG_CATEGORIES};
+use quick_xml::events::{BytesDecl, Event};
+use quick_xml::Writer;
+use std::io::Cursor;
+
+fn model_description(fmu: Fmu, token: &str) -> String {
+    let identifier = fmu.model_identifier();
+    let variables: Vec<Variable> = table(fmu).collect();
+    let mut w: Xml = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .unwrap();
+    let s = |v: &str| v.to_owned();
+    open(
+        &mut w,
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", s("3.0")),
+            ("modelName", s(identifier)),
+            ("instantiationToken", s(token)),
+            ("description", s(fmu.description())),
+            ("version", s(env!("CARGO_PKG_VERSION"))),
+            ("license", s(env!("CARGO_PKG_LICENSE"))),
+            ("generationTool", s("wmr-tracking build.rs")),
+            ("variableNamingConvention", s("structured")),
+        ],
+    );
+    empty(
+        &mut w,
+        "CoSimulation",
+        &[
+            ("modelIdentifier", s(identifier)),
+            ("needsExecutionTool", s("false")),
+            ("canBeInstantiatedOnlyOncePerProcess", s("false")),
+            ("canGetAndSetFMUState", s("true")),
+            ("canSerializeFMUState", s("true")),
+            ("providesDirectionalDerivatives", s("false")),
+            ("providesAdjointDerivatives", s("false")),
+            ("providesPerElementDependencies", s("false")),
+            ("canHandleVariableCommunicationStepSize", s("true")),
+            ("maxOutputDerivativeOrder", s("0")),
+            ("providesIntermediateUpdate", s("false")),
+            ("mightReturnEarlyFromDoStep", s("false")),
+            ("canReturnEarlyAfterIntermediateUpdate", s("false")),
+            ("hasEventMode", s("false")),
+            ("providesEvaluateDiscreteStates", s("false")),
+        ],
+    );
+
+    open(&mut w, "UnitDefinitions", &[]);
+    for (name, [kg, m, sec, rad]) in UNITS {
+        open(&mut w, "Unit", &[("name", s(name))]);
+        let exponents: Vec<(&str, String)> = [("kg", kg), ("m", m), ("s", sec), ("rad", rad)]
+            .into_iter()
+            .filter(|(_, e)| **e != 0)
+            .map(|(k, e)| (k, e.to_string()))
+            .collect();
+        empty(&mut w, "BaseUnit", &exponents);
+        for (unit, display, factor) in DISPLAY_UNITS {
+            if unit == name {
+                empty(
+                    &mut w,
+                    "DisplayUnit",
+                    &[("name", s(display)), ("factor", real(*factor))],
+                );
+            }
+        }
+        close(&mut w, "Unit");
+    }
+    close(&mut w, "UnitDefinitions");
+
+    open(&mut w, "TypeDefinitions", &[]);
+    for ty in ENUM_TYPES {
+        open(
+            &mut w,
+            "EnumerationType",
+            &[("name", s(ty.name)), ("description", s(ty.description))],
+        );
+        for (name, value, description) in ty.items {
+            empty(
+                &mut w,
+                "Item",
+                &[
+                    ("name", s(name)),
+                    ("value", value.to_string()),
+                    ("description", s(description)),
+                ],
+            );
+        }
+        close(&mut w, "EnumerationType");
+    }
+    close(&mut w, "TypeDefinitions");
+
+    open(&mut w, "LogCategories", &[]);
+    for (name, description) in LOG_CATEGORIES {
+        empty(
+            &mut w,
+            "Category",
+            &[("name", s(name)), ("description", s(description))],
+        );
+    }
+    close(&mut w, "LogCategories");
+
+    empty(
+        &mut w,
+        "DefaultExperiment",
+        &[
+            ("startTime", s("0.0")),
+            ("stopTime", s("80.0")),
+            ("stepSize", s("0.01")),
+        ],
+    );
+
+    open(&mut w, "ModelVariables", &[]);
+    for v in &variables {
+        let (causality, variability) = match (v.causality, v.kind) {
+            (Causality::Parameter, _) => ("parameter", "fixed"),
+            (Causality::Input, Kind::Real { .. }) => ("input", "continuous"),
+            (Causality::Input, _) => ("input", "discrete"),
+            (Causality::Output, Kind::Real { .. }) => ("output", "continuous"),
+            (Causality::Output, _) => ("output", "discrete"),
+        };
+        let mut a = vec![
+            ("name", s(v.name)),
+            ("valueReference", v.value_reference().to_string()),
+            ("description", s(v.description)),
+            ("causality", s(causality)),
+            ("variability", s(variability)),
+        ];
+        if v.causality == Causality::Parameter {
+            a.push(("initial", s("exact")));
+        }
+        let element = match v.kind {
+            Kind::Real {
+                start,
+                unit,
+                min,
+                max,
+            } => {
+                if let Some(unit) = unit.filter(|u| *u != "1") {
+                    a.push(("unit", s(unit)));
+                    if let Some((_, display, _)) = DISPLAY_UNITS.iter().find(|d| d.0 == unit) {
+                        a.push(("displayUnit", s(display)));
+                    }
+                }
+                if let Some(min) = min {
+                    a.push(("min", real(min)));
+                }
+                if let Some(max) = max {
+                    a.push(("max", real(max)));
+                }
+                if let Some(start) = start {
+                    a.push(("start", real(start)));
+                }
+                "Float64"
+            }
+            Kind::Integer { start } => {
+                a.extend(start.map(|v| ("start", v.to_string())));
+                "Int32"
+            }
+            Kind::Boolean { start } => {
+                a.extend(start.map(|v| ("start", v.to_string())));
+                "Boolean"
+            }
+            Kind::Enumeration {
+                declared_type,
+                start,
+            } => {
+                a.push(("declaredType", s(declared_type)));
+                a.push(("start", start.to_string()));
+                "Enumeration"
+            }
+        };
+        empty(&mut w, element, &a);
+    }
+    close(&mut w, "ModelVariables");
+
+    // FMI 3.0's ModelStructure names variables by value reference. Every output is also an
+    // initial unknown (initial = calculated), with the default dependencies there.
+    open(&mut w, "ModelStructure", &[]);
+    let outputs = || {
+        variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+    };
+    for v in outputs() {
+        let mut attributes = vec![("valueReference", v.value_reference().to_string())];
+        if let Some(dependencies) = output_dependencies(fmu, v, &variables) {
+            let vrs: Vec<String> = dependencies
+                .iter()
+                .map(|d| d.value_reference().to_string())
+                .collect();
+            attributes.push(("dependencies", vrs.join(" ")));
+        }
+        empty(&mut w, "Output", &attributes);
+    }
+    for v in outputs() {
+        empty(
+            &mut w,
+            "InitialUnknown",
+            &[("valueReference", v.value_reference().to_string())],
+        );
+    }
+    close(&mut w, "ModelStructure");
+    close(&mut w, "fmiModelDescription");
+    let mut xml = String::from_utf8(w.into_inner().into_inner()).unwrap();
+    xml.push('\n');
+    xml
+}
+
+/// The FMI 3.0 description of `fmu` and its instantiationToken (a UUID v5 of the description
+/// without it, so it is deterministic and differs from the FMI 2.0 GUID).
+pub fn generate(fmu: Fmu) -> (String, String) {
+    let placeholder = model_description(fmu, "");
+    let token = format!(
+        "{{{}}}",
+        uuid::Uuid::new_v5(&GUID_NAMESPACE, placeholder.as_bytes())
+    );
+    (model_description(fmu, &token), token)
+}
