@@ -4,11 +4,19 @@
 #![deny(unsafe_code)]
 
 mod host;
+mod host3;
 
 pub use host::{
     null_component_statuses, Harness, Instance, Record, Reentry, State, CO_SIMULATION,
     MODEL_EXCHANGE,
 };
+/// The FMI 3.0 host.
+pub mod fmi3 {
+    pub use crate::host3::{
+        absent_types, never_allowed, null_instance_statuses, unsupported_capabilities, version,
+        Harness3, Instance3, Instantiation, State3, StepReport,
+    };
+}
 pub use wmr_tracking::fmi2::status::Status;
 pub use wmr_tracking::fmi2::variables::{Var, VARIABLES};
 

@@ -605,8 +605,7 @@ impl Instance {
             }
             return self.wrong_type(&v, Function::SetInteger);
         }
-        let values: Vec<i64> = values.iter().map(|v| i64::from(*v)).collect();
-        self.set_enumerations(vrs, &values, Function::SetInteger)
+        self.set_enumerations(vrs, values, Function::SetInteger)
     }
 
     /// fmi3SetInt64: the Enumeration parameters; all values are checked before any is applied.
@@ -614,7 +613,13 @@ impl Instance {
         self.set_enumerations(vrs, values, Function::SetInt64)
     }
 
-    fn set_enumerations(&mut self, vrs: &[u32], values: &[i64], function: Function) -> FmiResult {
+    /// Sets Enumeration parameters from `i32`s or `i64`s, without a buffer (no allocation).
+    fn set_enumerations<V: Copy + Into<i64> + std::fmt::Display>(
+        &mut self,
+        vrs: &[u32],
+        values: &[V],
+        function: Function,
+    ) -> FmiResult {
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
             let Kind::Enumeration { declared_type, .. } = v.kind else {
@@ -631,7 +636,7 @@ impl Instance {
             if !ty
                 .items
                 .iter()
-                .any(|(_, item, _)| i64::from(*item) == *value)
+                .any(|(_, item, _)| i64::from(*item) == (*value).into())
             {
                 let items: Vec<String> = ty
                     .items
@@ -646,7 +651,7 @@ impl Instance {
             }
         }
         for (vr, value) in vrs.iter().zip(values) {
-            let item = i32::try_from(*value).expect("an item is an i32");
+            let item = i32::try_from((*value).into()).expect("an item is an i32");
             self.assign(&lookup(self.fmu, *vr)?, Value::Integer(item));
         }
         self.changed(true)

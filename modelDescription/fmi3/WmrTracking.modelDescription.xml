@@ -1,0 +1,210 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{8083cfec-e0e5-5be8-8888-75b5bf6acd9b}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+  <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="ControllerKind" description="Which tracking controller drives the robot">
+      <Item name="backstepping" value="1" description="Kanayama kinematic backstepping with a deadbeat velocity servo"/>
+      <Item name="sliding_mode" value="2" description="Fast terminal sliding mode with a deadbeat velocity servo"/>
+      <Item name="model_based" value="3" description="The paper&apos;s model-based controller with velocity limits"/>
+    </EnumerationType>
+    <EnumerationType name="ReferenceSource" description="Where the reference velocities come from">
+      <Item name="internal" value="1" description="vd = vd0 + vd1*t, wd = wd0 + wd1*t"/>
+      <Item name="inputs" value="2" description="The inputs input.vd, input.wd and their derivatives"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logStatusDiscard" description="Discarded steps (divergence)"/>
+    <Category name="logStatusError" description="Errors: bad calls, bad values, call-sequence violations"/>
+    <Category name="logStatusFatal" description="Fatal errors (an internal panic)"/>
+    <Category name="logEvents" description="Lifecycle events: instantiation, initialisation, reset, termination"/>
+    <Category name="logCalls" description="Every FMI function call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="80.0" stepSize="0.01"/>
+  <ModelVariables>
+    <Enumeration name="controller" valueReference="1" description="Tracking controller" causality="parameter" variability="fixed" initial="exact" declaredType="ControllerKind" start="3"/>
+    <Float64 name="gains.k1" valueReference="2" description="Model-based gain k1 &gt; 0 (eq. 5)" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" start="2.0"/>
+    <Float64 name="gains.k2" valueReference="3" description="Model-based gain k2 &gt;= 1 (eq. 5)" causality="parameter" variability="fixed" initial="exact" min="1.0" start="8.0"/>
+    <Float64 name="gains.k3" valueReference="4" description="Model-based gain k3 &gt; 0 (eq. 5)" causality="parameter" variability="fixed" initial="exact" min="0.0" start="10.0"/>
+    <Float64 name="gains.rho1" valueReference="5" description="Model-based gain rho1 &gt; 0 (eq. 17)" causality="parameter" variability="fixed" initial="exact" min="0.0" start="1.0"/>
+    <Float64 name="gains.rho2" valueReference="6" description="Model-based gain rho2 &gt; 0 (eq. 17)" causality="parameter" variability="fixed" initial="exact" min="0.0" start="1.0"/>
+    <Float64 name="backstepping.c1" valueReference="7" description="Backstepping gain Kx = Ky" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" start="5.0"/>
+    <Float64 name="backstepping.c2" valueReference="8" description="Backstepping heading gain" causality="parameter" variability="fixed" initial="exact" min="0.0" start="5.0"/>
+    <Float64 name="sliding_mode.alpha1" valueReference="9" description="Sliding-mode linear gain of s1" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" start="2.0"/>
+    <Float64 name="sliding_mode.alpha2" valueReference="10" description="Sliding-mode linear gain of s2" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" start="2.0"/>
+    <Float64 name="sliding_mode.beta1" valueReference="11" description="Sliding-mode terminal gain of s1" causality="parameter" variability="fixed" initial="exact" min="0.0" start="1.0"/>
+    <Float64 name="sliding_mode.beta2" valueReference="12" description="Sliding-mode terminal gain of s2" causality="parameter" variability="fixed" initial="exact" min="0.0" start="1.0"/>
+    <Float64 name="sliding_mode.p1" valueReference="13" description="Sliding-mode exponent numerator p1" causality="parameter" variability="fixed" initial="exact" min="0.0" start="83.0"/>
+    <Float64 name="sliding_mode.p2" valueReference="14" description="Sliding-mode exponent numerator p2" causality="parameter" variability="fixed" initial="exact" min="0.0" start="83.0"/>
+    <Float64 name="sliding_mode.q1" valueReference="15" description="Sliding-mode exponent denominator q1" causality="parameter" variability="fixed" initial="exact" min="0.0" start="85.0"/>
+    <Float64 name="sliding_mode.q2" valueReference="16" description="Sliding-mode exponent denominator q2" causality="parameter" variability="fixed" initial="exact" min="0.0" start="85.0"/>
+    <Float64 name="limits.v_cm1" valueReference="17" description="Linear speed limit |v| &lt; v_cm1" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0" start="1.5"/>
+    <Float64 name="limits.v_cm2" valueReference="18" description="Inner linear speed threshold v_cm2 &lt; v_cm1" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0" start="1.3"/>
+    <Float64 name="limits.w_cm1" valueReference="19" description="Angular speed limit |w| &lt; w_cm1" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" min="0.0" start="1.0"/>
+    <Float64 name="limits.w_cm2" valueReference="20" description="Inner angular speed threshold w_cm2 &lt; w_cm1" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" min="0.0" start="0.8"/>
+    <Float64 name="limits.tau1_max" valueReference="21" description="Torque limit of wheel 1" causality="parameter" variability="fixed" initial="exact" unit="N.m" min="0.0" start="2.0"/>
+    <Float64 name="limits.tau2_max" valueReference="22" description="Torque limit of wheel 2" causality="parameter" variability="fixed" initial="exact" unit="N.m" min="0.0" start="2.0"/>
+    <Float64 name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (WmrTracking simulates plant.m)" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="50.0"/>
+    <Float64 name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (WmrTracking simulates plant.J)" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="5.4"/>
+    <Float64 name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (WmrTracking simulates plant.l)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.25"/>
+    <Float64 name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (WmrTracking simulates plant.r)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
+    <Float64 name="plant.m" valueReference="77" description="Mass of the simulated robot" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="50.0"/>
+    <Float64 name="plant.J" valueReference="78" description="Yaw inertia of the simulated robot" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="5.4"/>
+    <Float64 name="plant.l" valueReference="79" description="Half the wheel track of the simulated robot" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.25"/>
+    <Float64 name="plant.r" valueReference="80" description="Wheel radius of the simulated robot" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
+    <Float64 name="sensors.position_resolution" valueReference="81" description="Resolution of the measured x and y (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.0"/>
+    <Float64 name="sensors.heading_resolution" valueReference="82" description="Resolution of the measured heading (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="0.0" start="0.0"/>
+    <Float64 name="sensors.speed_resolution" valueReference="83" description="Resolution of the measured speed v (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0" start="0.0"/>
+    <Float64 name="sensors.turn_rate_resolution" valueReference="84" description="Resolution of the measured turn rate w (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" min="0.0" start="0.0"/>
+    <Enumeration name="reference.source" valueReference="27" description="Reference velocities from the parameters below or from the inputs" causality="parameter" variability="fixed" initial="exact" declaredType="ReferenceSource" start="1"/>
+    <Float64 name="reference.vd0" valueReference="28" description="Reference speed at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.2"/>
+    <Float64 name="reference.vd1" valueReference="29" description="Reference speed slope" causality="parameter" variability="fixed" initial="exact" unit="m/s2" start="0.0"/>
+    <Float64 name="reference.wd0" valueReference="30" description="Reference turn rate at t = 0" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" start="0.1"/>
+    <Float64 name="reference.wd1" valueReference="31" description="Reference turn rate slope" causality="parameter" variability="fixed" initial="exact" unit="rad/s2" displayUnit="deg/s2" start="0.0"/>
+    <Float64 name="reference.xd0" valueReference="32" description="Reference x at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
+    <Float64 name="reference.yd0" valueReference="33" description="Reference y at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
+    <Float64 name="reference.thetad0" valueReference="34" description="Reference heading at t = 0 (from the y axis)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" start="-1.5707963267948966"/>
+    <Float64 name="initial.x0" valueReference="35" description="Robot x at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="-0.5"/>
+    <Float64 name="initial.y0" valueReference="36" description="Robot y at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="-0.5"/>
+    <Float64 name="initial.theta0" valueReference="37" description="Robot heading at t = 0 (from the y axis)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" start="-0.7"/>
+    <Float64 name="initial.v0" valueReference="38" description="Robot speed at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.0"/>
+    <Float64 name="initial.w0" valueReference="39" description="Robot turn rate at t = 0" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" start="0.0"/>
+    <Float64 name="step_size" valueReference="40" description="Fixed internal Euler step" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="0.01"/>
+    <Float64 name="settling_band" valueReference="41" description="Settling band as a fraction of the initial error, in (0, 1)" causality="parameter" variability="fixed" initial="exact" min="0.0" start="0.02"/>
+    <Boolean name="actuator_saturation" valueReference="42" description="When true the plant clips the applied torques to the limits" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="input.vd" valueReference="43" description="Reference speed when reference.source = inputs" causality="input" variability="continuous" unit="m/s" start="0.2"/>
+    <Float64 name="input.wd" valueReference="44" description="Reference turn rate when reference.source = inputs" causality="input" variability="continuous" unit="rad/s" displayUnit="deg/s" start="0.1"/>
+    <Float64 name="input.vd_dot" valueReference="45" description="Time derivative of input.vd" causality="input" variability="continuous" unit="m/s2" start="0.0"/>
+    <Float64 name="input.wd_dot" valueReference="46" description="Time derivative of input.wd" causality="input" variability="continuous" unit="rad/s2" displayUnit="deg/s2" start="0.0"/>
+    <Float64 name="x" valueReference="47" description="Robot x" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="y" valueReference="48" description="Robot y" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="theta" valueReference="49" description="Robot heading (from the y axis)" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
+    <Float64 name="xd" valueReference="50" description="Reference x" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="yd" valueReference="51" description="Reference y" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="thetad" valueReference="52" description="Reference heading" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
+    <Float64 name="vd" valueReference="53" description="Reference speed in use" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="wd" valueReference="54" description="Reference turn rate in use" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
+    <Float64 name="xe" valueReference="55" description="Longitudinal tracking error (robot frame)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="ye" valueReference="56" description="Lateral tracking error (robot frame)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="thetae" valueReference="57" description="Heading error, wrapped to (-pi, pi]" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
+    <Float64 name="v" valueReference="58" description="Robot speed" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="w" valueReference="59" description="Robot turn rate" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
+    <Float64 name="tau1" valueReference="60" description="Commanded torque of wheel 1" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="tau2" valueReference="61" description="Commanded torque of wheel 2" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="metrics.xe_max" valueReference="62" description="max |xe| so far" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="metrics.ye_max" valueReference="63" description="max |ye| so far" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="metrics.thetae_max" valueReference="64" description="max |thetae| so far" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
+    <Float64 name="metrics.v_max" valueReference="65" description="max |v| so far" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="metrics.w_max" valueReference="66" description="max |w| so far" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
+    <Float64 name="metrics.tau1_max" valueReference="67" description="max |tau1| so far" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="metrics.tau2_max" valueReference="68" description="max |tau2| so far" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="metrics.settling_time" valueReference="69" description="Settling time max(ts_xe, ts_ye, ts_thetae); the current time while unsettled" causality="output" variability="continuous" unit="s"/>
+    <Float64 name="metrics.settling_time_xe" valueReference="70" description="Settling time of xe" causality="output" variability="continuous" unit="s"/>
+    <Float64 name="metrics.settling_time_ye" valueReference="71" description="Settling time of ye" causality="output" variability="continuous" unit="s"/>
+    <Float64 name="metrics.settling_time_thetae" valueReference="72" description="Settling time of thetae" causality="output" variability="continuous" unit="s"/>
+    <Float64 name="metrics.band_ratio" valueReference="73" description="max over xe, ye, thetae of |e| / band now (&lt;= 1 inside every band)" causality="output" variability="continuous"/>
+    <Boolean name="metrics.settled" valueReference="74" description="All three errors are inside their bands now" causality="output" variability="discrete"/>
+    <Boolean name="metrics.torque_limit_exceeded" valueReference="75" description="Some |tau_i| so far exceeded limits.tau_i_max" causality="output" variability="discrete"/>
+    <Int32 name="metrics.guard_steps" valueReference="76" description="Steps where the discrete-time velocity guard limited the acceleration" causality="output" variability="discrete"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="47"/>
+    <Output valueReference="48"/>
+    <Output valueReference="49"/>
+    <Output valueReference="50"/>
+    <Output valueReference="51"/>
+    <Output valueReference="52"/>
+    <Output valueReference="53"/>
+    <Output valueReference="54"/>
+    <Output valueReference="55"/>
+    <Output valueReference="56"/>
+    <Output valueReference="57"/>
+    <Output valueReference="58"/>
+    <Output valueReference="59"/>
+    <Output valueReference="60"/>
+    <Output valueReference="61"/>
+    <Output valueReference="62"/>
+    <Output valueReference="63"/>
+    <Output valueReference="64"/>
+    <Output valueReference="65"/>
+    <Output valueReference="66"/>
+    <Output valueReference="67"/>
+    <Output valueReference="68"/>
+    <Output valueReference="69"/>
+    <Output valueReference="70"/>
+    <Output valueReference="71"/>
+    <Output valueReference="72"/>
+    <Output valueReference="73"/>
+    <Output valueReference="74"/>
+    <Output valueReference="75"/>
+    <Output valueReference="76"/>
+    <InitialUnknown valueReference="47"/>
+    <InitialUnknown valueReference="48"/>
+    <InitialUnknown valueReference="49"/>
+    <InitialUnknown valueReference="50"/>
+    <InitialUnknown valueReference="51"/>
+    <InitialUnknown valueReference="52"/>
+    <InitialUnknown valueReference="53"/>
+    <InitialUnknown valueReference="54"/>
+    <InitialUnknown valueReference="55"/>
+    <InitialUnknown valueReference="56"/>
+    <InitialUnknown valueReference="57"/>
+    <InitialUnknown valueReference="58"/>
+    <InitialUnknown valueReference="59"/>
+    <InitialUnknown valueReference="60"/>
+    <InitialUnknown valueReference="61"/>
+    <InitialUnknown valueReference="62"/>
+    <InitialUnknown valueReference="63"/>
+    <InitialUnknown valueReference="64"/>
+    <InitialUnknown valueReference="65"/>
+    <InitialUnknown valueReference="66"/>
+    <InitialUnknown valueReference="67"/>
+    <InitialUnknown valueReference="68"/>
+    <InitialUnknown valueReference="69"/>
+    <InitialUnknown valueReference="70"/>
+    <InitialUnknown valueReference="71"/>
+    <InitialUnknown valueReference="72"/>
+    <InitialUnknown valueReference="73"/>
+    <InitialUnknown valueReference="74"/>
+    <InitialUnknown valueReference="75"/>
+    <InitialUnknown valueReference="76"/>
+  </ModelStructure>
+</fmiModelDescription>

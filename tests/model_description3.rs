@@ -1,0 +1,222 @@
+//! The committed FMI 3.0 descriptions are the generated ones, and each describes exactly the
+//! variable table: names, value references, causalities, FMI 3.0 types, starts, units and
+//! display units, the instantiationToken, and the dependencies the FMI 2.0 one declares.
+
+use quick_xml::events::Event;
+use quick_xml::Reader;
+use wmr_tracking::variables::{table, Causality, Fmu, Kind, DISPLAY_UNITS};
+
+#[test]
+fn committed_fmi3_copies_are_fresh() {
+    for fmu in Fmu::ALL {
+        let file = format!("fmi3/{}.modelDescription.xml", fmu.model_identifier());
+        let path = format!("{}/modelDescription/{file}", env!("CARGO_MANIFEST_DIR"));
+        let committed = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("modelDescription/{file} must exist: {e}"));
+        assert!(
+            committed == wmr_tracking::model_description3(fmu),
+            "modelDescription/{file} is stale: run `cargo xtask codegen` and commit it"
+        );
+    }
+}
+
+fn attribute(e: &quick_xml::events::BytesStart, name: &str) -> Option<String> {
+    e.try_get_attribute(name)
+        .expect("well-formed attribute")
+        .map(|a| a.unescape_value().expect("valid escape").into_owned())
+}
+
+/// One variable element: (element, name, valueReference, causality, start, unit, displayUnit).
+type Described = (
+    String,
+    String,
+    u32,
+    String,
+    Option<String>,
+    Option<String>,
+    Option<String>,
+);
+
+struct Description {
+    token: Option<String>,
+    capabilities: Vec<(String, String)>,
+    variables: Vec<Described>,
+    /// (valueReference, dependencies) of each Output.
+    outputs: Vec<(u32, Option<String>)>,
+    initial_unknowns: Vec<u32>,
+    display_units: Vec<(String, String)>,
+}
+
+fn parse(xml: &str) -> Description {
+    let mut reader = Reader::from_str(xml);
+    let mut d = Description {
+        token: None,
+        capabilities: Vec::new(),
+        variables: Vec::new(),
+        outputs: Vec::new(),
+        initial_unknowns: Vec::new(),
+        display_units: Vec::new(),
+    };
+    let (mut section, mut unit) = (String::new(), String::new());
+    loop {
+        match reader.read_event().expect("well-formed XML") {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                match name.as_str() {
+                    "fmiModelDescription" => {
+                        assert_eq!(attribute(&e, "fmiVersion").as_deref(), Some("3.0"));
+                        d.token = attribute(&e, "instantiationToken");
+                    }
+                    "CoSimulation" => {
+                        for a in e.attributes() {
+                            let a = a.unwrap();
+                            d.capabilities.push((
+                                String::from_utf8(a.key.as_ref().to_vec()).unwrap(),
+                                a.unescape_value().unwrap().into_owned(),
+                            ));
+                        }
+                    }
+                    "Unit" => unit = attribute(&e, "name").unwrap(),
+                    "DisplayUnit" => d
+                        .display_units
+                        .push((unit.clone(), attribute(&e, "name").unwrap())),
+                    "ModelVariables" | "ModelStructure" => section = name,
+                    "Float64" | "Int32" | "Boolean" | "Enumeration"
+                        if section == "ModelVariables" =>
+                    {
+                        d.variables.push((
+                            name,
+                            attribute(&e, "name").unwrap(),
+                            attribute(&e, "valueReference").unwrap().parse().unwrap(),
+                            attribute(&e, "causality").unwrap(),
+                            attribute(&e, "start"),
+                            attribute(&e, "unit"),
+                            attribute(&e, "displayUnit"),
+                        ))
+                    }
+                    "Output" => d.outputs.push((
+                        attribute(&e, "valueReference").unwrap().parse().unwrap(),
+                        attribute(&e, "dependencies"),
+                    )),
+                    "InitialUnknown" => d
+                        .initial_unknowns
+                        .push(attribute(&e, "valueReference").unwrap().parse().unwrap()),
+                    _ => {}
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    d
+}
+
+#[test]
+fn each_fmi3_description_describes_the_table() {
+    for fmu in Fmu::ALL {
+        let id = fmu.model_identifier();
+        let d = parse(wmr_tracking::model_description3(fmu));
+        assert_eq!(
+            d.token.as_deref(),
+            Some(wmr_tracking::instantiation_token(fmu))
+        );
+        assert_ne!(
+            wmr_tracking::instantiation_token(fmu),
+            wmr_tracking::guid(fmu)
+        );
+        for (flag, value) in [
+            ("modelIdentifier", id),
+            ("canGetAndSetFMUState", "true"),
+            ("canSerializeFMUState", "true"),
+            ("hasEventMode", "false"),
+            ("providesIntermediateUpdate", "false"),
+            ("mightReturnEarlyFromDoStep", "false"),
+        ] {
+            assert!(
+                d.capabilities
+                    .contains(&(flag.to_owned(), value.to_owned())),
+                "{id}: {flag} = {value}"
+            );
+        }
+        let expected: Vec<Described> = table(fmu)
+            .map(|v| {
+                let causality = match v.causality {
+                    Causality::Parameter => "parameter",
+                    Causality::Input => "input",
+                    Causality::Output => "output",
+                };
+                let (element, start, unit) = match v.kind {
+                    Kind::Real { start, unit, .. } => (
+                        "Float64",
+                        start.map(|x| format!("{x:?}")),
+                        unit.filter(|u| *u != "1").map(str::to_owned),
+                    ),
+                    Kind::Integer { start } => ("Int32", start.map(|i| i.to_string()), None),
+                    Kind::Boolean { start } => ("Boolean", start.map(|b| b.to_string()), None),
+                    Kind::Enumeration { start, .. } => {
+                        ("Enumeration", Some(start.to_string()), None)
+                    }
+                };
+                let display = unit.as_deref().and_then(|u| {
+                    DISPLAY_UNITS
+                        .iter()
+                        .find(|d| d.0 == u)
+                        .map(|d| d.1.to_owned())
+                });
+                (
+                    element.to_owned(),
+                    v.name.to_owned(),
+                    v.value_reference(),
+                    causality.to_owned(),
+                    start,
+                    unit,
+                    display,
+                )
+            })
+            .collect();
+        assert_eq!(d.variables, expected, "{id}");
+        let outputs: Vec<u32> = expected
+            .iter()
+            .filter(|v| v.3 == "output")
+            .map(|v| v.2)
+            .collect();
+        assert_eq!(
+            d.outputs.iter().map(|o| o.0).collect::<Vec<_>>(),
+            outputs,
+            "{id}"
+        );
+        assert_eq!(
+            d.initial_unknowns, outputs,
+            "{id}: every output is an initial unknown"
+        );
+        for (unit, display) in &d.display_units {
+            assert!(
+                DISPLAY_UNITS.iter().any(|d| d.0 == unit && d.1 == display),
+                "{id}: {unit} -> {display}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_controllers_feedthrough_is_declared_as_in_fmi2() {
+    let d = parse(wmr_tracking::model_description3(Fmu::Controller));
+    let inputs: Vec<String> = table(Fmu::Controller)
+        .filter(|v| v.causality == Causality::Input)
+        .map(|v| v.value_reference().to_string())
+        .collect();
+    let all = inputs.join(" ");
+    for (vr, dependencies) in &d.outputs {
+        let name = wmr_tracking::variables::variable(*vr).unwrap().name;
+        let expected = if ["xd", "yd", "thetad"].contains(&name) {
+            ""
+        } else {
+            all.as_str()
+        };
+        assert_eq!(dependencies.as_deref(), Some(expected), "{name}");
+    }
+    let plant = parse(wmr_tracking::model_description3(Fmu::Plant));
+    assert!(plant.outputs.iter().all(|(_, d)| d.as_deref() == Some("")));
+    let tracking = parse(wmr_tracking::model_description3(Fmu::Tracking));
+    assert!(tracking.outputs.iter().all(|(_, d)| d.is_none()));
+}
