@@ -3,7 +3,9 @@
 //! is FMI 3.0's schema: typed variable elements, value references in `<ModelStructure>`,
 //! display units, and the Co-Simulation capabilities FMI 3.0 added (all false here).
 
-use super::variables::{table, Causality, Fmu, Kind, Variable, DISPLAY_UNITS, ENUM_TYPES, UNITS};
+use super::variables::{
+    table, Causality, Fmu, Kind, Variable, DISPLAY_UNITS, ENUM_TYPES, TIME_VR, UNITS,
+};
 use super::{close, empty, open, output_dependencies, real, Xml, GUID_NAMESPACE, LOG_CATEGORIES};
 use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
@@ -117,6 +119,19 @@ fn model_description(fmu: Fmu, token: &str) -> String {
     );
 
     open(&mut w, "ModelVariables", &[]);
+    // FMI 3.0 requires exactly one independent variable.
+    empty(
+        &mut w,
+        "Float64",
+        &[
+            ("name", s("time")),
+            ("valueReference", TIME_VR.to_string()),
+            ("description", s("Simulation time")),
+            ("causality", s("independent")),
+            ("variability", s("continuous")),
+            ("unit", s("s")),
+        ],
+    );
     for v in &variables {
         let (causality, variability) = match (v.causality, v.kind) {
             (Causality::Parameter, _) => ("parameter", "fixed"),

@@ -351,6 +351,10 @@ pub const UNITS: &[(&str, [i32; 4])] = &[
     ("kg.m2", [1, 2, 0, 0]),
 ];
 
+/// The value reference of FMI 3.0's independent variable `time`, which FMI 3.0 descriptions
+/// declare besides the table (no row of the table has it).
+pub const TIME_VR: u32 = 0;
+
 /// (unit, display unit, factor): the display units FMI 3.0 descriptions declare (a value in
 /// the display unit is `factor` times the value in the unit).
 pub const DISPLAY_UNITS: &[(&str, &str, f64)] = &[

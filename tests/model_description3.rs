@@ -4,7 +4,7 @@
 
 use quick_xml::events::Event;
 use quick_xml::Reader;
-use wmr_tracking::variables::{table, Causality, Fmu, Kind, DISPLAY_UNITS};
+use wmr_tracking::variables::{table, Causality, Fmu, Kind, DISPLAY_UNITS, TIME_VR};
 
 #[test]
 fn committed_fmi3_copies_are_fresh() {
@@ -45,6 +45,7 @@ struct Description {
     outputs: Vec<(u32, Option<String>)>,
     initial_unknowns: Vec<u32>,
     display_units: Vec<(String, String)>,
+    independent: usize,
 }
 
 fn parse(xml: &str) -> Description {
@@ -56,6 +57,7 @@ fn parse(xml: &str) -> Description {
         outputs: Vec::new(),
         initial_unknowns: Vec::new(),
         display_units: Vec::new(),
+        independent: 0,
     };
     let (mut section, mut unit) = (String::new(), String::new());
     loop {
@@ -81,6 +83,11 @@ fn parse(xml: &str) -> Description {
                         .display_units
                         .push((unit.clone(), attribute(&e, "name").unwrap())),
                     "ModelVariables" | "ModelStructure" => section = name,
+                    "Float64" if attribute(&e, "causality").as_deref() == Some("independent") => {
+                        assert_eq!(attribute(&e, "name").as_deref(), Some("time"));
+                        assert_eq!(attribute(&e, "valueReference"), Some(TIME_VR.to_string()));
+                        d.independent += 1;
+                    }
                     "Float64" | "Int32" | "Boolean" | "Enumeration"
                         if section == "ModelVariables" =>
                     {
@@ -175,6 +182,14 @@ fn each_fmi3_description_describes_the_table() {
             })
             .collect();
         assert_eq!(d.variables, expected, "{id}");
+        assert_eq!(
+            d.independent, 1,
+            "{id}: FMI 3.0 needs exactly one independent variable"
+        );
+        assert!(
+            wmr_tracking::variables::variable(TIME_VR).is_none(),
+            "no row has time's vr"
+        );
         let outputs: Vec<u32> = expected
             .iter()
             .filter(|v| v.3 == "output")

@@ -616,4 +616,9 @@ fn enumerations_and_booleans_read_back_through_int64_and_boolean() {
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     let (status, steps) = i.get_int32(&[vr(Var::GuardSteps)]);
     assert_eq!((status, steps.len()), (Status::Ok, 1));
+    // The independent variable reads as the communication time.
+    let time = wmr_tracking::variables::TIME_VR;
+    assert_eq!(i.do_step(0.0, 0.25).0, Status::Ok);
+    assert_eq!(i.get_float64(&[time]), (Status::Ok, vec![0.25]));
+    assert_eq!(i.set_float64(&[time], &[1.0]), Status::Error);
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{09351d9e-a1fa-5521-98f2-b648fb98684e}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{8120a744-bcf6-5c0d-9240-2153d8573c83}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -60,6 +60,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="80.0" stepSize="0.01"/>
   <ModelVariables>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (WmrTracking simulates plant.m)" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="50.0"/>
     <Float64 name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (WmrTracking simulates plant.J)" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="5.4"/>
     <Float64 name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (WmrTracking simulates plant.l)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.25"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{8083cfec-e0e5-5be8-8888-75b5bf6acd9b}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{ff3cae93-6541-5fdf-b5a4-84652da463ad}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -60,6 +60,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="80.0" stepSize="0.01"/>
   <ModelVariables>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Enumeration name="controller" valueReference="1" description="Tracking controller" causality="parameter" variability="fixed" initial="exact" declaredType="ControllerKind" start="3"/>
     <Float64 name="gains.k1" valueReference="2" description="Model-based gain k1 &gt; 0 (eq. 5)" causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" start="2.0"/>
     <Float64 name="gains.k2" valueReference="3" description="Model-based gain k2 &gt;= 1 (eq. 5)" causality="parameter" variability="fixed" initial="exact" min="1.0" start="8.0"/>

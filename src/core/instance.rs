@@ -15,7 +15,7 @@ use super::state_machine::{Function, MachineState};
 use super::status::{discard, error, Failure, FmiResult, Status};
 use super::FmiVersion;
 use crate::model::params::Params;
-use crate::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES};
+use crate::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES, TIME_VR};
 
 /// Largest relative-band buffer reserved up front (samples): a longer run grows it instead of
 /// reserving memory it may never use.
@@ -398,6 +398,10 @@ impl Instance {
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> FmiResult {
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            if *vr == TIME_VR && self.version == FmiVersion::Fmi3 {
+                *value = self.model.communication_time;
+                continue;
+            }
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
                 return self.wrong_type(&v, Function::GetReal);
