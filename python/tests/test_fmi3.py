@@ -1,0 +1,235 @@
+"""The FMI 3.0 FMUs (target/fmu/fmi3/) through fmpy: validation, simulate_fmu, and the claim
+(README, docs/GUARANTEES.md) that every output of each FMI 3.0 FMU at every communication
+point equals the FMI 2.0 FMU's bit for bit (FMU3Slave against FMU2Slave), for each controller
+on each scenario; the split FMI 3.0 FMUs under a feedthrough master equal the monolithic one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import fmpy
+import numpy as np
+import pytest
+from conftest import fmu_file_path
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+
+from wmr_fmu.scenarios import CONTROLLERS, SCENARIOS
+from wmr_fmu.tuner import scenario_parameters
+
+FMU_DIR = fmu_file_path().parent
+FMI3_DIR = FMU_DIR / "fmi3"
+NAMES = ("WmrTracking", "WmrController", "WmrPlant")
+STATE = ("x", "y", "theta", "v", "w")
+TORQUES = ("tau1", "tau2")
+STEP = 0.01
+STEPS = 8000
+
+
+def _path(directory: Path, name: str) -> Path:
+    path = directory / f"{name}.fmu"
+    if not path.is_file():
+        pytest.fail(f"{path} not found: run `cargo xtask bundle`", pytrace=False)
+    return path
+
+
+class Opened:
+    """One extracted FMU of either version, its description and a fresh slave per run."""
+
+    def __init__(self, path: Path) -> None:
+        self.unzip_dir = fmpy.extract(str(path))
+        self.md = fmpy.read_model_description(self.unzip_dir)
+        self.fmi3 = self.md.fmiVersion == "3.0"
+        self.variables = {v.name: v for v in self.md.modelVariables}
+
+    def vr(self, name: str) -> int:
+        return self.variables[name].valueReference
+
+    def outputs(self, kind: str) -> list[str]:
+        """The output names of one type (FMI 2.0 and 3.0 spell the types differently)."""
+        spelled = {
+            "real": ("Real", "Float64"),
+            "integer": ("Integer", "Int32"),
+            "boolean": ("Boolean",),
+        }[kind]
+        return [
+            v.name for v in self.md.modelVariables if v.causality == "output" and v.type in spelled
+        ]
+
+    def start(self, name: str, parameters: Mapping[str, Any]) -> FMU2Slave | FMU3Slave:
+        kind = FMU3Slave if self.fmi3 else FMU2Slave
+        slave = kind(
+            guid=self.md.instantiationToken if self.fmi3 else self.md.guid,
+            unzipDirectory=self.unzip_dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        slave.instantiate()
+        if self.fmi3:
+            slave.enterInitializationMode(startTime=0.0, stopTime=STEP * STEPS)
+        else:
+            slave.setupExperiment(startTime=0.0, stopTime=STEP * STEPS)
+            slave.enterInitializationMode()
+        reals, enums = [], []
+        for key, value in parameters.items():
+            if key not in self.variables:
+                continue
+            (enums if self.variables[key].type == "Enumeration" else reals).append((key, value))
+        self.set_reals(slave, [k for k, _ in reals], [float(v) for _, v in reals])
+        if enums:
+            refs = [self.vr(k) for k, _ in enums]
+            values = [int(v) for _, v in enums]
+            # FMI 3.0 sets Enumerations with fmi3SetInt64, FMI 2.0 with fmi2SetInteger.
+            (slave.setInt64 if self.fmi3 else slave.setInteger)(refs, values)
+        return slave
+
+    def set_reals(self, slave: Any, names: list[str], values: list[float]) -> None:
+        refs = [self.vr(n) for n in names]
+        (slave.setFloat64 if self.fmi3 else slave.setReal)(refs, values)
+
+    def reals(self, slave: Any, names: list[str]) -> list[float]:
+        refs = [self.vr(n) for n in names]
+        return list((slave.getFloat64 if self.fmi3 else slave.getReal)(refs))
+
+    def row(self, slave: Any) -> list[float]:
+        """Every output now; integers and booleans as floats (exact)."""
+        integers = [self.vr(n) for n in self.outputs("integer")]
+        booleans = [self.vr(n) for n in self.outputs("boolean")]
+        row = self.reals(slave, self.outputs("real"))
+        row += [float(i) for i in (slave.getInt32 if self.fmi3 else slave.getInteger)(integers)]
+        row += [float(bool(b)) for b in slave.getBoolean(booleans)]
+        return row
+
+    def step(self, slave: Any, t: float) -> None:
+        if self.fmi3:
+            event, terminate, early, last = slave.doStep(
+                currentCommunicationPoint=t, communicationStepSize=STEP
+            )
+            assert not (event or terminate or early) and last == t + STEP
+        else:
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+
+
+@pytest.fixture(scope="module")
+def fmus() -> Iterator[dict[tuple[int, str], Opened]]:
+    opened = {}
+    for version, directory in ((2, FMU_DIR), (3, FMI3_DIR)):
+        for name in NAMES:
+            opened[(version, name)] = Opened(_path(directory, name))
+    yield opened
+
+
+def run(fmu: Opened, parameters: Mapping[str, Any]) -> np.ndarray:
+    slave = fmu.start("run", parameters)
+    slave.exitInitializationMode()
+    rows = [fmu.row(slave)]
+    for j in range(STEPS):
+        fmu.step(slave, j * STEP)
+        rows.append(fmu.row(slave))
+    slave.terminate()
+    slave.freeInstance()
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fmpy_validates_each_fmi3_fmu_with_no_problem(name: str) -> None:
+    path = _path(FMI3_DIR, name)
+    assert validate_fmu(str(path)) == []
+    md = fmpy.read_model_description(str(path))
+    assert md.fmiVersion == "3.0"
+    assert md.coSimulation.modelIdentifier == name
+    # fmpy spells the FMI 3.0 attributes (canGetAndSetFMUState) as its FMI 2.0 fields.
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_simulate_fmu_runs_each_fmi3_fmu(name: str) -> None:
+    result = fmpy.simulate_fmu(
+        str(_path(FMI3_DIR, name)),
+        stop_time=2.0,
+        step_size=STEP,
+        output_interval=STEP,
+        fmi_type="CoSimulation",
+    )
+    assert len(result) == 201
+    assert result["time"][-1] == pytest.approx(2.0)
+    outputs = [n for n in result.dtype.names if n != "time"]
+    assert outputs and all(np.isfinite(result[n].astype(float)).all() for n in outputs)
+
+
+@pytest.mark.parametrize("scenario", list(SCENARIOS))
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
+def test_fmi3_equals_fmi2_bit_for_bit(
+    fmus: dict[tuple[int, str], Opened], scenario: str, controller: str
+) -> None:
+    parameters = scenario_parameters(SCENARIOS[scenario], controller)
+    two, three = fmus[(2, "WmrTracking")], fmus[(3, "WmrTracking")]
+    assert two.outputs("real") == three.outputs("real")
+    expected, got = run(two, parameters), run(three, parameters)
+    assert expected.shape == got.shape and expected.shape[0] == STEPS + 1
+    differ = np.flatnonzero((expected.view(np.uint64) != got.view(np.uint64)).any(axis=0))
+    assert differ.size == 0, f"columns that differ: {differ}"
+    assert np.ptp(expected[:, 0]) > 0.1, "the run moved"
+
+
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
+def test_split_fmi3_fmus_under_a_feedthrough_master_equal_the_monolithic_one(
+    fmus: dict[tuple[int, str], Opened], controller: str
+) -> None:
+    parameters = scenario_parameters(SCENARIOS["spiral"], controller)
+    tracking = fmus[(3, "WmrTracking")]
+    c_fmu, p_fmu = fmus[(3, "WmrController")], fmus[(3, "WmrPlant")]
+    shared = [n for n in c_fmu.outputs("real") if n in tracking.variables]
+    mono = tracking.start("tracking", parameters)
+    mono.exitInitializationMode()
+    c = c_fmu.start("controller", parameters)
+    p = p_fmu.start("plant", parameters)
+    p.exitInitializationMode()
+
+    def exchange() -> None:
+        c_fmu.set_reals(c, list(STATE), p_fmu.reals(p, list(STATE)))
+        p_fmu.set_reals(p, list(TORQUES), c_fmu.reals(c, list(TORQUES)))
+
+    c_fmu.set_reals(c, list(STATE), p_fmu.reals(p, list(STATE)))
+    c.exitInitializationMode()
+    exchange()
+    for j in range(STEPS):
+        assert p_fmu.reals(p, list(STATE)) == tracking.reals(mono, list(STATE)), j
+        assert c_fmu.reals(c, shared) == tracking.reals(mono, shared), j
+        for fmu, slave in ((tracking, mono), (c_fmu, c), (p_fmu, p)):
+            fmu.step(slave, j * STEP)
+        exchange()
+    for slave in (mono, c, p):
+        slave.terminate()
+        slave.freeInstance()
+
+
+def test_a_state_serialised_in_fmi3_restores_bit_for_bit(
+    fmus: dict[tuple[int, str], Opened],
+) -> None:
+    fmu = fmus[(3, "WmrTracking")]
+    parameters = scenario_parameters(SCENARIOS["parabolic"], "sliding_mode")
+    slave = fmu.start("states", parameters)
+    slave.exitInitializationMode()
+    for j in range(500):
+        fmu.step(slave, j * STEP)
+    state = slave.getFMUState()
+    serialized = slave.serializeFMUState(state)
+    later = []
+    for j in range(500, 900):
+        fmu.step(slave, j * STEP)
+        later.append(fmu.row(slave))
+    other = fmu.start("restored", parameters)
+    restored = other.deserializeFMUState(serialized)
+    other.setFMUState(restored)
+    again = []
+    for j in range(500, 900):
+        fmu.step(other, j * STEP)
+        again.append(fmu.row(other))
+    assert np.array_equal(np.array(later).view(np.uint64), np.array(again).view(np.uint64))
+    for s in (slave, other):
+        s.freeInstance()
