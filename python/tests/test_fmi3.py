@@ -233,3 +233,36 @@ def test_a_state_serialised_in_fmi3_restores_bit_for_bit(
     assert np.array_equal(np.array(later).view(np.uint64), np.array(again).view(np.uint64))
     for s in (slave, other):
         s.freeInstance()
+
+
+def test_the_python_tuner_reaches_the_same_gains_with_the_fmi3_fmu() -> None:
+    from wmr_fmu.fmu import WmrFmu
+    from wmr_fmu.optimizer import Settings
+    from wmr_fmu.tuner import tune
+
+    settings = Settings(max_iterations=3)
+    results = []
+    for directory in (FMU_DIR, FMI3_DIR):
+        with WmrFmu(_path(directory, "WmrTracking")) as fmu:
+            assert fmu.fmi3 == (directory == FMI3_DIR)
+            results.append(tune(fmu, SCENARIOS["circle"], settings, workers=1))
+    two, three = results
+    assert three.result.log == two.result.log
+    assert three.scheme1 is not None and two.scheme1 is not None
+    assert three.scheme1.gains == two.scheme1.gains
+    assert three.scheme1.run.metrics == two.scheme1.run.metrics
+
+
+def test_the_python_runner_reports_an_fmi3_divergence_and_a_rejected_parameter() -> None:
+    from wmr_fmu.fmu import Runner, WmrFmu
+
+    with WmrFmu(_path(FMI3_DIR, "WmrTracking")) as fmu:
+        runner = Runner(fmu)
+        diverged = runner.run({"controller": 1, "backstepping.c1": 1e9})
+        assert diverged.failed and "fmi3Discard" in (diverged.error or "")
+        rejected = runner.run({"gains.k1": -1.0})
+        assert rejected.failed
+        assert any("gains.k1" in m.message for m in rejected.log), rejected.log
+        ok = runner.run(scenario_parameters(SCENARIOS["circle"]), stop_time=1.0)
+        assert not ok.failed and ok.metrics["metrics.tau1_max"] > 0.0
+        runner.close()

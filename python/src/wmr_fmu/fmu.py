@@ -5,6 +5,9 @@ the extracted folder and the name → value-reference table. `Runner` keeps one 
 (the shared library stays loaded) and makes one fresh FMU instance per run, exactly as
 docs/OPTIMIZER.md §"One evaluation" prescribes: instantiate → setup experiment → set
 parameters → initialise → one `fmi2DoStep(0, T)` → read metrics → terminate → free.
+
+An FMI 3.0 FMU (target/fmu/fmi3/) is driven the same way through `FMU3Slave`: the experiment
+is given to fmi3EnterInitializationMode, Enumerations go through fmi3SetInt64.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from fmpy.fmi2 import (
     fmi2Discard,
     fmi2Terminated,
 )
+from fmpy.fmi3 import FMU3Slave, fmi3Discard
 from fmpy.logging import addLoggerProxy
 from fmpy.model_description import ModelDescription, ModelVariable
 
@@ -154,6 +158,17 @@ class LogCapture:
         addLoggerProxy(byref(self._callbacks))
         return self._callbacks
 
+    def log3(self, _env: object, status: int, category: bytes, message: bytes) -> None:
+        """The fmi3LogMessageCallback of an FMI 3.0 instance (not printf-style, per instance)."""
+        label = _STATUS_LABELS[status] if 0 <= status < len(_STATUS_LABELS) else str(status)
+        self.messages.append(
+            LogMessage(
+                label,
+                (category or b"").decode(errors="replace"),
+                (message or b"").decode(errors="replace"),
+            )
+        )
+
     def close(self) -> None:
         """Stop collecting (messages of still-living instances are then printed)."""
         _sinks.pop(self._key, None)
@@ -189,6 +204,8 @@ class WmrFmu:
         self.variables: dict[str, ModelVariable] = {
             v.name: v for v in self.model_description.modelVariables
         }
+        #: Whether this is an FMI 3.0 FMU (driven through `FMU3Slave`).
+        self.fmi3 = self.model_description.fmiVersion.startswith("3.")
         experiment = self.model_description.defaultExperiment
         self.stop_time = float(experiment.stopTime)
         self.step_size = float(experiment.stepSize)
@@ -227,9 +244,16 @@ class WmrFmu:
         """The FMU's start values of the gains ζ: the optimiser's default start."""
         return tuple(self.start_value(name) for name in GAIN_NAMES)
 
-    def new_slave(self, instance_name: str = "wmr") -> FMU2Slave:
-        """A fresh `FMU2Slave` (loads the shared library; not yet instantiated)."""
+    def new_slave(self, instance_name: str = "wmr") -> FMU2Slave | FMU3Slave:
+        """A fresh `FMU2Slave` or `FMU3Slave` (loads the shared library; not instantiated)."""
         md = self.model_description
+        if self.fmi3:
+            return FMU3Slave(
+                guid=md.instantiationToken,
+                unzipDirectory=self.unzip_dir,
+                modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName=instance_name,
+            )
         return FMU2Slave(
             guid=md.guid,
             unzipDirectory=self.unzip_dir,
@@ -237,15 +261,17 @@ class WmrFmu:
             instanceName=instance_name,
         )
 
-    def set_values(self, slave: FMU2Slave, values: Mapping[str, Any]) -> None:
+    def set_values(self, slave: Any, values: Mapping[str, Any]) -> None:
         """Set variables by name, each through the setter of its FMI type.
 
-        Enumerations (e.g. `controller`) go through fmi2SetInteger, as FMI 2.0 requires.
+        Enumerations (e.g. `controller`) go through fmi2SetInteger, as FMI 2.0 requires, or
+        fmi3SetInt64, as FMI 3.0 does.
         """
+        enumerations = "Int64" if self.fmi3 else "Integer"
         by_type: dict[str, tuple[list[int], list[Any]]] = {}
         for name, value in values.items():
             variable = self.variable(name)
-            kind = "Integer" if variable.type == "Enumeration" else variable.type
+            kind = enumerations if variable.type == "Enumeration" else variable.type
             refs, vals = by_type.setdefault(kind, ([], []))
             refs.append(variable.valueReference)
             vals.append(value)
@@ -253,18 +279,22 @@ class WmrFmu:
             "Real": lambda r, v: slave.setReal(r, [float(x) for x in v]),
             "Integer": lambda r, v: slave.setInteger(r, [int(x) for x in v]),
             "Boolean": lambda r, v: slave.setBoolean(r, [bool(x) for x in v]),
+            "Float64": lambda r, v: slave.setFloat64(r, [float(x) for x in v]),
+            "Int64": lambda r, v: slave.setInt64(r, [int(x) for x in v]),
         }
         for kind, (refs, vals) in by_type.items():
             setters[kind](refs, vals)
 
-    def read_metrics(self, slave: FMU2Slave) -> dict[str, float | bool | int]:
+    def read_metrics(self, slave: Any) -> dict[str, float | bool | int]:
         """All metrics of the instance now (after the run: the figures of merit)."""
         metrics: dict[str, float | bool | int] = {}
-        reals = slave.getReal([self.vr(n) for n in REAL_METRICS])
+        get_real = slave.getFloat64 if self.fmi3 else slave.getReal
+        get_integer = slave.getInt32 if self.fmi3 else slave.getInteger
+        reals = get_real([self.vr(n) for n in REAL_METRICS])
         metrics.update(zip(REAL_METRICS, reals))
         bools = slave.getBoolean([self.vr(n) for n in BOOLEAN_METRICS])
         metrics.update(zip(BOOLEAN_METRICS, (bool(b) for b in bools)))
-        ints = slave.getInteger([self.vr(n) for n in INTEGER_METRICS])
+        ints = get_integer([self.vr(n) for n in INTEGER_METRICS])
         metrics.update(zip(INTEGER_METRICS, ints))
         return metrics
 
@@ -286,7 +316,10 @@ class WmrFmu:
         """
         capture = LogCapture()
         slave = self.new_slave()
-        slave.instantiate(callbacks=capture.callbacks())
+        if self.fmi3:
+            slave.instantiate(logMessage=capture.log3)
+        else:
+            slave.instantiate(callbacks=capture.callbacks())
         try:
             return fmpy.simulate_fmu(
                 self.unzip_dir,
@@ -323,6 +356,8 @@ class Runner:
 
     def run(self, parameters: Mapping[str, Any], stop_time: float | None = None) -> RunResult:
         """One full run with `parameters` over [0, stop_time] (default: the DefaultExperiment)."""
+        if self.fmu.fmi3:
+            return self._run3(parameters, stop_time)
         stop = self.fmu.stop_time if stop_time is None else stop_time
         slave = self._slave
         messages = self._capture.messages
@@ -353,6 +388,39 @@ class Runner:
         finally:
             # Only the instance: the library stays loaded for the next run.
             slave.fmi2FreeInstance(slave.component)
+            slave.component = None
+
+    def _run3(self, parameters: Mapping[str, Any], stop_time: float | None) -> RunResult:
+        """`run` of an FMI 3.0 FMU: the same sequence, the experiment given at
+        fmi3EnterInitializationMode, a diverging run a discarded fmi3DoStep."""
+        stop = self.fmu.stop_time if stop_time is None else stop_time
+        slave = self._slave
+        messages = self._capture.messages
+        messages.clear()
+        slave.instantiate(logMessage=self._capture.log3)
+        try:
+            self.fmu.set_values(slave, parameters)
+            slave.enterInitializationMode(startTime=0.0, stopTime=stop)
+            slave.exitInitializationMode()
+            try:
+                slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=stop)
+            except FMICallException as exc:
+                if exc.status != fmi3Discard:
+                    raise
+                return RunResult(
+                    failed=True,
+                    metrics={},
+                    error="fmi3DoStep returned fmi3Discard (terminateSimulation)",
+                    log=tuple(messages),
+                )
+            metrics = self.fmu.read_metrics(slave)
+            slave.terminate()
+            return RunResult(failed=False, metrics=metrics, error=None, log=tuple(messages))
+        except FMICallException as exc:
+            return RunResult(failed=True, metrics={}, error=str(exc), log=tuple(messages))
+        finally:
+            # Only the instance: the library stays loaded for the next run.
+            slave.fmi3FreeInstance(slave.component)
             slave.component = None
 
     def close(self) -> None:
