@@ -199,6 +199,9 @@ pub struct Instance3<'h> {
 /// arguments: (name, call).
 pub type Absent = (&'static str, fn(fmi3Instance) -> c_int);
 
+/// A getter or setter of a type the FMU lacks, called on one value reference: (name, call).
+pub type AbsentType = (&'static str, fn(fmi3Instance, u32) -> c_int);
+
 /// The functions that must always return fmi3Error.
 pub fn never_allowed() -> Vec<Absent> {
     // SAFETY (every entry): the instance is live; every out-pointer is NULL or a live local
@@ -324,7 +327,7 @@ pub fn unsupported_capabilities() -> Vec<Absent> {
 
 /// Getters and setters of the types the FMU has no variable of, each on one value
 /// reference: (name, call).
-pub fn absent_types() -> Vec<(&'static str, fn(fmi3Instance, u32) -> c_int)> {
+pub fn absent_types() -> Vec<AbsentType> {
     // SAFETY (every entry): one value reference and a one-element local buffer.
     vec![
         ("fmi3GetFloat32", |c, vr| unsafe {

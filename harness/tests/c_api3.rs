@@ -531,7 +531,8 @@ fn bad_input_is_an_error_naming_the_value_and_the_rule() {
     assert!(host.logged(&["stopTime = -1"]));
     assert_eq!(i.reset(), Status::Ok);
     i.initialize(Some(80.0));
-    let checks: [(&str, Box<dyn Fn() -> Status>); 7] = [
+    type Check<'a> = Box<dyn Fn() -> Status + 'a>;
+    let checks: [(&str, Check); 7] = [
         (
             "nValues = 2 but nValueReferences = 1",
             Box::new(|| i.get_float64_raw(&[vr(Var::X)], 2).0),
