@@ -11,7 +11,10 @@ use std::io::Cursor;
 
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
-use variables::{table, Causality, Fmu, Kind, Variable, ENUM_TYPES, UNITS};
+use variables::{
+    dependencies, table, Causality, DependencyKind, Fmu, Kind, Phase, Var, Variable, ENUM_TYPES,
+    UNITS,
+};
 
 /// Namespace for the GUID: any fixed UUID works; this one is the project's.
 const GUID_NAMESPACE: uuid::Uuid = uuid::uuid!("6f0c2d4e-8a51-4a0e-9a63-2b7d1c9e4f10");
@@ -232,26 +235,41 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     close(&mut w, "ModelVariables");
 
     // ModelStructure refers to variables by their 1-based position in ModelVariables.
-    let index = |v: &Variable| {
-        1 + variables
-            .iter()
-            .position(|other| other.var == v.var)
-            .expect("a variable of this FMU")
-    };
+    let index_of = |var: Var| variables.iter().position(|v| v.var == var).map(|i| i + 1);
     open(&mut w, "ModelStructure", &[]);
-    for section in ["Outputs", "InitialUnknowns"] {
+    for (section, phase) in [
+        ("Outputs", Phase::CommunicationPoint),
+        ("InitialUnknowns", Phase::Initialization),
+    ] {
         open(&mut w, section, &[]);
         for v in variables
             .iter()
             .filter(|v| v.causality == Causality::Output)
         {
-            let mut attributes = vec![("index", index(v).to_string())];
-            if section == "Outputs" {
-                if let Some(dependencies) = output_dependencies(fmu, v, &variables) {
-                    let indices: Vec<String> =
-                        dependencies.iter().map(|d| index(d).to_string()).collect();
-                    attributes.push(("dependencies", indices.join(" ")));
-                }
+            let index = index_of(v.var).expect("an output of this FMU");
+            let known = dependencies(fmu, v.var, phase);
+            let indices: Vec<String> = known
+                .iter()
+                .map(|(var, _)| index_of(*var).expect("a known of this FMU").to_string())
+                .collect();
+            let mut attributes = vec![
+                ("index", index.to_string()),
+                ("dependencies", indices.join(" ")),
+            ];
+            // The kinds only where they say more than the default ("dependent"): an output
+            // that starts as a parameter.
+            if known
+                .iter()
+                .any(|(_, kind)| *kind == DependencyKind::Constant)
+            {
+                let kinds: Vec<&str> = known
+                    .iter()
+                    .map(|(_, kind)| match kind {
+                        DependencyKind::Constant => "constant",
+                        DependencyKind::Dependent => "dependent",
+                    })
+                    .collect();
+                attributes.push(("dependenciesKind", kinds.join(" ")));
             }
             empty(&mut w, "Unknown", &attributes);
         }
@@ -262,31 +280,6 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     let mut xml = String::from_utf8(w.into_inner().into_inner()).unwrap();
     xml.push('\n');
     xml
-}
-
-/// The inputs the output `v` of `fmu` depends on at the same instant, or None for the
-/// default (all of them). Both versions' descriptions declare these.
-///
-/// The split FMUs declare their feedthrough: every controller output but the integrated
-/// reference pose is computed from the inputs at the same instant; the plant's outputs are
-/// its state. WmrTracking keeps the default.
-fn output_dependencies<'a>(
-    fmu: Fmu,
-    v: &Variable,
-    variables: &'a [Variable],
-) -> Option<Vec<&'a Variable>> {
-    let inputs = || {
-        variables
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-            .collect()
-    };
-    match fmu {
-        Fmu::Tracking => None,
-        Fmu::Controller if ["xd", "yd", "thetad"].contains(&v.name) => Some(Vec::new()),
-        Fmu::Controller => Some(inputs()),
-        Fmu::Plant => Some(Vec::new()),
-    }
 }
 
 /// The description of `fmu` and its GUID.

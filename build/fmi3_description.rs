@@ -1,12 +1,13 @@
 //! The FMI 3.0 modelDescription.xml of each FMU, from the same declarations as the FMI 2.0
-//! one (`src/variables.rs`) and the same dependencies (`output_dependencies`). What differs
+//! one (`src/variables.rs`) and the same dependencies (`variables::dependencies`). What differs
 //! is FMI 3.0's schema: typed variable elements, value references in `<ModelStructure>`,
 //! display units, and the Co-Simulation capabilities FMI 3.0 added (all false here).
 
 use super::variables::{
-    table, Causality, Fmu, Kind, Variable, DISPLAY_UNITS, ENUM_TYPES, TIME_VR, UNITS,
+    dependencies, table, Causality, DependencyKind, Fmu, Kind, Phase, Variable, DISPLAY_UNITS,
+    ENUM_TYPES, TIME_VR, UNITS,
 };
-use super::{close, empty, open, output_dependencies, real, Xml, GUID_NAMESPACE, LOG_CATEGORIES};
+use super::{close, empty, open, real, Xml, GUID_NAMESPACE, LOG_CATEGORIES};
 use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
 use std::io::Cursor;
@@ -195,31 +196,41 @@ fn model_description(fmu: Fmu, token: &str) -> String {
     }
     close(&mut w, "ModelVariables");
 
-    // FMI 3.0's ModelStructure names variables by value reference. Every output is also an
-    // initial unknown (initial = calculated), with the default dependencies there.
+    // FMI 3.0's ModelStructure names variables by value reference; the dependencies are
+    // the FMI 2.0 description's (the same function of the table), in both phases.
     open(&mut w, "ModelStructure", &[]);
-    let outputs = || {
-        variables
+    for (element, phase) in [
+        ("Output", Phase::CommunicationPoint),
+        ("InitialUnknown", Phase::Initialization),
+    ] {
+        for v in variables
             .iter()
             .filter(|v| v.causality == Causality::Output)
-    };
-    for v in outputs() {
-        let mut attributes = vec![("valueReference", v.value_reference().to_string())];
-        if let Some(dependencies) = output_dependencies(fmu, v, &variables) {
-            let vrs: Vec<String> = dependencies
+        {
+            let known = dependencies(fmu, v.var, phase);
+            let vrs: Vec<String> = known
                 .iter()
-                .map(|d| d.value_reference().to_string())
+                .map(|(var, _)| (*var as u32).to_string())
                 .collect();
-            attributes.push(("dependencies", vrs.join(" ")));
+            let mut attributes = vec![
+                ("valueReference", v.value_reference().to_string()),
+                ("dependencies", vrs.join(" ")),
+            ];
+            if known
+                .iter()
+                .any(|(_, kind)| *kind == DependencyKind::Constant)
+            {
+                let kinds: Vec<&str> = known
+                    .iter()
+                    .map(|(_, kind)| match kind {
+                        DependencyKind::Constant => "constant",
+                        DependencyKind::Dependent => "dependent",
+                    })
+                    .collect();
+                attributes.push(("dependenciesKind", kinds.join(" ")));
+            }
+            empty(&mut w, element, &attributes);
         }
-        empty(&mut w, "Output", &attributes);
-    }
-    for v in outputs() {
-        empty(
-            &mut w,
-            "InitialUnknown",
-            &[("valueReference", v.value_reference().to_string())],
-        );
     }
     close(&mut w, "ModelStructure");
     close(&mut w, "fmiModelDescription");

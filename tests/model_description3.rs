@@ -44,6 +44,8 @@ struct Description {
     /// (valueReference, dependencies) of each Output.
     outputs: Vec<(u32, Option<String>)>,
     initial_unknowns: Vec<u32>,
+    /// (valueReference, dependencies) of each InitialUnknown.
+    initial_dependencies: Vec<(u32, Option<String>)>,
     display_units: Vec<(String, String)>,
     independent: usize,
 }
@@ -56,6 +58,7 @@ fn parse(xml: &str) -> Description {
         variables: Vec::new(),
         outputs: Vec::new(),
         initial_unknowns: Vec::new(),
+        initial_dependencies: Vec::new(),
         display_units: Vec::new(),
         independent: 0,
     };
@@ -105,9 +108,12 @@ fn parse(xml: &str) -> Description {
                         attribute(&e, "valueReference").unwrap().parse().unwrap(),
                         attribute(&e, "dependencies"),
                     )),
-                    "InitialUnknown" => d
-                        .initial_unknowns
-                        .push(attribute(&e, "valueReference").unwrap().parse().unwrap()),
+                    "InitialUnknown" => {
+                        let vr = attribute(&e, "valueReference").unwrap().parse().unwrap();
+                        d.initial_unknowns.push(vr);
+                        d.initial_dependencies
+                            .push((vr, attribute(&e, "dependencies")));
+                    }
                     _ => {}
                 }
             }
@@ -213,25 +219,68 @@ fn each_fmi3_description_describes_the_table() {
     }
 }
 
-#[test]
-fn the_controllers_feedthrough_is_declared_as_in_fmi2() {
-    let d = parse(wmr_tracking::model_description3(Fmu::Controller));
-    let inputs: Vec<String> = table(Fmu::Controller)
-        .filter(|v| v.causality == Causality::Input)
-        .map(|v| v.value_reference().to_string())
-        .collect();
-    let all = inputs.join(" ");
-    for (vr, dependencies) in &d.outputs {
-        let name = wmr_tracking::variables::variable(*vr).unwrap().name;
-        let expected = if ["xd", "yd", "thetad"].contains(&name) {
-            ""
-        } else {
-            all.as_str()
-        };
-        assert_eq!(dependencies.as_deref(), Some(expected), "{name}");
+/// The FMI 2.0 description's ModelStructure, by value reference: (section, unknown,
+/// dependencies) for every Unknown.
+fn fmi2_structure(xml: &str) -> Vec<(String, u32, Option<String>)> {
+    let mut reader = Reader::from_str(xml);
+    let (mut vrs, mut unknowns, mut section) = (Vec::new(), Vec::new(), String::new());
+    loop {
+        match reader.read_event().expect("well-formed XML") {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                match name.as_str() {
+                    "ScalarVariable" => vrs.push(
+                        attribute(&e, "valueReference")
+                            .unwrap()
+                            .parse::<u32>()
+                            .unwrap(),
+                    ),
+                    "Outputs" | "InitialUnknowns" => section = name,
+                    "Unknown" => {
+                        let at = |i: &str| vrs[i.parse::<usize>().unwrap() - 1];
+                        let dependencies = attribute(&e, "dependencies").map(|d| {
+                            d.split_whitespace()
+                                .map(|i| at(i).to_string())
+                                .collect::<Vec<_>>()
+                                .join(" ")
+                        });
+                        unknowns.push((
+                            section.clone(),
+                            at(&attribute(&e, "index").unwrap()),
+                            dependencies,
+                        ));
+                    }
+                    _ => {}
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
     }
-    let plant = parse(wmr_tracking::model_description3(Fmu::Plant));
-    assert!(plant.outputs.iter().all(|(_, d)| d.as_deref() == Some("")));
-    let tracking = parse(wmr_tracking::model_description3(Fmu::Tracking));
-    assert!(tracking.outputs.iter().all(|(_, d)| d.is_none()));
+    unknowns
+}
+
+#[test]
+fn the_dependencies_are_the_fmi2_descriptions_in_both_phases() {
+    for fmu in Fmu::ALL {
+        let d = parse(wmr_tracking::model_description3(fmu));
+        let fmi2 = fmi2_structure(wmr_tracking::model_description(fmu));
+        let outputs: Vec<(String, u32, Option<String>)> = d
+            .outputs
+            .iter()
+            .map(|(vr, deps)| ("Outputs".to_owned(), *vr, deps.clone()))
+            .chain(
+                d.initial_dependencies
+                    .iter()
+                    .map(|(vr, deps)| ("InitialUnknowns".to_owned(), *vr, deps.clone())),
+            )
+            .collect();
+        assert_eq!(outputs, fmi2, "{}", fmu.model_identifier());
+    }
+    // The controller's direct feedthrough: its torques depend on the measured state.
+    let d = parse(wmr_tracking::model_description3(Fmu::Controller));
+    let tau1 = wmr_tracking::variables::Var::Tau1 as u32;
+    let x = (wmr_tracking::variables::Var::X as u32).to_string();
+    let (_, deps) = d.outputs.iter().find(|(vr, _)| *vr == tau1).unwrap();
+    assert!(deps.as_deref().unwrap().split(' ').any(|v| v == x));
 }

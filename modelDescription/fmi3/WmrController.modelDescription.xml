@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrController" instantiationToken="{57f99916-1767-5d65-b171-77540b42ba97}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrController" instantiationToken="{a007f24a-f257-570c-96f2-10e1fb87429a}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrController" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -83,10 +83,10 @@
     <Float64 name="limits.w_cm2" valueReference="20" description="Inner angular speed threshold w_cm2 &lt; w_cm1" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" min="0.0" start="0.8"/>
     <Float64 name="limits.tau1_max" valueReference="21" description="Torque limit of wheel 1" causality="parameter" variability="fixed" initial="exact" unit="N.m" min="0.0" start="2.0"/>
     <Float64 name="limits.tau2_max" valueReference="22" description="Torque limit of wheel 2" causality="parameter" variability="fixed" initial="exact" unit="N.m" min="0.0" start="2.0"/>
-    <Float64 name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (WmrTracking simulates plant.m)" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="50.0"/>
-    <Float64 name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (WmrTracking simulates plant.J)" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="5.4"/>
-    <Float64 name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (WmrTracking simulates plant.l)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.25"/>
-    <Float64 name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (WmrTracking simulates plant.r)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
+    <Float64 name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (its inverse dynamics)" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="50.0"/>
+    <Float64 name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (its inverse dynamics)" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="5.4"/>
+    <Float64 name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (its inverse dynamics)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.25"/>
+    <Float64 name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (its inverse dynamics)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
     <Float64 name="sensors.position_resolution" valueReference="81" description="Resolution of the measured x and y (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.0"/>
     <Float64 name="sensors.heading_resolution" valueReference="82" description="Resolution of the measured heading (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="0.0" start="0.0"/>
     <Float64 name="sensors.speed_resolution" valueReference="83" description="Resolution of the measured speed v (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0" start="0.0"/>
@@ -105,9 +105,9 @@
     <Float64 name="input.wd" valueReference="44" description="Reference turn rate when reference.source = inputs" causality="input" variability="continuous" unit="rad/s" displayUnit="deg/s" start="0.1"/>
     <Float64 name="input.vd_dot" valueReference="45" description="Time derivative of input.vd" causality="input" variability="continuous" unit="m/s2" start="0.0"/>
     <Float64 name="input.wd_dot" valueReference="46" description="Time derivative of input.wd" causality="input" variability="continuous" unit="rad/s2" displayUnit="deg/s2" start="0.0"/>
-    <Float64 name="x" valueReference="47" description="Robot x" causality="input" variability="continuous" unit="m" start="0.0"/>
-    <Float64 name="y" valueReference="48" description="Robot y" causality="input" variability="continuous" unit="m" start="0.0"/>
-    <Float64 name="theta" valueReference="49" description="Robot heading (from the y axis)" causality="input" variability="continuous" unit="rad" displayUnit="deg" start="0.0"/>
+    <Float64 name="x" valueReference="47" description="Measured robot x" causality="input" variability="continuous" unit="m" start="0.0"/>
+    <Float64 name="y" valueReference="48" description="Measured robot y" causality="input" variability="continuous" unit="m" start="0.0"/>
+    <Float64 name="theta" valueReference="49" description="Measured robot heading (from the y axis)" causality="input" variability="continuous" unit="rad" displayUnit="deg" start="0.0"/>
     <Float64 name="xd" valueReference="50" description="Reference x" causality="output" variability="continuous" unit="m"/>
     <Float64 name="yd" valueReference="51" description="Reference y" causality="output" variability="continuous" unit="m"/>
     <Float64 name="thetad" valueReference="52" description="Reference heading" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
@@ -116,8 +116,8 @@
     <Float64 name="xe" valueReference="55" description="Longitudinal tracking error (robot frame)" causality="output" variability="continuous" unit="m"/>
     <Float64 name="ye" valueReference="56" description="Lateral tracking error (robot frame)" causality="output" variability="continuous" unit="m"/>
     <Float64 name="thetae" valueReference="57" description="Heading error, wrapped to (-pi, pi]" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
-    <Float64 name="v" valueReference="58" description="Robot speed" causality="input" variability="continuous" unit="m/s" start="0.0"/>
-    <Float64 name="w" valueReference="59" description="Robot turn rate" causality="input" variability="continuous" unit="rad/s" displayUnit="deg/s" start="0.0"/>
+    <Float64 name="v" valueReference="58" description="Measured robot speed" causality="input" variability="continuous" unit="m/s" start="0.0"/>
+    <Float64 name="w" valueReference="59" description="Measured robot turn rate" causality="input" variability="continuous" unit="rad/s" displayUnit="deg/s" start="0.0"/>
     <Float64 name="tau1" valueReference="60" description="Commanded torque of wheel 1" causality="output" variability="continuous" unit="N.m"/>
     <Float64 name="tau2" valueReference="61" description="Commanded torque of wheel 2" causality="output" variability="continuous" unit="N.m"/>
     <Float64 name="metrics.xe_max" valueReference="62" description="max |xe| so far" causality="output" variability="continuous" unit="m"/>
@@ -140,52 +140,52 @@
     <Output valueReference="50" dependencies=""/>
     <Output valueReference="51" dependencies=""/>
     <Output valueReference="52" dependencies=""/>
-    <Output valueReference="53" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="54" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="55" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="56" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="57" dependencies="43 44 45 46 47 48 49 58 59"/>
+    <Output valueReference="53" dependencies="43"/>
+    <Output valueReference="54" dependencies="44"/>
+    <Output valueReference="55" dependencies="47 48 49"/>
+    <Output valueReference="56" dependencies="47 48 49"/>
+    <Output valueReference="57" dependencies="49"/>
     <Output valueReference="60" dependencies="43 44 45 46 47 48 49 58 59"/>
     <Output valueReference="61" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="62" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="63" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="64" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="65" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="66" dependencies="43 44 45 46 47 48 49 58 59"/>
+    <Output valueReference="62" dependencies="47 48 49"/>
+    <Output valueReference="63" dependencies="47 48 49"/>
+    <Output valueReference="64" dependencies="49"/>
+    <Output valueReference="65" dependencies="58"/>
+    <Output valueReference="66" dependencies="59"/>
     <Output valueReference="67" dependencies="43 44 45 46 47 48 49 58 59"/>
     <Output valueReference="68" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="69" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="70" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="71" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="72" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="73" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <Output valueReference="74" dependencies="43 44 45 46 47 48 49 58 59"/>
+    <Output valueReference="69" dependencies="47 48 49"/>
+    <Output valueReference="70" dependencies="47 48 49"/>
+    <Output valueReference="71" dependencies="47 48 49"/>
+    <Output valueReference="72" dependencies="49"/>
+    <Output valueReference="73" dependencies="47 48 49"/>
+    <Output valueReference="74" dependencies="47 48 49"/>
     <Output valueReference="75" dependencies="43 44 45 46 47 48 49 58 59"/>
     <Output valueReference="76" dependencies="43 44 45 46 47 48 49 58 59"/>
-    <InitialUnknown valueReference="50"/>
-    <InitialUnknown valueReference="51"/>
-    <InitialUnknown valueReference="52"/>
-    <InitialUnknown valueReference="53"/>
-    <InitialUnknown valueReference="54"/>
-    <InitialUnknown valueReference="55"/>
-    <InitialUnknown valueReference="56"/>
-    <InitialUnknown valueReference="57"/>
-    <InitialUnknown valueReference="60"/>
-    <InitialUnknown valueReference="61"/>
-    <InitialUnknown valueReference="62"/>
-    <InitialUnknown valueReference="63"/>
-    <InitialUnknown valueReference="64"/>
-    <InitialUnknown valueReference="65"/>
-    <InitialUnknown valueReference="66"/>
-    <InitialUnknown valueReference="67"/>
-    <InitialUnknown valueReference="68"/>
-    <InitialUnknown valueReference="69"/>
-    <InitialUnknown valueReference="70"/>
-    <InitialUnknown valueReference="71"/>
-    <InitialUnknown valueReference="72"/>
-    <InitialUnknown valueReference="73"/>
-    <InitialUnknown valueReference="74"/>
-    <InitialUnknown valueReference="75"/>
-    <InitialUnknown valueReference="76"/>
+    <InitialUnknown valueReference="50" dependencies="32" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="51" dependencies="33" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="52" dependencies="34" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="53" dependencies="27 28 29 43"/>
+    <InitialUnknown valueReference="54" dependencies="27 30 31 44"/>
+    <InitialUnknown valueReference="55" dependencies="32 33 47 48 49"/>
+    <InitialUnknown valueReference="56" dependencies="32 33 47 48 49"/>
+    <InitialUnknown valueReference="57" dependencies="34 49"/>
+    <InitialUnknown valueReference="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="62" dependencies="32 33 47 48 49"/>
+    <InitialUnknown valueReference="63" dependencies="32 33 47 48 49"/>
+    <InitialUnknown valueReference="64" dependencies="34 49"/>
+    <InitialUnknown valueReference="65" dependencies="58"/>
+    <InitialUnknown valueReference="66" dependencies="59"/>
+    <InitialUnknown valueReference="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="69" dependencies="32 33 34 41 47 48 49"/>
+    <InitialUnknown valueReference="70" dependencies="32 33 41 47 48 49"/>
+    <InitialUnknown valueReference="71" dependencies="32 33 41 47 48 49"/>
+    <InitialUnknown valueReference="72" dependencies="34 41 49"/>
+    <InitialUnknown valueReference="73" dependencies="32 33 34 41 47 48 49"/>
+    <InitialUnknown valueReference="74" dependencies="32 33 34 41 47 48 49"/>
+    <InitialUnknown valueReference="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="76" dependencies="1 2 3 4 5 6 17 18 19 20 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{8120a744-bcf6-5c0d-9240-2153d8573c83}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{00a39d81-5040-515a-a7a0-4ad89c5610af}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -61,10 +61,10 @@
   <DefaultExperiment startTime="0.0" stopTime="80.0" stepSize="0.01"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="robot.m" valueReference="23" description="Robot mass in the controller&apos;s model (WmrTracking simulates plant.m)" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="50.0"/>
-    <Float64 name="robot.J" valueReference="24" description="Robot yaw inertia in the controller&apos;s model (WmrTracking simulates plant.J)" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="5.4"/>
-    <Float64 name="robot.l" valueReference="25" description="Half the wheel track in the controller&apos;s model (WmrTracking simulates plant.l)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.25"/>
-    <Float64 name="robot.r" valueReference="26" description="Wheel radius in the controller&apos;s model (WmrTracking simulates plant.r)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
+    <Float64 name="robot.m" valueReference="23" description="Mass of the simulated robot" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="50.0"/>
+    <Float64 name="robot.J" valueReference="24" description="Yaw inertia of the simulated robot" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="5.4"/>
+    <Float64 name="robot.l" valueReference="25" description="Half the wheel track of the simulated robot" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.25"/>
+    <Float64 name="robot.r" valueReference="26" description="Wheel radius of the simulated robot" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
     <Float64 name="initial.x0" valueReference="35" description="Robot x at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="-0.5"/>
     <Float64 name="initial.y0" valueReference="36" description="Robot y at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="-0.5"/>
     <Float64 name="initial.theta0" valueReference="37" description="Robot heading at t = 0 (from the y axis)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" start="-0.7"/>
@@ -76,8 +76,8 @@
     <Float64 name="theta" valueReference="49" description="Robot heading (from the y axis)" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
     <Float64 name="v" valueReference="58" description="Robot speed" causality="output" variability="continuous" unit="m/s"/>
     <Float64 name="w" valueReference="59" description="Robot turn rate" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
-    <Float64 name="tau1" valueReference="60" description="Commanded torque of wheel 1" causality="input" variability="continuous" unit="N.m" start="0.0"/>
-    <Float64 name="tau2" valueReference="61" description="Commanded torque of wheel 2" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="tau1" valueReference="60" description="Torque applied to wheel 1" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="tau2" valueReference="61" description="Torque applied to wheel 2" causality="input" variability="continuous" unit="N.m" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="47" dependencies=""/>
@@ -85,10 +85,10 @@
     <Output valueReference="49" dependencies=""/>
     <Output valueReference="58" dependencies=""/>
     <Output valueReference="59" dependencies=""/>
-    <InitialUnknown valueReference="47"/>
-    <InitialUnknown valueReference="48"/>
-    <InitialUnknown valueReference="49"/>
-    <InitialUnknown valueReference="58"/>
-    <InitialUnknown valueReference="59"/>
+    <InitialUnknown valueReference="47" dependencies="35" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="48" dependencies="36" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="49" dependencies="37" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="58" dependencies="38" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="59" dependencies="39" dependenciesKind="constant"/>
   </ModelStructure>
 </fmiModelDescription>

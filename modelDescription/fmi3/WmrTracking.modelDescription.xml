@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{ff3cae93-6541-5fdf-b5a4-84652da463ad}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{e6cd6f33-9904-51e4-9228-49f14ae2c1eb}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -147,65 +147,65 @@
     <Int32 name="metrics.guard_steps" valueReference="76" description="Steps where the discrete-time velocity guard limited the acceleration" causality="output" variability="discrete"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="47"/>
-    <Output valueReference="48"/>
-    <Output valueReference="49"/>
-    <Output valueReference="50"/>
-    <Output valueReference="51"/>
-    <Output valueReference="52"/>
-    <Output valueReference="53"/>
-    <Output valueReference="54"/>
-    <Output valueReference="55"/>
-    <Output valueReference="56"/>
-    <Output valueReference="57"/>
-    <Output valueReference="58"/>
-    <Output valueReference="59"/>
-    <Output valueReference="60"/>
-    <Output valueReference="61"/>
-    <Output valueReference="62"/>
-    <Output valueReference="63"/>
-    <Output valueReference="64"/>
-    <Output valueReference="65"/>
-    <Output valueReference="66"/>
-    <Output valueReference="67"/>
-    <Output valueReference="68"/>
-    <Output valueReference="69"/>
-    <Output valueReference="70"/>
-    <Output valueReference="71"/>
-    <Output valueReference="72"/>
-    <Output valueReference="73"/>
-    <Output valueReference="74"/>
-    <Output valueReference="75"/>
-    <Output valueReference="76"/>
-    <InitialUnknown valueReference="47"/>
-    <InitialUnknown valueReference="48"/>
-    <InitialUnknown valueReference="49"/>
-    <InitialUnknown valueReference="50"/>
-    <InitialUnknown valueReference="51"/>
-    <InitialUnknown valueReference="52"/>
-    <InitialUnknown valueReference="53"/>
-    <InitialUnknown valueReference="54"/>
-    <InitialUnknown valueReference="55"/>
-    <InitialUnknown valueReference="56"/>
-    <InitialUnknown valueReference="57"/>
-    <InitialUnknown valueReference="58"/>
-    <InitialUnknown valueReference="59"/>
-    <InitialUnknown valueReference="60"/>
-    <InitialUnknown valueReference="61"/>
-    <InitialUnknown valueReference="62"/>
-    <InitialUnknown valueReference="63"/>
-    <InitialUnknown valueReference="64"/>
-    <InitialUnknown valueReference="65"/>
-    <InitialUnknown valueReference="66"/>
-    <InitialUnknown valueReference="67"/>
-    <InitialUnknown valueReference="68"/>
-    <InitialUnknown valueReference="69"/>
-    <InitialUnknown valueReference="70"/>
-    <InitialUnknown valueReference="71"/>
-    <InitialUnknown valueReference="72"/>
-    <InitialUnknown valueReference="73"/>
-    <InitialUnknown valueReference="74"/>
-    <InitialUnknown valueReference="75"/>
-    <InitialUnknown valueReference="76"/>
+    <Output valueReference="47" dependencies=""/>
+    <Output valueReference="48" dependencies=""/>
+    <Output valueReference="49" dependencies=""/>
+    <Output valueReference="50" dependencies=""/>
+    <Output valueReference="51" dependencies=""/>
+    <Output valueReference="52" dependencies=""/>
+    <Output valueReference="53" dependencies="43"/>
+    <Output valueReference="54" dependencies="44"/>
+    <Output valueReference="55" dependencies=""/>
+    <Output valueReference="56" dependencies=""/>
+    <Output valueReference="57" dependencies=""/>
+    <Output valueReference="58" dependencies=""/>
+    <Output valueReference="59" dependencies=""/>
+    <Output valueReference="60" dependencies="43 44 45 46"/>
+    <Output valueReference="61" dependencies="43 44 45 46"/>
+    <Output valueReference="62" dependencies=""/>
+    <Output valueReference="63" dependencies=""/>
+    <Output valueReference="64" dependencies=""/>
+    <Output valueReference="65" dependencies=""/>
+    <Output valueReference="66" dependencies=""/>
+    <Output valueReference="67" dependencies="43 44 45 46"/>
+    <Output valueReference="68" dependencies="43 44 45 46"/>
+    <Output valueReference="69" dependencies=""/>
+    <Output valueReference="70" dependencies=""/>
+    <Output valueReference="71" dependencies=""/>
+    <Output valueReference="72" dependencies=""/>
+    <Output valueReference="73" dependencies=""/>
+    <Output valueReference="74" dependencies=""/>
+    <Output valueReference="75" dependencies="43 44 45 46"/>
+    <Output valueReference="76" dependencies="43 44 45 46"/>
+    <InitialUnknown valueReference="47" dependencies="35" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="48" dependencies="36" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="49" dependencies="37" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="50" dependencies="32" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="51" dependencies="33" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="52" dependencies="34" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="53" dependencies="27 28 29 43"/>
+    <InitialUnknown valueReference="54" dependencies="27 30 31 44"/>
+    <InitialUnknown valueReference="55" dependencies="32 33 35 36 37"/>
+    <InitialUnknown valueReference="56" dependencies="32 33 35 36 37"/>
+    <InitialUnknown valueReference="57" dependencies="34 37"/>
+    <InitialUnknown valueReference="58" dependencies="38" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="59" dependencies="39" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="62" dependencies="32 33 35 36 37"/>
+    <InitialUnknown valueReference="63" dependencies="32 33 35 36 37"/>
+    <InitialUnknown valueReference="64" dependencies="34 37"/>
+    <InitialUnknown valueReference="65" dependencies="38"/>
+    <InitialUnknown valueReference="66" dependencies="39"/>
+    <InitialUnknown valueReference="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="69" dependencies="32 33 34 35 36 37 41"/>
+    <InitialUnknown valueReference="70" dependencies="32 33 35 36 37 41"/>
+    <InitialUnknown valueReference="71" dependencies="32 33 35 36 37 41"/>
+    <InitialUnknown valueReference="72" dependencies="34 37 41"/>
+    <InitialUnknown valueReference="73" dependencies="32 33 34 35 36 37 41"/>
+    <InitialUnknown valueReference="74" dependencies="32 33 34 35 36 37 41"/>
+    <InitialUnknown valueReference="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="76" dependencies="1 2 3 4 5 6 17 18 19 20 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
   </ModelStructure>
 </fmiModelDescription>
