@@ -60,6 +60,14 @@ memcheck c_api --exact a_logger_calling_back_into_its_instance_is_refused_withou
 step "reliability: valgrind memcheck: the controller and plant FMUs (c_api_split)"
 memcheck c_api_split
 
+step "reliability: valgrind memcheck: the FMI 3.0 C API (c_api3, but the two 9-run comparisons)"
+memcheck c_api3 --exact call_sequence_matrix_of_fmi3 \
+    bad_input_is_an_error_naming_the_value_and_the_rule \
+    instantiation_refuses_what_the_fmu_does_not_support \
+    a_diverging_run_says_so_through_do_step_and_must_terminate \
+    a_state_saved_in_fmi3_restores_bit_for_bit_also_serialised_into_another_instance \
+    enumerations_and_booleans_read_back_through_int64_and_boolean
+
 step "reliability: valgrind memcheck: the controller and plant FMUs' states and threads (reliability_split)"
 memcheck reliability_split
 
