@@ -266,3 +266,32 @@ def test_the_python_runner_reports_an_fmi3_divergence_and_a_rejected_parameter()
         ok = runner.run(scenario_parameters(SCENARIOS["circle"]), stop_time=1.0)
         assert not ok.failed and ok.metrics["metrics.tau1_max"] > 0.0
         runner.close()
+
+
+def test_the_command_line_tunes_an_fmi3_fmu_to_the_fmi2_gains_robust_too(tmp_path: Path) -> None:
+    import json
+    import subprocess
+    import sys
+
+    config = tmp_path / "small.toml"
+    config.write_text('[uncertainty]\nrandom = 1\n"plant.m" = { relative = 0.1 }\n')
+    reports = {}
+    for robust in (False, True):
+        for version, directory in ((2, FMU_DIR), (3, FMI3_DIR)):
+            args = ["optimize", "--max-iterations", "3", "--quiet", "--json"]
+            args += ["--fmu", str(_path(directory, "WmrTracking"))]
+            if robust:
+                args += ["--robust", "--config", str(config)]
+            done = subprocess.run(
+                [sys.executable, "-m", "wmr_fmu", *args],
+                capture_output=True,
+                text=True,
+                timeout=300,
+                check=False,
+            )
+            assert done.returncode in (0, 3), done.stderr
+            reports[(robust, version)] = json.loads(done.stdout)
+    for robust in (False, True):
+        two, three = reports[(robust, 2)], reports[(robust, 3)]
+        assert three["scheme1"]["gains"] == two["scheme1"]["gains"], robust
+        assert three["iterations"] == two["iterations"] == 3

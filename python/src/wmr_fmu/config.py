@@ -97,9 +97,10 @@ def _check_value(origin: str, fmu: WmrFmu, name: str, value: Any) -> None:
         raise ConfigError(
             f"config {origin}: controller = {value!r} is chosen by the command, not by a config"
         )
-    if kind == "Real":
+    # FMI 2.0 and FMI 3.0 spell the types differently (Real/Float64, Integer/Int32).
+    if kind in ("Real", "Float64"):
         ok = isinstance(value, int | float) and not isinstance(value, bool)
-    elif kind in ("Integer", "Enumeration"):
+    elif kind in ("Integer", "Int32", "Enumeration"):
         ok = isinstance(value, int) and not isinstance(value, bool)
     else:
         ok = isinstance(value, bool)

@@ -51,11 +51,18 @@ def check_samples(fmu: WmrFmu, base: Mapping[str, Any], uncertainty: Uncertainty
     try:
         for k, sample in enumerate(uncertainty.samples(nominal_values(fmu, base, uncertainty))):
             capture.messages.clear()
-            slave.instantiate(callbacks=capture.callbacks())
+            if fmu.fmi3:
+                slave.instantiate(logMessage=capture.log3)
+            else:
+                slave.instantiate(callbacks=capture.callbacks())
             try:
-                slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=fmu.stop_time)
-                fmu.set_values(slave, {**base, **sample})
-                slave.enterInitializationMode()
+                if fmu.fmi3:
+                    fmu.set_values(slave, {**base, **sample})
+                    slave.enterInitializationMode(startTime=0.0, stopTime=fmu.stop_time)
+                else:
+                    slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=fmu.stop_time)
+                    fmu.set_values(slave, {**base, **sample})
+                    slave.enterInitializationMode()
                 slave.exitInitializationMode()
                 slave.terminate()
             except FMICallException as exc:
@@ -66,7 +73,8 @@ def check_samples(fmu: WmrFmu, base: Mapping[str, Any], uncertainty: Uncertainty
                     f" the FMU rejects it: {rule}"
                 ) from None
             finally:
-                slave.fmi2FreeInstance(slave.component)
+                free = slave.fmi3FreeInstance if fmu.fmi3 else slave.fmi2FreeInstance
+                free(slave.component)
                 slave.component = None
     finally:
         slave.freeLibrary()

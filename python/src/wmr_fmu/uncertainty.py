@@ -104,7 +104,9 @@ def _number(value: Any) -> float | None:
 
 def _real_parameters(fmu: WmrFmu) -> set[str]:
     return {
-        name for name, v in fmu.variables.items() if v.causality == "parameter" and v.type == "Real"
+        name
+        for name, v in fmu.variables.items()
+        if v.causality == "parameter" and v.type in ("Real", "Float64")
     }
 
 
