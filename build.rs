@@ -4,6 +4,9 @@
 #[path = "src/variables.rs"]
 mod variables;
 
+#[path = "build/fmi3_description.rs"]
+mod fmi3_description;
+
 use std::io::Cursor;
 
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
@@ -301,6 +304,18 @@ fn main() {
         std::fs::write(out.join(file), xml).expect("OUT_DIR is writable");
         println!(
             "cargo:rustc-env=WMR_GUID_{}={guid}",
+            identifier.to_uppercase()
+        );
+    }
+    println!("cargo:rerun-if-changed=build/fmi3_description.rs");
+    std::fs::create_dir_all(out.join("fmi3")).expect("OUT_DIR is writable");
+    for fmu in Fmu::ALL {
+        let (xml, token) = fmi3_description::generate(fmu);
+        let identifier = fmu.model_identifier();
+        let file = format!("{identifier}.modelDescription.xml");
+        std::fs::write(out.join("fmi3").join(file), xml).expect("OUT_DIR is writable");
+        println!(
+            "cargo:rustc-env=WMR_TOKEN3_{}={token}",
             identifier.to_uppercase()
         );
     }
