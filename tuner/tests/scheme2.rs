@@ -61,15 +61,19 @@ fn check_scheme2(result: &Value) -> f64 {
 
 #[test]
 fn scheme_2_keeps_every_limit_in_all_three_scenarios() {
-    for scenario in ["circle", "spiral", "parabolic"] {
+    // The paper's rounding breaks a limit in the circle and the spiral (issue 13): the search
+    // is what keeps them. In the parabolic scenario it keeps them, and the search beats it.
+    for (scenario, rounding_keeps_the_limits) in
+        [("circle", false), ("spiral", false), ("parabolic", true)]
+    {
         let result = optimize(scenario, "100");
-        check_scheme2(&result);
-        // The paper's rounding breaks a limit here (issue 13): the search is what keeps them.
+        let ts = check_scheme2(&result);
         let rounded = &result["scheme2_rounded"];
-        assert!(
-            !keeps_every_limit(rounded, &result["torque_limits"]),
-            "{scenario}: {rounded:#}"
-        );
+        let keeps = keeps_every_limit(rounded, &result["torque_limits"]);
+        assert_eq!(keeps, rounding_keeps_the_limits, "{scenario}: {rounded:#}");
+        if keeps {
+            assert!(ts < f(&rounded["metrics"]["settling_time"]), "{scenario}");
+        }
     }
 }
 
