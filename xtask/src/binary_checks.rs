@@ -1,5 +1,5 @@
-//! What each packaged binary must be, beyond exporting the FMI 2.0 API: the format and
-//! architecture its folder promises, nothing public but the `fmi2*` functions, no glibc symbol
+//! What each packaged binary must be, beyond exporting the FMI 2.0 and 3.0 APIs: the format and
+//! architecture its folder promises, nothing public but the `fmi2*` and `fmi3*` functions, no glibc symbol
 //! newer than 2.17 (so it loads on RHEL 7 and later, as fmpy's manylinux2014 wheels do), and
 //! for macOS only libSystem linked, macOS 11.0 or older required, its own file as install name
 //! and, on arm64, the signature Apple silicon demands.
@@ -13,7 +13,7 @@ use object::read::elf::{ElfFile64, FileHeader, Sym};
 use object::read::macho::{FatArch, LoadCommandVariant, MachHeader, MachOFatFile32, MachOFile64};
 use object::{Endianness, Object, ObjectSymbol};
 
-use crate::symbols::FMI2_FUNCTIONS;
+use crate::symbols::exported_functions;
 
 /// The newest glibc a Linux binary may need.
 pub const GLIBC_FLOOR: (u32, u32) = (2, 17);
@@ -52,9 +52,9 @@ pub fn slices(binary: &[u8]) -> Result<Vec<&[u8]>> {
     }
 }
 
-/// Fails unless the exported names are exactly the FMI 2.0 functions.
-fn only_fmi2(exported: &BTreeSet<String>) -> Result<()> {
-    let wanted: BTreeSet<String> = FMI2_FUNCTIONS.iter().map(|f| (*f).to_owned()).collect();
+/// Fails unless the exported names are exactly the FMI 2.0 and FMI 3.0 functions.
+fn only_fmi(exported: &BTreeSet<String>) -> Result<()> {
+    let wanted: BTreeSet<String> = exported_functions().map(str::to_owned).collect();
     let extra: Vec<&String> = exported.difference(&wanted).collect();
     let missing: Vec<&String> = wanted.difference(exported).collect();
     ensure!(
@@ -64,7 +64,7 @@ fn only_fmi2(exported: &BTreeSet<String>) -> Result<()> {
     );
     ensure!(
         extra.is_empty(),
-        "the library exports {} besides the FMI 2.0 functions ({}{})",
+        "the library exports {} besides the FMI 2.0 and 3.0 functions ({}{})",
         extra.len(),
         join(&extra[..extra.len().min(5)]),
         if extra.len() > 5 { ", …" } else { "" }
@@ -93,7 +93,7 @@ fn check_elf(machine: u16, binary: &[u8]) -> Result<()> {
         .filter(|s| s.is_definition() && s.is_global())
         .filter_map(|s| s.name().ok().map(str::to_owned))
         .collect();
-    only_fmi2(&exported)?;
+    only_fmi(&exported)?;
 
     let sections = file.elf_section_table();
     let versions = sections
@@ -144,7 +144,7 @@ fn check_pe(binary: &[u8]) -> Result<()> {
         .iter()
         .map(|e| String::from_utf8_lossy(e.name()).into_owned())
         .collect();
-    only_fmi2(&exported)
+    only_fmi(&exported)
 }
 
 fn check_fat(cputypes: &[u32], file_name: &str, binary: &[u8]) -> Result<()> {
@@ -184,7 +184,7 @@ fn check_macho(cputype: u32, file_name: &str, binary: &[u8]) -> Result<()> {
             name.strip_prefix('_').unwrap_or(&name).to_owned()
         })
         .collect();
-    only_fmi2(&exported)?;
+    only_fmi(&exported)?;
 
     let wanted_id = format!("@rpath/{file_name}");
     let (mut id, mut minos, mut signed) = (None, None, false);

@@ -1,6 +1,6 @@
 //! The FMI 3.0 part of packaging: `target/fmu/fmi3/<modelIdentifier>.fmu` with the FMI 3.0
-//! description and the same library under FMI 3.0's platform tuple, and the check that the
-//! library exports every function of `fmi3Functions.h`.
+//! description and the FMI 2.0 FMU's binaries under FMI 3.0's platform tuples, and the check
+//! that each exports every function of `fmi3Functions.h`.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -9,6 +9,8 @@ use anyhow::{bail, Context, Result};
 use wmr_tracking::variables::Fmu;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
+
+use object::Object;
 
 use crate::symbols::missing_exports;
 
@@ -92,31 +94,66 @@ pub const FMI3_FUNCTIONS: &[&str] = &[
     "fmi3ActivateModelPartition",
 ];
 
-/// FMI 3.0's platform tuple of the one binary this build packages.
-const PLATFORM: &str = "x86_64-linux";
-
 /// Where the FMI 3.0 FMUs go: a `fmi3` directory beside the FMI 2.0 ones.
 pub fn directory(fmi2_tracking: &Path) -> PathBuf {
     fmi2_tracking.with_file_name("fmi3")
 }
 
-/// Writes the three FMI 3.0 FMUs with `binary` into `dir`; returns their paths.
-pub fn bundle(binary: &[u8], dir: &Path) -> Result<Vec<PathBuf>> {
-    let missing = missing_exports(binary, FMI3_FUNCTIONS)?;
-    if !missing.is_empty() {
-        bail!("the library does not export {}", missing.join(", "));
-    }
+/// Writes the FMI 3.0 version of each FMU into `dir`, carrying the binaries its FMI 2.0 version
+/// carries (`binaries/<FMI 2.0 folder>/<file>`, already checked) under FMI 3.0's platform
+/// tuples; returns their paths.
+pub fn bundle(fmus: &[(Fmu, Vec<(String, Vec<u8>)>)], dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut written = Vec::new();
-    for fmu in Fmu::ALL {
+    for (fmu, fmi2_binaries) in fmus {
+        let binaries = fmi3_binaries(fmi2_binaries)?;
+        for (name, binary) in &binaries {
+            let missing = missing_exports(binary, FMI3_FUNCTIONS)?;
+            if !missing.is_empty() {
+                bail!("{name} does not export {}", missing.join(", "));
+            }
+        }
         let path = dir.join(format!("{}.fmu", fmu.model_identifier()));
-        package(fmu, binary, &path).with_context(|| format!("packaging {}", path.display()))?;
+        package(*fmu, &binaries, &path).with_context(|| format!("packaging {}", path.display()))?;
         written.push(path);
     }
     Ok(written)
 }
 
-fn package(fmu: Fmu, binary: &[u8], path: &Path) -> Result<()> {
+/// The FMI 2.0 binaries under FMI 3.0's platform tuples. FMI 3.0 has one folder per
+/// architecture, so a universal macOS binary is split into its slices.
+fn fmi3_binaries(fmi2: &[(String, Vec<u8>)]) -> Result<Vec<(String, Vec<u8>)>> {
+    let mut binaries = Vec::new();
+    for (name, bytes) in fmi2 {
+        let mut parts = name.split('/');
+        let (Some("binaries"), Some(folder), Some(file), None) =
+            (parts.next(), parts.next(), parts.next(), parts.next())
+        else {
+            bail!("{name} is not binaries/<folder>/<file>");
+        };
+        let tuple = match folder {
+            "linux64" => "x86_64-linux",
+            "aarch64-linux" => "aarch64-linux",
+            "win64" => "x86_64-windows",
+            "darwin64" => {
+                for slice in crate::binary_checks::slices(bytes)? {
+                    let tuple = match object::File::parse(slice)?.architecture() {
+                        object::Architecture::X86_64 => "x86_64-darwin",
+                        object::Architecture::Aarch64 => "aarch64-darwin",
+                        other => bail!("{name} has a slice for {other:?}, which no tuple names"),
+                    };
+                    binaries.push((format!("binaries/{tuple}/{file}"), slice.to_vec()));
+                }
+                continue;
+            }
+            other => bail!("{name}: no FMI 3.0 platform tuple for the folder {other}"),
+        };
+        binaries.push((format!("binaries/{tuple}/{file}"), bytes.clone()));
+    }
+    Ok(binaries)
+}
+
+fn package(fmu: Fmu, binaries: &[(String, Vec<u8>)], path: &Path) -> Result<()> {
     let identifier = fmu.model_identifier();
     let description = wmr_tracking::model_description3(fmu);
     if !description.contains(&format!("modelIdentifier=\"{identifier}\"")) {
@@ -129,18 +166,53 @@ fn package(fmu: Fmu, binary: &[u8], path: &Path) -> Result<()> {
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::default());
     let documentation = crate::documentation::index_html(fmu);
-    let so_name = format!("binaries/{PLATFORM}/{identifier}.so");
-    let entries: [(&str, &[u8], u32); 3] = [
-        ("modelDescription.xml", description.as_bytes(), 0o644),
-        (&so_name, binary, 0o755),
-        ("documentation/index.html", documentation.as_bytes(), 0o644),
-    ];
+    let mut entries: Vec<(&str, &[u8], u32)> =
+        vec![("modelDescription.xml", description.as_bytes(), 0o644)];
+    entries.extend(
+        binaries
+            .iter()
+            .map(|(n, b)| (n.as_str(), b.as_slice(), 0o755)),
+    );
+    entries.push(("documentation/index.html", documentation.as_bytes(), 0o644));
     for (name, bytes, mode) in entries {
         zip.start_file(name, options.unix_permissions(mode))?;
         zip.write_all(bytes)?;
     }
     zip.finish()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fmi2_folders_map_to_fmi3_tuples() {
+        let fmi2 = vec![
+            ("binaries/linux64/M.so".to_owned(), vec![1]),
+            ("binaries/aarch64-linux/M.so".to_owned(), vec![2]),
+            ("binaries/win64/M.dll".to_owned(), vec![3]),
+        ];
+        let names: Vec<String> = fmi3_binaries(&fmi2)
+            .unwrap()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "binaries/x86_64-linux/M.so",
+                "binaries/aarch64-linux/M.so",
+                "binaries/x86_64-windows/M.dll"
+            ]
+        );
+        let unknown = vec![("binaries/linux32/M.so".to_owned(), vec![])];
+        let error = fmi3_binaries(&unknown).unwrap_err().to_string();
+        assert!(
+            error.contains("no FMI 3.0 platform tuple for the folder linux32"),
+            "{error}"
+        );
+    }
 }
 
 /// The committed copy of `fmu`'s FMI 3.0 description, relative to the workspace root.

@@ -103,6 +103,7 @@ fn bundle(debug: bool, out: Option<PathBuf>, all_platforms: bool) -> Result<Vec<
     };
     let tracking = out.unwrap_or_else(|| target_dir(&root).join("fmu").join("WmrTracking.fmu"));
     let mut written = Vec::new();
+    let mut packaged = Vec::new();
     for fmu in Fmu::ALL {
         let path = match fmu {
             Fmu::Tracking => tracking.clone(),
@@ -119,11 +120,12 @@ fn bundle(debug: bool, out: Option<PathBuf>, all_platforms: bool) -> Result<Vec<
         };
         package(fmu, &binaries, &path).with_context(|| format!("packaging {}", path.display()))?;
         written.push(path);
+        packaged.push((fmu, binaries));
     }
     let system = tracking.with_extension("ssp");
     package_system(&written, &system).with_context(|| format!("packaging {}", system.display()))?;
     written.push(system);
-    written.extend(fmi3::bundle(&binary, &fmi3::directory(&tracking))?);
+    written.extend(fmi3::bundle(&packaged, &fmi3::directory(&tracking))?);
     Ok(written)
 }
 

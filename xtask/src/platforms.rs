@@ -17,7 +17,7 @@ use object::macho;
 use wmr_tracking::variables::Fmu;
 
 use crate::binary_checks::{self, Kind};
-use crate::symbols::FMI2_FUNCTIONS;
+use crate::symbols::exported_functions;
 
 /// A platform the FMUs carry a binary for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -275,11 +275,11 @@ impl Libraries {
     }
 
     /// Links one universal dylib named `file`: each architecture's static library with
-    /// ld64.lld, exporting only the FMI 2.0 functions, then both slices in one fat file.
+    /// ld64.lld, exporting only the FMI 2.0 and 3.0 functions, then both slices in one fat file.
     fn link_darwin(&self, file: &str) -> Result<Vec<u8>> {
         std::fs::create_dir_all(&self.scratch)?;
-        let exports = self.scratch.join("fmi2.exp");
-        let list: String = FMI2_FUNCTIONS.iter().map(|f| format!("_{f}\n")).collect();
+        let exports = self.scratch.join("fmi.exp");
+        let list: String = exported_functions().map(|f| format!("_{f}\n")).collect();
         std::fs::write(&exports, list)?;
         let mut slices = Vec::new();
         for (arch, archive) in &self.darwin_static {

@@ -52,6 +52,14 @@ pub const FMI2_FUNCTIONS: &[&str] = &[
     "fmi2GetNominalsOfContinuousStates",
 ];
 
+/// Every function the library exports: FMI 2.0's and FMI 3.0's (one library serves both).
+pub fn exported_functions() -> impl Iterator<Item = &'static str> {
+    FMI2_FUNCTIONS
+        .iter()
+        .chain(crate::fmi3::FMI3_FUNCTIONS)
+        .copied()
+}
+
 /// Fails, naming them, if any FMI 2.0 function is not a defined dynamic symbol.
 pub fn check_exports(binary: &[u8]) -> Result<()> {
     let missing = missing_exports(binary, FMI2_FUNCTIONS)?;
