@@ -94,6 +94,9 @@ pub const FMI3_FUNCTIONS: &[&str] = &[
     "fmi3ActivateModelPartition",
 ];
 
+/// An FMU's binaries: (path in the archive, bytes).
+pub type Binaries = Vec<(String, Vec<u8>)>;
+
 /// Where the FMI 3.0 FMUs go: a `fmi3` directory beside the FMI 2.0 ones.
 pub fn directory(fmi2_tracking: &Path) -> PathBuf {
     fmi2_tracking.with_file_name("fmi3")
@@ -102,7 +105,7 @@ pub fn directory(fmi2_tracking: &Path) -> PathBuf {
 /// Writes the FMI 3.0 version of each FMU into `dir`, carrying the binaries its FMI 2.0 version
 /// carries (`binaries/<FMI 2.0 folder>/<file>`, already checked) under FMI 3.0's platform
 /// tuples; returns their paths.
-pub fn bundle(fmus: &[(Fmu, Vec<(String, Vec<u8>)>)], dir: &Path) -> Result<Vec<PathBuf>> {
+pub fn bundle(fmus: &[(Fmu, Binaries)], dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut written = Vec::new();
     for (fmu, fmi2_binaries) in fmus {
@@ -122,7 +125,7 @@ pub fn bundle(fmus: &[(Fmu, Vec<(String, Vec<u8>)>)], dir: &Path) -> Result<Vec<
 
 /// The FMI 2.0 binaries under FMI 3.0's platform tuples. FMI 3.0 has one folder per
 /// architecture, so a universal macOS binary is split into its slices.
-fn fmi3_binaries(fmi2: &[(String, Vec<u8>)]) -> Result<Vec<(String, Vec<u8>)>> {
+fn fmi3_binaries(fmi2: &[(String, Vec<u8>)]) -> Result<Binaries> {
     let mut binaries = Vec::new();
     for (name, bytes) in fmi2 {
         let mut parts = name.split('/');
@@ -182,6 +185,13 @@ fn package(fmu: Fmu, binaries: &[(String, Vec<u8>)], path: &Path) -> Result<()> 
     Ok(())
 }
 
+/// The committed copy of `fmu`'s FMI 3.0 description, relative to the workspace root.
+pub fn committed_description(fmu: Fmu) -> PathBuf {
+    Path::new("modelDescription")
+        .join("fmi3")
+        .join(format!("{}.modelDescription.xml", fmu.model_identifier()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -213,11 +223,4 @@ mod tests {
             "{error}"
         );
     }
-}
-
-/// The committed copy of `fmu`'s FMI 3.0 description, relative to the workspace root.
-pub fn committed_description(fmu: Fmu) -> PathBuf {
-    Path::new("modelDescription")
-        .join("fmi3")
-        .join(format!("{}.modelDescription.xml", fmu.model_identifier()))
 }
