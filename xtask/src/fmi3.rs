@@ -2,13 +2,10 @@
 //! description and the FMI 2.0 FMU's binaries under FMI 3.0's platform tuples, and the check
 //! that each exports every function of `fmi3Functions.h`.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use wmr_tracking::variables::Fmu;
-use zip::write::SimpleFileOptions;
-use zip::{CompressionMethod, DateTime, ZipWriter};
 
 use object::Object;
 
@@ -162,27 +159,7 @@ fn package(fmu: Fmu, binaries: &[(String, Vec<u8>)], path: &Path) -> Result<()> 
     if !description.contains(&format!("modelIdentifier=\"{identifier}\"")) {
         bail!("the FMI 3.0 description of {identifier} names another modelIdentifier");
     }
-    let file = std::fs::File::create(path)?;
-    let mut zip = ZipWriter::new(file);
-    // A fixed timestamp keeps the archive reproducible.
-    let options = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .last_modified_time(DateTime::default());
-    let documentation = crate::documentation::index_html(fmu);
-    let mut entries: Vec<(&str, &[u8], u32)> =
-        vec![("modelDescription.xml", description.as_bytes(), 0o644)];
-    entries.extend(
-        binaries
-            .iter()
-            .map(|(n, b)| (n.as_str(), b.as_slice(), 0o755)),
-    );
-    entries.push(("documentation/index.html", documentation.as_bytes(), 0o644));
-    for (name, bytes, mode) in entries {
-        zip.start_file(name, options.unix_permissions(mode))?;
-        zip.write_all(bytes)?;
-    }
-    zip.finish()?;
-    Ok(())
+    crate::write_archive(fmu, description, binaries, path)
 }
 
 /// The committed copy of `fmu`'s FMI 3.0 description, relative to the workspace root.

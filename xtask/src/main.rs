@@ -168,13 +168,23 @@ fn package(fmu: Fmu, binaries: &[(String, Vec<u8>)], path: &Path) -> Result<()> 
     if !description.contains(&format!("modelIdentifier=\"{identifier}\"")) {
         bail!("the description of {identifier} names another modelIdentifier");
     }
-    let fmu_path = path;
-    if let Some(parent) = fmu_path.parent() {
+    write_archive(fmu, &description, binaries, path)
+}
+
+/// Writes the archive of `fmu` (either FMI version): `description`, `binaries` (path in the
+/// archive, bytes) and the documentation.
+fn write_archive(
+    fmu: Fmu,
+    description: &str,
+    binaries: &[(String, Vec<u8>)],
+    path: &Path,
+) -> Result<()> {
+    if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("creating {}", parent.display()))?;
     }
-    let file = std::fs::File::create(fmu_path)
-        .with_context(|| format!("creating {}", fmu_path.display()))?;
+    let file =
+        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
     let mut zip = ZipWriter::new(file);
     // A fixed timestamp keeps the archive reproducible.
     let options = SimpleFileOptions::default()
