@@ -168,7 +168,7 @@ fn package(fmu: Fmu, binaries: &[(String, Vec<u8>)], path: &Path) -> Result<()> 
     if !description.contains(&format!("modelIdentifier=\"{identifier}\"")) {
         bail!("the description of {identifier} names another modelIdentifier");
     }
-    write_archive(fmu, &description, binaries, path)
+    write_archive(fmu, description, binaries, path)
 }
 
 /// Writes the archive of `fmu` (either FMI version): `description`, `binaries` (path in the
