@@ -2,7 +2,7 @@
 //! importer can bind (a missing symbol is the defect users report most).
 
 use anyhow::{bail, Result};
-use object::{Object, ObjectSymbol};
+use object::Object;
 
 /// Every function of fmi2Functions.h: common, Co-Simulation and Model Exchange.
 pub const FMI2_FUNCTIONS: &[&str] = &[
@@ -69,17 +69,27 @@ pub fn check_exports(binary: &[u8]) -> Result<()> {
     Ok(())
 }
 
-/// The functions of `expected` that are not defined dynamic symbols of `binary`.
+/// The functions of `expected` that `binary` (ELF, PE or a single-architecture Mach-O) does not
+/// export.
 pub fn missing_exports<'a>(binary: &[u8], expected: &[&'a str]) -> Result<Vec<&'a str>> {
     let file = object::File::parse(binary)?;
-    let exported: std::collections::HashSet<&str> = file
-        .dynamic_symbols()
-        .filter(|s| s.is_definition() && s.is_global())
-        .filter_map(|s| s.name().ok())
+    let mach_o = matches!(file.format(), object::BinaryFormat::MachO);
+    let exports = file.exports()?;
+    let exported: std::collections::HashSet<&[u8]> = exports
+        .iter()
+        .map(|e| e.name())
+        // Mach-O prefixes C names with an underscore.
+        .map(|name| {
+            if mach_o {
+                name.strip_prefix(b"_").unwrap_or(name)
+            } else {
+                name
+            }
+        })
         .collect();
     Ok(expected
         .iter()
         .copied()
-        .filter(|f| !exported.contains(f))
+        .filter(|f| !exported.contains(f.as_bytes()))
         .collect())
 }
