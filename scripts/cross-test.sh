@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The all-platform FMUs, built and run: installs the cross toolchain when missing
 # (scripts/install-cross.sh, through the xtask), packages the three FMUs with binaries for
-# linux64, aarch64-linux, win64 and darwin64 (each checked: exports, glibc 2.17, Mach-O),
-# validates each with fmpy, then runs the win64 binary under wine and the aarch64-linux one
-# under qemu-user through the same C host as linux64 and compares every output bit for bit.
+# linux64, aarch64-linux, win64 and darwin64 (each checked: exports, glibc 2.17, Mach-O) and
+# their FMI 3.0 versions, validates all six with fmpy, then runs the win64 binary under wine
+# and the aarch64-linux one under qemu-user through the same C host as linux64 and compares
+# every output bit for bit.
 # The cross builds are cached in target/<triple>/, so a second run is quick.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -12,9 +13,9 @@ source scripts/lib/steps.sh
 
 step "all platforms: package linux64, aarch64-linux, win64, darwin64 (cross builds cached)"
 cargo xtask bundle --all-platforms
-step "all platforms: fmpy validate"
+step "all platforms: fmpy validate (FMI 2.0 and 3.0)"
 python="$(scripts/python-env.sh)"
-"$python" - target/fmu/WmrTracking.fmu target/fmu/WmrController.fmu target/fmu/WmrPlant.fmu <<'PY'
+"$python" - target/fmu/{,fmi3/}{WmrTracking,WmrController,WmrPlant}.fmu <<'PY'
 import sys
 from fmpy import supported_platforms
 from fmpy.validation import validate_fmu
