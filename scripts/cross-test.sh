@@ -5,17 +5,31 @@
 # their FMI 3.0 versions, validates all six with fmpy, then runs the win64 binary under wine
 # and the aarch64-linux one under qemu-user through the same C host as linux64 and compares
 # every output bit for bit.
-# The cross builds are cached in target/<triple>/, so a second run is quick.
+#
+#   scripts/cross-test.sh                             # the FMUs in target/fmu/
+#   scripts/cross-test.sh --out target/fmu/all-platforms   # elsewhere (scripts/test.sh runs
+#                                                     # it so, beside tests that read target/fmu/)
+# The cross builds are cached in target/cross/, so a second run is quick.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 # shellcheck source=lib/steps.sh
 source scripts/lib/steps.sh
 
+out=target/fmu
+case "${1:-}" in
+"") ;;
+--out) out="${2:?usage: scripts/cross-test.sh [--out DIR]}" ;;
+*)
+    echo "usage: scripts/cross-test.sh [--out DIR]" >&2
+    exit 2
+    ;;
+esac
+
 step "all platforms: package linux64, aarch64-linux, win64, darwin64 (cross builds cached)"
-cargo xtask bundle --all-platforms
+cargo xtask bundle --all-platforms --out "$out/WmrTracking.fmu"
 step "all platforms: fmpy validate (FMI 2.0 and 3.0)"
 python="$(scripts/python-env.sh)"
-"$python" - target/fmu/{,fmi3/}{WmrTracking,WmrController,WmrPlant}.fmu <<'PY'
+"$python" - "$out"/{,fmi3/}{WmrTracking,WmrController,WmrPlant}.fmu <<'PY'
 import sys
 from fmpy import supported_platforms
 from fmpy.validation import validate_fmu
@@ -29,5 +43,5 @@ for fmu in sys.argv[1:]:
 sys.exit(1 if failed else 0)
 PY
 step "all platforms: win64 under wine, aarch64-linux under qemu, against linux64"
-cargo xtask cross-test
+cargo xtask cross-test --fmu "$out/WmrTracking.fmu"
 steps_done "all platforms checked"

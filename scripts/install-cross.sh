@@ -43,8 +43,9 @@ if [ "${#missing[@]}" -gt 0 ]; then
     log "installing ${missing[*]}"
     sudo=""
     [ "$(id -u)" -eq 0 ] || sudo="sudo"
-    $sudo apt-get update -qq >&2
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
+    # scripts/test.sh runs this in the background: our apt calls take turns (/var/lock/wmr-apt.lock).
+    $sudo flock /var/lock/wmr-apt.lock apt-get update -qq >&2
+    DEBIAN_FRONTEND=noninteractive $sudo flock /var/lock/wmr-apt.lock apt-get install -y -qq --no-install-recommends \
         "${missing[@]}" >&2
     for package in "${missing[@]}"; do
         if [ ! -e "${wanted[$package]}" ]; then
@@ -62,7 +63,7 @@ if [ ! -x "$tools/bin/cargo-zigbuild" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$
     python3 -c 'import ensurepip, venv' >/dev/null 2>&1 || {
         sudo=""
         [ "$(id -u)" -eq 0 ] || sudo="sudo"
-        DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq python3-venv >&2
+        DEBIAN_FRONTEND=noninteractive $sudo flock /var/lock/wmr-apt.lock apt-get install -y -qq python3-venv >&2
     }
     python3 -m venv "$tools" >&2
     "$tools/bin/python" -m pip install --quiet --disable-pip-version-check "${zig_pins[@]}" >&2

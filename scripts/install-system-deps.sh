@@ -18,8 +18,8 @@ else
     fi
     sudo=""
     [ "$(id -u)" -eq 0 ] || sudo="sudo"
-    $sudo apt-get update -qq >&2
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
+    $sudo flock /var/lock/wmr-apt.lock apt-get update -qq >&2
+    DEBIAN_FRONTEND=noninteractive $sudo flock /var/lock/wmr-apt.lock apt-get install -y -qq --no-install-recommends \
         libclang-dev >&2
     if ! found="$(libclang_ready)"; then
         echo "install-system-deps: libclang-dev is installed but bindgen still cannot use it" >&2

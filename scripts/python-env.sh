@@ -27,9 +27,15 @@ ensure_venv_module() {
     if [ "$(id -u)" -ne 0 ]; then
         sudo="sudo"
     fi
-    $sudo apt-get update >&2
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y python3-venv >&2
+    $sudo flock /var/lock/wmr-apt.lock apt-get update >&2
+    DEBIAN_FRONTEND=noninteractive $sudo flock /var/lock/wmr-apt.lock apt-get install -y python3-venv >&2
 }
+
+# scripts/test.sh's background cross-test asks for the venv while it may still be in the
+# making: one maker at a time, the others wait and then find it ready.
+mkdir -p "$(dirname "$venv")"
+exec 9>"$venv.lock"
+flock 9
 
 wanted_stamp="$(cat "$requirements" "$pyproject" | sha256sum | cut -d' ' -f1)"
 

@@ -18,8 +18,8 @@ source scripts/lib/steps.sh
 
 step "reliability: tools (installed only when missing)"
 if ! command -v valgrind >/dev/null 2>&1; then
-    apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind
+    flock /var/lock/wmr-apt.lock apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive flock /var/lock/wmr-apt.lock apt-get install -y -qq valgrind
 fi
 if ! cargo fuzz --version >/dev/null 2>&1; then
     cargo install cargo-fuzz --locked

@@ -7,6 +7,11 @@
 # Windows under wine, Linux ARM under qemu, bit for bit against linux64; macOS checked). Each
 # step prints how long it took.
 #
+# The all-platform work (the cross toolchain, four std builds, the wine and qemu runs) starts
+# in the background once the FMU is packaged, at the lowest priority: it takes the core the
+# single-threaded fmpy, valgrind and fuzzing steps leave idle, in its own target directory and
+# output folder (target/cross, target/fmu/all-platforms), and the last step waits for it.
+#
 # The Rust tests build with `--release --config .cargo/tests-in-release.toml`: the release
 # build's dependencies (compiled once, shared with the packaged FMU and the tuner), and debug
 # assertions and overflow checks for the project's own crates.
@@ -16,20 +21,24 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source scripts/lib/steps.sh
 # shellcheck source=lib/python-env-background.sh
 source scripts/lib/python-env-background.sh
+# shellcheck source=lib/cross-test-background.sh
+source scripts/lib/cross-test-background.sh
 
 step "system dependencies, and the test of their detection"
 scripts/tests/libclang-detection.sh
 scripts/install-system-deps.sh
 python_env_start
 
-step "format, lints, docs"
-cargo fmt --all -- --check
-cargo clippy --workspace --all-targets --locked -- -D warnings
-RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
-
 step "package the FMU, build the release tuner"
 cargo xtask bundle
 cargo build --release --locked -p wmr-tuner
+cross_test_start target/fmu/all-platforms
+
+step "format, lints, docs"
+cargo fmt --all -- --check
+# --release: the build scripts and proc macros are the release build's, already built above.
+cargo clippy --workspace --all-targets --locked --release -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --release --quiet
 
 step "Rust tests"
 scripts/tests/test-config-covers-members.sh
@@ -44,7 +53,7 @@ python_env_wait
 step "reliability: fuzzing, valgrind, memory"
 scripts/reliability.sh
 
-step "all platforms (scripts/cross-test.sh; leaves the all-platform FMUs in target/fmu)"
-scripts/cross-test.sh
+step "all platforms (scripts/cross-test.sh, in the background since the FMU was packaged)"
+cross_test_wait
 
 steps_done "all tests passed"

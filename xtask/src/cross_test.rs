@@ -279,8 +279,7 @@ fn check_reference(case: &str, transcript: &str) -> Result<()> {
     Ok(())
 }
 
-pub fn cross_test(root: &Path, target_dir: &Path) -> Result<()> {
-    let fmu = target_dir.join("fmu").join("WmrTracking.fmu");
+pub fn cross_test(root: &Path, target_dir: &Path, fmu: &Path) -> Result<()> {
     let work = target_dir.join("cross-test");
     let source = root.join("tests/cross-host/fmi_host.c");
     let scripts = work.join("scripts");
@@ -294,7 +293,7 @@ pub fn cross_test(root: &Path, target_dir: &Path) -> Result<()> {
     let (mut passed, mut failed) = (0, 0);
     for runner in runners() {
         let dir = work.join(runner.folder);
-        let library = extract(&fmu, runner.folder, &dir)?;
+        let library = extract(fmu, runner.folder, &dir)?;
         ensure!(
             library.extension().is_some_and(|e| e == runner.extension),
             "{} is not a .{} library",

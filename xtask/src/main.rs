@@ -50,9 +50,13 @@ enum Task {
     },
     /// Rewrite the descriptions in modelDescription/ and README.md's variables table.
     Codegen,
-    /// Run target/fmu/WmrTracking.fmu's win64 and aarch64-linux binaries under wine and
-    /// qemu-user and compare every output with linux64's (after `bundle --all-platforms`).
-    CrossTest,
+    /// Run WmrTracking.fmu's win64 and aarch64-linux binaries under wine and qemu-user and
+    /// compare every output with linux64's (after `bundle --all-platforms`).
+    CrossTest {
+        /// The all-platform WmrTracking.fmu (default: target/fmu/WmrTracking.fmu).
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+    },
 }
 
 fn workspace_root() -> PathBuf {
@@ -91,7 +95,10 @@ fn build_library(root: &Path, debug: bool) -> Result<PathBuf> {
 fn bundle(debug: bool, out: Option<PathBuf>, all_platforms: bool) -> Result<Vec<PathBuf>> {
     let root = workspace_root();
     let all = if all_platforms {
-        Some(platforms::build_all(&root, &target_dir(&root))?)
+        Some(platforms::build_all(
+            &root,
+            &target_dir(&root).join("cross"),
+        )?)
     } else {
         None
     };
@@ -254,9 +261,11 @@ fn main() -> Result<()> {
             }
         }
         Task::Codegen => codegen()?,
-        Task::CrossTest => {
+        Task::CrossTest { fmu } => {
             let root = workspace_root();
-            cross_test::cross_test(&root, &target_dir(&root))?;
+            let target = target_dir(&root);
+            let fmu = fmu.unwrap_or_else(|| target.join("fmu").join("WmrTracking.fmu"));
+            cross_test::cross_test(&root, &target, &fmu)?;
         }
     }
     Ok(())

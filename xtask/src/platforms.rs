@@ -173,8 +173,9 @@ pub struct Libraries {
     scratch: PathBuf,
 }
 
-/// Builds the library for every platform, one target at a time (the builds are cached in the
-/// target directory, so a second run only checks).
+/// Builds the library for every platform, one target at a time, in `target_dir` (target/cross:
+/// its own, so that a cross build can run beside the host's cargo without waiting on its lock;
+/// the builds are cached there, so a second run only checks).
 pub fn build_all(root: &Path, target_dir: &Path) -> Result<Libraries> {
     let tools = Tools::install(root)?;
     let zigbuild = tools.get("zigbuild")?;
@@ -186,7 +187,12 @@ pub fn build_all(root: &Path, target_dir: &Path) -> Result<Libraries> {
         "wmr-tracking",
         "--lib",
     ];
-    let build_std = "-Zbuild-std=std,panic_unwind";
+    // std without its `backtrace` feature (symbolising backtraces: gimli, addr2line, object):
+    // a quarter less to build per target, and the FMU catches and logs every panic itself.
+    let build_std = [
+        "-Zbuild-std=std,panic_unwind",
+        "-Zbuild-std-features=panic-unwind",
+    ];
 
     let mut linux = tools.cargo(zigbuild, "zigbuild", root, target_dir)?;
     linux
@@ -196,13 +202,15 @@ pub fn build_all(root: &Path, target_dir: &Path) -> Result<Libraries> {
 
     let mut arm = tools.cargo(zigbuild, "zigbuild", root, target_dir)?;
     arm.args(common)
-        .args(["--target", "aarch64-unknown-linux-gnu.2.17", build_std]);
+        .args(["--target", "aarch64-unknown-linux-gnu.2.17"])
+        .args(build_std);
     run(arm, "aarch64-linux (glibc 2.17, std built)")?;
 
     let mut windows = tools.cargo(cargo, "build", root, target_dir)?;
     windows
         .args(common)
-        .args(["--target", "x86_64-pc-windows-gnu", build_std])
+        .args(["--target", "x86_64-pc-windows-gnu"])
+        .args(build_std)
         .args([
             "--config",
             "target.x86_64-pc-windows-gnu.linker=\"x86_64-w64-mingw32-gcc\"",
@@ -214,7 +222,8 @@ pub fn build_all(root: &Path, target_dir: &Path) -> Result<Libraries> {
         let mut mac = tools.cargo(cargo, "rustc", root, target_dir)?;
         // A static library, linked per FMU below: each dylib's install name is its own file.
         mac.args(common)
-            .args(["--crate-type", "staticlib", "--target", target, build_std]);
+            .args(["--crate-type", "staticlib", "--target", target])
+            .args(build_std);
         run(mac, &format!("darwin64 {arch} (static, std built)"))?;
         darwin_static.push((
             arch,
