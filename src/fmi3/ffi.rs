@@ -365,171 +365,64 @@ pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     call(instance, Function::Reset, Instance::reset)
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    call(instance, Function::GetReal, |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
-        let (vrs, values) = unsafe {
-            (
-                slice(valueReferences, nValueReferences, "valueReferences")?,
-                slice_mut(values, nValues, "values")?,
-            )
-        };
-        i.get_real(vrs, values)
-    })
+/// Getters and setters of the types this FMU has variables of: the lengths checked, both
+/// arrays viewed as slices, then the instance's typed access.
+macro_rules! typed_access {
+    ($($name:ident: $function:ident($values:ty, $view:ident) => $method:ident;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: $values,
+            nValues: usize,
+        ) -> fmi3Status {
+            call(instance, Function::$function, |i| {
+                scalars(nValueReferences, nValues)?;
+                // SAFETY: both arrays hold their lengths' elements by the FMI contract.
+                let (vrs, values) = unsafe {
+                    (
+                        slice(valueReferences, nValueReferences, "valueReferences")?,
+                        $view(values, nValues, "values")?,
+                    )
+                };
+                i.$method(vrs, values)
+            })
+        }
+    )*};
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetInt32(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    call(instance, Function::GetInteger, |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
-        let (vrs, values) = unsafe {
-            (
-                slice(valueReferences, nValueReferences, "valueReferences")?,
-                slice_mut(values, nValues, "values")?,
-            )
-        };
-        i.get_integer(vrs, values)
-    })
+typed_access! {
+    fmi3GetFloat64: GetReal(*mut fmi3Float64, slice_mut) => get_real;
+    fmi3GetInt32: GetInteger(*mut fmi3Int32, slice_mut) => get_integer;
+    fmi3GetInt64: GetInt64(*mut fmi3Int64, slice_mut) => get_int64;
+    fmi3GetBoolean: GetBoolean(*mut fmi3Boolean, slice_mut) => get_boolean;
+    fmi3SetFloat64: SetReal(*const fmi3Float64, slice) => set_real;
+    fmi3SetInt32: SetInteger(*const fmi3Int32, slice) => set_integer;
+    fmi3SetInt64: SetInt64(*const fmi3Int64, slice) => set_int64;
+    fmi3SetBoolean: SetBoolean(*const fmi3Boolean, slice) => set_boolean;
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetInt64(
+/// The body of every getter and setter of a type this FMU has no variable of: the lengths
+/// and arrays checked as for any getter, then each value reference refused with its real
+/// type. The values are never touched, so only their NULL-ness is passed.
+///
+/// # Safety
+/// `value_references` holds its length's elements (the FMI contract).
+unsafe fn refuse_absent(
     instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Int64,
-    nValues: usize,
+    function: Function,
+    (value_references, n_value_references): (*const fmi3ValueReference, usize),
+    (values_are_null, n_values): (bool, usize),
 ) -> fmi3Status {
-    call(instance, Function::GetInt64, |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
-        let (vrs, values) = unsafe {
-            (
-                slice(valueReferences, nValueReferences, "valueReferences")?,
-                slice_mut(values, nValues, "values")?,
-            )
-        };
-        i.get_int64(vrs, values)
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    call(instance, Function::GetBoolean, |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
-        let (vrs, values) = unsafe {
-            (
-                slice(valueReferences, nValueReferences, "valueReferences")?,
-                slice_mut(values, nValues, "values")?,
-            )
-        };
-        i.get_boolean(vrs, values)
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    call(instance, Function::SetReal, |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
-        let (vrs, values) = unsafe {
-            (
-                slice(valueReferences, nValueReferences, "valueReferences")?,
-                slice(values, nValues, "values")?,
-            )
-        };
-        i.set_real(vrs, values)
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetInt32(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    call(instance, Function::SetInteger, |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
-        let (vrs, values) = unsafe {
-            (
-                slice(valueReferences, nValueReferences, "valueReferences")?,
-                slice(values, nValues, "values")?,
-            )
-        };
-        i.set_integer(vrs, values)
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetInt64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Int64,
-    nValues: usize,
-) -> fmi3Status {
-    call(instance, Function::SetInt64, |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
-        let (vrs, values) = unsafe {
-            (
-                slice(valueReferences, nValueReferences, "valueReferences")?,
-                slice(values, nValues, "values")?,
-            )
-        };
-        i.set_int64(vrs, values)
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    call(instance, Function::SetBoolean, |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
-        let (vrs, values) = unsafe {
-            (
-                slice(valueReferences, nValueReferences, "valueReferences")?,
-                slice(values, nValues, "values")?,
-            )
-        };
-        i.set_boolean(vrs, values)
+    call(instance, function, |i| {
+        scalars(n_value_references, n_values)?;
+        // SAFETY: the array holds its length's elements by the caller's contract.
+        let vrs = unsafe { slice(value_references, n_value_references, "valueReferences")? };
+        if n_values != 0 && values_are_null {
+            return error(format!("values is NULL but nValues = {n_values}"));
+        }
+        i.no_variables_of(vrs, function)
     })
 }
 
@@ -545,16 +438,15 @@ macro_rules! absent_types {
             values: $value,
             nValues: usize,
         ) -> fmi3Status {
-            call(instance, Function::$function(stringify!($name)), |i| {
-                scalars(nValueReferences, nValues)?;
-                // SAFETY: both arrays hold their lengths' elements by the FMI contract; the
-                // values are never touched.
-                let vrs = unsafe { slice(valueReferences, nValueReferences, "valueReferences")? };
-                if nValues != 0 && values.is_null() {
-                    return error(format!("values is NULL but nValues = {nValues}"));
-                }
-                i.no_variables_of(vrs, Function::$function(stringify!($name)))
-            })
+            // SAFETY: forwarded under this function's own contract.
+            unsafe {
+                refuse_absent(
+                    instance,
+                    Function::$function(stringify!($name)),
+                    (valueReferences, nValueReferences),
+                    (values.is_null(), nValues),
+                )
+            }
         }
     )*};
 }
@@ -587,15 +479,15 @@ pub unsafe extern "C" fn fmi3GetBinary(
     values: *mut fmi3Binary,
     nValues: usize,
 ) -> fmi3Status {
-    call(instance, Function::GetOther("fmi3GetBinary"), |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: the array holds its length's elements by the FMI contract.
-        let vrs = unsafe { slice(valueReferences, nValueReferences, "valueReferences")? };
-        if nValues != 0 && values.is_null() {
-            return error(format!("values is NULL but nValues = {nValues}"));
-        }
-        i.no_variables_of(vrs, Function::GetOther("fmi3GetBinary"))
-    })
+    // SAFETY: forwarded under this function's own contract.
+    unsafe {
+        refuse_absent(
+            instance,
+            Function::GetOther("fmi3GetBinary"),
+            (valueReferences, nValueReferences),
+            (values.is_null(), nValues),
+        )
+    }
 }
 
 #[no_mangle]
@@ -607,15 +499,15 @@ pub unsafe extern "C" fn fmi3SetBinary(
     values: *const fmi3Binary,
     nValues: usize,
 ) -> fmi3Status {
-    call(instance, Function::SetOther("fmi3SetBinary"), |i| {
-        scalars(nValueReferences, nValues)?;
-        // SAFETY: the array holds its length's elements by the FMI contract.
-        let vrs = unsafe { slice(valueReferences, nValueReferences, "valueReferences")? };
-        if nValues != 0 && values.is_null() {
-            return error(format!("values is NULL but nValues = {nValues}"));
-        }
-        i.no_variables_of(vrs, Function::SetOther("fmi3SetBinary"))
-    })
+    // SAFETY: forwarded under this function's own contract.
+    unsafe {
+        refuse_absent(
+            instance,
+            Function::SetOther("fmi3SetBinary"),
+            (valueReferences, nValueReferences),
+            (values.is_null(), nValues),
+        )
+    }
 }
 
 #[no_mangle]
