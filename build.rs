@@ -64,12 +64,119 @@ fn real(value: f64) -> String {
     format!("{value:?}")
 }
 
-fn model_description(fmu: Fmu, guid: &str) -> String {
-    let identifier = fmu.model_identifier();
-    let variables: Vec<Variable> = table(fmu).collect();
+/// A new description: the writer, with the XML declaration written.
+fn document() -> Xml {
     let mut w = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
         .unwrap();
+    w
+}
+
+/// The finished description's text, ending in a newline.
+fn finish(w: Xml) -> String {
+    let mut xml = String::from_utf8(w.into_inner().into_inner()).unwrap();
+    xml.push('\n');
+    xml
+}
+
+/// The description made by `describe(stamp)` and its stamp (GUID or instantiationToken): a
+/// UUID v5 of the description with an empty stamp, so it is deterministic.
+fn stamped(describe: impl Fn(&str) -> String) -> (String, String) {
+    let stamp = format!(
+        "{{{}}}",
+        uuid::Uuid::new_v5(&GUID_NAMESPACE, describe("").as_bytes())
+    );
+    (describe(&stamp), stamp)
+}
+
+/// A unit's `<BaseUnit>`: its SI exponents, the zero ones left out.
+fn base_unit(w: &mut Xml, [kg, m, sec, rad]: &[i32; 4]) {
+    let exponents: Vec<(&str, String)> = [("kg", kg), ("m", m), ("s", sec), ("rad", rad)]
+        .into_iter()
+        .filter(|(_, e)| **e != 0)
+        .map(|(k, e)| (k, e.to_string()))
+        .collect();
+    empty(w, "BaseUnit", &exponents);
+}
+
+/// An enumeration type's `<Item>`s.
+fn enumeration_items(w: &mut Xml, items: &[(&str, i32, &str)]) {
+    for (name, value, description) in items {
+        empty(
+            w,
+            "Item",
+            &[
+                ("name", (*name).to_owned()),
+                ("value", value.to_string()),
+                ("description", (*description).to_owned()),
+            ],
+        );
+    }
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>`, the same in both FMI versions.
+fn log_categories_and_default_experiment(w: &mut Xml) {
+    open(w, "LogCategories", &[]);
+    for (name, description) in LOG_CATEGORIES {
+        empty(
+            w,
+            "Category",
+            &[
+                ("name", (*name).to_owned()),
+                ("description", (*description).to_owned()),
+            ],
+        );
+    }
+    close(w, "LogCategories");
+    empty(
+        w,
+        "DefaultExperiment",
+        &[
+            ("startTime", "0.0".to_owned()),
+            ("stopTime", "80.0".to_owned()),
+            ("stepSize", "0.01".to_owned()),
+        ],
+    );
+}
+
+/// A real variable's `min`, `max` and `start`, those it has.
+fn real_limits(
+    attributes: &mut Vec<(&'static str, String)>,
+    (min, max, start): (Option<f64>, Option<f64>, Option<f64>),
+) {
+    attributes.extend(min.map(|min| ("min", real(min))));
+    attributes.extend(max.map(|max| ("max", real(max))));
+    attributes.extend(start.map(|start| ("start", real(start))));
+}
+
+/// An output's `dependencies` (each known named by `name_of`) and, where they say more than
+/// the default ("dependent": an output that starts as a parameter), `dependenciesKind`.
+fn dependency_attributes(
+    known: &[(Var, DependencyKind)],
+    name_of: impl Fn(Var) -> String,
+) -> Vec<(&'static str, String)> {
+    let names: Vec<String> = known.iter().map(|(var, _)| name_of(*var)).collect();
+    let mut attributes = vec![("dependencies", names.join(" "))];
+    if known
+        .iter()
+        .any(|(_, kind)| *kind == DependencyKind::Constant)
+    {
+        let kinds: Vec<&str> = known
+            .iter()
+            .map(|(_, kind)| match kind {
+                DependencyKind::Constant => "constant",
+                DependencyKind::Dependent => "dependent",
+            })
+            .collect();
+        attributes.push(("dependenciesKind", kinds.join(" ")));
+    }
+    attributes
+}
+
+fn model_description(fmu: Fmu, guid: &str) -> String {
+    let identifier = fmu.model_identifier();
+    let variables: Vec<Variable> = table(fmu).collect();
+    let mut w = document();
     let s = |v: &str| v.to_owned();
     open(
         &mut w,
@@ -105,14 +212,9 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     );
 
     open(&mut w, "UnitDefinitions", &[]);
-    for (name, [kg, m, sec, rad]) in UNITS {
+    for (name, exponents) in UNITS {
         open(&mut w, "Unit", &[("name", s(name))]);
-        let exponents: Vec<(&str, String)> = [("kg", kg), ("m", m), ("s", sec), ("rad", rad)]
-            .into_iter()
-            .filter(|(_, e)| **e != 0)
-            .map(|(k, e)| (k, e.to_string()))
-            .collect();
-        empty(&mut w, "BaseUnit", &exponents);
+        base_unit(&mut w, exponents);
         close(&mut w, "Unit");
     }
     close(&mut w, "UnitDefinitions");
@@ -125,41 +227,12 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
             &[("name", s(ty.name)), ("description", s(ty.description))],
         );
         open(&mut w, "Enumeration", &[]);
-        for (name, value, description) in ty.items {
-            empty(
-                &mut w,
-                "Item",
-                &[
-                    ("name", s(name)),
-                    ("value", value.to_string()),
-                    ("description", s(description)),
-                ],
-            );
-        }
+        enumeration_items(&mut w, ty.items);
         close(&mut w, "Enumeration");
         close(&mut w, "SimpleType");
     }
     close(&mut w, "TypeDefinitions");
-
-    open(&mut w, "LogCategories", &[]);
-    for (name, description) in LOG_CATEGORIES {
-        empty(
-            &mut w,
-            "Category",
-            &[("name", s(name)), ("description", s(description))],
-        );
-    }
-    close(&mut w, "LogCategories");
-
-    empty(
-        &mut w,
-        "DefaultExperiment",
-        &[
-            ("startTime", s("0.0")),
-            ("stopTime", s("80.0")),
-            ("stepSize", s("0.01")),
-        ],
-    );
+    log_categories_and_default_experiment(&mut w);
 
     open(&mut w, "ModelVariables", &[]);
     for v in &variables {
@@ -188,18 +261,8 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
                 max,
             } => {
                 let mut a = Vec::new();
-                if let Some(unit) = unit.filter(|u| *u != "1") {
-                    a.push(("unit", s(unit)));
-                }
-                if let Some(min) = min {
-                    a.push(("min", real(min)));
-                }
-                if let Some(max) = max {
-                    a.push(("max", real(max)));
-                }
-                if let Some(start) = start {
-                    a.push(("start", real(start)));
-                }
+                a.extend(unit.filter(|u| *u != "1").map(|unit| ("unit", s(unit))));
+                real_limits(&mut a, (min, max, start));
                 empty(&mut w, "Real", &a);
             }
             Kind::Integer { start } => {
@@ -247,49 +310,23 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
             .filter(|v| v.causality == Causality::Output)
         {
             let index = index_of(v.var).expect("an output of this FMU");
-            let known = dependencies(fmu, v.var, phase);
-            let indices: Vec<String> = known
-                .iter()
-                .map(|(var, _)| index_of(*var).expect("a known of this FMU").to_string())
-                .collect();
-            let mut attributes = vec![
-                ("index", index.to_string()),
-                ("dependencies", indices.join(" ")),
-            ];
-            // The kinds only where they say more than the default ("dependent"): an output
-            // that starts as a parameter.
-            if known
-                .iter()
-                .any(|(_, kind)| *kind == DependencyKind::Constant)
-            {
-                let kinds: Vec<&str> = known
-                    .iter()
-                    .map(|(_, kind)| match kind {
-                        DependencyKind::Constant => "constant",
-                        DependencyKind::Dependent => "dependent",
-                    })
-                    .collect();
-                attributes.push(("dependenciesKind", kinds.join(" ")));
-            }
+            let mut attributes = vec![("index", index.to_string())];
+            attributes.extend(dependency_attributes(
+                &dependencies(fmu, v.var, phase),
+                |var| index_of(var).expect("a known of this FMU").to_string(),
+            ));
             empty(&mut w, "Unknown", &attributes);
         }
         close(&mut w, section);
     }
     close(&mut w, "ModelStructure");
     close(&mut w, "fmiModelDescription");
-    let mut xml = String::from_utf8(w.into_inner().into_inner()).unwrap();
-    xml.push('\n');
-    xml
+    finish(w)
 }
 
 /// The description of `fmu` and its GUID.
 fn generate(fmu: Fmu) -> (String, String) {
-    let placeholder = model_description(fmu, "");
-    let guid = format!(
-        "{{{}}}",
-        uuid::Uuid::new_v5(&GUID_NAMESPACE, placeholder.as_bytes())
-    );
-    (model_description(fmu, &guid), guid)
+    stamped(|guid| model_description(fmu, guid))
 }
 
 fn main() {

@@ -4,20 +4,18 @@
 //! display units, and the Co-Simulation capabilities FMI 3.0 added (all false here).
 
 use super::variables::{
-    dependencies, table, Causality, DependencyKind, Fmu, Kind, Phase, Variable, DISPLAY_UNITS,
-    ENUM_TYPES, TIME_VR, UNITS,
+    dependencies, table, Causality, Fmu, Kind, Phase, Variable, DISPLAY_UNITS, ENUM_TYPES, TIME_VR,
+    UNITS,
 };
-use super::{close, empty, open, real, Xml, GUID_NAMESPACE, LOG_CATEGORIES};
-use quick_xml::events::{BytesDecl, Event};
-use quick_xml::Writer;
-use std::io::Cursor;
+use super::{
+    base_unit, close, dependency_attributes, document, empty, enumeration_items, finish,
+    log_categories_and_default_experiment, open, real, real_limits, stamped,
+};
 
 fn model_description(fmu: Fmu, token: &str) -> String {
     let identifier = fmu.model_identifier();
     let variables: Vec<Variable> = table(fmu).collect();
-    let mut w: Xml = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
-    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
-        .unwrap();
+    let mut w = document();
     let s = |v: &str| v.to_owned();
     open(
         &mut w,
@@ -56,14 +54,9 @@ fn model_description(fmu: Fmu, token: &str) -> String {
     );
 
     open(&mut w, "UnitDefinitions", &[]);
-    for (name, [kg, m, sec, rad]) in UNITS {
+    for (name, exponents) in UNITS {
         open(&mut w, "Unit", &[("name", s(name))]);
-        let exponents: Vec<(&str, String)> = [("kg", kg), ("m", m), ("s", sec), ("rad", rad)]
-            .into_iter()
-            .filter(|(_, e)| **e != 0)
-            .map(|(k, e)| (k, e.to_string()))
-            .collect();
-        empty(&mut w, "BaseUnit", &exponents);
+        base_unit(&mut w, exponents);
         for (unit, display, factor) in DISPLAY_UNITS {
             if unit == name {
                 empty(
@@ -84,40 +77,11 @@ fn model_description(fmu: Fmu, token: &str) -> String {
             "EnumerationType",
             &[("name", s(ty.name)), ("description", s(ty.description))],
         );
-        for (name, value, description) in ty.items {
-            empty(
-                &mut w,
-                "Item",
-                &[
-                    ("name", s(name)),
-                    ("value", value.to_string()),
-                    ("description", s(description)),
-                ],
-            );
-        }
+        enumeration_items(&mut w, ty.items);
         close(&mut w, "EnumerationType");
     }
     close(&mut w, "TypeDefinitions");
-
-    open(&mut w, "LogCategories", &[]);
-    for (name, description) in LOG_CATEGORIES {
-        empty(
-            &mut w,
-            "Category",
-            &[("name", s(name)), ("description", s(description))],
-        );
-    }
-    close(&mut w, "LogCategories");
-
-    empty(
-        &mut w,
-        "DefaultExperiment",
-        &[
-            ("startTime", s("0.0")),
-            ("stopTime", s("80.0")),
-            ("stepSize", s("0.01")),
-        ],
-    );
+    log_categories_and_default_experiment(&mut w);
 
     open(&mut w, "ModelVariables", &[]);
     // FMI 3.0 requires exactly one independent variable.
@@ -164,15 +128,7 @@ fn model_description(fmu: Fmu, token: &str) -> String {
                         a.push(("displayUnit", s(display)));
                     }
                 }
-                if let Some(min) = min {
-                    a.push(("min", real(min)));
-                }
-                if let Some(max) = max {
-                    a.push(("max", real(max)));
-                }
-                if let Some(start) = start {
-                    a.push(("start", real(start)));
-                }
+                real_limits(&mut a, (min, max, start));
                 "Float64"
             }
             Kind::Integer { start } => {
@@ -207,45 +163,21 @@ fn model_description(fmu: Fmu, token: &str) -> String {
             .iter()
             .filter(|v| v.causality == Causality::Output)
         {
-            let known = dependencies(fmu, v.var, phase);
-            let vrs: Vec<String> = known
-                .iter()
-                .map(|(var, _)| (*var as u32).to_string())
-                .collect();
-            let mut attributes = vec![
-                ("valueReference", v.value_reference().to_string()),
-                ("dependencies", vrs.join(" ")),
-            ];
-            if known
-                .iter()
-                .any(|(_, kind)| *kind == DependencyKind::Constant)
-            {
-                let kinds: Vec<&str> = known
-                    .iter()
-                    .map(|(_, kind)| match kind {
-                        DependencyKind::Constant => "constant",
-                        DependencyKind::Dependent => "dependent",
-                    })
-                    .collect();
-                attributes.push(("dependenciesKind", kinds.join(" ")));
-            }
+            let mut attributes = vec![("valueReference", v.value_reference().to_string())];
+            attributes.extend(dependency_attributes(
+                &dependencies(fmu, v.var, phase),
+                |var| (var as u32).to_string(),
+            ));
             empty(&mut w, element, &attributes);
         }
     }
     close(&mut w, "ModelStructure");
     close(&mut w, "fmiModelDescription");
-    let mut xml = String::from_utf8(w.into_inner().into_inner()).unwrap();
-    xml.push('\n');
-    xml
+    finish(w)
 }
 
 /// The FMI 3.0 description of `fmu` and its instantiationToken (a UUID v5 of the description
 /// without it, so it is deterministic and differs from the FMI 2.0 GUID).
 pub fn generate(fmu: Fmu) -> (String, String) {
-    let placeholder = model_description(fmu, "");
-    let token = format!(
-        "{{{}}}",
-        uuid::Uuid::new_v5(&GUID_NAMESPACE, placeholder.as_bytes())
-    );
-    (model_description(fmu, &token), token)
+    stamped(|token| model_description(fmu, token))
 }
