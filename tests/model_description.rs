@@ -5,21 +5,28 @@ use quick_xml::events::Event;
 use quick_xml::Reader;
 use wmr_tracking::fmi2::variables::{Causality, Kind, VARIABLES};
 
+/// Both versions' committed copies: modelDescription/ (FMI 2.0) and modelDescription/fmi3/.
 #[test]
 fn committed_copies_are_fresh() {
     use wmr_tracking::variables::Fmu;
     for fmu in Fmu::ALL {
-        let file = match fmu {
+        let fmi2 = match fmu {
             Fmu::Tracking => "modelDescription.xml".to_owned(),
             other => format!("{}.modelDescription.xml", other.model_identifier()),
         };
-        let path = format!("{}/modelDescription/{file}", env!("CARGO_MANIFEST_DIR"));
-        let committed = std::fs::read_to_string(&path)
-            .unwrap_or_else(|e| panic!("modelDescription/{file} must exist: {e}"));
-        assert!(
-            committed == wmr_tracking::model_description(fmu),
-            "modelDescription/{file} is stale: run `cargo xtask codegen` and commit it"
-        );
+        let fmi3 = format!("fmi3/{}.modelDescription.xml", fmu.model_identifier());
+        for (file, generated) in [
+            (fmi2, wmr_tracking::model_description(fmu)),
+            (fmi3, wmr_tracking::model_description3(fmu)),
+        ] {
+            let path = format!("{}/modelDescription/{file}", env!("CARGO_MANIFEST_DIR"));
+            let committed = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("modelDescription/{file} must exist: {e}"));
+            assert!(
+                committed == generated,
+                "modelDescription/{file} is stale: run `cargo xtask codegen` and commit it"
+            );
+        }
     }
 }
 

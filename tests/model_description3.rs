@@ -1,24 +1,11 @@
-//! The committed FMI 3.0 descriptions are the generated ones, and each describes exactly the
-//! variable table: names, value references, causalities, FMI 3.0 types, starts, units and
-//! display units, the instantiationToken, and the dependencies the FMI 2.0 one declares.
+//! Each FMI 3.0 description describes exactly the variable table: names, value references,
+//! causalities, FMI 3.0 types, starts, units and display units, the instantiationToken, and
+//! the dependencies the FMI 2.0 one declares. (That the committed copies are the generated
+//! ones is `model_description::committed_copies_are_fresh`.)
 
 use quick_xml::events::Event;
 use quick_xml::Reader;
 use wmr_tracking::variables::{table, Causality, Fmu, Kind, DISPLAY_UNITS, TIME_VR};
-
-#[test]
-fn committed_fmi3_copies_are_fresh() {
-    for fmu in Fmu::ALL {
-        let file = format!("fmi3/{}.modelDescription.xml", fmu.model_identifier());
-        let path = format!("{}/modelDescription/{file}", env!("CARGO_MANIFEST_DIR"));
-        let committed = std::fs::read_to_string(&path)
-            .unwrap_or_else(|e| panic!("modelDescription/{file} must exist: {e}"));
-        assert!(
-            committed == wmr_tracking::model_description3(fmu),
-            "modelDescription/{file} is stale: run `cargo xtask codegen` and commit it"
-        );
-    }
-}
 
 fn attribute(e: &quick_xml::events::BytesStart, name: &str) -> Option<String> {
     e.try_get_attribute(name)
