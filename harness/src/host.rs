@@ -263,6 +263,18 @@ impl Harness {
         .expect("a valid instantiation succeeds")
     }
 
+    /// fmi2Instantiate of `fmu`, named after its modelIdentifier, with its own GUID.
+    pub fn open(&self, fmu: wmr_tracking::variables::Fmu) -> Instance<'_> {
+        self.instantiate_with(
+            Some(fmu.model_identifier()),
+            CO_SIMULATION,
+            Some(wmr_tracking::guid(fmu)),
+            true,
+            false,
+        )
+        .expect("an FMU's own GUID is accepted")
+    }
+
     /// fmi2Instantiate with every argument chosen; `None` passes NULL.
     pub fn instantiate_with(
         &self,

@@ -25,6 +25,11 @@ pub fn vr(var: Var) -> u32 {
     var as u32
 }
 
+/// The value references of `vars`, in order.
+pub fn vrs(vars: &[Var]) -> Vec<u32> {
+    vars.iter().map(|v| vr(*v)).collect()
+}
+
 /// The value reference of the variable named `name`.
 pub fn vr_of(name: &str) -> u32 {
     VARIABLES

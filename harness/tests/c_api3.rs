@@ -7,7 +7,7 @@ use wmr_fmi_harness::fmi3::{
     absent_types, never_allowed, null_instance_statuses, unsupported_capabilities, version,
     Harness3, Instance3, Instantiation,
 };
-use wmr_fmi_harness::{vr, Harness, Instance, Status, Var, CO_SIMULATION};
+use wmr_fmi_harness::{vr, vrs, Harness, Instance, Status, Var};
 use wmr_tracking::model::{ControllerKind, Params, Scenario};
 use wmr_tracking::variables::{table, Causality, Fmu, Kind};
 
@@ -20,10 +20,6 @@ const SCENARIOS: [Scenario; 3] = [Scenario::Circle, Scenario::Spiral, Scenario::
 const STEPS: usize = 8000;
 const STATE: [Var; 5] = [Var::X, Var::Y, Var::Theta, Var::V, Var::W];
 const TORQUES: [Var; 2] = [Var::Tau1, Var::Tau2];
-
-fn vrs(vars: &[Var]) -> Vec<u32> {
-    vars.iter().map(|v| vr(*v)).collect()
-}
 
 /// `fmu`'s outputs of each type: (Float64, Int32, Boolean) value references.
 fn outputs(fmu: Fmu) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
@@ -45,17 +41,6 @@ fn parameters(fmu: Fmu, params: &Params) -> (Vec<u32>, Vec<f64>) {
         .filter(|v| v.causality == Causality::Parameter)
         .filter_map(|v| params.real(v.var).map(|x| (vr(v.var), x)))
         .unzip()
-}
-
-fn open2<'h>(host: &'h Harness, fmu: Fmu) -> Instance<'h> {
-    host.instantiate_with(
-        Some(fmu.model_identifier()),
-        CO_SIMULATION,
-        Some(wmr_tracking::guid(fmu)),
-        true,
-        false,
-    )
-    .expect("an FMU's own GUID is accepted")
 }
 
 fn configure2(i: &Instance, fmu: Fmu, params: &Params) {
@@ -111,7 +96,7 @@ fn fmi3_equals_fmi2_bit_for_bit_at_every_communication_point() {
                 controller,
                 ..Params::scenario(scenario)
             };
-            let two = open2(&host2, Fmu::Tracking);
+            let two = host2.open(Fmu::Tracking);
             let three = host3.instantiate(Fmu::Tracking);
             configure2(&two, Fmu::Tracking, &params);
             configure3(&three, Fmu::Tracking, &params);
@@ -235,7 +220,7 @@ fn a_state_saved_in_fmi3_restores_bit_for_bit_also_serialised_into_another_insta
     assert_eq!(first.free_state(state), Status::Ok);
     // An FMI 2.0 state of the same FMU is another FMU's to an FMI 3.0 instance.
     let host2 = Harness::default();
-    let two = open2(&host2, Fmu::Tracking);
+    let two = host2.open(Fmu::Tracking);
     two.initialize(Some(80.0));
     let (_, state2) = two.get_state(None);
     let (_, bytes2) = two.serialize(state2.expect("a state"));

@@ -2,7 +2,7 @@
 //! WmrTracking (their inputs, the controller's direct feedthrough, their GUIDs, bad
 //! measurements), and the master that reproduces WmrTracking bit for bit.
 
-use wmr_fmi_harness::{vr, Harness, Instance, Status, Var, CO_SIMULATION};
+use wmr_fmi_harness::{vr, vrs, Harness, Instance, Status, Var, CO_SIMULATION};
 use wmr_tracking::model::{ControllerKind, Params, Scenario};
 use wmr_tracking::variables::Fmu;
 
@@ -27,21 +27,6 @@ const SHARED: [Var; 16] = [
     Var::SettlingTime,
     Var::BandRatio,
 ];
-
-fn vrs(vars: &[Var]) -> Vec<u32> {
-    vars.iter().map(|v| vr(*v)).collect()
-}
-
-fn open<'h>(host: &'h Harness, fmu: Fmu) -> Instance<'h> {
-    host.instantiate_with(
-        Some(fmu.model_identifier()),
-        CO_SIMULATION,
-        Some(wmr_tracking::guid(fmu)),
-        true,
-        false,
-    )
-    .expect("an FMU's own GUID is accepted")
-}
 
 /// The scenario's parameters that `fmu` has.
 fn configure(instance: &Instance, fmu: Fmu, params: &Params) {
@@ -85,11 +70,11 @@ fn a_feedthrough_master_reproduces_wmr_tracking_bit_for_bit() {
                 controller,
                 ..Params::scenario(scenario)
             };
-            let tracking = open(&host, Fmu::Tracking);
+            let tracking = host.open(Fmu::Tracking);
             configure(&tracking, Fmu::Tracking, &params);
             assert_eq!(tracking.exit_initialization_mode(), Status::Ok);
-            let c = open(&host, Fmu::Controller);
-            let p = open(&host, Fmu::Plant);
+            let c = host.open(Fmu::Controller);
+            let p = host.open(Fmu::Plant);
             configure(&c, Fmu::Controller, &params);
             configure(&p, Fmu::Plant, &params);
             assert_eq!(p.exit_initialization_mode(), Status::Ok);
@@ -121,8 +106,8 @@ fn a_feedthrough_master_reproduces_wmr_tracking_bit_for_bit() {
 #[test]
 fn each_fmu_has_its_own_inputs_and_variables() {
     let host = Harness::default();
-    let c = open(&host, Fmu::Controller);
-    let p = open(&host, Fmu::Plant);
+    let c = host.open(Fmu::Controller);
+    let p = host.open(Fmu::Plant);
     // Inputs are settable before and after initialisation, outputs never.
     assert_eq!(c.set_reals(&vrs(&STATE), &[0.1; 5]), Status::Ok);
     assert_eq!(p.set_reals(&vrs(&TORQUES), &[0.5, 0.5]), Status::Ok);
@@ -135,17 +120,17 @@ fn each_fmu_has_its_own_inputs_and_variables() {
     assert_eq!(c.do_step(0.0, 0.01), Status::Ok);
     assert_eq!(c.set_reals(&vrs(&STATE), &[0.3; 5]), Status::Ok);
     let host2 = Harness::default();
-    let c2 = open(&host2, Fmu::Controller);
+    let c2 = host2.open(Fmu::Controller);
     assert_eq!(c2.set_reals(&[vr(Var::Tau1)], &[1.0]), Status::Error);
     assert!(host2.logged(&["tau1", "is an output"]));
-    let p2 = open(&host2, Fmu::Plant);
+    let p2 = host2.open(Fmu::Plant);
     assert_eq!(p2.set_reals(&[vr(Var::X)], &[1.0]), Status::Error);
     assert!(host2.logged(&["(x)", "is an output"]));
-    let p3 = open(&host2, Fmu::Plant);
+    let p3 = host2.open(Fmu::Plant);
     p3.initialize(Some(80.0));
     assert_eq!(p3.get_reals(&[vr(Var::K1)]).0, Status::Error);
     assert!(host2.logged(&["value reference 2", "not a variable of this FMU (WmrPlant)"]));
-    let c3 = open(&host2, Fmu::Controller);
+    let c3 = host2.open(Fmu::Controller);
     assert_eq!(c3.set_reals(&[vr(Var::X0)], &[1.0]), Status::Error);
     assert!(host2.logged(&["not a variable of this FMU (WmrController)"]));
 }
@@ -153,7 +138,7 @@ fn each_fmu_has_its_own_inputs_and_variables() {
 #[test]
 fn the_controllers_outputs_follow_the_inputs_most_recently_set() {
     let host = Harness::default();
-    let c = open(&host, Fmu::Controller);
+    let c = host.open(Fmu::Controller);
     let state = [-0.5, -0.5, -0.7, 0.0, 0.0];
     assert_eq!(c.set_reals(&vrs(&STATE), &state), Status::Ok);
     c.initialize(Some(80.0));
@@ -181,7 +166,7 @@ fn the_controllers_outputs_follow_the_inputs_most_recently_set() {
 #[test]
 fn the_plant_has_no_direct_feedthrough() {
     let host = Harness::default();
-    let p = open(&host, Fmu::Plant);
+    let p = host.open(Fmu::Plant);
     p.initialize(Some(80.0));
     let before = reals(&p, &STATE);
     assert_eq!(p.set_reals(&vrs(&TORQUES), &[1.0, -1.0]), Status::Ok);
@@ -194,7 +179,7 @@ fn the_plant_has_no_direct_feedthrough() {
 #[test]
 fn a_measurement_the_controller_cannot_act_on_is_refused_and_changes_nothing() {
     let host = Harness::default();
-    let c = open(&host, Fmu::Controller);
+    let c = host.open(Fmu::Controller);
     c.initialize(Some(80.0));
     let before = reals(&c, &[Var::Tau1, Var::Tau2]);
     // At |v| = limits.v_cm1 the model-based barrier has no finite value.
@@ -218,20 +203,20 @@ fn a_measurement_the_controller_cannot_act_on_is_refused_and_changes_nothing() {
 fn validation_is_per_fmu() {
     let host = Harness::default();
     // The plant has no limits: an initial speed beyond limits.v_cm1 is its own business.
-    let p = open(&host, Fmu::Plant);
+    let p = host.open(Fmu::Plant);
     assert_eq!(p.setup_experiment(0.0, None), Status::Ok);
     assert_eq!(p.enter_initialization_mode(), Status::Ok);
     assert_eq!(p.set_reals(&[vr(Var::V0)], &[3.0]), Status::Ok);
     assert_eq!(p.exit_initialization_mode(), Status::Ok);
     // The controller still checks its own rules, naming value and rule.
-    let c = open(&host, Fmu::Controller);
+    let c = host.open(Fmu::Controller);
     assert_eq!(c.setup_experiment(0.0, None), Status::Ok);
     assert_eq!(c.enter_initialization_mode(), Status::Ok);
     assert_eq!(c.set_reals(&[vr(Var::VCm2)], &[1.6]), Status::Ok);
     assert_eq!(c.exit_initialization_mode(), Status::Error);
     assert!(host.logged(&["limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5"]));
     // The monolithic FMU keeps the rule the plant skips.
-    let t = open(&host, Fmu::Tracking);
+    let t = host.open(Fmu::Tracking);
     assert_eq!(t.setup_experiment(0.0, None), Status::Ok);
     assert_eq!(t.enter_initialization_mode(), Status::Ok);
     assert_eq!(t.set_reals(&[vr(Var::V0)], &[3.0]), Status::Ok);
@@ -242,8 +227,8 @@ fn validation_is_per_fmu() {
 #[test]
 fn states_stay_with_their_fmu() {
     let host = Harness::default();
-    let c = open(&host, Fmu::Controller);
-    let p = open(&host, Fmu::Plant);
+    let c = host.open(Fmu::Controller);
+    let p = host.open(Fmu::Plant);
     for i in [&c, &p] {
         i.initialize(Some(80.0));
     }
@@ -279,7 +264,7 @@ enum Reached {
 }
 
 fn reach<'h>(host: &'h Harness, fmu: Fmu, state: Reached) -> Instance<'h> {
-    let i = open(host, fmu);
+    let i = host.open(fmu);
     if matches!(state, Reached::Instantiated) {
         return i;
     }
@@ -370,8 +355,8 @@ fn call_sequence_matrix_of_the_split_fmus_inputs_and_outputs() {
 /// The controller's torques at every step of a feedthrough master over `steps` steps.
 fn split_torques(params: &Params, steps: usize) -> Vec<u64> {
     let host = Harness::default();
-    let c = open(&host, Fmu::Controller);
-    let p = open(&host, Fmu::Plant);
+    let c = host.open(Fmu::Controller);
+    let p = host.open(Fmu::Plant);
     configure(&c, Fmu::Controller, params);
     configure(&p, Fmu::Plant, params);
     assert_eq!(p.exit_initialization_mode(), Status::Ok);

@@ -5,7 +5,7 @@
 //! step. And a check that every declared dependency list is complete: a known left out of an
 //! unknown's list never changes it.
 
-use wmr_fmi_harness::{vr, Harness, Instance, Status, Var, CO_SIMULATION};
+use wmr_fmi_harness::{vrs, Harness, Instance, Status, Var};
 use wmr_tracking::model::{ControllerKind, Params, ReferenceSource, Scenario};
 use wmr_tracking::variables::{
     dependencies, row, table, Causality, Fmu, Kind, Phase, Value, Variable, ENUM_TYPES,
@@ -13,21 +13,6 @@ use wmr_tracking::variables::{
 
 const STATE: [Var; 5] = [Var::X, Var::Y, Var::Theta, Var::V, Var::W];
 const TORQUES: [Var; 2] = [Var::Tau1, Var::Tau2];
-
-fn vrs(vars: &[Var]) -> Vec<u32> {
-    vars.iter().map(|v| vr(*v)).collect()
-}
-
-fn open<'h>(host: &'h Harness, fmu: Fmu) -> Instance<'h> {
-    host.instantiate_with(
-        Some(fmu.model_identifier()),
-        CO_SIMULATION,
-        Some(wmr_tracking::guid(fmu)),
-        true,
-        false,
-    )
-    .expect("an FMU's own GUID is accepted")
-}
 
 /// Sets `value` on `v`, by its type.
 fn set(instance: &Instance, v: &Variable, value: Value) -> Status {
@@ -103,13 +88,13 @@ fn reading_the_plants_initial_outputs_first_reproduces_wmr_tracking_bit_for_bit(
                 ..Params::scenario(scenario)
             };
             let label = format!("{scenario:?} {controller:?}");
-            let tracking = open(&host, Fmu::Tracking);
+            let tracking = host.open(Fmu::Tracking);
             assert_eq!(tracking.setup_experiment(0.0, Some(80.0)), Status::Ok);
             assert_eq!(tracking.enter_initialization_mode(), Status::Ok);
             set_parameters(&tracking, Fmu::Tracking, &params);
             assert_eq!(tracking.exit_initialization_mode(), Status::Ok);
 
-            let (c, p) = (open(&host, Fmu::Controller), open(&host, Fmu::Plant));
+            let (c, p) = (host.open(Fmu::Controller), host.open(Fmu::Plant));
             for (instance, fmu) in [(&c, Fmu::Controller), (&p, Fmu::Plant)] {
                 assert_eq!(instance.setup_experiment(0.0, Some(80.0)), Status::Ok);
                 assert_eq!(instance.enter_initialization_mode(), Status::Ok);
@@ -251,7 +236,7 @@ fn probe(
     phase: Phase,
     change: Option<(&Variable, Value)>,
 ) -> Vec<(&'static str, u64)> {
-    let instance = open(host, fmu);
+    let instance = host.open(fmu);
     let step = baseline.params.step_size;
     assert_eq!(
         instance.setup_experiment(baseline.start, Some(baseline.start + 1.0)),
