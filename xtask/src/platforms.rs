@@ -173,72 +173,42 @@ pub struct Libraries {
     scratch: PathBuf,
 }
 
-/// Builds the library for every platform, one target at a time, in `target_dir` (target/cross:
-/// its own, so that a cross build can run beside the host's cargo without waiting on its lock;
-/// the builds are cached there, so a second run only checks).
-pub fn build_all(root: &Path, target_dir: &Path) -> Result<Libraries> {
+/// The arguments of every cross build.
+const COMMON: [&str; 5] = [
+    "--release",
+    "--locked",
+    "--package",
+    "wmr-tracking",
+    "--lib",
+];
+/// std without its `backtrace` feature (symbolising backtraces: gimli, addr2line, object): a
+/// quarter less to build per target, and the FMU catches and logs every panic itself.
+const BUILD_STD: [&str; 2] = [
+    "-Zbuild-std=std,panic_unwind",
+    "-Zbuild-std-features=panic-unwind",
+];
+
+/// Builds the library for every platform under `cross` (target/cross: the cross builds' own,
+/// so that they can run beside the host's cargo without waiting on its lock; cached, so a
+/// second run only checks). Two lanes side by side, each one target at a time in a target
+/// directory of its own: each std build keeps about one core busy, so two lanes use both.
+pub fn build_all(root: &Path, cross: &Path) -> Result<Libraries> {
     let tools = Tools::install(root)?;
-    let zigbuild = tools.get("zigbuild")?;
-    let cargo = tools.get("cargo")?;
-    let common = [
-        "--release",
-        "--locked",
-        "--package",
-        "wmr-tracking",
-        "--lib",
-    ];
-    // std without its `backtrace` feature (symbolising backtraces: gimli, addr2line, object):
-    // a quarter less to build per target, and the FMU catches and logs every panic itself.
-    let build_std = [
-        "-Zbuild-std=std,panic_unwind",
-        "-Zbuild-std-features=panic-unwind",
-    ];
-
-    let mut linux = tools.cargo(zigbuild, "zigbuild", root, target_dir)?;
-    linux
-        .args(common)
-        .args(["--target", "x86_64-unknown-linux-gnu.2.17"]);
-    run(linux, "linux64 (x86_64, glibc 2.17)")?;
-
-    let mut arm = tools.cargo(zigbuild, "zigbuild", root, target_dir)?;
-    arm.args(common)
-        .args(["--target", "aarch64-unknown-linux-gnu.2.17"])
-        .args(build_std);
-    run(arm, "aarch64-linux (glibc 2.17, std built)")?;
-
-    let mut windows = tools.cargo(cargo, "build", root, target_dir)?;
-    windows
-        .args(common)
-        .args(["--target", "x86_64-pc-windows-gnu"])
-        .args(build_std)
-        .args([
-            "--config",
-            "target.x86_64-pc-windows-gnu.linker=\"x86_64-w64-mingw32-gcc\"",
-        ]);
-    run(windows, "win64 (mingw-w64, std built)")?;
-
-    let mut darwin_static = Vec::new();
-    for (target, arch) in DARWIN_TARGETS {
-        let mut mac = tools.cargo(cargo, "rustc", root, target_dir)?;
-        // A static library, linked per FMU below: each dylib's install name is its own file.
-        mac.args(common)
-            .args(["--crate-type", "staticlib", "--target", target])
-            .args(build_std);
-        run(mac, &format!("darwin64 {arch} (static, std built)"))?;
-        darwin_static.push((
-            arch,
-            target_dir
-                .join(target)
-                .join("release")
-                .join("libwmr_tracking.a"),
-        ));
-    }
+    let (target_dir, darwin_dir) = (cross.join("linux-windows"), cross.join("darwin"));
+    let darwin_static = std::thread::scope(|lanes| {
+        let darwin = lanes.spawn(|| build_darwin(&tools, root, &darwin_dir));
+        let others = build_linux_windows(&tools, root, &target_dir);
+        let darwin = darwin
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        others.and(darwin)
+    })?;
 
     let read =
         |path: PathBuf| std::fs::read(&path).with_context(|| format!("reading {}", path.display()));
     let win64 = strip_pe(
         &target_dir.join("x86_64-pc-windows-gnu/release/wmr_tracking.dll"),
-        &target_dir.join("platforms"),
+        &cross.join("platforms"),
     )?;
     Ok(Libraries {
         linux64: read(target_dir.join("x86_64-unknown-linux-gnu/release/libwmr_tracking.so"))?,
@@ -249,8 +219,59 @@ pub fn build_all(root: &Path, target_dir: &Path) -> Result<Libraries> {
         darwin_static,
         ld64: PathBuf::from("/usr/bin/ld64.lld-22"),
         macos_sdk: tools.get("macos-sdk")?.to_path_buf(),
-        scratch: target_dir.join("platforms"),
+        scratch: cross.join("platforms"),
     })
+}
+
+/// Linux x86_64 and aarch64 (glibc 2.17, through cargo-zigbuild) and Windows (mingw-w64).
+fn build_linux_windows(tools: &Tools, root: &Path, target_dir: &Path) -> Result<()> {
+    let mut linux = tools.cargo(tools.get("zigbuild")?, "zigbuild", root, target_dir)?;
+    linux
+        .args(COMMON)
+        .args(["--target", "x86_64-unknown-linux-gnu.2.17"]);
+    run(linux, "linux64 (x86_64, glibc 2.17)")?;
+
+    let mut arm = tools.cargo(tools.get("zigbuild")?, "zigbuild", root, target_dir)?;
+    arm.args(COMMON)
+        .args(["--target", "aarch64-unknown-linux-gnu.2.17"])
+        .args(BUILD_STD);
+    run(arm, "aarch64-linux (glibc 2.17, std built)")?;
+
+    let mut windows = tools.cargo(tools.get("cargo")?, "build", root, target_dir)?;
+    windows
+        .args(COMMON)
+        .args(["--target", "x86_64-pc-windows-gnu"])
+        .args(BUILD_STD)
+        .args([
+            "--config",
+            "target.x86_64-pc-windows-gnu.linker=\"x86_64-w64-mingw32-gcc\"",
+        ]);
+    run(windows, "win64 (mingw-w64, std built)")
+}
+
+/// Each macOS architecture's static library, linked per FMU later: each dylib's install
+/// name is its own file. Returns (arch, archive).
+fn build_darwin(
+    tools: &Tools,
+    root: &Path,
+    target_dir: &Path,
+) -> Result<Vec<(&'static str, PathBuf)>> {
+    let mut darwin_static = Vec::new();
+    for (target, arch) in DARWIN_TARGETS {
+        let mut mac = tools.cargo(tools.get("cargo")?, "rustc", root, target_dir)?;
+        mac.args(COMMON)
+            .args(["--crate-type", "staticlib", "--target", target])
+            .args(BUILD_STD);
+        run(mac, &format!("darwin64 {arch} (static, std built)"))?;
+        darwin_static.push((
+            arch,
+            target_dir
+                .join(target)
+                .join("release")
+                .join("libwmr_tracking.a"),
+        ));
+    }
+    Ok(darwin_static)
 }
 
 /// The DLL without its symbol table (mingw keeps it; it is 3/4 of the file).
