@@ -2,14 +2,14 @@
 # The reliability suite (docs/GUARANTEES.md): the reliability tests (parallel instances, also
 # through the packaged FMU; saved states; flat memory; logging; lifecycle; the same for the
 # controller and plant FMUs), the lifecycle and split-FMU tests under valgrind memcheck, and
-# a bounded libFuzzer run of the C API (all three FMUs) with AddressSanitizer. Installs valgrind and cargo-fuzz only when missing; safe to rerun.
+# a bounded libFuzzer run of the FMI 2.0 and FMI 3.0 C APIs (all three FMUs) with AddressSanitizer. Installs valgrind and cargo-fuzz only when missing; safe to rerun.
 #
 #   FUZZ_SECONDS=600 scripts/reliability.sh   # a longer fuzzing run (default 60 s)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 FUZZ_SECONDS="${FUZZ_SECONDS:-60}"
-TARGET=fmi2_calls
+TARGET=fmi_calls
 LOGS=target/reliability
 mkdir -p "$LOGS" "fuzz/corpus/$TARGET"
 
@@ -96,7 +96,7 @@ if ! (cd fuzz && cargo fuzz run --sanitizer "$sanitizer" "$TARGET" \
     >"../$LOGS/fuzz.log" 2>&1); then
     tail -n 80 "$LOGS/fuzz.log"
     echo "FUZZING FAILED: reproducer in fuzz/artifacts/$TARGET/ (full log $LOGS/fuzz.log);"
-    echo "replay with: (cd fuzz && FMI2_FUZZ_TRACE=1 RUSTC_BOOTSTRAP=1 cargo fuzz run $TARGET <file>)"
+    echo "replay with: (cd fuzz && FMI_FUZZ_TRACE=1 RUSTC_BOOTSTRAP=1 cargo fuzz run $TARGET <file>)"
     exit 1
 fi
 grep -E '^(Done|stat::(number_of_executed_units|average_exec_per_sec|new_units_added|peak_rss_mb))' \

@@ -1,18 +1,20 @@
 #!/usr/bin/env python3
-"""Writes the seed inputs of the `fmi2_calls` fuzz target into fuzz/seeds/fmi2_calls/.
+"""Writes the seed inputs of the `fmi_calls` fuzz target into fuzz/seeds/fmi_calls/.
 
-Each seed is a short program in the target's byte format (see fuzz_targets/fmi2_calls.rs:
-one opcode byte, then that call's argument bytes), so that libFuzzer starts from complete
+Each seed is a short program in the target's byte format (see fuzz_targets/fmi_calls.rs and
+fmi_calls/*.rs: one opcode byte, then that call's argument bytes), of FMI 2.0 calls, FMI 3.0
+calls, or both on instances side by side, so that libFuzzer starts from complete
 lifecycles instead of having to discover them. Any bytes are a valid input, so a change of
 the format only makes these seeds less useful, never invalid. Run it from anywhere.
 """
 import os
 import struct
 
-OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fmi2_calls")
+OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fmi_calls")
 
 # Value references (src/variables.rs, the vr column).
 CONTROLLER, C1, STEP_SIZE, INPUT_VD, X, XE_MAX, SETTLED, GUARD_STEPS = 1, 7, 40, 43, 47, 62, 74, 76
+TIME, ACTUATOR_SATURATION, TAU1 = 0, 42, 60
 
 
 TRACKING, CONTROLLER_FMU, PLANT_FMU = 0, 4, 5  # the GUID choices of each FMU
@@ -86,6 +88,56 @@ def status(slot, kind, which):
 
 def debug_logging(slot, categories):
     return [21, slot, 1, len(categories), *categories, 1]
+
+
+# FMI 3.0 calls (fmi_calls/fmi3.rs); the state calls above serve both versions.
+def instantiate3(slot, name=0, token=0, event_mode=2, required=1, logger=1):
+    # name, token, resource path, visible, loggingOn, eventModeUsed, earlyReturnAllowed,
+    # required intermediate variables (1: none), their pointer, logger
+    guid = [0] if token == 2 else []  # token choice 2: the FMI 2.0 GUID of WmrTracking
+    tail = [0, 1] if required == 0 else []
+    return [26, slot, name, token, *guid, 1, 0, 1, event_mode, 0, required, *tail, 0, logger]
+
+
+def enter3(slot, stop=80.0, tolerance=(0, 3)):  # tolerance (defined, real choice)
+    return [27, slot, *tolerance, 3, 1, 1, *struct.pack("<H", int(stop * 100))]
+
+
+def lifecycle3(slot, which):  # 0 exit, 1 terminate, 2 reset
+    return [28, slot, which]
+
+
+def initialize3(slot, stop=80.0):
+    return enter3(slot, stop) + lifecycle3(slot, 0)
+
+
+def do_step3(slot, h_choice=2, h_raw=0, nulls=None):  # 2: h = 1.0, 3: h = u16 / 1000
+    tail = list(struct.pack("<H", h_raw)) if h_choice == 3 else []
+    outs = [1] if nulls is None else [0, nulls]
+    return [29, slot, 2, h_choice, *tail, 0, *outs]
+
+
+def get_float64(slot, vrs, n_values=None):
+    n_choice = 2 if n_values is None else n_values  # 0: one more, 1: one less
+    return [31, slot, len(vrs), *vrs, 2, n_choice, 1]
+
+
+# verify 0: check that a refused setter stores nothing; read_back 0: read the values back
+# (an Error where getters are not allowed, e.g. in Instantiated).
+def set_float64(slot, vr, value, verify=0, read_back=1):
+    return [32, slot, 1, vr, 2, 2, 1, 8, *struct.pack("<d", value), verify, read_back]
+
+
+def set_int64(slot, vr, value, verify=0, read_back=1):
+    return [34, slot, 1, vr, 2, 2, 1, 1, 1, value, verify, read_back]
+
+
+def set_boolean3(slot, vr, value, verify=0, read_back=1):
+    return [35, slot, 1, vr, 2, 2, 1, 1, 0, value, verify, read_back]
+
+
+def inputs3(slot, values, mask=0xFF, verify=0, read_back=1):
+    return [39, slot, mask] + [b for x in values for b in plausible(x)] + [verify, read_back]
 
 
 SEEDS = {
@@ -169,6 +221,93 @@ SEEDS = {
     + lifecycle(0, 3)
     + initialize(0, 5.0)
     + do_step(0, 3, 9000),
+    # An FMI 3.0 run beside an FMI 2.0 one: states saved, restored, serialised into a fresh
+    # FMI 3.0 instance and offered to the FMI 2.0 one (refused), the round trip checked.
+    "fmi3_lifecycle_states": instantiate3(0)
+    + initialize3(0)
+    + do_step3(0) * 3
+    + get_float64(0, [X, XE_MAX, TIME, 20])
+    + get_state(0)
+    + serialize(0)
+    + do_step3(0)
+    + own_state(16, 0)
+    + do_step3(0)
+    + instantiate3(1, name=1, token=1)
+    + deserialize(1)
+    + own_state(16, 1)
+    + do_step3(1)
+    + instantiate(2)
+    + deserialize(2)
+    + initialize(2)
+    + do_step(2)
+    + get_state(2)
+    + serialize(2)
+    + deserialize(1)
+    + checked_roundtrip(0, 1)
+    + checked_roundtrip(2, 0)
+    + [38, 0, 1, 2, 4, 5, 1]
+    + lifecycle3(0, 1)
+    + lifecycle3(0, 2)
+    + [1, 0, 1, 1],
+    "fmi3_divergence": instantiate3(0)
+    + set_int64(0, CONTROLLER, 1)
+    + set_float64(0, C1, 1e9)
+    + set_boolean3(0, ACTUATOR_SATURATION, 0)
+    + initialize3(0)
+    + do_step3(0, 3, 10000)
+    + get_float64(0, [X, TIME])
+    + get_state(0)
+    + serialize(0)
+    + lifecycle3(0, 1)
+    + lifecycle3(0, 2)
+    + deserialize(0)
+    + own_state(16, 0)
+    + do_step3(0),
+    # FMI 3.0 controller and FMI 2.0 plant in a loop, an FMI 3.0 closed loop beside them.
+    "fmi3_split_mixed": instantiate3(0, token=CONTROLLER_FMU)
+    + instantiate(1, guid=PLANT_FMU)
+    + instantiate3(2, token=TRACKING)
+    + inputs3(0, [0.2, 0.1, 0.0, 0.0, -0.5, -0.5, -0.7, 0.0, 0.0], verify=1)
+    + initialize3(0)
+    + initialize(1)
+    + initialize3(2)
+    + checked_roundtrip(0, 2)
+    + kind_inputs(1, [0.3, -0.2])
+    + do_step(1, 3, 10)
+    + do_step3(0, 3, 10)
+    + inputs3(0, [0.2, 0.1, 0.0, 0.0, -0.49, -0.5, -0.69, 0.01, 0.0], read_back=0)
+    + inputs3(0, [0.0] * 7 + [1.6, 0.0])
+    + checked_roundtrip(1, 0)
+    + checked_roundtrip(2, 1)
+    + get_state(1)
+    + serialize(1)
+    + deserialize(0)
+    + lifecycle3(0, 2)
+    + do_step3(2, 3, 250),
+    "fmi3_bad_calls": instantiate3(0, token=2)
+    + instantiate3(0, event_mode=0)
+    + instantiate3(0, required=0)
+    + instantiate3(0, name=3)
+    + instantiate3(0, logger=0)
+    + lifecycle3(0, 1)
+    + instantiate3(0)
+    + get_float64(0, [X, 200])
+    + get_float64(0, [X], n_values=0)
+    + set_float64(0, STEP_SIZE, float("nan"))
+    + lifecycle3(0, 2)
+    + set_int64(0, CONTROLLER, 9)
+    + lifecycle3(0, 2)
+    + enter3(0, tolerance=(1, 0))
+    + lifecycle3(0, 2)
+    + initialize3(0, 5.0)
+    + do_step3(0, nulls=0x04)
+    + lifecycle3(0, 2)
+    + initialize3(0, 5.0)
+    + [36, 0, 3, 1, X]
+    + [37, 0, 0]
+    + [37, 0, 200]
+    + [33, 0, 1, TAU1, 2, 2, 1, 1, 1, 3, 1]
+    + do_step3(0, 3, 9000),
 }
 
 os.makedirs(OUT, exist_ok=True)

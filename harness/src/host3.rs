@@ -113,6 +113,16 @@ impl Harness3 {
         self.log.lock().unwrap_or_else(|e| e.into_inner()).clear();
     }
 
+    /// The `instanceEnvironment` and `logMessage` arguments that make an instance log into
+    /// this host, for a caller that calls fmi3InstantiateCoSimulation itself (the fuzzer).
+    /// The environment stays valid as long as the host does.
+    pub fn logger(&self) -> (*mut c_void, fmi3LogMessageCallback) {
+        (
+            (&*self.log as *const Mutex<Vec<Record>>).cast_mut().cast(),
+            record3,
+        )
+    }
+
     /// fmi3InstantiateCoSimulation of `fmu` with valid arguments.
     pub fn instantiate(&self, fmu: wmr_tracking::variables::Fmu) -> Instance3<'_> {
         self.instantiate_with(Instantiation::of(wmr_tracking::instantiation_token(fmu)))
@@ -720,6 +730,19 @@ impl Instance3<'_> {
     pub fn deserialize(&self, bytes: &[u8]) -> (Status, Option<State3>) {
         let mut state = null_mut();
         // SAFETY: the buffer holds its length; a live out-pointer.
+        let raw = unsafe {
+            ffi::fmi3DeserializeFMUState(self.c, bytes.as_ptr(), bytes.len(), &mut state)
+        };
+        (
+            status(raw),
+            (!state.is_null()).then_some(State3(state as usize)),
+        )
+    }
+
+    /// fmi3DeserializeFMUState over an existing state (updated in place).
+    pub fn deserialize_into(&self, bytes: &[u8], existing: State3) -> (Status, Option<State3>) {
+        let mut state = existing.0 as *mut c_void;
+        // SAFETY: the buffer holds its length; a live in/out pointer.
         let raw = unsafe {
             ffi::fmi3DeserializeFMUState(self.c, bytes.as_ptr(), bytes.len(), &mut state)
         };

@@ -1,9 +1,12 @@
 //! Messages reach a printf-style logger (harness/c/logger.c formats with vsnprintf) intact,
 //! even when they are built from host-supplied values full of `%` directives and non-ASCII
 //! text, on error paths of every kind; a host without a logger, and NULL category pointers
-//! in fmi2SetDebugLogging, never crash.
+//! in fmi2SetDebugLogging, never crash. FMI 3.0's logger (which takes the message as is, not
+//! as a format) gets the same texts verbatim.
 
+use wmr_fmi_harness::fmi3::{Harness3, Instantiation};
 use wmr_fmi_harness::{vr, Harness, Record, Status, Var, CO_SIMULATION, MODEL_EXCHANGE};
+use wmr_tracking::variables::Fmu;
 
 /// An instance name that would crash (`%n`) or garble (`%s`, `%x`) a logger that used it, or
 /// a message containing it, as a format string.
@@ -178,4 +181,59 @@ fn null_category_pointers_are_errors_not_crashes() {
             assert!(host.logged(&["categories is NULL but its length is 3"]));
         }
     }
+}
+
+/// FMI 3.0: host strings full of `%` directives and non-ASCII text come back verbatim in
+/// refusals (a category, a token, a value), in their declared categories, and debug
+/// messages name the fmi3 function.
+#[test]
+fn fmi3_messages_carry_host_strings_verbatim() {
+    let host = Harness3::default();
+    let token = wmr_tracking::instantiation_token(Fmu::Tracking);
+    let bad = "{%n%s-ünï-%x}";
+    assert!(host
+        .instantiate_with(Instantiation {
+            name: Some(NAME),
+            token: Some(bad),
+            ..Instantiation::of(token)
+        })
+        .is_none());
+    let r = host.records().pop().expect("a message");
+    assert_eq!((r.status, r.category.as_str()), (3, "logStatusError"));
+    assert!(
+        r.message.contains(&format!("instantiationToken '{bad}'")),
+        "{r:?}"
+    );
+
+    let i = host
+        .instantiate_with(Instantiation {
+            name: Some(NAME),
+            ..Instantiation::of(token)
+        })
+        .unwrap();
+    let category = "%n%s%d ∆ 50%";
+    assert_eq!(i.set_debug_logging(true, &[category]), Status::Error);
+    let r = host.records().pop().expect("a message");
+    assert_eq!((r.status, r.category.as_str()), (3, "logStatusError"));
+    assert!(
+        r.message.starts_with(&format!(
+            "fmi3SetDebugLogging: log category '{category}' is not declared"
+        )),
+        "{r:?}"
+    );
+    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(i.set_debug_logging(true, &["logCalls"]), Status::Ok);
+    i.initialize(Some(4.0));
+    assert_eq!(i.do_step(1.5, 1.0).0, Status::Error);
+    assert!(host.logged(&[
+        "fmi3DoStep: currentCommunicationPoint = 1.5 does not match the current time 0"
+    ]));
+    let records = host.records();
+    assert!(records
+        .iter()
+        .any(|r| r.category == "logCalls" && r.message == "fmi3DoStep"));
+    let declared = wmr_tracking::core::logging::CATEGORIES;
+    assert!(records
+        .iter()
+        .all(|r| declared.contains(&r.category.as_str())));
 }

@@ -1,22 +1,29 @@
 //! Saved FMU states over seeded random runs: getting, serialising, deserialising and setting
 //! a state at random points, into the same, a fresh or a used instance, and continuing,
-//! reproduces the uninterrupted run bit for bit; corrupted serialised bytes (truncated,
-//! oversized, random mutations, spliced) are always fmi2Error and change nothing.
+//! reproduces the uninterrupted run bit for bit, through FMI 2.0 and FMI 3.0 (whose states
+//! the other version refuses); corrupted serialised bytes (truncated, oversized, random
+//! mutations, spliced) are always fmi2Error and change nothing.
 
 mod reliability_common;
 
+use std::ops::Range;
+
 use proptest::prelude::RngExt;
-use reliability_common::{outputs, restore, rng, save, Run, Trace};
+use reliability_common::{outputs, restore, rng, save, Fmi, Run, Trace};
+use wmr_fmi_harness::fmi3::Harness3;
 use wmr_fmi_harness::{vr, Harness, Instance, Status, Var};
 use wmr_tracking::model::ControllerKind;
+use wmr_tracking::variables::Fmu;
 
 /// Seeds of the random runs; each failure message names its seed.
 const SEEDS: u64 = 24;
+/// Seeds of the FMI 3.0 runs.
+const SEEDS3: u64 = 8;
 /// Simulated seconds per run (kept short: the tests also run unoptimised).
 const SECONDS: f64 = 30.0;
 
-fn uninterrupted(host: &Harness, run: &Run) -> Trace {
-    let instance = host.instantiate("uninterrupted");
+fn uninterrupted<I: Fmi>(instantiate: &dyn Fn(&str) -> I, run: &Run) -> Trace {
+    let instance = instantiate("uninterrupted");
     run.start(&instance);
     run.steps_from(&instance, 0)
 }
@@ -34,18 +41,22 @@ enum Resume {
     InPlace,
 }
 
-#[test]
-fn a_restored_state_continues_the_run_bit_for_bit() {
-    let host = Harness::default();
-    for seed in 0..SEEDS {
+/// For each seed, a random run saved at random steps and resumed in each [`Resume`] way
+/// continues as the uninterrupted run, bit for bit; `check_bytes` sees every state's bytes.
+fn restored_states_continue<I: Fmi>(
+    instantiate: &dyn Fn(&str) -> I,
+    seeds: Range<u64>,
+    check_bytes: &dyn Fn(&[u8]),
+) {
+    for seed in seeds {
         let mut rng = rng(seed);
         let run = Run::random(&mut rng, SECONDS);
-        let expected = uninterrupted(&host, &run);
+        let expected = uninterrupted(instantiate, &run);
         let n = expected.len();
         for how in [Resume::Rewind, Resume::Fresh, Resume::Used, Resume::InPlace] {
             let k = rng.random_range(0..n);
             // Run up to step k, then save.
-            let saver = host.instantiate("saver");
+            let saver = instantiate("saver");
             run.start(&saver);
             assert_eq!(
                 run.steps_between(&saver, 0, k),
@@ -53,21 +64,22 @@ fn a_restored_state_continues_the_run_bit_for_bit() {
                 "seed {seed}"
             );
             let (state, bytes) = save(&saver);
+            check_bytes(&bytes);
             let outputs_at_k = outputs(&saver);
-            let target: Instance<'_> = match how {
+            let target: I = match how {
                 Resume::Rewind => {
                     assert_eq!(run.steps_from(&saver, k), expected[k..], "seed {seed}");
-                    assert_eq!(saver.set_state(state), Status::Ok);
-                    assert_eq!(saver.free_state(state), Status::Ok);
+                    assert_eq!(saver.restore_state(state), Status::Ok);
+                    assert_eq!(saver.drop_state(state), Status::Ok);
                     saver
                 }
                 Resume::Fresh => {
-                    let fresh = host.instantiate("fresh");
+                    let fresh = instantiate("fresh");
                     restore(&fresh, &bytes);
                     fresh
                 }
                 Resume::Used => {
-                    let used = host.instantiate("used");
+                    let used = instantiate("used");
                     let other = Run::random(&mut rng, SECONDS / 2.0);
                     other.start(&used);
                     let _ = other.steps_from(&used, 0);
@@ -75,14 +87,15 @@ fn a_restored_state_continues_the_run_bit_for_bit() {
                     used
                 }
                 Resume::InPlace => {
-                    let host_of = host.instantiate("in place");
-                    host_of.initialize(None);
-                    assert_eq!(host_of.do_step(0.0, 1.0), Status::Ok);
-                    let (_, existing) = host_of.get_state(None);
+                    let host_of = instantiate("in place");
+                    host_of.start(None);
+                    assert_eq!(host_of.step(0.0, 1.0), Status::Ok);
+                    let (_, existing) = host_of.new_state();
                     let existing = existing.expect("a state");
-                    let (status, updated) = host_of.deserialize_into(&bytes, existing);
-                    assert_eq!((status, updated), (Status::Ok, Some(existing)));
-                    assert_eq!(host_of.set_state(existing), Status::Ok);
+                    let (status, updated) = host_of.state_into(&bytes, existing);
+                    assert_eq!(status, Status::Ok);
+                    assert!(updated.is_some(), "updated in place");
+                    assert_eq!(host_of.restore_state(existing), Status::Ok);
                     host_of
                 }
             };
@@ -97,12 +110,38 @@ fn a_restored_state_continues_the_run_bit_for_bit() {
 }
 
 #[test]
+fn a_restored_state_continues_the_run_bit_for_bit() {
+    let host = Harness::default();
+    restored_states_continue(&|name| host.instantiate(name), 0..SEEDS, &|_| {});
+}
+
+/// The same through FMI 3.0 (fewer seeds: the state code is shared); every state's bytes are
+/// refused by an FMI 2.0 instance of the same FMU, whose states FMI 3.0 refuses in turn.
+#[test]
+fn a_restored_fmi3_state_continues_the_run_bit_for_bit_and_stays_in_its_version() {
+    let host3 = Harness3::default();
+    let host2 = Harness::new(false);
+    let fmi2 = host2.instantiate("FMI 2.0");
+    let (_, bytes2) = save(&fmi2);
+    restored_states_continue(
+        &|_| host3.instantiate(Fmu::Tracking),
+        0..SEEDS3,
+        &|bytes3| {
+            assert_eq!(fmi2.deserialize(bytes3).0, Status::Error, "FMI 3.0 bytes");
+            assert_eq!(fmi2.reset(), Status::Ok);
+            let fmi3 = host3.instantiate(Fmu::Tracking);
+            assert_eq!(fmi3.deserialize(&bytes2).0, Status::Error, "FMI 2.0 bytes");
+        },
+    );
+}
+
+#[test]
 fn saving_and_restoring_at_every_step_changes_nothing() {
     // Many round trips in one run: each step is preceded by save, serialise, deserialise, set.
     let host = Harness::default();
     for seed in 100..103 {
         let run = Run::random(&mut rng(seed), 3.0);
-        let expected = uninterrupted(&host, &run);
+        let expected = uninterrupted(&|name| host.instantiate(name), &run);
         let instance = host.instantiate("round trips");
         run.start(&instance);
         for (k, want) in expected.iter().enumerate() {

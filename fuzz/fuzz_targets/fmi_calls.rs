@@ -1,32 +1,51 @@
-//! libFuzzer target `fmi2_calls`: the input bytes are a program of FMI 2.0 calls against the
-//! exported C API, with up to four instances alive at once, each of the three FMUs the
-//! library serves (WmrTracking, WmrController, WmrPlant: chosen by the GUID, as
-//! fmi2Instantiate does): instantiation with right and wrong arguments, the whole lifecycle,
-//! each kind's inputs (the controller's measured state, the plant's torques), getters and
-//! setters with random value references, values (NaN, infinities, subnormals), lengths and
-//! NULL arrays, steps at random points, FMU states (get, set, free, serialize, deserialize,
-//! with corrupted, forged and relabelled bytes), status queries, debug logging with random
-//! categories, unsupported and Model Exchange functions, and NULL components.
+//! libFuzzer target `fmi_calls`: the input bytes are a program of FMI 2.0 and FMI 3.0 calls
+//! against the exported C API, with up to four instances alive at once, each of either
+//! version and of any of the three FMUs the library serves (WmrTracking, WmrController,
+//! WmrPlant: chosen by the GUID or instantiationToken, as instantiation does): instantiation
+//! with right and wrong arguments, the whole lifecycle, each kind's inputs (the controller's
+//! measured state, the plant's torques), getters and setters of every type with random value
+//! references, values (NaN, infinities, subnormals), lengths and NULL arrays, steps at random
+//! points (fmi3DoStep with NULL out-parameters too), FMU states (get, set, free, serialize,
+//! deserialize, with corrupted, forged and relabelled bytes, handed across instances, FMUs
+//! and versions), status queries, debug logging with random categories, unsupported, Model
+//! Exchange, clock and event-mode functions, and NULL instances. The FMI 2.0 calls are in
+//! this file, the state calls of both versions in `fmi_calls/states.rs`, the other FMI 3.0
+//! calls in `fmi_calls/fmi3.rs`. A call of one version never gets an instance of the other
+//! (it gets NULL instead): that is outside both standards.
 //!
-//! Oracles (each a panic, which libFuzzer reports as a crash):
-//! - every status is an `fmi2Status` (0..=4); fmi2Pending never (steps are synchronous),
-//!   fmi2Discard only from fmi2DoStep (a diverging run) and from the status queries (a
-//!   status this FMU cannot provide), fmi2Fatal never (this FMU returns it only after it
-//!   caught a panic, i.e. after a bug);
-//! - fmi2Instantiate returns non-NULL exactly for valid arguments, and that pointer works;
-//! - a NULL array with a non-zero length, a NULL component or out-pointer is fmi2Error;
-//! - after any fmi2Error the instance is in state Error until fmi2Reset or fmi2SetFMUstate;
+//! Oracles (each a panic, which libFuzzer reports as a crash), for both versions unless
+//! said otherwise:
+//! - every status is in 0..=4; fmi2Pending never (steps are synchronous), Discard only from
+//!   fmi2DoStep and fmi3DoStep (a diverging run) and from the FMI 2.0 status queries (a
+//!   status this FMU cannot provide), Fatal never (this FMU returns it only after it caught
+//!   a panic, i.e. after a bug);
+//! - fmi2Instantiate and fmi3InstantiateCoSimulation return non-NULL exactly for valid
+//!   arguments, and that pointer works; the Model Exchange and Scheduled Execution
+//!   instantiations always return NULL;
+//! - a NULL array with a non-zero length, a NULL instance or out-pointer is Error (but
+//!   fmi3DoStep's out-parameters, which must all be given: any NULL is Error), and so is
+//!   FMI 3.0's nValues != nValueReferences;
+//! - after any Error the instance is in state Error until Reset or SetFMUState (FMI 3.0
+//!   forbids the getters there too);
+//! - fmi3DoStep's out-parameters: OK means no event, no early return, no termination and
+//!   lastSuccessfulTime the step's end; Discard means terminateSimulation and a
+//!   lastSuccessfulTime within the step;
+//! - a value set through fmi3SetFloat64, fmi3SetInt64 or fmi3SetBoolean reads back the
+//!   same, bit for bit, and a refused FMI 3.0 setter stores nothing (the instance's
+//!   serialised state is unchanged but for its machine state);
 //! - a successful getter writes every element (a sentinel never survives), Booleans are 0/1;
 //! - a value reference that is not a variable of the instance's FMU, or not of the getter's
 //!   or setter's type, or an output given to a setter, is fmi2Error;
 //! - a refused fmi2SetReal of inputs stores nothing (the inputs read back unchanged);
 //! - every state serialises, its bytes deserialise into any instance of the same FMU and
-//!   re-serialise to the same bytes, and into an instance of another FMU never (fmi2Error);
+//!   re-serialise to the same bytes, and into an instance of another FMU or of the same FMU
+//!   made through the other version never (Error);
 //!   a truncation, extension or single burst (<= 32 bits) in them is rejected, bytes whose
 //!   checksum does not match are never accepted, nor bytes that name another FMU's GUID;
 //! - a state got, serialised and restored (into the same instance, or a fresh one of the same
-//!   FMU) gives the same outputs, bit for bit, with the same status;
-//! - every message reaches the host's printf-style logger in a declared category;
+//!   FMU and version) gives the same outputs, bit for bit, with the same status;
+//! - every message reaches the host's logger (FMI 2.0's printf-style, FMI 3.0's) in a
+//!   declared category, with a status in 0..=4;
 //! - AddressSanitizer and LeakSanitizer: no invalid access, no leak once all is freed.
 //!
 //! Only lengths that match real buffers are passed (or NULL with a length), so the FMU is
@@ -34,13 +53,20 @@
 //!
 #![no_main]
 
+#[path = "fmi_calls/fmi3.rs"]
+mod fmi3;
+#[path = "fmi_calls/states.rs"]
+mod states;
+
 use std::ffi::{c_char, c_int, CString};
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
+use wmr_fmi_harness::fmi3::Harness3;
 use wmr_fmi_harness::Harness;
-use wmr_tracking::fmi2::ffi::{self, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate};
+use wmr_tracking::core::FmiVersion;
+use wmr_tracking::fmi2::ffi::{self, fmi2CallbackFunctions, fmi2Component};
 use wmr_tracking::fmi2::logging::CATEGORIES;
 use wmr_tracking::fmi2::variables::{table, variable, Causality, Fmu, Kind, Var, VARIABLES};
 
@@ -63,10 +89,10 @@ const HEADER_LEN: usize = CRC_AT + 4;
 /// Where the GUID of the FMU that made a state stands in its bytes.
 const GUID_AT: usize = 8;
 
-/// Whether to print every call and its status (FMI2_FUZZ_TRACE=1), to read a reproducer.
+/// Whether to print every call and its status (FMI_FUZZ_TRACE=1), to read a reproducer.
 fn tracing() -> bool {
     static TRACE: OnceLock<bool> = OnceLock::new();
-    *TRACE.get_or_init(|| std::env::var_os("FMI2_FUZZ_TRACE").is_some())
+    *TRACE.get_or_init(|| std::env::var_os("FMI_FUZZ_TRACE").is_some())
 }
 
 /// The input, read front to back; zeros once it runs out.
@@ -176,8 +202,9 @@ struct Saved {
 struct Blob {
     bytes: Vec<u8>,
     meta: Meta,
-    /// The FMU whose instance made them.
+    /// The FMU whose instance made them, and that instance's FMI version.
     fmu: Fmu,
+    version: FmiVersion,
 }
 
 /// What the fuzzer knows of a state: (time, poisoned, forged).
@@ -187,6 +214,7 @@ type Meta = (Option<f64>, Option<bool>, bool);
 struct Live {
     c: fmi2Component,
     fmu: Fmu,
+    version: FmiVersion,
     time: Option<f64>,
     poisoned: Option<bool>,
     states: Vec<Saved>,
@@ -205,7 +233,7 @@ impl Live {
     /// Calls that the Error state forbids must fail there.
     fn forbidden_when_poisoned(&self, function: &str, raw: c_int) {
         if self.poisoned == Some(true) {
-            assert_eq!(raw, ERROR, "{function} must be fmi2Error in state Error");
+            assert_eq!(raw, ERROR, "{function} must be an Error in state Error");
         }
     }
 }
@@ -214,6 +242,8 @@ struct Fuzz<'a> {
     input: Bytes<'a>,
     logger: &'a Harness,
     silent: &'a Harness,
+    /// The FMI 3.0 host whose logger the FMI 3.0 instances get (or none, as chosen).
+    logger3: &'a Harness3,
     slots: [Option<Live>; SLOTS],
     pool: Vec<Blob>,
     budget: f64,
@@ -301,8 +331,21 @@ fn c_string(bytes: &[u8]) -> CString {
 }
 
 impl Fuzz<'_> {
-    /// A slot index, or None for a NULL component.
+    /// A slot index for an FMI 2.0 call, or None for a NULL component (also for a slot that
+    /// holds an FMI 3.0 instance).
     fn pick(&mut self) -> Option<usize> {
+        self.pick_of(FmiVersion::Fmi2)
+    }
+
+    /// A slot index for a call of `version`, or None for a NULL instance (also for a slot
+    /// that holds an instance of the other version).
+    fn pick_of(&mut self, version: FmiVersion) -> Option<usize> {
+        self.pick_any()
+            .filter(|i| self.slots[*i].as_ref().is_none_or(|l| l.version == version))
+    }
+
+    /// A slot index, whatever it holds, or None for a NULL instance.
+    fn pick_any(&mut self) -> Option<usize> {
         let i = usize::from(self.input.u8() % (SLOTS as u8 + 1));
         (i < SLOTS).then_some(i)
     }
@@ -318,12 +361,17 @@ impl Fuzz<'_> {
         if tracing() {
             eprintln!("{function} on slot {slot:?} -> {raw}");
             if raw != OK {
-                if let Some(record) = self.logger.records().last() {
+                let last = match self.live(slot).map(|l| l.version) {
+                    Some(FmiVersion::Fmi3) => self.logger3.records().pop(),
+                    _ => self.logger.records().pop(),
+                };
+                if let Some(record) = last {
                     eprintln!("  last message: {}", record.message);
                 }
             }
         }
         let may_discard = function == "fmi2DoStep"
+            || function == "fmi3DoStep"
             || (function.starts_with("fmi2Get") && function.ends_with("Status"));
         let raw = legal(function, raw, may_discard);
         match slot.and_then(|i| self.slots[i].as_mut()) {
@@ -357,8 +405,9 @@ impl Fuzz<'_> {
 
     fn run(&mut self) {
         while !self.input.is_empty() {
-            // Opcodes below 24 keep the meaning the seeds were written for.
-            match self.input.u8() % 26 {
+            // Opcodes keep the meaning the seeds were written for; the state calls (15 to 19,
+            // 23, 25) serve both versions, 26 and above are FMI 3.0's other calls.
+            match self.input.u8() % 40 {
                 0 => self.instantiate(),
                 1 => self.free_instance(),
                 2 => self.setup_experiment(),
@@ -381,13 +430,27 @@ impl Fuzz<'_> {
                 22 => self.unsupported(),
                 23 => self.forged(),
                 24 => self.kind_inputs(),
-                _ => self.checked_roundtrip(),
+                25 => self.checked_roundtrip(),
+                26 => self.instantiate3(),
+                27 => self.enter_initialization_mode3(),
+                28 => self.lifecycle3(),
+                29 | 30 => self.do_step3(),
+                31 => self.get_float64(),
+                32 => self.set_float64(),
+                33 => self.int32(),
+                34 => self.int64(),
+                35 => self.boolean3(),
+                36 => self.absent_types3(),
+                37 => self.unsupported3(),
+                38 => self.debug_logging3(),
+                _ => self.inputs3(),
             }
         }
         for i in 0..SLOTS {
             self.free_slot(i);
         }
-        for record in self.logger.records() {
+        let records = self.logger.records();
+        for record in records.iter().chain(&self.logger3.records()) {
             assert!(
                 CATEGORIES.contains(&record.category.as_str()),
                 "a message in undeclared category {record:?}"
@@ -398,8 +461,9 @@ impl Fuzz<'_> {
 
     fn free_slot(&mut self, i: usize) {
         if let Some(live) = self.slots[i].take() {
-            // SAFETY: a live component this target got from fmi2Instantiate, freed once.
-            unsafe { ffi::fmi2FreeInstance(live.c) };
+            // SAFETY: a live instance this target got from its version's instantiation,
+            // freed once, by that version's function.
+            unsafe { states::Api(live.version).free_instance(live.c) };
         }
     }
 
@@ -471,6 +535,7 @@ impl Fuzz<'_> {
         self.slots[slot] = Some(Live {
             c,
             fmu: fmu.expect("valid"),
+            version: FmiVersion::Fmi2,
             time: Some(0.0),
             poisoned: Some(false),
             states: Vec::new(),
@@ -479,10 +544,13 @@ impl Fuzz<'_> {
     }
 
     fn free_instance(&mut self) {
-        match self.pick() {
+        match self.pick_any() {
             Some(i) => self.free_slot(i),
-            // SAFETY: NULL is a no-op by contract.
-            None => unsafe { ffi::fmi2FreeInstance(null_mut()) },
+            // SAFETY: NULL is a no-op by contract, in both versions.
+            None => unsafe {
+                ffi::fmi2FreeInstance(null_mut());
+                wmr_tracking::fmi3::ffi::fmi3FreeInstance(null_mut());
+            },
         }
     }
 
@@ -864,443 +932,6 @@ impl Fuzz<'_> {
         }
     }
 
-    /// One of this instance's states, another instance's, a freed or made-up one, or NULL.
-    fn handle(&mut self, slot: Option<usize>) -> (usize, Option<Saved>) {
-        let choice = self.input.u8();
-        let own: Vec<Saved> = self
-            .live(slot)
-            .map(|l| l.states.clone())
-            .unwrap_or_default();
-        match choice % 8 {
-            0 => (0, None),
-            1 => {
-                // Another slot's state: foreign here.
-                let other = usize::from(self.input.u8()) % SLOTS;
-                let foreign = self.slots[other]
-                    .as_ref()
-                    .filter(|_| Some(other) != slot)
-                    .and_then(|l| l.states.first())
-                    .map(|s| s.handle);
-                (foreign.unwrap_or(1), None)
-            }
-            2 => {
-                let h = self.input.u64() as usize;
-                let own = own.iter().find(|s| s.handle == h).copied();
-                (h, own)
-            }
-            _ if own.is_empty() => (0, None),
-            _ => {
-                let s = own[usize::from(choice) % own.len()];
-                (s.handle, Some(s))
-            }
-        }
-    }
-
-    fn get_state(&mut self) {
-        let slot = self.pick();
-        let c = self.component(slot);
-        let (existing, own) = match self.input.u8() % 4 {
-            0 => self.handle(slot),
-            _ => (0, None),
-        };
-        let null_out = self.input.u8().is_multiple_of(16);
-        let mut raw_state = existing as fmi2FMUstate;
-        // SAFETY: a live or NULL component; the out-pointer is NULL or a local.
-        let raw =
-            unsafe { ffi::fmi2GetFMUstate(c, if null_out { null_mut() } else { &mut raw_state }) };
-        let raw = self.done(slot, "fmi2GetFMUstate", raw);
-        let Some(live) = self.live(slot) else { return };
-        if null_out {
-            assert_eq!(raw, ERROR, "fmi2GetFMUstate(NULL)");
-            return;
-        }
-        if existing == 0 || own.is_some() {
-            assert_eq!(
-                raw, OK,
-                "fmi2GetFMUstate is allowed in every state but Fatal"
-            );
-        }
-        if raw != OK {
-            return;
-        }
-        let handle = raw_state as usize;
-        assert_ne!(handle, 0, "fmi2GetFMUstate gave OK and a NULL state");
-        let saved = Saved {
-            handle,
-            time: live.time,
-            poisoned: live.poisoned,
-            forged: live.forged,
-        };
-        match own {
-            Some(_) => {
-                assert_eq!(handle, existing, "an update in place keeps the handle");
-                let s = live
-                    .states
-                    .iter_mut()
-                    .find(|s| s.handle == handle)
-                    .expect("own state");
-                *s = saved;
-            }
-            None => live.states.push(saved),
-        }
-    }
-
-    fn set_state(&mut self) {
-        let slot = self.pick();
-        let c = self.component(slot);
-        let (handle, own) = self.handle(slot);
-        // SAFETY: a live or NULL component; the state is only looked up, never dereferenced.
-        let raw = unsafe { ffi::fmi2SetFMUstate(c, handle as fmi2FMUstate) };
-        let raw = self.done(slot, "fmi2SetFMUstate", raw);
-        let Some(live) = self.live(slot) else { return };
-        match own {
-            Some(saved) => {
-                assert_eq!(raw, OK, "fmi2SetFMUstate of an own state");
-                live.time = saved.time;
-                live.poisoned = saved.poisoned;
-                live.forged = saved.forged;
-            }
-            None => assert_eq!(raw, ERROR, "fmi2SetFMUstate of a foreign or NULL state"),
-        }
-    }
-
-    fn free_state(&mut self) {
-        let slot = self.pick();
-        let c = self.component(slot);
-        let (handle, own) = self.handle(slot);
-        let null_pointer = self.input.u8().is_multiple_of(16);
-        let mut raw_state = handle as fmi2FMUstate;
-        // SAFETY: a live or NULL component; the pointer is NULL or a local.
-        let raw = unsafe {
-            ffi::fmi2FreeFMUstate(
-                c,
-                if null_pointer {
-                    null_mut()
-                } else {
-                    &mut raw_state
-                },
-            )
-        };
-        let raw = self.done(slot, "fmi2FreeFMUstate", raw);
-        let Some(live) = self.live(slot) else { return };
-        if null_pointer {
-            assert_eq!(raw, OK, "fmi2FreeFMUstate(NULL) is ignored");
-        } else if handle == 0 {
-            assert_eq!(raw, OK, "freeing a NULL state is a no-op");
-        } else if own.is_some() {
-            assert_eq!(raw, OK, "fmi2FreeFMUstate of an own state");
-            assert!(raw_state.is_null(), "a freed state's slot is set to NULL");
-            live.states.retain(|s| s.handle != handle);
-        } else {
-            assert_eq!(raw, ERROR, "fmi2FreeFMUstate of a foreign state");
-        }
-    }
-
-    fn serialize(&mut self) {
-        let slot = self.pick();
-        let c = self.component(slot);
-        let (handle, own) = self.handle(slot);
-        let null_size = self.input.u8().is_multiple_of(16);
-        let mut size = usize::MAX;
-        // SAFETY: a live or NULL component; the out-pointer is NULL or a local.
-        let raw = unsafe {
-            ffi::fmi2SerializedFMUstateSize(
-                c,
-                handle as fmi2FMUstate,
-                if null_size { null_mut() } else { &mut size },
-            )
-        };
-        let raw = self.done(slot, "fmi2SerializedFMUstateSize", raw);
-        if c.is_null() {
-            return;
-        }
-        if null_size {
-            assert_eq!(raw, ERROR, "fmi2SerializedFMUstateSize(NULL size)");
-            return;
-        }
-        match own {
-            Some(_) => assert_eq!(raw, OK, "the size of an own state"),
-            None => assert_eq!(raw, ERROR, "the size of a foreign state"),
-        }
-        let exact = raw == OK;
-        let size = if exact {
-            size
-        } else {
-            usize::from(self.input.u8())
-        };
-        let variant = self.input.u8() % 8;
-        let length = match variant {
-            0 => size + 1,
-            1 => size.saturating_sub(1),
-            _ => size,
-        };
-        let mut buffer = vec![0u8; length];
-        let null_buffer = variant == 2 && length > 0;
-        // SAFETY: the buffer holds `length` bytes, or is NULL.
-        let raw = unsafe {
-            ffi::fmi2SerializeFMUstate(
-                c,
-                handle as fmi2FMUstate,
-                if null_buffer {
-                    null_mut()
-                } else {
-                    buffer.as_mut_ptr().cast()
-                },
-                length,
-            )
-        };
-        let raw = self.done(slot, "fmi2SerializeFMUstate", raw);
-        if !exact || null_buffer || length != size {
-            assert_eq!(raw, ERROR, "fmi2SerializeFMUstate into a wrong buffer");
-            return;
-        }
-        assert_eq!(raw, OK, "fmi2SerializeFMUstate of an own state");
-        let saved = own.expect("exact size means own");
-        let fmu = self.live(slot).expect("a live instance").fmu;
-        self.keep(Blob {
-            bytes: buffer,
-            meta: (saved.time, saved.poisoned, saved.forged),
-            fmu,
-        });
-    }
-
-    fn keep(&mut self, blob: Blob) {
-        if self.pool.len() == POOL {
-            self.pool.remove(0);
-        }
-        self.pool.push(blob);
-    }
-
-    /// Deserialises `bytes` into `slot`, as a new state or over an own one: the status, the
-    /// state on success, and whether every other argument was valid.
-    fn deserialize_bytes(
-        &mut self,
-        slot: Option<usize>,
-        bytes: Option<&[u8]>,
-        n: usize,
-        meta: Meta,
-    ) -> (c_int, Option<usize>, bool) {
-        let c = self.component(slot);
-        let (existing, own) = match self.input.u8() % 4 {
-            0 => self.handle(slot),
-            _ => (0, None),
-        };
-        let null_out = self.input.u8().is_multiple_of(16);
-        let mut raw_state = existing as fmi2FMUstate;
-        // SAFETY: `bytes` holds `n` bytes or is NULL; the out-pointer is NULL or a local.
-        let raw = unsafe {
-            ffi::fmi2DeSerializeFMUstate(
-                c,
-                bytes.map_or(null(), |b| b.as_ptr().cast()),
-                n,
-                if null_out { null_mut() } else { &mut raw_state },
-            )
-        };
-        let raw = self.done(slot, "fmi2DeSerializeFMUstate", raw);
-        let Some(live) = self.live(slot) else {
-            return (raw, None, false);
-        };
-        if null_out || (bytes.is_none() && n > 0) || (existing != 0 && own.is_none()) {
-            assert_eq!(
-                raw, ERROR,
-                "fmi2DeSerializeFMUstate with a bad pointer or state"
-            );
-            return (raw, None, false);
-        }
-        if raw == OK {
-            let handle = raw_state as usize;
-            assert_ne!(
-                handle, 0,
-                "fmi2DeSerializeFMUstate gave OK and a NULL state"
-            );
-            let saved = Saved {
-                handle,
-                time: meta.0,
-                poisoned: meta.1,
-                forged: meta.2,
-            };
-            match own {
-                Some(_) => {
-                    assert_eq!(handle, existing, "an update in place keeps the handle");
-                    let s = live
-                        .states
-                        .iter_mut()
-                        .find(|s| s.handle == handle)
-                        .expect("own");
-                    *s = saved;
-                }
-                None => live.states.push(saved),
-            }
-            (raw, Some(handle), true)
-        } else {
-            assert_eq!(
-                raw_state as usize, existing,
-                "a failed deserialisation changes nothing"
-            );
-            (raw, None, true)
-        }
-    }
-
-    fn deserialize(&mut self) {
-        let slot = self.pick();
-        if self.pool.is_empty() || self.input.u8().is_multiple_of(8) {
-            // NULL bytes, with or without a length.
-            let n = usize::from(self.input.u8() % 2) * 60;
-            self.deserialize_bytes(slot, None, n, (None, None, false));
-            return;
-        }
-        let blob = &self.pool[usize::from(self.input.u8()) % self.pool.len()];
-        let (original, meta, made_by) = (blob.bytes.clone(), blob.meta, blob.fmu);
-        let mut bytes = original.clone();
-        // Mutations CRC-32 and the header checks always catch (a burst stays in one field).
-        let detectable = match self.input.u8() % 8 {
-            0 => {
-                let at = usize::from(self.input.u16()) % bytes.len();
-                bytes.truncate(at);
-                true
-            }
-            1 => {
-                let n = 1 + usize::from(self.input.u8() % 64);
-                let extra = self.input.take(n).to_vec();
-                bytes.extend(extra);
-                bytes.push(0);
-                true
-            }
-            2 | 3 => {
-                let at = usize::from(self.input.u16()) % bytes.len();
-                let end = match at {
-                    _ if at < CRC_AT => CRC_AT,
-                    _ if at < HEADER_LEN => HEADER_LEN,
-                    _ => bytes.len(),
-                };
-                let width = (1 + usize::from(self.input.u8() % 4)).min(end - at);
-                let mut pattern: Vec<u8> = self.input.take(width).to_vec();
-                pattern.resize(width, 0);
-                if pattern.iter().all(|b| *b == 0) {
-                    pattern[0] = 1;
-                }
-                for (byte, p) in bytes[at..at + width].iter_mut().zip(pattern) {
-                    *byte ^= p;
-                }
-                true
-            }
-            4 => {
-                // Several scattered changes: may (with odds 2^-32) collide.
-                for _ in 0..1 + self.input.u8() % 8 {
-                    let at = usize::from(self.input.u16()) % bytes.len();
-                    bytes[at] = self.input.u8();
-                }
-                false
-            }
-            _ => false, // unmodified
-        };
-        let changed = bytes != original;
-        let (raw, handle, clean) = self.deserialize_bytes(slot, Some(&bytes), bytes.len(), meta);
-        if !clean {
-            return;
-        }
-        let fmu = self.live(slot).expect("clean means live").fmu;
-        if raw == OK {
-            assert!(
-                bytes[GUID_AT..GUID_AT + 38] == *wmr_tracking::guid(fmu).as_bytes(),
-                "{fmu:?} accepted a state that names another FMU's GUID"
-            );
-        }
-        if !changed && made_by != fmu {
-            assert_eq!(raw, ERROR, "{fmu:?} accepted a state of {made_by:?}");
-        } else if !changed {
-            let handle = handle.expect("intact bytes of a state always deserialise");
-            self.roundtrip(slot, handle, &bytes);
-        } else if detectable {
-            assert_eq!(raw, ERROR, "corrupted serialized state accepted");
-        } else if raw == OK {
-            let crc_ok = bytes.len() >= HEADER_LEN
-                && crc32fast::hash(&bytes[HEADER_LEN..]).to_le_bytes() == bytes[CRC_AT..HEADER_LEN];
-            assert!(crc_ok, "bytes with a wrong checksum were accepted");
-        }
-    }
-
-    /// The state `handle` of `slot`, just deserialised from `bytes`, re-serialises to them.
-    fn roundtrip(&mut self, slot: Option<usize>, handle: usize, bytes: &[u8]) {
-        let c = self.component(slot);
-        let mut size = 0usize;
-        // SAFETY: a live component, an own state, a local out-pointer, a buffer of `size`.
-        let again = unsafe {
-            let raw = ffi::fmi2SerializedFMUstateSize(c, handle as fmi2FMUstate, &mut size);
-            assert_eq!(check("fmi2SerializedFMUstateSize", raw), OK);
-            let mut again = vec![0u8; size];
-            let raw = ffi::fmi2SerializeFMUstate(
-                c,
-                handle as fmi2FMUstate,
-                again.as_mut_ptr().cast(),
-                size,
-            );
-            assert_eq!(check("fmi2SerializeFMUstate", raw), OK);
-            again
-        };
-        assert!(
-            again == bytes,
-            "a deserialised state re-serialises to different bytes"
-        );
-    }
-
-    /// Payload mutations with the length and CRC fixed up: the decoder and its consistency
-    /// checks see states that pass the checksum.
-    fn forged(&mut self) {
-        let slot = self.pick();
-        if self.pool.is_empty() {
-            return;
-        }
-        let blob = &self.pool[usize::from(self.input.u8()) % self.pool.len()];
-        let (mut bytes, made_by) = (blob.bytes.clone(), blob.fmu);
-        for _ in 0..1 + self.input.u8() % 4 {
-            let payload = bytes.len() - HEADER_LEN;
-            match self.input.u8() % 4 {
-                0 if payload > 0 => {
-                    let at = HEADER_LEN + usize::from(self.input.u16()) % payload;
-                    bytes[at] = self.input.u8();
-                }
-                1 if payload > 8 => {
-                    // An f64 field: overwrite eight bytes with a special value.
-                    let at = HEADER_LEN + usize::from(self.input.u16()) % (payload - 7);
-                    let v = self.input.real();
-                    bytes[at..at + 8].copy_from_slice(&v.to_le_bytes());
-                }
-                2 => {
-                    let n = usize::from(self.input.u8() % 16);
-                    let extra = self.input.take(n).to_vec();
-                    bytes.extend(extra);
-                }
-                _ => {
-                    let keep = HEADER_LEN + usize::from(self.input.u16()) % (payload + 1);
-                    bytes.truncate(keep);
-                }
-            }
-        }
-        let length = (bytes.len() - HEADER_LEN) as u32;
-        bytes[LENGTH_AT..CRC_AT].copy_from_slice(&length.to_le_bytes());
-        let crc = crc32fast::hash(&bytes[HEADER_LEN..]);
-        bytes[CRC_AT..HEADER_LEN].copy_from_slice(&crc.to_le_bytes());
-        // Now and then relabelled as a state of the target's FMU: the payload of one kind
-        // under another's GUID, which the consistency checks must catch or make harmless.
-        let target = self.live(slot).map(|l| l.fmu);
-        let relabelled = match target {
-            Some(fmu) if self.input.u8().is_multiple_of(4) => {
-                bytes[GUID_AT..GUID_AT + 38].copy_from_slice(wmr_tracking::guid(fmu).as_bytes());
-                true
-            }
-            _ => false,
-        };
-        let (raw, _, clean) =
-            self.deserialize_bytes(slot, Some(&bytes), bytes.len(), (None, None, true));
-        if clean && !relabelled && target != Some(made_by) {
-            assert_eq!(
-                raw, ERROR,
-                "{target:?} accepted a forged state of {made_by:?}"
-            );
-        }
-    }
-
     /// fmi2SetReal of some of the instance's own inputs (WmrController's measured state and
     /// `input.*`, WmrPlant's torques, WmrTracking's `input.*`), mostly plausible values, some
     /// beyond the limits or special. A refused call must store nothing.
@@ -1362,116 +993,6 @@ impl Fuzz<'_> {
                 "{fmu:?}: a refused fmi2SetReal stored inputs"
             );
         }
-    }
-
-    /// Saves the instance's state, reads every output, and restores the state's bytes into
-    /// the instance and into a fresh instance of the same FMU: both read the same outputs,
-    /// bit for bit, with the same status. A fresh instance of another FMU refuses the bytes.
-    fn checked_roundtrip(&mut self) {
-        let slot = self.pick();
-        let Some(fmu) = self.live(slot).map(|l| l.fmu) else {
-            return;
-        };
-        let c = self.component(slot);
-        let other = Fmu::ALL[usize::from(self.input.u8()) % 3];
-        let mut state: fmi2FMUstate = null_mut();
-        // SAFETY: a live component and a local out-pointer.
-        let raw = unsafe { ffi::fmi2GetFMUstate(c, &mut state) };
-        assert_eq!(self.done(slot, "fmi2GetFMUstate", raw), OK);
-        let live = self.live(slot).expect("live");
-        let saved = Saved {
-            handle: state as usize,
-            time: live.time,
-            poisoned: live.poisoned,
-            forged: live.forged,
-        };
-        live.states.push(saved);
-        let (read, expected) = outputs_of(c, fmu);
-        self.done(slot, "fmi2Get* (outputs)", read);
-        let mut size = 0usize;
-        // SAFETY: a live component, its own state, a local out-pointer, a buffer of `size`.
-        let bytes = unsafe {
-            let raw = ffi::fmi2SerializedFMUstateSize(c, state, &mut size);
-            assert_eq!(self.done(slot, "fmi2SerializedFMUstateSize", raw), OK);
-            let mut bytes = vec![0u8; size];
-            let raw = ffi::fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr().cast(), size);
-            assert_eq!(self.done(slot, "fmi2SerializeFMUstate", raw), OK);
-            bytes
-        };
-        for kind in [fmu, other] {
-            let guid = CString::new(wmr_tracking::guid(kind)).expect("no NUL");
-            // SAFETY: live strings and callbacks (the harness outlives this instance, which
-            // is freed below); `bytes` holds `bytes.len()` bytes; local out-pointers.
-            unsafe {
-                let fresh = ffi::fmi2Instantiate(
-                    c"fresh".as_ptr(),
-                    1,
-                    guid.as_ptr(),
-                    c"file:///nonexistent".as_ptr(),
-                    self.silent.callbacks_ptr(),
-                    0,
-                    0,
-                );
-                assert!(!fresh.is_null(), "{kind:?} instantiates");
-                let mut copy: fmi2FMUstate = null_mut();
-                let raw = ffi::fmi2DeSerializeFMUstate(
-                    fresh,
-                    bytes.as_ptr().cast(),
-                    bytes.len(),
-                    &mut copy,
-                );
-                if kind == fmu {
-                    assert_eq!(
-                        check("fmi2DeSerializeFMUstate", raw),
-                        OK,
-                        "{fmu:?} into {kind:?}"
-                    );
-                    assert_eq!(
-                        check("fmi2SetFMUstate", ffi::fmi2SetFMUstate(fresh, copy)),
-                        OK
-                    );
-                    assert!(
-                        outputs_of(fresh, fmu) == (read, expected.clone()),
-                        "{fmu:?}: a fresh instance restored from the bytes reads other outputs"
-                    );
-                } else {
-                    assert_eq!(
-                        check("fmi2DeSerializeFMUstate", raw),
-                        ERROR,
-                        "{fmu:?} into {kind:?}"
-                    );
-                    assert!(copy.is_null(), "a refused state is no state");
-                }
-                ffi::fmi2FreeInstance(fresh);
-            }
-        }
-        // The same bytes back into this instance, then its outputs again.
-        let mut copy: fmi2FMUstate = null_mut();
-        // SAFETY: as above, on the live component.
-        unsafe {
-            let raw =
-                ffi::fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), bytes.len(), &mut copy);
-            assert_eq!(self.done(slot, "fmi2DeSerializeFMUstate", raw), OK);
-            let raw = ffi::fmi2SetFMUstate(c, copy);
-            assert_eq!(self.done(slot, "fmi2SetFMUstate", raw), OK);
-        }
-        let live = self.live(slot).expect("live");
-        live.states.push(Saved {
-            handle: copy as usize,
-            ..saved
-        });
-        (live.time, live.poisoned, live.forged) = (saved.time, saved.poisoned, saved.forged);
-        let again = outputs_of(c, fmu);
-        self.done(slot, "fmi2Get* (outputs)", again.0);
-        assert!(
-            again == (read, expected),
-            "{fmu:?}: the restored state reads other outputs"
-        );
-        self.keep(Blob {
-            bytes,
-            meta: (saved.time, saved.poisoned, saved.forged),
-            fmu,
-        });
     }
 
     fn status_query(&mut self) {
@@ -1663,10 +1184,12 @@ fuzz_target!(|data: &[u8]| {
     // The two hosts outlive every instance (freed at the end of `run`).
     let logger = Harness::new(true);
     let silent = Harness::new(false);
+    let logger3 = Harness3::default();
     let mut fuzz = Fuzz {
         input: Bytes(data),
         logger: &logger,
         silent: &silent,
+        logger3: &logger3,
         slots: [None, None, None, None],
         pool: Vec::new(),
         budget: TIME_BUDGET,
