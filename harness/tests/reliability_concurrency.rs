@@ -60,20 +60,20 @@ fn in_process(index: usize, start: Option<&Barrier>) -> Trace {
 fn in_process3(index: usize, start: Option<&Barrier>) -> Trace {
     let host = Harness3::default();
     let instance = host.instantiate(Fmu::Tracking);
-    // Something each host hears (an error with this worker's number in it), and nothing
-    // from the others: the logger's environment pointer is the instance's own.
-    let marker = -(index as f64) - 1.0;
-    assert_eq!(instance.do_step(marker, 1.0).0, Status::Error);
+    // Something each host hears (an error naming this worker), and nothing from the others:
+    // the logger's environment pointer is the instance's own.
+    let marker = format!("worker {index}");
+    assert_eq!(instance.set_debug_logging(true, &[&marker]), Status::Error);
     assert_eq!(instance.reset(), Status::Ok);
     let trace = worker(&instance, index, start);
     let records = host.records();
-    let errors: Vec<_> = records
+    let refusals: Vec<_> = records
         .iter()
-        .filter(|r| r.message.contains("currentCommunicationPoint"))
+        .filter(|r| r.message.contains("is not declared"))
         .collect();
     assert!(
-        errors.len() == 1 && errors[0].message.contains(&format!("= {marker} ")),
-        "worker {index} heard {errors:?}"
+        refusals.len() == 1 && refusals[0].message.contains(&format!("'{marker}'")),
+        "{marker} heard {refusals:?}"
     );
     trace
 }

@@ -1,9 +1,13 @@
 //! Resident memory stays flat over 10,000 instantiate/free cycles of each FMU (WmrTracking,
-//! WmrController, WmrPlant), each with initialisation, inputs, a short step, an error
-//! (logged), and FMU states got, serialised, deserialised and freed.
+//! WmrController, WmrPlant) through each FMI version, each with initialisation, inputs, a
+//! short step, an error (logged), and FMU states got, serialised, deserialised and freed.
 //! The only test in its binary, so no other test allocates while the RSS is read.
 
-use wmr_fmi_harness::{vr, Harness, Instance, Status, Var, CO_SIMULATION};
+mod reliability_common;
+
+use reliability_common::{open, Fmi};
+use wmr_fmi_harness::fmi3::Harness3;
+use wmr_fmi_harness::{vr, Harness, Status, Var};
 use wmr_tracking::variables::Fmu;
 
 const WARM_UP: usize = 1_000;
@@ -28,69 +32,61 @@ fn page_size() -> u64 {
         .map_or(4096, |kb| kb * 1024)
 }
 
-/// One instance of `fmu`: a parameter each cycle changes (its robot's mass, which all three
-/// have), its inputs, initialisation and a step.
-fn started(host: &Harness, fmu: Fmu, k: usize) -> Instance<'_> {
-    let i = host
-        .instantiate_with(
-            Some("cycle"),
-            CO_SIMULATION,
-            Some(wmr_tracking::guid(fmu)),
-            true,
-            false,
-        )
-        .expect("an FMU's own GUID is accepted");
+/// Sets up `i`, an instance of `fmu`: a parameter each cycle changes (its robot's mass,
+/// which all three have), its inputs, initialisation and a step.
+fn start(i: &impl Fmi, fmu: Fmu, k: usize) {
     let mass = 50.0 + (k % 7) as f64 * 2.5;
-    assert_eq!(i.set_reals(&[vr(Var::Mass)], &[mass]), Status::Ok);
+    assert_eq!(i.put_reals(&[vr(Var::Mass)], &[mass]), Status::Ok);
     let inputs = match fmu {
         Fmu::Tracking => vec![(Var::InputVd, 0.2)],
         Fmu::Controller => vec![(Var::X, -0.5), (Var::Y, -0.5), (Var::Theta, -0.7)],
         Fmu::Plant => vec![(Var::Tau1, 0.5), (Var::Tau2, -0.25)],
     };
     let (vrs, values): (Vec<u32>, Vec<f64>) = inputs.iter().map(|(v, x)| (vr(*v), *x)).unzip();
-    assert_eq!(i.set_reals(&vrs, &values), Status::Ok, "{fmu:?}");
-    i.initialize(Some(1.0));
-    assert_eq!(i.set_reals(&vrs, &values), Status::Ok, "{fmu:?}");
-    assert_eq!(i.do_step(0.0, 0.25), Status::Ok, "{fmu:?}");
-    i
+    assert_eq!(i.put_reals(&vrs, &values), Status::Ok, "{fmu:?}");
+    i.start(Some(1.0));
+    assert_eq!(i.put_reals(&vrs, &values), Status::Ok, "{fmu:?}");
+    assert_eq!(i.step(0.0, 0.25), Status::Ok, "{fmu:?}");
 }
 
-fn cycle(host: &Harness, k: usize) {
+fn cycle(host: &Harness, host3: &Harness3, k: usize) {
     for fmu in Fmu::ALL {
-        cycle_of(host, fmu, k);
+        cycle_of(&open(host, fmu, "cycle"), fmu, k);
+        cycle_of(&host3.instantiate(fmu), fmu, k);
     }
     host.clear();
+    host3.clear();
 }
 
-fn cycle_of(host: &Harness, fmu: Fmu, k: usize) {
-    let i = started(host, fmu, k);
-    let (status, state) = i.get_state(None);
+fn cycle_of(i: &impl Fmi, fmu: Fmu, k: usize) {
+    start(i, fmu, k);
+    let (status, state) = i.new_state();
     assert_eq!(status, Status::Ok);
     let state = state.unwrap();
-    let (status, bytes) = i.serialize(state);
+    let (status, bytes) = i.bytes_of(state);
     assert_eq!(status, Status::Ok);
-    let (status, copy) = i.deserialize(&bytes);
+    let (status, copy) = i.state_of(&bytes);
     assert_eq!(status, Status::Ok);
-    assert_eq!(i.set_state(copy.unwrap()), Status::Ok);
-    assert_eq!(i.free_state(copy.unwrap()), Status::Ok);
-    // Every other cycle leaves its state to fmi2FreeInstance.
+    assert_eq!(i.restore_state(copy.unwrap()), Status::Ok);
+    assert_eq!(i.drop_state(copy.unwrap()), Status::Ok);
+    // Every other cycle leaves its state to the instance's freeing.
     if k.is_multiple_of(2) {
-        assert_eq!(i.free_state(state), Status::Ok);
+        assert_eq!(i.drop_state(state), Status::Ok);
     }
     // An error path, which formats and logs a message.
-    assert_eq!(i.do_step(9.0, 1.0), Status::Error);
-    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(i.step(9.0, 1.0), Status::Error);
+    assert_eq!(i.reset_instance(), Status::Ok);
 }
 
 #[test]
 fn ten_thousand_cycles_keep_resident_memory_flat() {
-    let host = Harness::default();
+    let (host, host3) = (Harness::default(), Harness3::default());
     for k in 0..WARM_UP {
-        cycle(&host, k);
+        cycle(&host, &host3, k);
     }
     let before = rss();
     for k in 0..CYCLES {
-        cycle(&host, k);
+        cycle(&host, &host3, k);
     }
     let after = rss();
     let growth = after.saturating_sub(before);

@@ -40,6 +40,8 @@ pub trait Fmi {
     fn restore_state(&self, state: Self::State) -> Status;
     /// Free a state.
     fn drop_state(&self, state: Self::State) -> Status;
+    /// fmi2Reset / fmi3Reset.
+    fn reset_instance(&self) -> Status;
 }
 
 impl Fmi for Instance<'_> {
@@ -85,6 +87,9 @@ impl Fmi for Instance<'_> {
     }
     fn drop_state(&self, state: State) -> Status {
         self.free_state(state)
+    }
+    fn reset_instance(&self) -> Status {
+        self.reset()
     }
 }
 
@@ -138,6 +143,9 @@ impl Fmi for Instance3<'_> {
     }
     fn drop_state(&self, state: State3) -> Status {
         self.free_state(state)
+    }
+    fn reset_instance(&self) -> Status {
+        self.reset()
     }
 }
 
