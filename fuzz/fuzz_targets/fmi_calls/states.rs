@@ -355,7 +355,7 @@ impl Fuzz<'_> {
                 if null_buffer {
                     null_mut()
                 } else {
-                    buffer.as_mut_ptr().cast()
+                    buffer.as_mut_ptr()
                 },
                 length,
             )
@@ -404,7 +404,7 @@ impl Fuzz<'_> {
         let raw = unsafe {
             api.deserialize(
                 c,
-                bytes.map_or(null(), |b| b.as_ptr().cast()),
+                bytes.map_or(null(), |b| b.as_ptr()),
                 n,
                 if null_out { null_mut() } else { &mut raw_state },
             )
@@ -541,7 +541,7 @@ impl Fuzz<'_> {
             let raw = api.size(c, handle as Handle, &mut size);
             assert_eq!(check(api.names().size, raw), OK);
             let mut again = vec![0u8; size];
-            let raw = api.serialize(c, handle as Handle, again.as_mut_ptr().cast(), size);
+            let raw = api.serialize(c, handle as Handle, again.as_mut_ptr(), size);
             assert_eq!(check(api.names().serialize, raw), OK);
             again
         };
