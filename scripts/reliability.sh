@@ -50,7 +50,7 @@ memcheck() {
     grep -E 'test result|definitely lost|indirectly lost|ERROR SUMMARY' "$LOGS/valgrind-$test.log"
 }
 
-step "reliability: valgrind memcheck: the lifecycle tests"
+step "reliability: valgrind memcheck: the lifecycle tests (FMI 2.0 and FMI 3.0)"
 memcheck reliability_lifecycle
 
 step "reliability: valgrind memcheck: a logger calling back into its instance, NULL state frees (c_api)"
