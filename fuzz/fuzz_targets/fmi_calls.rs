@@ -165,11 +165,11 @@ impl<'a> Bytes<'a> {
 fn legal(function: &str, raw: c_int, may_discard: bool) -> c_int {
     assert!(
         (0..=4).contains(&raw),
-        "{function} returned {raw}: not an fmi2Status, or fmi2Pending (5) from a synchronous FMU"
+        "{function} returned {raw}: not a status, or Pending (5) from a synchronous FMU"
     );
     assert_ne!(
         raw, FATAL,
-        "{function} returned fmi2Fatal: the FMU caught a panic"
+        "{function} returned Fatal: the FMU caught a panic"
     );
     if !may_discard {
         assert_ne!(raw, DISCARD, "{function} returned fmi2Discard");
@@ -183,7 +183,7 @@ fn check(function: &str, raw: c_int) -> c_int {
 
 /// A call that must fail whatever the instance's state.
 fn must_fail(function: &str, raw: c_int) {
-    assert_eq!(check(function, raw), ERROR, "{function} must be fmi2Error");
+    assert_eq!(check(function, raw), ERROR, "{function} must be an Error");
 }
 
 /// An FMU state the fuzzer holds, and what it knows of it.
