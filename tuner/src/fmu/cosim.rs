@@ -1,8 +1,9 @@
-//! The controller FMU (`WmrController.fmu`) co-simulated with any FMI 2.0 Co-Simulation plant
-//! FMU, as a [`ClosedLoop`] the optimiser tunes like the monolithic FMU.
+//! The controller FMU (`WmrController.fmu`) co-simulated with any FMI 2.0 or FMI 3.0
+//! Co-Simulation plant FMU (the two may differ in version), as a [`ClosedLoop`] the optimiser
+//! tunes like the monolithic FMU.
 //!
 //! The plant is checked against the config's `[plant_fmu]` mapping when it is loaded, before
-//! any run: FMI 2.0 with a Co-Simulation interface, each input (`tau1`, `tau2`) a Real with
+//! any run: FMI 2.0 or 3.0 with a Co-Simulation interface, each input (`tau1`, `tau2`) a Real with
 //! causality input, each output (`x`, `y`, `theta`, `v`, `w`) a Real with causality output,
 //! each mapped parameter a settable parameter. A config parameter goes to the controller if
 //! it has it (`robot.*`, its model of the robot, stays there), else to the plant under its
@@ -19,16 +20,14 @@
 
 use std::path::{Path, PathBuf};
 
-use fmi::fmi2::instance::{Common, InstanceCS};
-use fmi::fmi2::schema::{Causality, ScalarVariable, ScalarVariableElement, Variability};
-use fmi::fmi2::{binding::Fmi2Binding, import::Fmi2Import};
-use fmi::traits::FmiImport;
 use thiserror::Error;
 
+use super::description::{Base, Causality, Variability, Variable};
+use super::import::{Import, OpenError};
+use super::instance::Instance;
 use super::values::Values;
 use super::{
-    call, communication_grid, library, messages, step, Base, Controller, Experiment, Fmu, FmuError,
-    Plant, RunError,
+    communication_grid, library, messages, Controller, Experiment, Fmu, FmuError, Plant, RunError,
 };
 use crate::closed_loop::ClosedLoop;
 use crate::config::{Config, Setting};
@@ -47,11 +46,11 @@ pub enum PlantError {
         path: PathBuf,
         failure: library::LoadFailure,
     },
-    #[error("plant FMU {path} is FMI {version}, must be FMI 2.0")]
+    #[error("plant FMU {path} is FMI {version}, must be FMI 2.0 or 3.0")]
     Version { path: PathBuf, version: String },
     #[error(
         "plant FMU {path} has no Co-Simulation interface{}: the tuner co-simulates it, so it \
-         must be FMI 2.0 Co-Simulation",
+         must be Co-Simulation",
         if *.model_exchange { " (it is Model Exchange only)" } else { "" }
     )]
     NotCoSimulation { path: PathBuf, model_exchange: bool },
@@ -144,9 +143,7 @@ pub const WMR_PLANT_PARAMETERS: [(&str, &str); 5] = [
 /// A plant FMU, checked against a mapping: the value references of its signals.
 pub struct PlantFmu {
     path: PathBuf,
-    import: Fmi2Import,
-    /// Keeps the library mapped between instances (as [`Fmu`] does).
-    _library: Fmi2Binding,
+    import: Import,
     map: PlantMap,
     inputs: [u32; 2],
     outputs: [u32; 5],
@@ -170,45 +167,32 @@ impl PlantFmu {
     /// Loads the plant FMU at `path` and checks it against `map`, naming the first variable
     /// that does not fit.
     pub fn load(path: &Path, map: &PlantMap) -> Result<Self, PlantError> {
-        messages::install();
-        let import_error = |source| PlantError::Import {
-            path: path.to_path_buf(),
-            source,
-        };
-        let peek = fmi::import::peek_descr_path(path).map_err(import_error)?;
-        if peek.fmi_version.trim() != "2.0" {
-            return Err(PlantError::Version {
-                path: path.to_path_buf(),
-                version: peek.fmi_version.clone(),
-            });
-        }
-        let import: Fmi2Import = fmi::import::from_path(path).map_err(import_error)?;
-        let description = import.model_description();
-        let Some(cs) = description.co_simulation.as_ref() else {
-            return Err(PlantError::NotCoSimulation {
-                path: path.to_path_buf(),
-                model_exchange: description.model_exchange.is_some(),
-            });
-        };
-        let identifier = cs.model_identifier.clone();
-        let single_instance = cs.can_be_instantiated_only_once_per_process == Some(true);
+        let import = Import::open(path).map_err(|e| {
+            let path = path.to_path_buf();
+            match e {
+                OpenError::Import(source) => PlantError::Import { path, source },
+                OpenError::Version(version) => PlantError::Version { path, version },
+                OpenError::NotCoSimulation { model_exchange } => PlantError::NotCoSimulation {
+                    path,
+                    model_exchange,
+                },
+                OpenError::Library(failure) => PlantError::Library { path, failure },
+            }
+        })?;
+        let description = import.description();
+        let single_instance = description
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.single_instance);
         let mut map = map.clone();
         if description.model_name == WMR_PLANT {
             for (ours, theirs) in WMR_PLANT_PARAMETERS {
                 map.or_insert(ours, theirs);
             }
         }
-        let library = library::load(&import, &identifier).map_err(|e| match e {
-            library::LoadError::Library(failure) => PlantError::Library {
-                path: path.to_path_buf(),
-                failure,
-            },
-            library::LoadError::Import(source) => import_error(source),
-        })?;
         let mut plant = Self {
             path: path.to_path_buf(),
             import,
-            _library: library,
             map,
             inputs: [0; 2],
             outputs: [0; 5],
@@ -239,11 +223,10 @@ impl PlantFmu {
     }
 
     /// The plant's variable for our name `ours`, if it has one.
-    fn variable(&self, ours: &str) -> Option<&ScalarVariable> {
+    fn variable(&self, ours: &str) -> Option<&Variable> {
         self.import
-            .model_description()
-            .model_variable_by_name(self.map.plant_name(ours))
-            .ok()
+            .description()
+            .variable(self.map.plant_name(ours))
     }
 
     fn missing(&self, ours: &str) -> PlantError {
@@ -272,19 +255,19 @@ impl PlantFmu {
                 expected,
             });
         }
-        if !matches!(variable.elem, ScalarVariableElement::Real(_)) {
+        if variable.base != Some(Base::Real) {
             return Err(PlantError::NotReal {
                 path: self.path.clone(),
                 name,
                 ours: ours.to_owned(),
-                found: type_name(&variable.elem),
+                found: variable.type_name,
             });
         }
         Ok(variable.value_reference)
     }
 
     /// A settable parameter of the plant, by our name.
-    fn parameter(&self, ours: &str) -> Result<&ScalarVariable, PlantError> {
+    fn parameter(&self, ours: &str) -> Result<&Variable, PlantError> {
         let variable = self.variable(ours).ok_or_else(|| self.missing(ours))?;
         let name = self.map.plant_name(ours).to_owned();
         if variable.causality != Causality::Parameter {
@@ -296,7 +279,7 @@ impl PlantFmu {
                 expected: "parameter",
             });
         }
-        let variability = variable.variability.unwrap_or_default();
+        let variability = variable.variability;
         if !matches!(variability, Variability::Fixed | Variability::Tunable) {
             return Err(PlantError::NotSettable {
                 path: self.path.clone(),
@@ -324,7 +307,7 @@ impl PlantFmu {
     ) -> Result<(), PlantError> {
         let variable = self.parameter(ours)?;
         settings
-            .push(variable.value_reference, &variable.elem, setting)
+            .push(variable, setting)
             .map_err(|expected| PlantError::BadSetting {
                 origin: origin.to_owned(),
                 name: ours.to_owned(),
@@ -335,35 +318,12 @@ impl PlantFmu {
     }
 
     /// Instantiates, sets up and parameterises a plant instance, and initialises it.
-    fn start(&self, settings: &PlantSettings, stop: f64) -> Result<InstanceCS, RunError> {
-        let mut instance = self
-            .import
-            .instantiate_cs("wmr-tuner-plant", false, false)
-            .map_err(|e| RunError::Call {
-                call: "fmi2Instantiate (plant)",
-                status: e.to_string(),
-                messages: messages::take(),
-            })?;
-        call(
-            "fmi2SetupExperiment (plant)",
-            Common::setup_experiment(&mut instance, None, 0.0, Some(stop)),
-        )?;
-        settings.set_on(
-            &mut instance,
-            [
-                "fmi2SetReal (plant)",
-                "fmi2SetInteger (plant)",
-                "fmi2SetBoolean (plant)",
-            ],
-        )?;
-        call(
-            "fmi2EnterInitializationMode (plant)",
-            Common::enter_initialization_mode(&mut instance),
-        )?;
-        call(
-            "fmi2ExitInitializationMode (plant)",
-            Common::exit_initialization_mode(&mut instance),
-        )?;
+    fn start(&self, settings: &PlantSettings, stop: f64) -> Result<Instance, RunError> {
+        let mut instance = self.import.instantiate("wmr-tuner-plant", " (plant)")?;
+        instance.set_up(stop)?;
+        settings.set_on(&mut instance)?;
+        instance.enter_initialization_mode()?;
+        instance.exit_initialization_mode()?;
         Ok(instance)
     }
 }
@@ -455,30 +415,22 @@ impl<'a> CoSimulation<'a> {
                 message: messages::rule(&error),
             })?;
         // A plant that refuses to terminate is not worth a tuning either.
-        call("fmi2Terminate (plant)", Common::terminate(&mut instance)).map_err(|error| {
-            PlantError::Rejected {
-                origin: config.origin.clone(),
-                path: plant.path().to_path_buf(),
-                message: messages::rule(&error),
-            }
+        instance.terminate().map_err(|error| PlantError::Rejected {
+            origin: config.origin.clone(),
+            path: plant.path().to_path_buf(),
+            message: messages::rule(&error),
         })?;
         Ok(loop_)
     }
 
     /// Plant outputs → controller inputs, controller torques → plant inputs.
-    fn exchange(&self, c: &mut InstanceCS, p: &mut InstanceCS) -> Result<(), RunError> {
+    fn exchange(&self, c: &mut Instance, p: &mut Instance) -> Result<(), RunError> {
         let mut state = [0.0; 5];
-        call(
-            "fmi2GetReal (plant)",
-            p.get_real(&self.plant.outputs, &mut state),
-        )?;
-        call("fmi2SetReal", c.set_real(&self.state_vrs, &state))?;
+        p.get_real(&self.plant.outputs, &mut state)?;
+        c.set_real(&self.state_vrs, &state)?;
         let mut torques = [0.0; 2];
-        call("fmi2GetReal", c.get_real(&self.torque_vrs, &mut torques))?;
-        call(
-            "fmi2SetReal (plant)",
-            p.set_real(&self.plant.inputs, &torques),
-        )?;
+        c.get_real(&self.torque_vrs, &mut torques)?;
+        p.set_real(&self.plant.inputs, &torques)?;
         Ok(())
     }
 
@@ -497,7 +449,7 @@ impl<'a> CoSimulation<'a> {
     fn run_observed(
         &self,
         gains: &Vector,
-        mut observe: impl FnMut(&mut InstanceCS, f64) -> Result<(), RunError>,
+        mut observe: impl FnMut(&mut Instance, f64) -> Result<(), RunError>,
     ) -> Result<Metrics, RunError> {
         messages::clear();
         let stop = self.experiment.stop_time;
@@ -506,31 +458,22 @@ impl<'a> CoSimulation<'a> {
         // The controller's settling bands come from the initial state: set before it leaves
         // initialisation.
         let mut state = [0.0; 5];
-        call(
-            "fmi2GetReal (plant)",
-            p.get_real(&self.plant.outputs, &mut state),
-        )?;
-        call("fmi2SetReal", c.set_real(&self.state_vrs, &state))?;
-        call(
-            "fmi2ExitInitializationMode",
-            Common::exit_initialization_mode(&mut c),
-        )?;
+        p.get_real(&self.plant.outputs, &mut state)?;
+        c.set_real(&self.state_vrs, &state)?;
+        c.exit_initialization_mode()?;
         let mut dt = [0.0];
-        call(
-            "fmi2GetReal",
-            c.get_real(&[self.controller.outputs.step_size], &mut dt),
-        )?;
+        c.get_real(&[self.controller.outputs.step_size], &mut dt)?;
         self.exchange(&mut c, &mut p)?;
         observe(&mut c, 0.0)?;
         for (t, next) in communication_grid(stop, dt[0]) {
-            step(&mut c, t, next - t)?;
-            step(&mut p, t, next - t)?;
+            c.do_step(t, next - t)?;
+            p.do_step(t, next - t)?;
             self.exchange(&mut c, &mut p)?;
             observe(&mut c, next)?;
         }
         let metrics = self.controller.read_metrics(&mut c)?;
-        call("fmi2Terminate", Common::terminate(&mut c))?;
-        call("fmi2Terminate (plant)", Common::terminate(&mut p))?;
+        c.terminate()?;
+        p.terminate()?;
         Ok(metrics)
     }
 }
@@ -545,22 +488,12 @@ impl ClosedLoop for CoSimulation<'_> {
     fn run_on(&self, gains: &Vector, plant: Option<&Plant>) -> Result<Metrics, RunError> {
         if plant.is_some() {
             return Err(RunError::Call {
-                call: "a co-simulated run on a sampled plant",
+                call: "a co-simulated run on a sampled plant".to_owned(),
                 status: "not supported".to_owned(),
                 messages: Vec::new(),
             });
         }
         self.run_observed(gains, |_, _| Ok(()))
-    }
-}
-
-fn type_name(elem: &ScalarVariableElement) -> &'static str {
-    match elem {
-        ScalarVariableElement::Real(_) => "Real",
-        ScalarVariableElement::Integer(_) => "Integer",
-        ScalarVariableElement::Boolean(_) => "Boolean",
-        ScalarVariableElement::String => "String",
-        ScalarVariableElement::Enumeration => "Enumeration",
     }
 }
 

@@ -2,11 +2,10 @@
 //! library the loader missed, and for libpython's symbols (FMUs exported by PythonFMU expect
 //! the host process to provide libpython, as fmpy's Python process does) how to preload it.
 //!
-//! One place for every importer of the tuner (the FMI 2.0 controller and plant loaders today).
+//! One place for every importer of the tuner (the controller and plant loaders, FMI 2.0 and 3.0).
 
 use std::fmt;
 
-use fmi::fmi2::{binding::Fmi2Binding, import::Fmi2Import};
 use fmi::traits::FmiImport;
 
 /// The command that preloads the host's libpython, for the hint.
@@ -63,19 +62,16 @@ impl fmt::Display for LoadFailure {
             ),
             LoadFailure::MissingExport { detail } => write!(
                 f,
-                "its library does not export a function FMI 2.0 requires ({detail})"
+                "its library does not export a function FMI requires ({detail})"
             ),
             LoadFailure::Other { detail } => write!(f, "its library cannot be loaded: {detail}"),
         }
     }
 }
 
-/// Loads the FMU's shared library, explaining a failure; other import errors pass through.
-/// This machine's own binary is bound, also where the FMU keeps it in a folder the fmi crate
-/// does not read (`super::native_binary`).
-pub fn load(import: &Fmi2Import, identifier: &str) -> Result<Fmi2Binding, LoadError> {
-    super::native_binary::prefer_native(import, identifier)
-        .map_err(|e| LoadError::Import(fmi::Error::Io(e)))?;
+/// Loads the FMU's shared library (either FMI version), explaining a failure; other import
+/// errors pass through.
+pub fn load<I: FmiImport>(import: &I, identifier: &str) -> Result<I::Binding, LoadError> {
     import.binding(identifier).map_err(LoadError::from)
 }
 

@@ -2,7 +2,8 @@
 //! model's own reason ("diverged at t = …") instead of a bare status code.
 //!
 //! `fmi-sys` forwards the FMU's `fmi2CallbackLogger` calls to the `log` facade under the module
-//! path `logger`, on the thread that made the FMI call. Each thread runs its own instances, so a
+//! path `logger` (the `fmi` crate its FMI 3.0 `logMessage` calls under `fmu`), on the thread that
+//! made the FMI call. Each thread runs its own instances, so a
 //! thread-local buffer holds exactly the messages of the run in progress on it.
 
 use std::cell::RefCell;
@@ -24,7 +25,8 @@ impl log::Log for Capture {
     }
 
     fn log(&self, record: &log::Record) {
-        if record.module_path() != Some("logger") {
+        // fmi-sys forwards FMI 2.0's logger under `logger`, the crate FMI 3.0's under `fmu`.
+        if !matches!(record.module_path(), Some("logger" | "fmu")) {
             return; // the importer's own debug output, not the FMU's
         }
         let line = format!("{}: {}", record.level(), record.args());
@@ -70,7 +72,9 @@ pub fn rule(error: &super::RunError) -> String {
         return error.to_string();
     };
     let text = match last.split_once(": ") {
-        Some((function, rest)) if function.starts_with("fmi2") => rest,
+        Some((function, rest)) if function.starts_with("fmi2") || function.starts_with("fmi3") => {
+            rest
+        }
         _ => last,
     };
     ["invalid parameters: ", "invalid parameter: "]

@@ -1,6 +1,7 @@
-//! The packaged FMU, driven through the `fmi` crate like any FMI 2.0 importer would.
+//! The packaged FMU, FMI 2.0 or FMI 3.0, driven through the `fmi` crate like any importer would.
 //!
-//! [`Fmu::load`] extracts the archive once, parses its modelDescription.xml and resolves every
+//! [`Fmu::load`] extracts the archive once, reads its modelDescription.xml (its `fmiVersion`
+//! picks the version: `import`; the rest of the tuner sees one [`Fmu`] either way) and resolves every
 //! variable the tuner uses by name (never by a hard-coded value reference). The FMU is the
 //! authority on its parameters: [`Fmu::experiment`] takes every default from its start values
 //! and lets it check a config's values at initialisation. Each run then instantiates a fresh
@@ -9,6 +10,10 @@
 //! parallel.
 
 pub mod cosim;
+pub mod description;
+mod description3;
+mod import;
+mod instance;
 pub mod library;
 mod locate;
 pub mod messages;
@@ -19,10 +24,6 @@ mod values;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
-use fmi::fmi2::schema::{Causality, ScalarVariableElement};
-use fmi::fmi2::{binding::Fmi2Binding, import::Fmi2Import, Fmi2Error};
-use fmi::traits::FmiImport;
 use thiserror::Error;
 
 pub use locate::{locate, locate_in, DEFAULT_RELATIVE, ENV_VAR};
@@ -36,6 +37,9 @@ use crate::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 use crate::optimizer::Vector;
 use crate::series::Sample;
 use crate::uncertainty::{PlantSample, Uncertainty};
+use description::{Base, Causality, Variable, Version};
+use import::{Import, OpenError};
+use instance::Instance;
 use values::Values;
 
 /// The internal step, read back to sample a time series on the FMU's own grid.
@@ -57,6 +61,10 @@ pub enum FmuError {
         path: PathBuf,
         failure: library::LoadFailure,
     },
+    #[error(
+        "cannot import FMU {path}: it is FMI {version}; the tuner imports FMI 2.0 and FMI 3.0"
+    )]
+    Version { path: PathBuf, version: String },
     #[error("FMU {path} has no Co-Simulation interface")]
     NotCoSimulation { path: PathBuf },
     #[error("FMU {path} has no variable `{name}`")]
@@ -100,7 +108,7 @@ pub enum FmuError {
 pub enum RunError {
     #[error("{call} returned {status}{}", detail(.messages))]
     Call {
-        call: &'static str,
+        call: String,
         status: String,
         messages: Vec<String>,
     },
@@ -111,9 +119,11 @@ pub enum RunError {
         plant: String,
         reason: String,
     },
-    #[error("the run diverged{} (fmi2DoStep returned fmi2Discard){}",
-        .time.map(|t| format!(" after t = {t} s")).unwrap_or_default(), detail(.messages))]
+    #[error("the run diverged{} ({v}DoStep returned {v}Discard){}",
+        .time.map(|t| format!(" after t = {t} s")).unwrap_or_default(), detail(.messages),
+        v = .version.prefix())]
     Diverged {
+        version: Version,
         time: Option<f64>,
         messages: Vec<String>,
     },
@@ -169,45 +179,19 @@ struct Outputs {
     step_size: u32,
 }
 
-/// The expected base type of a variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Base {
-    Real,
-    Integer,
-    Boolean,
-    /// Set and read with the Integer functions.
-    Enumeration,
-}
-
-impl Base {
-    fn name(self) -> &'static str {
-        match self {
-            Base::Real => "Real",
-            Base::Integer => "Integer",
-            Base::Boolean => "Boolean",
-            Base::Enumeration => "Enumeration",
-        }
-    }
-}
-
 /// The extracted FMU.
 pub struct Fmu {
     path: PathBuf,
-    import: Fmi2Import,
-    /// Held so the shared library stays mapped between instances; without it every run would
-    /// dlopen and relocate the library afresh once the previous instance had closed it.
-    _library: Fmi2Binding,
+    import: Import,
     outputs: Outputs,
-    model_name: String,
-    guid: String,
 }
 
 impl std::fmt::Debug for Fmu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Fmu")
             .field("path", &self.path)
-            .field("model_name", &self.model_name)
-            .field("guid", &self.guid)
+            .field("model_name", &self.model_name())
+            .field("guid", &self.guid())
             .finish_non_exhaustive()
     }
 }
@@ -215,34 +199,18 @@ impl std::fmt::Debug for Fmu {
 impl Fmu {
     /// Extracts and inspects the FMU at `path`.
     pub fn load(path: &Path) -> Result<Self, FmuError> {
-        messages::install();
-        let import_error = |source| FmuError::Import {
-            path: path.to_path_buf(),
-            source,
-        };
-        let import: Fmi2Import = fmi::import::from_path(path).map_err(import_error)?;
-        let description = import.model_description();
-        let identifier = description
-            .co_simulation
-            .as_ref()
-            .ok_or_else(|| FmuError::NotCoSimulation {
-                path: path.to_path_buf(),
-            })?
-            .model_identifier
-            .clone();
-        let library = library::load(&import, &identifier).map_err(|e| match e {
-            library::LoadError::Library(failure) => FmuError::Library {
-                path: path.to_path_buf(),
-                failure,
-            },
-            library::LoadError::Import(source) => import_error(source),
+        let import = Import::open(path).map_err(|e| {
+            let path = path.to_path_buf();
+            match e {
+                OpenError::Import(source) => FmuError::Import { path, source },
+                OpenError::Version(version) => FmuError::Version { path, version },
+                OpenError::NotCoSimulation { .. } => FmuError::NotCoSimulation { path },
+                OpenError::Library(failure) => FmuError::Library { path, failure },
+            }
         })?;
-        let model_name = description.model_name.clone();
-        let guid = description.guid.clone();
         let mut fmu = Self {
             path: path.to_path_buf(),
             import,
-            _library: library,
             outputs: Outputs {
                 real_metrics: [0; 9],
                 bool_metrics: [0; 2],
@@ -250,8 +218,6 @@ impl Fmu {
                 signals: [0; 13],
                 step_size: 0,
             },
-            model_name,
-            guid,
         };
         fmu.outputs = Outputs {
             real_metrics: fmu.resolve_all(&REAL_METRICS, Base::Real)?,
@@ -270,19 +236,24 @@ impl Fmu {
 
     /// The modelDescription's `modelName`.
     pub fn model_name(&self) -> &str {
-        &self.model_name
+        &self.import.description().model_name
     }
 
-    /// The modelDescription's `guid`.
+    /// The modelDescription's `guid` (FMI 2.0) or `instantiationToken` (FMI 3.0).
     pub fn guid(&self) -> &str {
-        &self.guid
+        &self.import.description().token
+    }
+
+    /// The FMI version of the modelDescription.
+    pub fn version(&self) -> Version {
+        self.import.description().version
     }
 
     /// The start value of the Real parameter `name`, from the modelDescription.
     pub fn start_value(&self, name: &str) -> Result<f64, FmuError> {
         let variable = self.variable(name)?;
-        match &variable.elem {
-            ScalarVariableElement::Real(real) => real.start.ok_or_else(|| FmuError::NoStart {
+        match variable.base {
+            Some(Base::Real) => variable.real_start.ok_or_else(|| FmuError::NoStart {
                 path: self.path.clone(),
                 name: name.to_owned(),
             }),
@@ -325,10 +296,8 @@ impl Fmu {
             Some(stop) => stop,
             None => self
                 .import
-                .model_description()
-                .default_experiment
-                .as_ref()
-                .and_then(|e| e.stop_time)
+                .description()
+                .stop_time
                 .ok_or_else(|| FmuError::NoStopTime {
                     path: self.path.clone(),
                 })?,
@@ -365,7 +334,7 @@ impl Fmu {
             }
             experiment
                 .values
-                .push(variable.value_reference, &variable.elem, *setting)
+                .push(variable, *setting)
                 .map_err(|expected| FmuError::BadSetting {
                     origin: origin(),
                     name: name.clone(),
@@ -442,11 +411,11 @@ impl Fmu {
         let mut instance = self
             .start(experiment, &experiment.start_gains, plant)
             .map_err(rejected)?;
-        call("fmi2Terminate", Common::terminate(&mut instance)).map_err(rejected)?;
+        instance.terminate().map_err(rejected)?;
         Ok(())
     }
 
-    /// One whole run as the optimiser sees it: a single `fmi2DoStep(0, T)`, then the metrics.
+    /// One whole run as the optimiser sees it: a single `DoStep(0, T)`, then the metrics.
     pub fn run(&self, experiment: &Experiment, gains: &Vector) -> Result<Metrics, RunError> {
         self.run_on(experiment, gains, None)
     }
@@ -461,9 +430,9 @@ impl Fmu {
     ) -> Result<Metrics, RunError> {
         messages::clear();
         let mut instance = self.start(experiment, gains, plant)?;
-        step(&mut instance, 0.0, experiment.stop_time)?;
+        instance.do_step(0.0, experiment.stop_time)?;
         let metrics = self.read_metrics(&mut instance)?;
-        call("fmi2Terminate", Common::terminate(&mut instance))?;
+        instance.terminate()?;
         Ok(metrics)
     }
 
@@ -477,19 +446,16 @@ impl Fmu {
         messages::clear();
         let mut instance = self.start(experiment, gains, None)?;
         let mut dt = [0.0];
-        call(
-            "fmi2GetReal",
-            instance.get_real(&[self.outputs.step_size], &mut dt),
-        )?;
+        instance.get_real(&[self.outputs.step_size], &mut dt)?;
         let grid = communication_grid(experiment.stop_time, dt[0]);
         let mut samples = Vec::with_capacity(grid.len() + 1);
         samples.push(self.read_sample(&mut instance, 0.0)?);
         for (t, next) in grid {
-            step(&mut instance, t, next - t)?;
+            instance.do_step(t, next - t)?;
             samples.push(self.read_sample(&mut instance, next)?);
         }
         let metrics = self.read_metrics(&mut instance)?;
-        call("fmi2Terminate", Common::terminate(&mut instance))?;
+        instance.terminate()?;
         Ok((samples, metrics))
     }
 
@@ -500,12 +466,9 @@ impl Fmu {
         experiment: &Experiment,
         gains: &Vector,
         plant: Option<&Plant>,
-    ) -> Result<InstanceCS, RunError> {
+    ) -> Result<Instance, RunError> {
         let mut instance = self.enter(experiment, gains, plant)?;
-        call(
-            "fmi2ExitInitializationMode",
-            Common::exit_initialization_mode(&mut instance),
-        )?;
+        instance.exit_initialization_mode()?;
         Ok(instance)
     }
 
@@ -515,73 +478,35 @@ impl Fmu {
         experiment: &Experiment,
         gains: &Vector,
         plant: Option<&Plant>,
-    ) -> Result<InstanceCS, RunError> {
-        let mut instance = self
-            .import
-            .instantiate_cs("wmr-tuner", false, false)
-            .map_err(|e| RunError::Call {
-                call: "fmi2Instantiate",
-                status: e.to_string(),
-                messages: messages::take(),
-            })?;
-        call(
-            "fmi2SetupExperiment",
-            Common::setup_experiment(&mut instance, None, 0.0, Some(experiment.stop_time)),
+    ) -> Result<Instance, RunError> {
+        let mut instance = self.import.instantiate("wmr-tuner", "")?;
+        instance.set_up(experiment.stop_time)?;
+        instance.set_enumeration(
+            &[experiment.controller_vr],
+            &[experiment.controller.value()],
         )?;
-        call(
-            "fmi2SetInteger",
-            instance.set_integer(
-                &[experiment.controller_vr],
-                &[experiment.controller.value()],
-            ),
-        )?;
-        experiment.values.set_on(
-            &mut instance,
-            ["fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean"],
-        )?;
+        experiment.values.set_on(&mut instance)?;
         if let Some(plant) = plant {
-            call("fmi2SetReal", instance.set_real(&plant.vrs, &plant.values))?;
+            instance.set_real(&plant.vrs, &plant.values)?;
         }
-        call(
-            "fmi2SetReal",
-            instance.set_real(&experiment.gain_vrs, gains),
-        )?;
-        call(
-            "fmi2EnterInitializationMode",
-            Common::enter_initialization_mode(&mut instance),
-        )?;
+        instance.set_real(&experiment.gain_vrs, gains)?;
+        instance.enter_initialization_mode()?;
         Ok(instance)
     }
 
-    fn read_metrics(&self, instance: &mut InstanceCS) -> Result<Metrics, RunError> {
+    fn read_metrics(&self, instance: &mut Instance) -> Result<Metrics, RunError> {
         let mut real = [0.0; 9];
-        call(
-            "fmi2GetReal",
-            instance.get_real(&self.outputs.real_metrics, &mut real),
-        )?;
-        let mut boolean = [0; 2];
-        call(
-            "fmi2GetBoolean",
-            instance.get_boolean(&self.outputs.bool_metrics, &mut boolean),
-        )?;
+        instance.get_real(&self.outputs.real_metrics, &mut real)?;
+        let mut boolean = [false; 2];
+        instance.get_boolean(&self.outputs.bool_metrics, &mut boolean)?;
         let mut integer = [0; 1];
-        call(
-            "fmi2GetInteger",
-            instance.get_integer(&self.outputs.int_metrics, &mut integer),
-        )?;
-        Ok(Metrics::from_outputs(
-            real,
-            boolean.map(|b| b != 0),
-            integer,
-        ))
+        instance.get_integer(&self.outputs.int_metrics, &mut integer)?;
+        Ok(Metrics::from_outputs(real, boolean, integer))
     }
 
-    fn read_sample(&self, instance: &mut InstanceCS, t: f64) -> Result<Sample, RunError> {
+    fn read_sample(&self, instance: &mut Instance, t: f64) -> Result<Sample, RunError> {
         let mut values = [0.0; 13];
-        call(
-            "fmi2GetReal",
-            instance.get_real(&self.outputs.signals, &mut values),
-        )?;
+        instance.get_real(&self.outputs.signals, &mut values)?;
         Ok(Sample::from_outputs(t, &values))
     }
 
@@ -598,11 +523,11 @@ impl Fmu {
     }
 
     /// The variable `name` of the modelDescription.
-    fn variable(&self, name: &str) -> Result<&fmi::fmi2::schema::ScalarVariable, FmuError> {
+    fn variable(&self, name: &str) -> Result<&Variable, FmuError> {
         self.import
-            .model_description()
-            .model_variable_by_name(name)
-            .map_err(|_| FmuError::MissingVariable {
+            .description()
+            .variable(name)
+            .ok_or_else(|| FmuError::MissingVariable {
                 path: self.path.clone(),
                 name: name.to_owned(),
             })
@@ -611,18 +536,14 @@ impl Fmu {
     /// The value reference of `name`, checked to have the expected base type.
     fn resolve(&self, name: &str, base: Base) -> Result<u32, FmuError> {
         let variable = self.variable(name)?;
-        let found = match variable.elem {
-            ScalarVariableElement::Real(_) => Base::Real,
-            ScalarVariableElement::Integer(_) => Base::Integer,
-            ScalarVariableElement::Boolean(_) => Base::Boolean,
-            ScalarVariableElement::Enumeration => Base::Enumeration,
-            ScalarVariableElement::String => {
-                return Err(self.wrong_type(name, "String", base));
-            }
+        let Some(found) = variable.base else {
+            return Err(self.wrong_type(name, variable.type_name, base));
         };
-        // An Integer is set with the same function as an Enumeration, so accept either.
-        let compatible =
-            found == base || matches!((found, base), (Base::Integer, Base::Enumeration));
+        // In FMI 2.0 an Integer is set with the same function as an Enumeration, so accept
+        // either; FMI 3.0 sets them with different functions (Int32, Int64).
+        let compatible = found == base
+            || (self.version() == Version::Fmi2
+                && matches!((found, base), (Base::Integer, Base::Enumeration)));
         if compatible {
             Ok(variable.value_reference)
         } else {
@@ -652,41 +573,4 @@ fn communication_grid(stop: f64, dt: f64) -> impl ExactSizeIterator<Item = (f64,
         };
         (j as f64 * dt, next)
     })
-}
-
-/// One `fmi2DoStep`; `fmi2Discard` is the model's divergence signal.
-fn step(instance: &mut InstanceCS, t: f64, h: f64) -> Result<(), RunError> {
-    match instance.do_step(t, h, true) {
-        Ok(_) => Ok(()),
-        Err(Fmi2Error::Discard) => {
-            let messages = messages::take();
-            Err(RunError::Diverged {
-                time: instance.last_successful_time().ok(),
-                messages,
-            })
-        }
-        Err(e) => Err(RunError::Call {
-            call: "fmi2DoStep",
-            status: status_name(&e),
-            messages: messages::take(),
-        }),
-    }
-}
-
-/// Maps an FMI status error to a [`RunError`] naming the call.
-fn call<T>(name: &'static str, result: Result<T, Fmi2Error>) -> Result<T, RunError> {
-    result.map_err(|e| RunError::Call {
-        call: name,
-        status: status_name(&e),
-        messages: messages::take(),
-    })
-}
-
-fn status_name(e: &Fmi2Error) -> String {
-    match e {
-        Fmi2Error::Discard => "fmi2Discard".to_owned(),
-        Fmi2Error::Error => "fmi2Error".to_owned(),
-        Fmi2Error::Fatal => "fmi2Fatal".to_owned(),
-        other => other.to_string(),
-    }
 }

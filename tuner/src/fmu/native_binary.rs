@@ -5,14 +5,11 @@
 
 use std::path::Path;
 
-use fmi::fmi2::import::Fmi2Import;
-use fmi::traits::FmiImport;
-
-/// Makes `import` bind this machine's binary of `identifier`, when the FMU carries one in a
-/// folder the fmi crate does not look in.
-pub fn prefer_native(import: &Fmi2Import, identifier: &str) -> std::io::Result<()> {
+/// Makes the FMI 2.0 import extracted in `archive` bind this machine's binary of `identifier`,
+/// when the FMU carries one in a folder the fmi crate does not look in.
+pub fn prefer_native(archive: &Path, identifier: &str) -> std::io::Result<()> {
     prefer(
-        import.archive_path(),
+        archive,
         identifier,
         std::env::consts::OS,
         std::env::consts::ARCH,

@@ -2,73 +2,72 @@
 //! an experiment sets on the monolithic or controller FMU and what a co-simulation sets on a
 //! plant.
 
-use fmi::fmi2::instance::{Common, InstanceCS};
-use fmi::fmi2::schema::ScalarVariableElement;
-
-use super::{call, RunError};
+use super::description::{Base, Variable};
+use super::instance::Instance;
+use super::RunError;
 use crate::config::Setting;
 
-/// The values, one list per FMI setter.
+/// The values, one list per setter.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Values {
     reals: (Vec<u32>, Vec<f64>),
     integers: (Vec<u32>, Vec<i32>),
-    booleans: (Vec<u32>, Vec<i32>),
+    enumerations: (Vec<u32>, Vec<i32>),
+    booleans: (Vec<u32>, Vec<bool>),
 }
 
-/// The setters' names in messages, Real, Integer then Boolean.
-pub(crate) type CallNames = [&'static str; 3];
-
 impl Values {
-    /// Adds `setting` for the variable `elem` at `vr`; on a mismatch, the type it needed.
+    /// Adds `setting` for `variable`; on a mismatch, the type it needed.
     pub(crate) fn push(
         &mut self,
-        vr: u32,
-        elem: &ScalarVariableElement,
+        variable: &Variable,
         setting: Setting,
     ) -> Result<(), &'static str> {
-        match (elem, setting) {
-            (ScalarVariableElement::Real(_), setting) => {
+        let vr = variable.value_reference;
+        match (variable.base, setting) {
+            (Some(Base::Real), setting) => {
                 let value = setting.real().ok_or("Real")?;
                 self.reals.0.push(vr);
                 self.reals.1.push(value);
             }
-            (
-                ScalarVariableElement::Integer(_) | ScalarVariableElement::Enumeration,
-                Setting::Integer(i),
-            ) => {
+            (Some(base @ (Base::Integer | Base::Enumeration)), Setting::Integer(i)) => {
                 let value = i32::try_from(i).map_err(|_| "Integer")?;
-                self.integers.0.push(vr);
-                self.integers.1.push(value);
+                let list = if base == Base::Integer {
+                    &mut self.integers
+                } else {
+                    &mut self.enumerations
+                };
+                list.0.push(vr);
+                list.1.push(value);
             }
-            (ScalarVariableElement::Boolean(_), Setting::Boolean(b)) => {
+            (Some(Base::Boolean), Setting::Boolean(b)) => {
                 self.booleans.0.push(vr);
-                self.booleans.1.push(i32::from(b));
+                self.booleans.1.push(b);
             }
-            (ScalarVariableElement::Boolean(_), _) => return Err("Boolean"),
-            (ScalarVariableElement::String, _) => return Err("String"),
-            (_, _) => return Err("Integer or Enumeration"),
+            (Some(Base::Boolean), _) => return Err("Boolean"),
+            (Some(_), _) => return Err("Integer or Enumeration"),
+            (None, _) => return Err(variable.type_name),
         }
         Ok(())
     }
 
-    /// Sets every value on `instance`, naming a failed call by `names`.
-    pub(crate) fn set_on(
-        &self,
-        instance: &mut InstanceCS,
-        names: CallNames,
-    ) -> Result<(), RunError> {
+    /// Sets every value on `instance`.
+    pub(crate) fn set_on(&self, instance: &mut Instance) -> Result<(), RunError> {
         let (vrs, values) = &self.reals;
         if !vrs.is_empty() {
-            call(names[0], instance.set_real(vrs, values))?;
+            instance.set_real(vrs, values)?;
         }
         let (vrs, values) = &self.integers;
         if !vrs.is_empty() {
-            call(names[1], instance.set_integer(vrs, values))?;
+            instance.set_integer(vrs, values)?;
+        }
+        let (vrs, values) = &self.enumerations;
+        if !vrs.is_empty() {
+            instance.set_enumeration(vrs, values)?;
         }
         let (vrs, values) = &self.booleans;
         if !vrs.is_empty() {
-            call(names[2], instance.set_boolean(vrs, values))?;
+            instance.set_boolean(vrs, values)?;
         }
         Ok(())
     }
