@@ -250,7 +250,10 @@ fn a_plant_that_does_not_fit_is_rejected_before_any_run_naming_the_variable() {
         &md.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#),
     );
     let e = rejected(dir.path(), &v1, &good);
-    assert!(e.contains("v1.fmu is FMI 1.0, must be FMI 2.0"), "{e}");
+    assert!(
+        e.contains("v1.fmu is FMI 1.0, must be FMI 2.0 or 3.0"),
+        "{e}"
+    );
     // A value the plant itself refuses at its initialisation (a parameter of its own, by the
     // same name: unmapped).
     let e = rejected(
