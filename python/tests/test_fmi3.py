@@ -295,3 +295,77 @@ def test_the_command_line_tunes_an_fmi3_fmu_to_the_fmi2_gains_robust_too(tmp_pat
         two, three = reports[(robust, 2)], reports[(robust, 3)]
         assert three["scheme1"]["gains"] == two["scheme1"]["gains"], robust
         assert three["iterations"] == two["iterations"] == 3
+
+
+#: (controller, plant) with the versions mixed: an FMI 3.0 controller with an FMI 2.0 plant,
+#: and an FMI 2.0 controller with an FMI 3.0 plant.
+MIXED = (((3, 2), "fmi3 controller, fmi2 plant"), ((2, 3), "fmi2 controller, fmi3 plant"))
+
+
+def _pair(versions: tuple[int, int]) -> list[str]:
+    """The `--controller-fmu`/`--plant` flags of one mixed pair."""
+    directories = {2: FMU_DIR, 3: FMI3_DIR}
+    controller, plant = versions
+    return [
+        "--controller-fmu",
+        str(_path(directories[controller], "WmrController")),
+        "--plant",
+        str(_path(directories[plant], "WmrPlant")),
+    ]
+
+
+@pytest.mark.parametrize(("versions", "label"), MIXED, ids=[label for _, label in MIXED])
+def test_simulate_plant_with_the_versions_mixed_writes_the_monolithic_csv(
+    tmp_path: Path, versions: tuple[int, int], label: str
+) -> None:
+    from wmr_fmu.cli import main
+
+    base = ["simulate", "--scenario", "spiral", "--gains", "2.5,8,11,0.4,1.4"]
+    base += ["--fmu", str(_path(FMU_DIR, "WmrTracking"))]
+    mono, split = tmp_path / "mono.csv", tmp_path / "split.csv"
+    assert main([*base, "--out", str(mono)]) == 0
+    assert main([*base, *_pair(versions), "--out", str(split)]) == 0
+    expected = mono.read_text()
+    assert len(expected.splitlines()) > 8000
+    assert split.read_text() == expected, label
+
+
+@pytest.mark.parametrize(("versions", "label"), MIXED, ids=[label for _, label in MIXED])
+def test_optimize_plant_with_the_versions_mixed_reaches_the_monolithic_gains(
+    capsys: pytest.CaptureFixture[str], versions: tuple[int, int], label: str
+) -> None:
+    import json
+
+    from wmr_fmu.cli import main
+
+    def report(*extra: str) -> dict:
+        args = ["optimize", "--scenario", "circle", "--max-iterations", "1", "--json", "--quiet"]
+        code = main([*args, "--fmu", str(_path(FMU_DIR, "WmrTracking")), *extra])
+        out = capsys.readouterr().out
+        assert code in (0, 3), out
+        data = json.loads(out)
+        data.pop("elapsed")
+        return data
+
+    mono = report()
+    split = report(*_pair(versions))
+    assert split == mono, label
+    assert mono["evaluations"] > 1 and mono["log"]
+
+
+def test_an_fmi3_plant_is_checked_like_an_fmi2_one() -> None:
+    from wmr_fmu.cosim import Plant, PlantError, check
+    from wmr_fmu.fmu import WmrFmu
+
+    # The FMI 3.0 controller as the plant: its tau1 is an output.
+    with pytest.raises(PlantError, match=r'"tau1" \(mapped from tau1\) has causality output'):
+        Plant(_path(FMI3_DIR, "WmrController"))
+    # A value the FMI 3.0 plant refuses, before any run, in the FMU's own words.
+    plant = Plant(_path(FMI3_DIR, "WmrPlant"))
+    try:
+        assert plant.fmi3
+        with WmrFmu(_path(FMU_DIR, "WmrController")) as controller:
+            with pytest.raises(PlantError, match="robot.m = -50 must be positive"):
+                check(controller, plant, {"plant.m": -50.0})
+    finally:
+        plant.close()

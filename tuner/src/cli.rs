@@ -106,7 +106,7 @@ pub struct SimulateArgs {
     /// settled`).
     #[arg(long, value_name = "S", value_parser = parse_max_settling_time)]
     pub max_settling_time: Option<f64>,
-    /// Simulate against this plant (any FMI 2.0 Co-Simulation FMU with inputs tau1, tau2 and
+    /// Simulate against this plant (any FMI 2.0 or 3.0 Co-Simulation FMU with inputs tau1, tau2 and
     /// outputs x, y, theta, v, w, or the names the config's `[plant_fmu]` table maps),
     /// co-simulated with the controller FMU, instead of the monolithic FMU.
     #[arg(long, value_name = "PATH")]
@@ -199,7 +199,7 @@ pub struct OptimizeArgs {
     /// (.csv or .jsonl).
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
-    /// Tune against this plant (any FMI 2.0 Co-Simulation FMU with inputs tau1, tau2 and
+    /// Tune against this plant (any FMI 2.0 or 3.0 Co-Simulation FMU with inputs tau1, tau2 and
     /// outputs x, y, theta, v, w, or the names the config's `[plant_fmu]` table maps),
     /// co-simulated with the controller FMU, instead of the monolithic FMU.
     #[arg(long, value_name = "PATH")]

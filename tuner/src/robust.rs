@@ -144,6 +144,7 @@ mod tests {
     #[test]
     fn a_failed_run_or_a_broken_velocity_limit_fails_the_evaluation_naming_the_plant() {
         let diverged = RunError::Diverged {
+            version: crate::fmu::description::Version::Fmi2,
             time: Some(12.15),
             messages: vec![],
         };

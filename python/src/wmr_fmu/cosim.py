@@ -1,10 +1,11 @@
-"""WmrController.fmu co-simulated with any FMI 2.0 Co-Simulation plant FMU (`--plant`).
+"""WmrController.fmu co-simulated with any FMI 2.0 or 3.0 Co-Simulation plant FMU (`--plant`).
 
 The twin of the Rust tuner's `fmu/cosim.rs`. The plant is checked against a mapping of our
 names to its variable names (the `[plant_fmu]` table of a TOML file, the same table the Rust
-tuner's config takes; a name left out maps to itself) before any run: FMI 2.0 with
-CoSimulation, `tau1`, `tau2` Real inputs, `x`, `y`, `theta`, `v`, `w` Real outputs, each mapped
-parameter a settable parameter. A parameter goes to the controller if it has it (`robot.*`
+tuner's config takes; a name left out maps to itself) before any run: FMI 2.0 or 3.0 with
+CoSimulation, `tau1`, `tau2` Real (FMI 3.0: Float64) inputs, `x`, `y`, `theta`, `v`, `w` Real
+outputs, each mapped parameter a settable parameter. The controller and the plant may differ in
+version: each instance is driven through its own version's calls. A parameter goes to the controller if it has it (`robot.*`
 is its model), else to the plant under its mapped name; one mapped explicitly goes to the
 plant too. Our WmrPlant gets `WMR_PLANT_PARAMETERS` built in (`plant.*` is its `robot.*`).
 
@@ -29,6 +30,7 @@ from typing import Any
 import fmpy
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2Terminated
+from fmpy.fmi3 import FMU3Slave, fmi3Discard
 from fmpy.model_description import ModelDescription, ModelVariable
 
 from .executors import Batch, _chunks
@@ -143,13 +145,15 @@ class Plant:
         builtin = WMR_PLANT_PARAMETERS if md.modelName == WMR_PLANT else {}
         self.mapping = {**builtin, **(mapping or {})}
         where = f"plant FMU {self.path}"
-        if md.fmiVersion != "2.0":
-            raise PlantError(f"{where} is FMI {md.fmiVersion}, must be FMI 2.0")
+        if md.fmiVersion != "2.0" and not md.fmiVersion.startswith("3."):
+            raise PlantError(f"{where} is FMI {md.fmiVersion}, must be FMI 2.0 or 3.0")
+        #: Whether the plant is FMI 3.0 (driven through `FMU3Slave`).
+        self.fmi3 = md.fmiVersion.startswith("3.")
         if md.coSimulation is None:
             only = " (it is Model Exchange only)" if md.modelExchange is not None else ""
             raise PlantError(
                 f"{where} has no Co-Simulation interface{only}: the tuner co-simulates it, so "
-                "it must be FMI 2.0 Co-Simulation"
+                "it must be Co-Simulation"
             )
         self.model_description: ModelDescription = md
         self.variables: dict[str, ModelVariable] = {v.name: v for v in md.modelVariables}
@@ -187,10 +191,11 @@ class Plant:
     def _signal(self, ours: str, causality: str) -> int:
         variable = self._variable(ours)
         self._causality(ours, variable, causality)
-        if variable.type != "Real":
+        real = "Float64" if self.fmi3 else "Real"
+        if variable.type != real:
             raise PlantError(
                 f'plant FMU {self.path}: variable "{variable.name}" (mapped from {ours}) is '
-                f"{variable.type}, must be Real"
+                f"{variable.type}, must be {real}"
             )
         return variable.valueReference
 
@@ -209,10 +214,17 @@ class Plant:
         variable = self.variables.get(self.name(ours))
         return variable is not None and variable.causality == "parameter"
 
-    def new_slave(self) -> FMU2Slave:
+    def new_slave(self) -> FMU2Slave | FMU3Slave:
         md = self.model_description
         cwd = os.getcwd()
         try:
+            if self.fmi3:
+                return FMU3Slave(
+                    guid=md.instantiationToken,
+                    unzipDirectory=self.unzip_dir,
+                    modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="plant",
+                )
             return FMU2Slave(
                 guid=md.guid,
                 unzipDirectory=self.unzip_dir,
@@ -258,22 +270,53 @@ def split_parameters(
     return mine, theirs
 
 
-def _set_plant(slave: FMU2Slave, values: Mapping[int, tuple[str, Any]]) -> None:
+def _set_plant(slave: Any, values: Mapping[int, tuple[str, Any]], fmi3: bool) -> None:
+    """Sets the plant's parameters, each through its type's setter: FMI 2.0 sets an
+    Enumeration as an Integer, FMI 3.0 as an Int64."""
     by_type: dict[str, tuple[list[int], list[Any]]] = {}
     for vr, (kind, value) in values.items():
-        kind = "Integer" if kind == "Enumeration" else kind
+        if kind == "Enumeration":
+            kind = "Int64" if fmi3 else "Integer"
         refs, vals = by_type.setdefault(kind, ([], []))
         refs.append(vr)
         vals.append(value)
+    setters = {
+        "Real": lambda r, v: slave.setReal(r, [float(x) for x in v]),
+        "Integer": lambda r, v: slave.setInteger(r, [int(x) for x in v]),
+        "Float64": lambda r, v: slave.setFloat64(r, [float(x) for x in v]),
+        "Int32": lambda r, v: slave.setInt32(r, [int(x) for x in v]),
+        "Int64": lambda r, v: slave.setInt64(r, [int(x) for x in v]),
+        "Boolean": lambda r, v: slave.setBoolean(r, [bool(x) for x in v]),
+    }
     for kind, (refs, vals) in by_type.items():
-        if kind == "Real":
-            slave.setReal(refs, [float(v) for v in vals])
-        elif kind == "Integer":
-            slave.setInteger(refs, [int(v) for v in vals])
-        elif kind == "Boolean":
-            slave.setBoolean(refs, [bool(v) for v in vals])
-        else:
+        if kind not in setters:
             raise PlantError(f"plant parameters of type {kind} cannot be set")
+        setters[kind](refs, vals)
+
+
+class _Reals:
+    """Raw Real (FMI 3.0: Float64) access to one instance's variables at fixed value
+    references, on preallocated buffers: the exchange at every step."""
+
+    def __init__(self, slave: Any, fmi3: bool, vrs: list[int]) -> None:
+        self._slave = slave
+        self._n = len(vrs)
+        self._vrs = (c_uint * self._n)(*vrs)
+        self._get = slave.fmi3GetFloat64 if fmi3 else slave.fmi2GetReal
+        self._set = slave.fmi3SetFloat64 if fmi3 else slave.fmi2SetReal
+        self._fmi3 = fmi3
+
+    def get(self, values: Any) -> None:
+        if self._fmi3:
+            self._get(self._slave.component, self._vrs, self._n, values, self._n)
+        else:
+            self._get(self._slave.component, self._vrs, self._n, values)
+
+    def set(self, values: Any) -> None:
+        if self._fmi3:
+            self._set(self._slave.component, self._vrs, self._n, values, self._n)
+        else:
+            self._set(self._slave.component, self._vrs, self._n, values)
 
 
 class CoSimRunner:
@@ -285,27 +328,41 @@ class CoSimRunner:
         self._c = controller.new_slave("controller")
         self._p = plant.new_slave()
         self._capture = LogCapture()
-        n_in, n_out = len(PLANT_INPUTS), len(PLANT_OUTPUTS)
-        self._c_state = (c_uint * n_out)(*[controller.vr(n) for n in PLANT_OUTPUTS])
-        self._c_torques = (c_uint * n_in)(*[controller.vr(n) for n in PLANT_INPUTS])
-        self._p_state = (c_uint * n_out)(*plant.outputs)
-        self._p_torques = (c_uint * n_in)(*plant.inputs)
-        self._state = (c_double * n_out)()
-        self._torques = (c_double * n_in)()
+        c3, p3 = controller.fmi3, plant.fmi3
+        self._c_state = _Reals(self._c, c3, [controller.vr(n) for n in PLANT_OUTPUTS])
+        self._c_torques = _Reals(self._c, c3, [controller.vr(n) for n in PLANT_INPUTS])
+        self._p_state = _Reals(self._p, p3, list(plant.outputs))
+        self._p_torques = _Reals(self._p, p3, list(plant.inputs))
+        self._state = (c_double * len(PLANT_OUTPUTS))()
+        self._torques = (c_double * len(PLANT_INPUTS))()
 
     def _exchange(self) -> None:
-        c, p = self._c, self._p
-        n_in, n_out = len(PLANT_INPUTS), len(PLANT_OUTPUTS)
-        p.fmi2GetReal(p.component, self._p_state, n_out, self._state)
-        c.fmi2SetReal(c.component, self._c_state, n_out, self._state)
-        c.fmi2GetReal(c.component, self._c_torques, n_in, self._torques)
-        p.fmi2SetReal(p.component, self._p_torques, n_in, self._torques)
+        self._p_state.get(self._state)
+        self._c_state.set(self._state)
+        self._c_torques.get(self._torques)
+        self._p_torques.set(self._torques)
+
+    def _instantiate(self, slave: Any, fmi3: bool, stop: float) -> None:
+        """Instantiates `slave`; FMI 2.0 also sets up the experiment (FMI 3.0 takes it at
+        fmi3EnterInitializationMode)."""
+        if fmi3:
+            slave.instantiate(logMessage=self._capture.log3)
+        else:
+            slave.instantiate(callbacks=self._capture.callbacks())
+            slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
+
+    @staticmethod
+    def _enter_initialization(slave: Any, fmi3: bool, stop: float) -> None:
+        if fmi3:
+            slave.enterInitializationMode(startTime=0.0, stopTime=stop)
+        else:
+            slave.enterInitializationMode()
 
     def run(
         self,
         parameters: Mapping[str, Any],
         stop_time: float | None = None,
-        observe: Callable[[FMU2Slave, float], None] | None = None,
+        observe: Callable[[FMU2Slave | FMU3Slave, float], None] | None = None,
     ) -> RunResult:
         """One full closed-loop run to `stop_time` (default: the controller's DefaultExperiment).
 
@@ -314,22 +371,23 @@ class CoSimRunner:
         stop = self.controller.stop_time if stop_time is None else stop_time
         mine, theirs = split_parameters(self.controller, self.plant, parameters)
         c, p = self._c, self._p
+        c3, p3 = self.controller.fmi3, self.plant.fmi3
         messages = self._capture.messages
         messages.clear()
         try:
-            c.instantiate(callbacks=self._capture.callbacks())
-            p.instantiate(callbacks=self._capture.callbacks())
-            c.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
-            p.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
+            self._instantiate(c, c3, stop)
+            self._instantiate(p, p3, stop)
             self.controller.set_values(c, mine)
-            _set_plant(p, theirs)
-            c.enterInitializationMode()
-            p.enterInitializationMode()
+            _set_plant(p, theirs, p3)
+            self._enter_initialization(c, c3, stop)
+            self._enter_initialization(p, p3, stop)
             p.exitInitializationMode()
             # The controller's settling bands come from the initial state.
-            c.setReal(list(self._c_state), p.getReal(list(self._p_state)))
+            self._p_state.get(self._state)
+            self._c_state.set(self._state)
             c.exitInitializationMode()
-            dt = c.getReal([self.controller.vr("step_size")])[0]
+            get_real = c.getFloat64 if c3 else c.getReal
+            dt = get_real([self.controller.vr("step_size")])[0]
             self._exchange()
             if observe is not None:
                 observe(c, 0.0)
@@ -341,17 +399,17 @@ class CoSimRunner:
                     try:
                         slave.doStep(currentCommunicationPoint=t, communicationStepSize=after - t)
                     except FMICallException as exc:
-                        if exc.status != fmi2Discard:
-                            raise
-                        terminated = slave.getBooleanStatus(fmi2Terminated)
                         which = "controller" if slave is c else "plant"
-                        return RunResult(
-                            failed=True,
-                            metrics={},
-                            error=f"fmi2DoStep ({which}) returned fmi2Discard "
-                            f"(terminated={terminated})",
-                            log=tuple(messages),
-                        )
+                        if (c3 if slave is c else p3) and exc.status == fmi3Discard:
+                            error = (
+                                f"fmi3DoStep ({which}) returned fmi3Discard (terminateSimulation)"
+                            )
+                        elif exc.status == fmi2Discard:
+                            terminated = slave.getBooleanStatus(fmi2Terminated)
+                            error = f"fmi2DoStep ({which}) returned fmi2Discard (terminated={terminated})"
+                        else:
+                            raise
+                        return RunResult(failed=True, metrics={}, error=error, log=tuple(messages))
                 self._exchange()
                 if observe is not None:
                     observe(c, after)
@@ -362,9 +420,10 @@ class CoSimRunner:
         except FMICallException as exc:
             return RunResult(failed=True, metrics={}, error=str(exc), log=tuple(messages))
         finally:
-            for slave in (c, p):
+            for slave, fmi3 in ((c, c3), (p, p3)):
                 if slave.component is not None:
-                    slave.fmi2FreeInstance(slave.component)
+                    free = slave.fmi3FreeInstance if fmi3 else slave.fmi2FreeInstance
+                    free(slave.component)
                     slave.component = None
 
     def close(self) -> None:

@@ -43,11 +43,12 @@ enum Versioned {
         import: Fmi2Import,
         /// Held so the shared library stays mapped between instances; without it every run
         /// would dlopen and relocate the library afresh once the previous instance had closed it.
-        _library: Fmi2Binding,
+        /// Boxed, as FMI 3.0's: each is a whole table of function pointers.
+        _library: Box<Fmi2Binding>,
     },
     Fmi3 {
         import: Fmi3Import,
-        _library: Fmi3Binding,
+        _library: Box<Fmi3Binding>,
     },
 }
 
@@ -66,7 +67,7 @@ impl Import {
                 description,
                 version: Versioned::Fmi3 {
                     import: lenient.import,
-                    _library: library,
+                    _library: Box::new(library),
                 },
             })
         } else if version == "2.0" {
@@ -80,7 +81,7 @@ impl Import {
                 description,
                 version: Versioned::Fmi2 {
                     import,
-                    _library: library,
+                    _library: Box::new(library),
                 },
             })
         } else {

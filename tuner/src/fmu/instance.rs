@@ -21,15 +21,16 @@ pub struct Instance {
     stop_time: Option<f64>,
 }
 
+/// Boxed: the two differ much in size (each holds its version's whole function table).
 enum Inner {
-    Fmi2(Instance2),
-    Fmi3(Instance3),
+    Fmi2(Box<Instance2>),
+    Fmi3(Box<Instance3>),
 }
 
 impl Instance {
     pub(crate) fn fmi2(instance: Instance2, role: &'static str) -> Self {
         Self {
-            inner: Inner::Fmi2(instance),
+            inner: Inner::Fmi2(Box::new(instance)),
             role,
             stop_time: None,
         }
@@ -37,7 +38,7 @@ impl Instance {
 
     pub(crate) fn fmi3(instance: Instance3, role: &'static str) -> Self {
         Self {
-            inner: Inner::Fmi3(instance),
+            inner: Inner::Fmi3(Box::new(instance)),
             role,
             stop_time: None,
         }
@@ -52,7 +53,7 @@ impl Instance {
             Inner::Fmi2(i) => check2(
                 "fmi2SetupExperiment",
                 role,
-                Common2::setup_experiment(i, None, 0.0, Some(stop)),
+                Common2::setup_experiment(&mut **i, None, 0.0, Some(stop)),
             ),
             Inner::Fmi3(_) => Ok(()),
         }
@@ -64,12 +65,12 @@ impl Instance {
             Inner::Fmi2(i) => check2(
                 "fmi2EnterInitializationMode",
                 role,
-                Common2::enter_initialization_mode(i),
+                Common2::enter_initialization_mode(&mut **i),
             ),
             Inner::Fmi3(i) => check3(
                 "fmi3EnterInitializationMode",
                 role,
-                Common3::enter_initialization_mode(i, None, 0.0, stop),
+                Common3::enter_initialization_mode(&mut **i, None, 0.0, stop),
             ),
         }
     }
@@ -80,12 +81,12 @@ impl Instance {
             Inner::Fmi2(i) => check2(
                 "fmi2ExitInitializationMode",
                 role,
-                Common2::exit_initialization_mode(i),
+                Common2::exit_initialization_mode(&mut **i),
             ),
             Inner::Fmi3(i) => check3(
                 "fmi3ExitInitializationMode",
                 role,
-                Common3::exit_initialization_mode(i),
+                Common3::exit_initialization_mode(&mut **i),
             ),
         }
     }
@@ -93,8 +94,8 @@ impl Instance {
     pub fn terminate(&mut self) -> Result<(), RunError> {
         let role = self.role;
         match &mut self.inner {
-            Inner::Fmi2(i) => check2("fmi2Terminate", role, Common2::terminate(i)),
-            Inner::Fmi3(i) => check3("fmi3Terminate", role, Common3::terminate(i)),
+            Inner::Fmi2(i) => check2("fmi2Terminate", role, Common2::terminate(&mut **i)),
+            Inner::Fmi3(i) => check3("fmi3Terminate", role, Common3::terminate(&mut **i)),
         }
     }
 
