@@ -364,8 +364,10 @@ def test_an_fmi3_plant_is_checked_like_an_fmi2_one() -> None:
     plant = Plant(_path(FMI3_DIR, "WmrPlant"))
     try:
         assert plant.fmi3
-        with WmrFmu(_path(FMU_DIR, "WmrController")) as controller:
-            with pytest.raises(PlantError, match="robot.m = -50 must be positive"):
-                check(controller, plant, {"plant.m": -50.0})
+        with (
+            WmrFmu(_path(FMU_DIR, "WmrController")) as controller,
+            pytest.raises(PlantError, match=r"robot\.m = -50 must be positive"),
+        ):
+            check(controller, plant, {"plant.m": -50.0})
     finally:
         plant.close()

@@ -106,9 +106,9 @@ pub struct SimulateArgs {
     /// settled`).
     #[arg(long, value_name = "S", value_parser = parse_max_settling_time)]
     pub max_settling_time: Option<f64>,
-    /// Simulate against this plant (any FMI 2.0 or 3.0 Co-Simulation FMU with inputs tau1, tau2 and
-    /// outputs x, y, theta, v, w, or the names the config's `[plant_fmu]` table maps),
-    /// co-simulated with the controller FMU, instead of the monolithic FMU.
+    /// Simulate against this plant (any FMI 2.0 or 3.0 Co-Simulation FMU with inputs tau1,
+    /// tau2 and outputs x, y, theta, v, w, or the names the config's `[plant_fmu]` table
+    /// maps), co-simulated with the controller FMU, instead of the monolithic FMU.
     #[arg(long, value_name = "PATH")]
     pub plant: Option<PathBuf>,
     /// The controller FMU to co-simulate with --plant [default: WmrController.fmu next to the
@@ -199,9 +199,9 @@ pub struct OptimizeArgs {
     /// (.csv or .jsonl).
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
-    /// Tune against this plant (any FMI 2.0 or 3.0 Co-Simulation FMU with inputs tau1, tau2 and
-    /// outputs x, y, theta, v, w, or the names the config's `[plant_fmu]` table maps),
-    /// co-simulated with the controller FMU, instead of the monolithic FMU.
+    /// Tune against this plant (any FMI 2.0 or 3.0 Co-Simulation FMU with inputs tau1,
+    /// tau2 and outputs x, y, theta, v, w, or the names the config's `[plant_fmu]` table
+    /// maps), co-simulated with the controller FMU, instead of the monolithic FMU.
     #[arg(long, value_name = "PATH")]
     pub plant: Option<PathBuf>,
     /// The controller FMU to co-simulate with --plant [default: WmrController.fmu next to the

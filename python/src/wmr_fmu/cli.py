@@ -269,8 +269,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument(
         "--plant",
         metavar="FMU",
-        help="simulate against this FMI 2.0 or 3.0 Co-Simulation plant (inputs tau1, tau2, outputs x,"
-        " y, theta, v, w, or the names --plant-map maps), co-simulated with the controller FMU",
+        help="simulate against this FMI 2.0 or 3.0 Co-Simulation plant (inputs tau1, tau2,"
+        " outputs x, y, theta, v, w, or the names --plant-map maps), co-simulated with the"
+        " controller FMU",
     )
     sim.add_argument(
         "--plant-map",
@@ -351,8 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument(
         "--plant",
         metavar="FMU",
-        help="tune against this FMI 2.0 or 3.0 Co-Simulation plant (inputs tau1, tau2, outputs x, y,"
-        " theta, v, w, or the names --plant-map maps), co-simulated with the controller FMU",
+        help="tune against this FMI 2.0 or 3.0 Co-Simulation plant (inputs tau1, tau2, outputs"
+        " x, y, theta, v, w, or the names --plant-map maps), co-simulated with the controller"
+        " FMU",
     )
     opt.add_argument(
         "--plant-map",

@@ -5,9 +5,10 @@ names to its variable names (the `[plant_fmu]` table of a TOML file, the same ta
 tuner's config takes; a name left out maps to itself) before any run: FMI 2.0 or 3.0 with
 CoSimulation, `tau1`, `tau2` Real (FMI 3.0: Float64) inputs, `x`, `y`, `theta`, `v`, `w` Real
 outputs, each mapped parameter a settable parameter. The controller and the plant may differ in
-version: each instance is driven through its own version's calls. A parameter goes to the controller if it has it (`robot.*`
-is its model), else to the plant under its mapped name; one mapped explicitly goes to the
-plant too. Our WmrPlant gets `WMR_PLANT_PARAMETERS` built in (`plant.*` is its `robot.*`).
+version: each instance is driven through its own version's calls. A parameter goes to the
+controller if it has it (`robot.*` is its model), else to the plant under its mapped name; one
+mapped explicitly goes to the plant too. Our WmrPlant gets `WMR_PLANT_PARAMETERS` built in
+(`plant.*` is its `robot.*`).
 
 The master, at communication step = the controller's `step_size`: plant initialised → its
 outputs to the controller's inputs → controller initialised; then at every step, plant outputs
@@ -406,7 +407,10 @@ class CoSimRunner:
                             )
                         elif exc.status == fmi2Discard:
                             terminated = slave.getBooleanStatus(fmi2Terminated)
-                            error = f"fmi2DoStep ({which}) returned fmi2Discard (terminated={terminated})"
+                            error = (
+                                f"fmi2DoStep ({which}) returned fmi2Discard "
+                                f"(terminated={terminated})"
+                            )
                         else:
                             raise
                         return RunResult(failed=True, metrics={}, error=error, log=tuple(messages))
