@@ -132,8 +132,11 @@ fn variable(element: &BytesStart, tag: &str) -> Result<Variable, String> {
         Some("continuous") => Variability::Continuous,
         Some(other) => return Err(format!("variable {name}: unknown variability {other}")),
     };
+    // An array's start lists its elements; its `<Dimension>` follows and marks it.
     let real_start = match (base, attribute(element, "start")?) {
-        (Some(Base::Real), Some(start)) => Some(number(&start, &format!("{name} start"))?),
+        (Some(Base::Real), Some(start)) if start.split_whitespace().count() == 1 => {
+            Some(number(&start, &format!("{name} start"))?)
+        }
         _ => None,
     };
     Ok(Variable {
