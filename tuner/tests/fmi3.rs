@@ -1,7 +1,8 @@
 //! `wmr-tuner` on the FMI 3.0 FMUs (`target/fmu/fmi3/`): the tuner reads the version from each
 //! FMU's description, so the same commands take either. Every result equals the FMI 2.0
 //! FMUs' bit for bit: the tuning (gradient, robust, CMA-ES), the simulated series byte for
-//! byte, `--plant` with the two versions mixed either way, and a bad value's one-line error.
+//! byte, `--plant` with the two versions mixed either way, a bad value's one-line error, and a
+//! divergence reported through fmi3DoStep.
 
 mod common;
 
@@ -320,5 +321,35 @@ fn an_fmi3_plant_that_does_not_fit_names_the_variable() {
     assert!(
         e.contains("variable \"tau1\" (mapped from tau1) has causality output, must be input"),
         "{e}"
+    );
+}
+
+#[test]
+fn a_diverging_fmi3_run_says_so_through_fmi3_do_step() {
+    let (fmi2, fmi3) = fmu_dirs();
+    let dir = tempfile::tempdir().unwrap();
+    let wild = config(dir.path(), "wild.toml", "[backstepping]\nc1 = 1e9\n");
+    let args = [
+        "simulate",
+        "--config",
+        wild.to_str().unwrap(),
+        "--controller",
+        "backstepping",
+    ];
+    let two = one_line_error(run(&fmi2.join("WmrTracking.fmu"), &args));
+    let three = one_line_error(run(&fmi3.join("WmrTracking.fmu"), &args));
+    let diverged = "the run diverged after t = 0.01 s";
+    assert!(
+        two.contains(&format!("{diverged} (fmi2DoStep returned fmi2Discard)")),
+        "{two}"
+    );
+    // fmi3Discard with lastSuccessfulTime, and the FMU's own reason.
+    assert!(
+        three.contains(&format!("{diverged} (fmi3DoStep returned fmi3Discard)")),
+        "{three}"
+    );
+    assert!(
+        three.contains("tau1 = -1.742097e18 is not finite"),
+        "{three}"
     );
 }
