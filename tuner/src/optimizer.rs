@@ -66,7 +66,7 @@ impl Default for Settings {
 /// What one simulation reported, as far as the optimiser is concerned.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
-    /// Any FMI call failed or the run diverged (`fmi2Discard`).
+    /// Any FMI call failed or the run diverged (`fmi2Discard`, `fmi3Discard`).
     pub failed: bool,
     /// `metrics.settling_time` (the stop time when unsettled).
     pub settling_time: f64,

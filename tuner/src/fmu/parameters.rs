@@ -37,7 +37,7 @@ pub enum Controller {
 }
 
 impl Controller {
-    /// The enumeration value, set with `fmi2SetInteger`.
+    /// The enumeration value, set with `fmi2SetInteger` (FMI 3.0: `fmi3SetInt64`).
     pub fn value(self) -> i32 {
         match self {
             Controller::Backstepping => 1,
