@@ -26,7 +26,8 @@ impl<T: ClosedLoop + ?Sized> ClosedLoop for &T {
     }
 }
 
-/// The monolithic FMU (`WmrTracking.fmu`) bound to an experiment: one `DoStep(0, T)` (fmi2DoStep or fmi3DoStep).
+/// The monolithic FMU (`WmrTracking.fmu`) bound to an experiment: one `DoStep(0, T)`
+/// (fmi2DoStep or fmi3DoStep).
 #[derive(Clone, Copy, Debug)]
 pub struct Monolithic<'a> {
     pub fmu: &'a Fmu,

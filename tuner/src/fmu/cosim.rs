@@ -2,14 +2,14 @@
 //! Co-Simulation plant FMU (the two may differ in version), as a [`ClosedLoop`] the optimiser
 //! tunes like the monolithic FMU.
 //!
-//! The plant is checked against the config's `[plant_fmu]` mapping when it is loaded, before
-//! any run: FMI 2.0 or 3.0 with a Co-Simulation interface, each input (`tau1`, `tau2`) a Real
-//! (FMI 3.0: Float64) with causality input, each output (`x`, `y`, `theta`, `v`, `w`) a Real
-//! with causality output, each mapped parameter a settable parameter. A config parameter goes to the controller if
-//! it has it (`robot.*`, its model of the robot, stays there), else to the plant under its
-//! mapped name (`initial.*`, the plant's own); one mapped explicitly goes to the plant too.
-//! Our WmrPlant gets [`WMR_PLANT_PARAMETERS`] built in, so the monolithic FMU's `plant.*` and
-//! `step_size` reach it.
+//! The plant is checked against the config's `[plant_fmu]` mapping when it is loaded, before any
+//! run: FMI 2.0 or 3.0 with a Co-Simulation interface, each input (`tau1`, `tau2`) a Real (FMI 3.0:
+//! Float64) with causality input, each output (`x`, `y`, `theta`, `v`, `w`) a Real with causality
+//! output, each mapped parameter a settable parameter. A config parameter goes to the controller if
+//! it has it (`robot.*`, its model of the robot, stays there), else to the plant under its mapped
+//! name (`initial.*`, the plant's own); one mapped explicitly goes to the plant too. Our WmrPlant
+//! gets [`WMR_PLANT_PARAMETERS`] built in, so the monolithic FMU's `plant.*` and `step_size` reach
+//! it.
 //!
 //! The master, at communication step = the controller's `step_size` (Gauss–Seidel, the
 //! controller's direct feedthrough respected, no delay): plant initialised → its outputs to

@@ -1,14 +1,13 @@
 //! The packaged FMU, FMI 2.0 or FMI 3.0, driven through the `fmi` crate like any importer
 //! would.
 //!
-//! [`Fmu::load`] extracts the archive once, reads its modelDescription.xml (its `fmiVersion`
-//! picks the version, in `import`; the rest of the tuner sees one [`Fmu`] either way) and
-//! resolves every variable the tuner uses by name (never by a hard-coded value reference). The FMU is the
-//! authority on its parameters: [`Fmu::experiment`] takes every default from its start values
-//! and lets it check a config's values at initialisation. Each run then instantiates a fresh
-//! Co-Simulation instance, sets only what the config and the optimiser choose, runs to the
-//! stop time, reads the outputs and frees the instance, so runs are independent and can go in
-//! parallel.
+//! [`Fmu::load`] extracts the archive once, reads its modelDescription.xml (its `fmiVersion` picks
+//! the version, in `import`; the rest of the tuner sees one [`Fmu`] either way) and resolves every
+//! variable the tuner uses by name (never by a hard-coded value reference). The FMU is the
+//! authority on its parameters: [`Fmu::experiment`] takes every default from its start values and
+//! lets it check a config's values at initialisation. Each run then instantiates a fresh
+//! Co-Simulation instance, sets only what the config and the optimiser choose, runs to the stop
+//! time, reads the outputs and frees the instance, so runs are independent and can go in parallel.
 
 pub mod cosim;
 pub mod description;
