@@ -43,27 +43,16 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
     {
         return Err(Unsupported::Case);
     }
-    let g = params.gains;
-    let (k1, k2, k3, rho1, rho2) = (g.k1, g.k2, g.k3, g.rho1, g.rho2);
-    let lim = params.limits;
-    let (v1, v2, w1, w2) = (lim.v_cm1, lim.v_cm2, lim.w_cm1, lim.w_cm2);
-    // The controller's model of the robot (inverse dynamics), and the simulated robot.
-    let rb = params.robot;
-    let (m, j, l, r) = (rb.m, rb.j, rb.l, rb.r);
+    let law = Law::of(params);
+    // The simulated robot (dynamics (16)), apart from the controller's model in `law`.
     let pl = params.plant;
+    let (mr, jr, pl_l) = (pl.m * pl.r, pl.j * pl.r, pl.l);
     let rf = params.reference;
     let dt = params.step_size;
     let saturate = params.actuator_saturation;
+    let lim = params.limits;
     let (tau1_lim, tau2_lim) = (lim.tau1_max, lim.tau2_max);
     let fraction = params.settling_band;
-    // Constants of the loop, each computed as the model computes it.
-    let (v_gap, w_gap) = (v1 - v2, w1 - w2);
-    let (v_c, w_c) = (v2 + 1.0 / v_gap, w2 + 1.0 / w_gap);
-    let (v_bound, w_bound) = (v1 - 0.01 * v_gap, w1 - 0.01 * w_gap);
-    let inertia = j / l;
-    let half_r = 0.5 * r;
-    let (mr, jr, pl_l) = (pl.m * pl.r, pl.j * pl.r, pl.l);
-    const TWO_PI: f64 = 2.0 * PI;
     const BOUND: f64 = 1e12;
 
     let i = params.initial;
@@ -71,54 +60,13 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
     let (mut xd, mut yd, mut thd) = (rf.xd0, rf.yd0, rf.thetad0);
     let t0 = 0.0_f64;
     let (mut vd, mut wd) = (rf.vd0 + rf.vd1 * t0, rf.wd0 + rf.wd1 * t0);
-    let (vd_dot, wd_dot) = (rf.vd1, rf.wd1);
 
-    // One control sample: errors (6) and the torques (32) of the law (17) with the guard.
-    // A macro, not a function, so the loop body is one piece of straight-line code.
-    macro_rules! sample {
-        ($sin:expr, $cos:expr) => {{
-            let (sin, cos) = ($sin, $cos);
-            let (dx, dy) = (xd - x, yd - y);
-            let xe = -sin * dx + cos * dy;
-            let ye = -cos * dx + -sin * dy;
-            let a = thd - th;
-            let wrapped = a - TWO_PI * maths::floor((a + PI) / TWO_PI);
-            let the = if wrapped <= -PI {
-                wrapped + TWO_PI
-            } else {
-                wrapped
-            };
-            let (sin_e, cos_e) = maths::sin_cos(the);
-            let rxe = ye * w - v + vd * cos_e;
-            let rye = -xe * w + vd * sin_e;
-            let rthe = wd - w;
-            let v_ai = vd * cos_e + k1 * xe;
-            let w_ai = wd + k2 * vd * ye + k3 * vd * sin_e;
-            let v_ai_dot = vd_dot * cos_e - vd * sin_e * rthe + k1 * rxe;
-            let w_ai_dot =
-                wd_dot + k2 * (vd_dot * ye + vd * rye) + k3 * (vd_dot * sin_e + vd * cos_e * rthe);
-            let v_ad = v_ai_dot + vd * wd * sin_e - k1 * vd * cos_e;
-            let w_ad = w_ai_dot - vd * (k2 * vd * sin_e + k3 * wd * cos_e);
-            let v_mp = minimiser(v_ai, v1, v2, v_c);
-            let w_mp = minimiser(w_ai, w1, w2, w_c);
-            let v_dot = -rho1
-                * a_inverse(v, v_ai, v1, v2)
-                * (cost(v, v_ai, v1, v2, v_gap) - cost(v_mp, v_ai, v1, v2, v_gap))
-                + (v - v_mp) * v_ad;
-            let w_dot = -rho2
-                * a_inverse(w, w_ai, w1, w2)
-                * (cost(w, w_ai, w1, w2, w_gap) - cost(w_mp, w_ai, w1, w2, w_gap))
-                + (w - w_mp) * w_ad;
-            let (v_dot, v_guarded) = guard(v, v_dot, v_bound, dt);
-            let (w_dot, w_guarded) = guard(w, w_dot, w_bound, dt);
-            let tau1 = half_r * (m * v_dot + inertia * w_dot);
-            let tau2 = half_r * (m * v_dot + -inertia * w_dot);
-            (xe, ye, the, tau1, tau2, v_guarded || w_guarded)
-        }};
-    }
-
+    // The first sample: errors (6) and the torques (32).
     let (mut sin, mut cos) = maths::sin_cos(th);
-    let (mut xe, mut ye, mut the, mut tau1, mut tau2, mut guarded) = sample!(sin, cos);
+    let (mut xe, mut ye) = rotated(sin, cos, xd - x, yd - y);
+    let mut the = wrapped(thd - th);
+    let (sin_e, cos_e) = maths::sin_cos(the);
+    let (mut tau1, mut tau2, mut guarded) = law.torques(xe, ye, sin_e, cos_e, v, w, vd, wd);
     let position = maths::hypot(xe, ye);
     if !(position > 0.0 && the.abs() > 0.0) {
         return Err(Unsupported::RelativeBand);
@@ -136,9 +84,20 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
     let (mut tau1_max, mut tau2_max, mut guard_steps) = (0.0_f64, 0.0_f64, 0_u32);
 
     let last = maths::floor((STOP_TIME - t0) / dt + 1e-6);
-    let mut index: u64 = 0;
-    while (index as f64) < last {
-        let t = t0 + (index + 1) as f64 * dt;
+    // The step index as a float: exact for any integer below 2^53, and no u64 conversion.
+    let mut index = 0.0_f64;
+    while index < last {
+        let t = t0 + (index + 1.0) * dt;
+        // The step's maths calls first, while little is live across them: every xmm
+        // register is caller-saved, so whatever is live then goes through the stack.
+        let (sin_d, cos_d) = maths::sin_cos(thd);
+        let nth = th + dt * w;
+        let (sin_n, cos_n) = maths::sin_cos(nth);
+        let nthd = thd + dt * wd;
+        let nthe = wrapped(nthd - nth);
+        let (sin_e, cos_e) = maths::sin_cos(nthe);
+
+        // The plant (1), (16) and the reference, one Euler step each.
         let (ta1, ta2) = if saturate {
             (
                 tau1.clamp(-tau1_lim, tau1_lim),
@@ -147,18 +106,23 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
         } else {
             (tau1, tau2)
         };
-        // The plant (1), (16), and the reference, one Euler step each.
         let v_dot = (ta1 + ta2) / mr;
         let w_dot = (ta1 - ta2) * pl_l / jr;
-        let (nx, ny, nth) = (x + dt * (-v * sin), y + dt * (v * cos), th + dt * w);
-        let (nv, nw) = (v + dt * v_dot, w + dt * w_dot);
-        let (sd, cd) = maths::sin_cos(thd);
-        let (nxd, nyd, nthd) = (xd + dt * (-vd * sd), yd + dt * (vd * cd), thd + dt * wd);
-        let (pt1, pt2, pg) = (tau1, tau2, guarded);
-        (x, y, th, v, w, xd, yd, thd) = (nx, ny, nth, nv, nw, nxd, nyd, nthd);
+        (x, y, th) = (x + dt * (-v * sin), y + dt * (v * cos), nth);
+        (v, w) = (v + dt * v_dot, w + dt * w_dot);
+        (xd, yd, thd) = (xd + dt * (-vd * sin_d), yd + dt * (vd * cos_d), nthd);
         (vd, wd) = (rf.vd0 + rf.vd1 * t, rf.wd0 + rf.wd1 * t);
-        (sin, cos) = maths::sin_cos(th);
-        (xe, ye, the, tau1, tau2, guarded) = sample!(sin, cos);
+        // The torques just applied are committed; the new sample's stay pending.
+        raise(&mut tau1_max, tau1.abs());
+        raise(&mut tau2_max, tau2.abs());
+        guard_steps += u32::from(guarded);
+
+        // The controller's sample at the new state.
+        (sin, cos) = (sin_n, cos_n);
+        (xe, ye) = rotated(sin, cos, xd - x, yd - y);
+        the = nthe;
+        (tau1, tau2, guarded) = law.torques(xe, ye, sin_e, cos_e, v, w, vd, wd);
+
         let sum = x.abs()
             + y.abs()
             + th.abs()
@@ -178,21 +142,19 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
         {
             return Err(Unsupported::Diverged);
         }
-        tau1_max = tau1_max.max(pt1.abs());
-        tau2_max = tau2_max.max(pt2.abs());
-        guard_steps += u32::from(pg);
-        index += 1;
-        xe_max = xe_max.max(xe.abs());
-        ye_max = ye_max.max(ye.abs());
-        the_max = the_max.max(the.abs());
-        v_max = v_max.max(v.abs());
-        w_max = w_max.max(w.abs());
+        index += 1.0;
+        // Every value is finite here (checked just above), so a comparison is `f64::max`.
+        raise(&mut xe_max, xe.abs());
+        raise(&mut ye_max, ye.abs());
+        raise(&mut the_max, the.abs());
+        raise(&mut v_max, v.abs());
+        raise(&mut w_max, w.abs());
         trackers[0].record(t, xe.abs());
         trackers[1].record(t, ye.abs());
         trackers[2].record(t, the.abs());
     }
 
-    let now = t0 + index as f64 * dt;
+    let now = t0 + index * dt;
     let [sx, sy, sth] = trackers.map(|b| b.settling(now));
     let ratio = |value: f64, band: f64| {
         if band > 0.0 {
@@ -228,6 +190,141 @@ pub fn floor_run(params: &Params) -> Result<Outcome, Unsupported> {
     ))
 }
 
+/// `max = max(max, value)` for a `value` that is not NaN.
+#[inline(always)]
+fn raise(max: &mut f64, value: f64) {
+    if value > *max {
+        *max = value;
+    }
+}
+
+/// The reference position relative to the robot, `(dx, dy)`, rotated into the robot's
+/// frame (6).
+#[inline(always)]
+fn rotated(sin: f64, cos: f64, dx: f64, dy: f64) -> (f64, f64) {
+    (-sin * dx + cos * dy, -cos * dx + -sin * dy)
+}
+
+/// An angle wrapped to (−π, π].
+#[inline(always)]
+fn wrapped(a: f64) -> f64 {
+    const TWO_PI: f64 = 2.0 * PI;
+    let wrapped = a - TWO_PI * maths::floor((a + PI) / TWO_PI);
+    if wrapped <= -PI {
+        wrapped + TWO_PI
+    } else {
+        wrapped
+    }
+}
+
+/// The model-based law (5), (17)–(29) with the guard and the inverse dynamics (32), and
+/// its per-run constants, each computed as the model computes it.
+struct Law {
+    k1: f64,
+    k2: f64,
+    k3: f64,
+    rho1: f64,
+    rho2: f64,
+    v1: f64,
+    v2: f64,
+    w1: f64,
+    w2: f64,
+    v_gap: f64,
+    w_gap: f64,
+    /// The minimisers' kinks.
+    v_c: f64,
+    w_c: f64,
+    /// The guard's bounds.
+    v_bound: f64,
+    w_bound: f64,
+    vd_dot: f64,
+    wd_dot: f64,
+    dt: f64,
+    /// The controller's model of the robot: `m`, `J/l`, `r/2`.
+    m: f64,
+    inertia: f64,
+    half_r: f64,
+}
+
+impl Law {
+    fn of(params: &Params) -> Self {
+        let g = params.gains;
+        let lim = params.limits;
+        let (v1, v2, w1, w2) = (lim.v_cm1, lim.v_cm2, lim.w_cm1, lim.w_cm2);
+        let (v_gap, w_gap) = (v1 - v2, w1 - w2);
+        let rb = params.robot;
+        Self {
+            k1: g.k1,
+            k2: g.k2,
+            k3: g.k3,
+            rho1: g.rho1,
+            rho2: g.rho2,
+            v1,
+            v2,
+            w1,
+            w2,
+            v_gap,
+            w_gap,
+            v_c: v2 + 1.0 / v_gap,
+            w_c: w2 + 1.0 / w_gap,
+            v_bound: v1 - 0.01 * v_gap,
+            w_bound: w1 - 0.01 * w_gap,
+            vd_dot: params.reference.vd1,
+            wd_dot: params.reference.wd1,
+            dt: params.step_size,
+            m: rb.m,
+            inertia: rb.j / rb.l,
+            half_r: 0.5 * rb.r,
+        }
+    }
+
+    /// The torques `(τ1, τ2)` at errors `xe`, `ye` and `(sin θe, cos θe)`, robot velocities
+    /// `v`, `w` and reference velocities `vd`, `wd`, and whether the guard bit.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn torques(
+        &self,
+        xe: f64,
+        ye: f64,
+        sin_e: f64,
+        cos_e: f64,
+        v: f64,
+        w: f64,
+        vd: f64,
+        wd: f64,
+    ) -> (f64, f64, bool) {
+        let (k1, k2, k3) = (self.k1, self.k2, self.k3);
+        let (vd_dot, wd_dot) = (self.vd_dot, self.wd_dot);
+        let rxe = ye * w - v + vd * cos_e;
+        let rye = -xe * w + vd * sin_e;
+        let rthe = wd - w;
+        let v_ai = vd * cos_e + k1 * xe;
+        let w_ai = wd + k2 * vd * ye + k3 * vd * sin_e;
+        let v_ai_dot = vd_dot * cos_e - vd * sin_e * rthe + k1 * rxe;
+        let w_ai_dot =
+            wd_dot + k2 * (vd_dot * ye + vd * rye) + k3 * (vd_dot * sin_e + vd * cos_e * rthe);
+        let v_ad = v_ai_dot + vd * wd * sin_e - k1 * vd * cos_e;
+        let w_ad = w_ai_dot - vd * (k2 * vd * sin_e + k3 * wd * cos_e);
+        let (v1, v2, w1, w2) = (self.v1, self.v2, self.w1, self.w2);
+        let v_mp = minimiser(v_ai, v1, v2, self.v_c);
+        let w_mp = minimiser(w_ai, w1, w2, self.w_c);
+        let v_dot = -self.rho1
+            * a_inverse(v, v_ai, v1, v2)
+            * (cost(v, v_ai, v1, v2, self.v_gap) - cost(v_mp, v_ai, v1, v2, self.v_gap))
+            + (v - v_mp) * v_ad;
+        let w_dot = -self.rho2
+            * a_inverse(w, w_ai, w1, w2)
+            * (cost(w, w_ai, w1, w2, self.w_gap) - cost(w_mp, w_ai, w1, w2, self.w_gap))
+            + (w - w_mp) * w_ad;
+        let (v_dot, v_guarded) = guard(v, v_dot, self.v_bound, self.dt);
+        let (w_dot, w_guarded) = guard(w, w_dot, self.w_bound, self.dt);
+        let (m, inertia) = (self.m, self.inertia);
+        let tau1 = self.half_r * (m * v_dot + inertia * w_dot);
+        let tau2 = self.half_r * (m * v_dot + -inertia * w_dot);
+        (tau1, tau2, v_guarded || w_guarded)
+    }
+}
+
 /// The minimiser (26)–(27) of one axis, `c` its kink (MODEL.md's corrected C).
 #[inline(always)]
 fn minimiser(u_ai: f64, cm1: f64, cm2: f64, c: f64) -> f64 {
@@ -254,11 +351,15 @@ fn cost(u: f64, u_ai: f64, cm1: f64, cm2: f64, gap: f64) -> f64 {
     0.5 * (d * d) + f
 }
 
-/// `Ã = 1/A` of (18)–(19), 0 where `A = 0`.
+/// `Ã = 1/A` of (18)–(19), 0 where `A = 0`. Below `cm2` the indicator `h` is 0, and
+/// adding `sign(u)·0/(cm1 − |u|)`, a zero, changes no bit of a non-zero `A`.
 #[inline(always)]
 fn a_inverse(u: f64, u_ai: f64, cm1: f64, cm2: f64) -> f64 {
-    let h = if u.abs() > cm2 { 1.0 } else { 0.0 };
-    let a = (u - u_ai) + u.signum() * h / (cm1 - u.abs());
+    let a = if u.abs() > cm2 {
+        (u - u_ai) + u.signum() * 1.0 / (cm1 - u.abs())
+    } else {
+        u - u_ai
+    };
     if a == 0.0 {
         0.0
     } else {
