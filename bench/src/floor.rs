@@ -343,12 +343,12 @@ fn minimiser(u_ai: f64, cm1: f64, cm2: f64, c: f64) -> f64 {
 #[inline(always)]
 fn cost(u: f64, u_ai: f64, cm1: f64, cm2: f64, gap: f64) -> f64 {
     let d = u - u_ai;
-    let f = if u.abs() > cm2 {
-        -maths::ln((cm1 - u.abs()) / gap)
+    // Below `cm2` the barrier is 0, and adding it to a square changes no bit.
+    if u.abs() > cm2 {
+        0.5 * (d * d) + -maths::ln((cm1 - u.abs()) / gap)
     } else {
-        0.0
-    };
-    0.5 * (d * d) + f
+        0.5 * (d * d)
+    }
 }
 
 /// `Ã = 1/A` of (18)–(19), 0 where `A = 0`. Below `cm2` the indicator `h` is 0, and
