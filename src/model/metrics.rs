@@ -64,6 +64,15 @@ pub struct Summary {
     pub torque_limit_exceeded: bool,
 }
 
+/// `max = max.max(value)` for a `max` that is not NaN, with one comparison: `f64::max`
+/// also keeps `max` when `value` is NaN, but takes several instructions to say so.
+#[inline(always)]
+fn raise(max: &mut f64, value: f64) {
+    if value > *max {
+        *max = value;
+    }
+}
+
 fn ratio(value: f64, band: f64) -> f64 {
     if band > 0.0 {
         value / band
@@ -106,11 +115,11 @@ impl Metrics {
     // Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
     #[inline(always)]
     pub fn record_state(&mut self, t: f64, error: &TrackingError, v: f64, w: f64) {
-        self.xe_max = self.xe_max.max(error.xe.abs());
-        self.ye_max = self.ye_max.max(error.ye.abs());
-        self.thetae_max = self.thetae_max.max(error.thetae.abs());
-        self.v_max = self.v_max.max(v.abs());
-        self.w_max = self.w_max.max(w.abs());
+        raise(&mut self.xe_max, error.xe.abs());
+        raise(&mut self.ye_max, error.ye.abs());
+        raise(&mut self.thetae_max, error.thetae.abs());
+        raise(&mut self.v_max, v.abs());
+        raise(&mut self.w_max, w.abs());
         self.xe.record(t, error.xe.abs());
         self.ye.record(t, error.ye.abs());
         self.thetae.record(t, error.thetae.abs());
@@ -118,8 +127,8 @@ impl Metrics {
 
     /// Commits the torque terms of the sample about to be applied.
     pub fn commit_control(&mut self, torques: &Torques, guarded: bool) {
-        self.tau1_committed = self.tau1_committed.max(torques.tau1.abs());
-        self.tau2_committed = self.tau2_committed.max(torques.tau2.abs());
+        raise(&mut self.tau1_committed, torques.tau1.abs());
+        raise(&mut self.tau2_committed, torques.tau2.abs());
         self.guard_steps_committed += u32::from(guarded);
     }
 

@@ -62,7 +62,13 @@ impl Barrier {
     /// The cost `½(u − u_ai)² + f(u)` that `u_mp` minimises.
     #[inline]
     pub fn cost(&self, u: f64, u_ai: f64) -> f64 {
-        0.5 * (u - u_ai).powi(2) + self.f(u)
+        let square = 0.5 * (u - u_ai).powi(2);
+        // Below cm2 the barrier is 0, and adding it to a square changes no bit.
+        if u.abs() > self.cm2 {
+            square + self.f(u)
+        } else {
+            square
+        }
     }
 
     /// Lyapunov term (22)–(23): the cost above its minimum, so `V ≥ 0`.
@@ -74,7 +80,13 @@ impl Barrier {
     /// `Ã = 1/A` of (18)–(19), 0 where `A = 0`.
     #[inline]
     pub fn a_inverse(&self, u: f64, u_ai: f64) -> f64 {
-        let a = (u - u_ai) + u.signum() * self.h(u) / (self.cm1 - u.abs());
+        // Below cm2 the indicator is 0, and adding sign(u)·0/(cm1 − |u|), a zero, changes
+        // no bit of a non-zero A.
+        let a = if self.h(u) == 0.0 {
+            u - u_ai
+        } else {
+            (u - u_ai) + u.signum() * self.h(u) / (self.cm1 - u.abs())
+        };
         if a == 0.0 {
             0.0
         } else {
