@@ -1,10 +1,11 @@
 //! What every controller sees and what it returns, and the dispatch over the three of them.
 #![forbid(unsafe_code)]
 
-use super::params::{ControllerKind, Params};
+use super::model_based::ModelBased;
+use super::params::{BacksteppingGains, ControllerKind, Params, SlidingModeGains};
 use super::reference::ReferenceVelocity;
 use super::tracking_error::TrackingError;
-use super::{backstepping, model_based, sliding_mode};
+use super::{backstepping, sliding_mode};
 
 /// The controller's inputs at one sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,19 +31,43 @@ pub struct Acceleration {
     pub guarded: bool,
 }
 
-/// Runs the selected controller.
-// Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
-#[inline(always)]
-pub fn acceleration(params: &Params, input: &ControlInput) -> Acceleration {
-    match params.controller {
-        ControllerKind::ModelBased => model_based::acceleration(params, input),
-        ControllerKind::Backstepping => {
-            let (v_c, w_c) = backstepping::velocity_command(&params.backstepping, input);
-            deadbeat_servo(input, v_c, w_c, params.step_size)
+/// The selected controller with its per-run constants, built once per run of steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law {
+    /// The paper's law.
+    ModelBased(ModelBased),
+    /// Kanayama backstepping and its servo over one step.
+    Backstepping(BacksteppingGains, f64),
+    /// Fast terminal sliding mode and its servo over one step.
+    SlidingMode(SlidingModeGains, f64),
+}
+
+impl Law {
+    /// The controller `params` select.
+    pub fn new(params: &Params) -> Self {
+        match params.controller {
+            ControllerKind::ModelBased => Self::ModelBased(ModelBased::new(params)),
+            ControllerKind::Backstepping => {
+                Self::Backstepping(params.backstepping, params.step_size)
+            }
+            ControllerKind::SlidingMode => Self::SlidingMode(params.sliding_mode, params.step_size),
         }
-        ControllerKind::SlidingMode => {
-            let (v_c, w_c) = sliding_mode::velocity_command(&params.sliding_mode, input);
-            deadbeat_servo(input, v_c, w_c, params.step_size)
+    }
+
+    /// Runs the controller.
+    // Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
+    #[inline(always)]
+    pub fn acceleration(&self, input: &ControlInput) -> Acceleration {
+        match self {
+            Self::ModelBased(law) => law.acceleration(input),
+            Self::Backstepping(gains, dt) => {
+                let (v_c, w_c) = backstepping::velocity_command(gains, input);
+                deadbeat_servo(input, v_c, w_c, *dt)
+            }
+            Self::SlidingMode(gains, dt) => {
+                let (v_c, w_c) = sliding_mode::velocity_command(gains, input);
+                deadbeat_servo(input, v_c, w_c, *dt)
+            }
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use super::controller::{Acceleration, ControlInput};
 use super::maths;
-use super::params::Params;
+use super::params::{ModelBasedGains, Params};
 
 /// Fraction of `cm1 − cm2` the guard keeps between the next velocity and the limit `cm1`.
 const GUARD_MARGIN: f64 = 0.01;
@@ -16,14 +16,30 @@ pub struct Barrier {
     pub cm1: f64,
     /// Inner threshold, `0 < cm2 < cm1`.
     pub cm2: f64,
+    /// `cm1 − cm2`, the kink [`Barrier::c`] and the [`Barrier::guard_bound`], computed once.
+    gap: f64,
+    kink: f64,
+    bound: f64,
 }
 
 impl Barrier {
+    /// The constraint `|u| < cm1` with the barrier above `cm2`.
+    pub fn new(cm1: f64, cm2: f64) -> Self {
+        let gap = cm1 - cm2;
+        Self {
+            cm1,
+            cm2,
+            gap,
+            kink: cm2 + 1.0 / gap,
+            bound: cm1 - GUARD_MARGIN * gap,
+        }
+    }
+
     /// Barrier (24); only defined for `|u| < cm1`.
     #[inline]
     pub fn f(&self, u: f64) -> f64 {
         if u.abs() > self.cm2 {
-            -maths::ln((self.cm1 - u.abs()) / (self.cm1 - self.cm2))
+            -maths::ln((self.cm1 - u.abs()) / self.gap)
         } else {
             0.0
         }
@@ -42,7 +58,7 @@ impl Barrier {
     /// Where the minimiser (26)–(27) leaves the kink at `cm2` (MODEL.md's corrected C).
     #[inline]
     pub fn c(&self) -> f64 {
-        self.cm2 + 1.0 / (self.cm1 - self.cm2)
+        self.kink
     }
 
     /// The minimiser `u_mp` of `½(u − u_ai)² + f(u)` (26)–(27).
@@ -97,7 +113,7 @@ impl Barrier {
     /// The largest |u| the guard lets the next step reach.
     #[inline]
     pub fn guard_bound(&self) -> f64 {
-        self.cm1 - GUARD_MARGIN * (self.cm1 - self.cm2)
+        self.bound
     }
 }
 
@@ -115,53 +131,67 @@ fn guard(barrier: &Barrier, u: f64, u_dot: f64, dt: f64) -> (f64, bool) {
     }
 }
 
-/// Acceleration command (17), then the velocity guard.
-// Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
-#[inline(always)]
-pub fn acceleration(params: &Params, input: &ControlInput) -> Acceleration {
-    let g = params.gains;
-    let e = input.error;
-    let r = input.reference;
-    let (v, w) = (input.v, input.w);
-    let (sin_e, cos_e) = maths::sin_cos(e.thetae);
-    let rate = e.rate_at((sin_e, cos_e), v, w, r.vd, r.wd);
+/// The law with its per-run constants: built once per run of steps, not every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelBased {
+    gains: ModelBasedGains,
+    linear: Barrier,
+    angular: Barrier,
+    dt: f64,
+}
 
-    // Auxiliary velocities (5) and their exact derivatives through (7).
-    let v_ai = r.vd * cos_e + g.k1 * e.xe;
-    let w_ai = r.wd + g.k2 * r.vd * e.ye + g.k3 * r.vd * sin_e;
-    let v_ai_dot = r.vd_dot * cos_e - r.vd * sin_e * rate.thetae + g.k1 * rate.xe;
-    let w_ai_dot = r.wd_dot
-        + g.k2 * (r.vd_dot * e.ye + r.vd * rate.ye)
-        + g.k3 * (r.vd_dot * sin_e + r.vd * cos_e * rate.thetae);
+impl ModelBased {
+    /// The law of `params`: its gains, limits and step.
+    pub fn new(params: &Params) -> Self {
+        let l = params.limits;
+        Self {
+            gains: params.gains,
+            linear: Barrier::new(l.v_cm1, l.v_cm2),
+            angular: Barrier::new(l.w_cm1, l.w_cm2),
+            dt: params.step_size,
+        }
+    }
 
-    // (29).
-    let v_ad = v_ai_dot + r.vd * r.wd * sin_e - g.k1 * r.vd * cos_e;
-    let w_ad = w_ai_dot - r.vd * (g.k2 * r.vd * sin_e + g.k3 * r.wd * cos_e);
+    /// Acceleration command (17), then the velocity guard.
+    // Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
+    #[inline(always)]
+    pub fn acceleration(&self, input: &ControlInput) -> Acceleration {
+        let g = self.gains;
+        let e = input.error;
+        let r = input.reference;
+        let (v, w) = (input.v, input.w);
+        let (sin_e, cos_e) = maths::sin_cos(e.thetae);
+        let rate = e.rate_at((sin_e, cos_e), v, w, r.vd, r.wd);
 
-    let linear = Barrier {
-        cm1: params.limits.v_cm1,
-        cm2: params.limits.v_cm2,
-    };
-    let angular = Barrier {
-        cm1: params.limits.w_cm1,
-        cm2: params.limits.w_cm2,
-    };
-    let v_mp = linear.minimiser(v_ai);
-    let w_mp = angular.minimiser(w_ai);
+        // Auxiliary velocities (5) and their exact derivatives through (7).
+        let v_ai = r.vd * cos_e + g.k1 * e.xe;
+        let w_ai = r.wd + g.k2 * r.vd * e.ye + g.k3 * r.vd * sin_e;
+        let v_ai_dot = r.vd_dot * cos_e - r.vd * sin_e * rate.thetae + g.k1 * rate.xe;
+        let w_ai_dot = r.wd_dot
+            + g.k2 * (r.vd_dot * e.ye + r.vd * rate.ye)
+            + g.k3 * (r.vd_dot * sin_e + r.vd * cos_e * rate.thetae);
 
-    // Control law (17), exactly as printed.
-    let v_dot =
-        -g.rho1 * linear.a_inverse(v, v_ai) * linear.lyapunov(v, v_ai, v_mp) + (v - v_mp) * v_ad;
-    let w_dot =
-        -g.rho2 * angular.a_inverse(w, w_ai) * angular.lyapunov(w, w_ai, w_mp) + (w - w_mp) * w_ad;
+        // (29).
+        let v_ad = v_ai_dot + r.vd * r.wd * sin_e - g.k1 * r.vd * cos_e;
+        let w_ad = w_ai_dot - r.vd * (g.k2 * r.vd * sin_e + g.k3 * r.wd * cos_e);
 
-    let dt = params.step_size;
-    let (v_dot, v_guarded) = guard(&linear, v, v_dot, dt);
-    let (w_dot, w_guarded) = guard(&angular, w, w_dot, dt);
-    Acceleration {
-        v_dot,
-        w_dot,
-        guarded: v_guarded || w_guarded,
+        let (linear, angular) = (&self.linear, &self.angular);
+        let v_mp = linear.minimiser(v_ai);
+        let w_mp = angular.minimiser(w_ai);
+
+        // Control law (17), exactly as printed.
+        let v_dot = -g.rho1 * linear.a_inverse(v, v_ai) * linear.lyapunov(v, v_ai, v_mp)
+            + (v - v_mp) * v_ad;
+        let w_dot = -g.rho2 * angular.a_inverse(w, w_ai) * angular.lyapunov(w, w_ai, w_mp)
+            + (w - w_mp) * w_ad;
+
+        let (v_dot, v_guarded) = guard(linear, v, v_dot, self.dt);
+        let (w_dot, w_guarded) = guard(angular, w, w_dot, self.dt);
+        Acceleration {
+            v_dot,
+            w_dot,
+            guarded: v_guarded || w_guarded,
+        }
     }
 }
 
@@ -171,7 +201,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn paper_linear() -> Barrier {
-        Barrier { cm1: 1.5, cm2: 1.3 }
+        Barrier::new(1.5, 1.3)
     }
 
     #[test]
@@ -189,7 +219,7 @@ mod tests {
         fn minimiser_minimises_and_v_is_nonnegative(
             u_ai in -6.0..6.0f64, cm2 in 0.1..2.0f64, gap in 0.05..1.0f64, u_frac in -0.999..0.999f64,
         ) {
-            let b = Barrier { cm1: cm2 + gap, cm2 };
+            let b = Barrier::new(cm2 + gap, cm2);
             let u_mp = b.minimiser(u_ai);
             prop_assert!(u_mp.abs() < b.cm1);
             let best = b.cost(u_mp, u_ai);

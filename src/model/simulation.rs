@@ -10,10 +10,10 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::controller::{self, ControlInput};
+use super::controller::{ControlInput, Law};
 use super::maths;
 use super::metrics::{Metrics, Summary};
-use super::params::{ParamError, Params, ReferenceSource};
+use super::params::{ParamError, Params, ReferenceSource, Robot, Sensors};
 use super::plant::{Pose, RobotState, Torques};
 use super::reference::ReferenceVelocity;
 use super::tracking_error::TrackingError;
@@ -67,8 +67,8 @@ impl Sample {
         reference_pose: Pose,
         reference: ReferenceVelocity,
     ) -> Sample {
-        Self::measured_at(
-            params,
+        Self::measured_with(
+            &Constants::new(params),
             state,
             state.pose.heading(),
             reference_pose,
@@ -76,25 +76,26 @@ impl Sample {
         )
     }
 
-    /// [`Sample::measured`] with the robot's [`Pose::heading`] already at hand (the loop
-    /// computes it once for this rotation and the next Euler step).
+    /// [`Sample::measured`] with the parameters' [`Constants`] and the robot's
+    /// [`Pose::heading`] already at hand (the loop computes the heading once for this
+    /// rotation and the next Euler step).
     // Inlined: the loop's step is then one function, like the floor (BENCHMARKS.md).
     #[inline(always)]
-    pub fn measured_at(
-        params: &Params,
+    pub fn measured_with(
+        constants: &Constants,
         state: RobotState,
         heading: (f64, f64),
         reference_pose: Pose,
         reference: ReferenceVelocity,
     ) -> Sample {
+        let c = constants;
         let error = TrackingError::between_at(&state.pose, heading, &reference_pose);
-        // Ideal sensors skip the rounding: checked once, not per quantity in the hot loop.
-        let seen = if params.sensors.ideal() {
-            state
-        } else {
-            params.sensors.measure(&state)
+        // Ideal sensors skip the rounding: checked once a run, not per quantity.
+        let seen = match &c.sensors {
+            None => state,
+            Some(sensors) => sensors.measure(&state),
         };
-        let seen_error = if params.sensors.exact_pose() {
+        let seen_error = if c.exact_pose {
             error
         } else {
             TrackingError::between(&seen.pose, &reference_pose)
@@ -105,7 +106,7 @@ impl Sample {
             error: seen_error,
             reference,
         };
-        let command = controller::acceleration(params, &input);
+        let command = c.law.acceleration(&input);
         Sample {
             pose: state.pose,
             v: state.v,
@@ -113,7 +114,7 @@ impl Sample {
             reference_pose,
             reference,
             error,
-            torques: params.robot.torques_for(command.v_dot, command.w_dot),
+            torques: c.robot.torques_for(command.v_dot, command.w_dot),
             guarded: command.guarded,
         }
     }
@@ -126,6 +127,102 @@ impl Sample {
             w: self.w,
         }
     }
+}
+
+/// What a step needs from the parameters, derived once per run of steps (an
+/// [`Simulation::advance_to`]) instead of at every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constants {
+    /// The controller with its per-run constants.
+    law: Law,
+    /// The sensors, or None when they measure the state itself.
+    sensors: Option<Sensors>,
+    /// Whether the pose is measured exactly, so the measured errors are the true ones.
+    exact_pose: bool,
+    /// The controller's model of the robot (inverse dynamics).
+    robot: Robot,
+    /// The simulated robot.
+    plant: Robot,
+    /// The torque limits when the actuators saturate.
+    saturation: Option<(f64, f64)>,
+}
+
+impl Constants {
+    /// The constants of `params`.
+    pub fn new(params: &Params) -> Self {
+        let l = params.limits;
+        Self {
+            law: Law::new(params),
+            sensors: (!params.sensors.ideal()).then_some(params.sensors),
+            exact_pose: params.sensors.exact_pose(),
+            robot: params.robot,
+            plant: params.plant,
+            saturation: params
+                .actuator_saturation
+                .then_some((l.tau1_max, l.tau2_max)),
+        }
+    }
+
+    /// The torques the actuators apply for the commanded `torques`.
+    #[inline(always)]
+    fn applied(&self, torques: Torques) -> Torques {
+        match self.saturation {
+            Some((tau1_max, tau2_max)) => Torques {
+                tau1: torques.tau1.clamp(-tau1_max, tau1_max),
+                tau2: torques.tau2.clamp(-tau2_max, tau2_max),
+            },
+            None => torques,
+        }
+    }
+}
+
+/// The sample after `s`, at `t_next`: the plant's step (the simulated robot) under the
+/// applied torques, the reference's, then the controller's on the new state. `heading` is
+/// `s.pose`'s [`Pose::heading`]; the new pose's comes back with the sample.
+#[inline(always)]
+fn next_sample(
+    params: &Params,
+    constants: &Constants,
+    s: &Sample,
+    heading: (f64, f64),
+    t_next: f64,
+) -> (Sample, (f64, f64)) {
+    let dt = params.step_size;
+    let state = s
+        .state()
+        .advanced_at(heading, &constants.plant, constants.applied(s.torques), dt);
+    let (reference_pose, reference) =
+        advance_reference(params, s.reference_pose, s.reference, t_next);
+    let next_heading = state.pose.heading();
+    let next = Sample::measured_with(constants, state, next_heading, reference_pose, reference);
+    (next, next_heading)
+}
+
+/// Why the candidate sample `s` diverged, if it did; `time` is the last good sample's.
+fn divergence_of(s: &Sample, time: f64) -> Option<Divergence> {
+    let values = [
+        s.pose.x,
+        s.pose.y,
+        s.pose.theta,
+        s.v,
+        s.w,
+        s.reference_pose.x,
+        s.reference_pose.y,
+        s.reference_pose.theta,
+        s.torques.tau1,
+        s.torques.tau2,
+    ];
+    if within_bound(&values) {
+        return None;
+    }
+    let names = [
+        "x", "y", "theta", "v", "w", "xd", "yd", "thetad", "tau1", "tau2",
+    ];
+    diverged_quantity(names.into_iter().zip(values)).map(|(quantity, value)| Divergence {
+        time,
+        quantity: quantity.to_owned(),
+        value,
+    })
 }
 
 /// The reference's step: its pose integrated over one step with the current velocities,
@@ -282,94 +379,55 @@ impl Simulation {
         }
     }
 
-    fn applied_torques(&self) -> Torques {
-        let t = self.sample.torques;
-        if self.params.actuator_saturation {
-            let l = self.params.limits;
-            Torques {
-                tau1: t.tau1.clamp(-l.tau1_max, l.tau1_max),
-                tau2: t.tau2.clamp(-l.tau2_max, l.tau2_max),
-            }
-        } else {
-            t
-        }
-    }
-
     /// One Euler step to the next sample. On divergence the current sample is kept and
     /// every later call fails the same way.
     pub fn step(&mut self) -> Result<(), Divergence> {
-        self.step_at(self.sample.pose.heading()).map(|_| ())
-    }
-
-    /// [`Simulation::step`] with the current pose's [`Pose::heading`] at hand; returns the
-    /// new pose's, which the new sample's error rotation used and the next step needs.
-    fn step_at(&mut self, heading: (f64, f64)) -> Result<(f64, f64), Divergence> {
-        if let Some(divergence) = &self.diverged {
-            return Err(divergence.clone());
-        }
-        let dt = self.params.step_size;
-        let s = &self.sample;
-        let t_next = self.start_time + (self.index + 1) as f64 * dt;
-        // The plant's step (the simulated robot), then the controller's on the new state.
-        let state = s
-            .state()
-            .advanced_at(heading, &self.params.plant, self.applied_torques(), dt);
-        let (reference_pose, reference) =
-            advance_reference(&self.params, s.reference_pose, s.reference, t_next);
-        let next_heading = state.pose.heading();
-        let next =
-            Sample::measured_at(&self.params, state, next_heading, reference_pose, reference);
-        if let Some(divergence) = self.check(&next) {
-            self.diverged = Some(divergence.clone());
-            return Err(divergence);
-        }
-        let s = &self.sample;
-        self.metrics.commit_control(&s.torques, s.guarded);
-        self.index += 1;
-        self.sample = next;
-        self.metrics
-            .record_state(t_next, &next.error, next.v, next.w);
-        Ok(next_heading)
-    }
-
-    /// Whether the candidate sample `s` diverged; called before the index moves on, so
-    /// `self.time()` is the last good sample's time.
-    fn check(&self, s: &Sample) -> Option<Divergence> {
-        let values = [
-            s.pose.x,
-            s.pose.y,
-            s.pose.theta,
-            s.v,
-            s.w,
-            s.reference_pose.x,
-            s.reference_pose.y,
-            s.reference_pose.theta,
-            s.torques.tau1,
-            s.torques.tau2,
-        ];
-        if within_bound(&values) {
-            return None;
-        }
-        let names = [
-            "x", "y", "theta", "v", "w", "xd", "yd", "thetad", "tau1", "tau2",
-        ];
-        diverged_quantity(names.into_iter().zip(values)).map(|(quantity, value)| Divergence {
-            time: self.time(),
-            quantity: quantity.to_owned(),
-            value,
-        })
+        self.steps_to(self.index as f64 + 1.0)
     }
 
     /// Steps while the next sample lies at or before `target` (with a tolerance of a
     /// millionth of a step), so communication points off the grid hold the last sample.
     pub fn advance_to(&mut self, target: f64) -> Result<(), Divergence> {
-        let last = last_index(self.start_time, self.params.step_size, target);
-        // Each step hands its new heading on to the next: one sin_cos a step fewer.
-        let mut heading = self.sample.pose.heading();
-        while (self.index as f64) < last {
-            heading = self.step_at(heading)?;
+        self.steps_to(last_index(self.start_time, self.params.step_size, target))
+    }
+
+    /// Steps while the index is below `last`. The loop keeps the sample in locals and
+    /// writes it back once; the step index counts as a float too, exact below 2^53.
+    fn steps_to(&mut self, last: f64) -> Result<(), Divergence> {
+        let mut index = self.index as f64;
+        if !(index < last) {
+            return Ok(());
         }
-        Ok(())
+        if let Some(divergence) = &self.diverged {
+            return Err(divergence.clone());
+        }
+        let constants = Constants::new(&self.params);
+        let (start, dt) = (self.start_time, self.params.step_size);
+        let mut sample = self.sample;
+        // Each step hands its new heading on to the next: one sin_cos a step fewer.
+        let mut heading = sample.pose.heading();
+        let mut steps = 0;
+        let outcome = loop {
+            let t_next = start + (index + 1.0) * dt;
+            let (next, next_heading) =
+                next_sample(&self.params, &constants, &sample, heading, t_next);
+            if let Some(divergence) = divergence_of(&next, start + index * dt) {
+                self.diverged = Some(divergence.clone());
+                break Err(divergence);
+            }
+            self.metrics.commit_control(&sample.torques, sample.guarded);
+            (sample, heading) = (next, next_heading);
+            index += 1.0;
+            steps += 1;
+            self.metrics
+                .record_state(t_next, &sample.error, sample.v, sample.w);
+            if !(index < last) {
+                break Ok(());
+            }
+        };
+        self.sample = sample;
+        self.index += steps;
+        outcome
     }
 }
 
