@@ -395,11 +395,13 @@ impl Simulation {
     /// writes it back once; the step index counts as a float too, exact below 2^53.
     fn steps_to(&mut self, last: f64) -> Result<(), Divergence> {
         let mut index = self.index as f64;
-        if !(index < last) {
-            return Ok(());
-        }
         if let Some(divergence) = &self.diverged {
-            return Err(divergence.clone());
+            // A diverged run fails every step, and holds at a target it already reached.
+            return if index < last {
+                Err(divergence.clone())
+            } else {
+                Ok(())
+            };
         }
         let constants = Constants::new(&self.params);
         let (start, dt) = (self.start_time, self.params.step_size);
@@ -407,13 +409,15 @@ impl Simulation {
         // Each step hands its new heading on to the next: one sin_cos a step fewer.
         let mut heading = sample.pose.heading();
         let mut steps = 0;
-        let outcome = loop {
+        let mut outcome = Ok(());
+        while index < last {
             let t_next = start + (index + 1.0) * dt;
             let (next, next_heading) =
                 next_sample(&self.params, &constants, &sample, heading, t_next);
             if let Some(divergence) = divergence_of(&next, start + index * dt) {
                 self.diverged = Some(divergence.clone());
-                break Err(divergence);
+                outcome = Err(divergence);
+                break;
             }
             self.metrics.commit_control(&sample.torques, sample.guarded);
             (sample, heading) = (next, next_heading);
@@ -421,10 +425,7 @@ impl Simulation {
             steps += 1;
             self.metrics
                 .record_state(t_next, &sample.error, sample.v, sample.w);
-            if !(index < last) {
-                break Ok(());
-            }
-        };
+        }
         self.sample = sample;
         self.index += steps;
         outcome
