@@ -481,6 +481,27 @@ mod tests {
     }
 
     #[test]
+    fn single_steps_and_one_long_advance_agree_exactly() {
+        for controller in [
+            ControllerKind::Backstepping,
+            ControllerKind::SlidingMode,
+            ControllerKind::ModelBased,
+        ] {
+            let mut params = Params::scenario(Scenario::Spiral);
+            params.controller = controller;
+            params.actuator_saturation = true;
+            let whole = run(params, 80.0);
+            let mut stepped =
+                Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).unwrap();
+            for _ in 0..8000 {
+                stepped.step().unwrap();
+            }
+            assert_eq!(stepped, whole, "{controller:?}");
+            assert_eq!(stepped.summary(), whole.summary(), "{controller:?}");
+        }
+    }
+
+    #[test]
     fn guard_never_lets_speed_reach_the_limit() {
         for scenario in [Scenario::Circle, Scenario::Spiral, Scenario::Parabolic] {
             let mut params = Params::scenario(scenario);
@@ -541,6 +562,9 @@ mod tests {
         let error = sim.advance_to(80.0).unwrap_err();
         assert!(sim.time() < 80.0);
         assert_eq!(sim.step().unwrap_err(), error);
+        assert_eq!(sim.advance_to(80.0).unwrap_err(), error);
+        // A target it already reached needs no step, so nothing fails.
+        assert_eq!(sim.advance_to(sim.time()), Ok(()));
         let s = sim.sample();
         assert!(s.pose.is_finite() && s.v.is_finite() && s.torques.tau1.is_finite());
     }
