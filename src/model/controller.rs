@@ -36,10 +36,20 @@ pub struct Acceleration {
 pub enum Law {
     /// The paper's law.
     ModelBased(ModelBased),
-    /// Kanayama backstepping and its servo over one step.
-    Backstepping(BacksteppingGains, f64),
-    /// Fast terminal sliding mode and its servo over one step.
-    SlidingMode(SlidingModeGains, f64),
+    /// Kanayama backstepping and its servo over one step `dt`.
+    Backstepping {
+        /// The law's gains.
+        gains: BacksteppingGains,
+        /// The servo's step.
+        dt: f64,
+    },
+    /// Fast terminal sliding mode and its servo over one step `dt`.
+    SlidingMode {
+        /// The law's gains.
+        gains: SlidingModeGains,
+        /// The servo's step.
+        dt: f64,
+    },
 }
 
 impl Law {
@@ -47,10 +57,14 @@ impl Law {
     pub fn new(params: &Params) -> Self {
         match params.controller {
             ControllerKind::ModelBased => Self::ModelBased(ModelBased::new(params)),
-            ControllerKind::Backstepping => {
-                Self::Backstepping(params.backstepping, params.step_size)
-            }
-            ControllerKind::SlidingMode => Self::SlidingMode(params.sliding_mode, params.step_size),
+            ControllerKind::Backstepping => Self::Backstepping {
+                gains: params.backstepping,
+                dt: params.step_size,
+            },
+            ControllerKind::SlidingMode => Self::SlidingMode {
+                gains: params.sliding_mode,
+                dt: params.step_size,
+            },
         }
     }
 
@@ -60,11 +74,11 @@ impl Law {
     pub fn acceleration(&self, input: &ControlInput) -> Acceleration {
         match self {
             Self::ModelBased(law) => law.acceleration(input),
-            Self::Backstepping(gains, dt) => {
+            Self::Backstepping { gains, dt } => {
                 let (v_c, w_c) = backstepping::velocity_command(gains, input);
                 deadbeat_servo(input, v_c, w_c, *dt)
             }
-            Self::SlidingMode(gains, dt) => {
+            Self::SlidingMode { gains, dt } => {
                 let (v_c, w_c) = sliding_mode::velocity_command(gains, input);
                 deadbeat_servo(input, v_c, w_c, *dt)
             }

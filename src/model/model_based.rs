@@ -16,9 +16,11 @@ pub struct Barrier {
     pub cm1: f64,
     /// Inner threshold, `0 < cm2 < cm1`.
     pub cm2: f64,
-    /// `cm1 − cm2`, the kink [`Barrier::c`] and the [`Barrier::guard_bound`], computed once.
+    /// `cm1 − cm2`, computed once like the two below.
     gap: f64,
+    /// [`Barrier::c`].
     kink: f64,
+    /// [`Barrier::guard_bound`].
     bound: f64,
 }
 
