@@ -10,7 +10,12 @@ cross_test_start() {
     mkdir -p target
     # Its own process group (setsid does not fork here: a background job of a script is no
     # group leader), so that the trap below stops cargo and rustc with it.
-    nice -n 19 setsid scripts/cross-test.sh --out "$1" >"$_cross_test_log" 2>&1 &
+    # The new session is also a new autogroup where the kernel has them (Linux's default),
+    # and CPU is shared between autogroups by the group's nice, not the processes': the job
+    # lowers its own group's from inside, once setsid has made it.
+    # shellcheck disable=SC2016 # $1 is the inner shell's
+    nice -n 19 setsid bash -c 'echo 19 >/proc/self/autogroup 2>/dev/null || true
+        exec scripts/cross-test.sh --out "$1"' cross-test "$1" >"$_cross_test_log" 2>&1 &
     _cross_test_pid=$!
     # A failing foreground step must not leave the cross builds running behind it.
     _cross_test_trap="$(trap -p EXIT | sed -E "s/^trap -- '(.*)' EXIT$/\\1/")"
