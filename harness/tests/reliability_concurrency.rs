@@ -79,22 +79,39 @@ fn in_process3(index: usize, start: Option<&Barrier>) -> Trace {
 }
 
 /// The traces of `n` workers run one after another, then in parallel threads.
-fn sequential_and_parallel(
+fn sequential_and_parallel<T: Send>(
     n: usize,
-    work: fn(usize, Option<&Barrier>) -> Trace,
-) -> (Vec<Trace>, Vec<Trace>) {
+    work: impl Fn(usize, Option<&Barrier>) -> T + Sync,
+) -> (Vec<T>, Vec<T>) {
     let sequential: Vec<_> = (0..n).map(|i| work(i, None)).collect();
     let barrier = Barrier::new(n);
     let parallel: Vec<_> = thread::scope(|s| {
         let handles: Vec<_> = (0..n)
             .map(|i| {
-                let barrier = &barrier;
+                let (work, barrier) = (&work, &barrier);
                 s.spawn(move || work(i, Some(barrier)))
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
     (sequential, parallel)
+}
+
+/// The in-process runs of `n` workers reduced to what the packaged tests see: the status and
+/// the Real outputs.
+fn packaged_view(
+    n: usize,
+    in_process: fn(usize, Option<&Barrier>) -> Trace,
+) -> Vec<Vec<(i32, Vec<u64>)>> {
+    let reals = real_outputs().len();
+    (0..n)
+        .map(|i| {
+            in_process(i, None)
+                .into_iter()
+                .map(|(s, out)| (s as i32, out[..reals].to_vec()))
+                .collect()
+        })
+        .collect()
 }
 
 #[test]
@@ -318,27 +335,8 @@ fn packaged(api: &Packaged, index: usize, start: Option<&Barrier>) -> Vec<(i32, 
 fn the_packaged_library_runs_in_parallel_bit_for_bit() {
     let Some(api) = load() else { return };
     let n = workers();
-    // The in-process runs, reduced to the same view (status, Real outputs).
-    let reals = real_outputs().len();
-    let expected: Vec<Vec<(i32, Vec<u64>)>> = (0..n)
-        .map(|i| {
-            in_process(i, None)
-                .into_iter()
-                .map(|(s, out)| (s as i32, out[..reals].to_vec()))
-                .collect()
-        })
-        .collect();
-    let sequential: Vec<_> = (0..n).map(|i| packaged(&api, i, None)).collect();
-    let barrier = Barrier::new(n);
-    let parallel: Vec<_> = thread::scope(|s| {
-        let handles: Vec<_> = (0..n)
-            .map(|i| {
-                let (api, barrier) = (&api, &barrier);
-                s.spawn(move || packaged(api, i, Some(barrier)))
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    let expected = packaged_view(n, in_process);
+    let (sequential, parallel) = sequential_and_parallel(n, |i, start| packaged(&api, i, start));
     for i in 0..n {
         assert!(
             parallel[i] == sequential[i],
@@ -509,26 +507,8 @@ fn packaged3(api: &Packaged3, index: usize, start: Option<&Barrier>) -> Vec<(i32
 fn the_packaged_fmi3_library_runs_in_parallel_bit_for_bit() {
     let Some(api) = load3() else { return };
     let n = workers();
-    let reals = real_outputs().len();
-    let expected: Vec<Vec<(i32, Vec<u64>)>> = (0..n)
-        .map(|i| {
-            in_process3(i, None)
-                .into_iter()
-                .map(|(s, out)| (s as i32, out[..reals].to_vec()))
-                .collect()
-        })
-        .collect();
-    let sequential: Vec<_> = (0..n).map(|i| packaged3(&api, i, None)).collect();
-    let barrier = Barrier::new(n);
-    let parallel: Vec<_> = thread::scope(|s| {
-        let handles: Vec<_> = (0..n)
-            .map(|i| {
-                let (api, barrier) = (&api, &barrier);
-                s.spawn(move || packaged3(api, i, Some(barrier)))
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    let expected = packaged_view(n, in_process3);
+    let (sequential, parallel) = sequential_and_parallel(n, |i, start| packaged3(&api, i, start));
     for i in 0..n {
         assert!(
             sequential[i].len() > 10,
