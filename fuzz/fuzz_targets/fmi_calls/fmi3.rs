@@ -133,6 +133,11 @@ fn same_but_machine_state(before: &[u8], after: &[u8]) -> bool {
         && before[HEADER_LEN + 1..] == after[HEADER_LEN + 1..]
 }
 
+/// A typed FMI 3.0 setter and getter (`fmi3SetInt32`, `fmi3GetInt32`, …).
+type Setter<T> =
+    unsafe extern "C" fn(ffi::fmi3Instance, *const u32, usize, *const T, usize) -> c_int;
+type Getter<T> = unsafe extern "C" fn(ffi::fmi3Instance, *const u32, usize, *mut T, usize) -> c_int;
+
 /// A value-reference array as the fuzzer chose it, and the values' array length FMI 3.0
 /// passes beside it: mostly the same, now and then one more or one less.
 struct Access {
@@ -145,6 +150,41 @@ struct Access {
 impl Access {
     fn vr_ptr(&self) -> *const u32 {
         self.vrs.as_ref().map_or(null(), |v| v.as_ptr())
+    }
+
+    /// One typed setter or getter call with these arrays (the values NULL where the access
+    /// says so): the function's name and its status.
+    ///
+    /// # Safety
+    /// `c` is NULL or a live instance; `values` holds `n_values` elements when given.
+    unsafe fn call<T>(
+        &self,
+        c: ffi::fmi3Instance,
+        values: &mut [T],
+        set: Option<(&'static str, Setter<T>)>,
+        get: (&'static str, Getter<T>),
+    ) -> (&'static str, c_int) {
+        // SAFETY: the caller's contract; every non-NULL array holds the length passed with it.
+        unsafe {
+            match set {
+                Some((name, setter)) => {
+                    let v = if self.with_values {
+                        values.as_ptr()
+                    } else {
+                        null()
+                    };
+                    (name, setter(c, self.vr_ptr(), self.n, v, self.n_values))
+                }
+                None => {
+                    let v = if self.with_values {
+                        values.as_mut_ptr()
+                    } else {
+                        null_mut()
+                    };
+                    (get.0, (get.1)(c, self.vr_ptr(), self.n, v, self.n_values))
+                }
+            }
+        }
     }
 
     /// The Error every FMI 3.0 getter and setter owes for these arrays and lengths.
@@ -635,25 +675,15 @@ impl Fuzz<'_> {
             values.fill(SENTINEL);
         }
         let before = if set { self.before_setter(slot) } else { None };
-        // SAFETY: every non-NULL array holds the length passed with it.
+        let setter = ("fmi3SetInt32", ffi::fmi3SetInt32 as Setter<_>);
+        // SAFETY: a live instance or NULL; `values` holds `n_values` elements.
         let (function, raw) = unsafe {
-            if set {
-                let v = if access.with_values {
-                    values.as_ptr()
-                } else {
-                    null()
-                };
-                let raw = ffi::fmi3SetInt32(c, access.vr_ptr(), access.n, v, access.n_values);
-                ("fmi3SetInt32", raw)
-            } else {
-                let v = if access.with_values {
-                    values.as_mut_ptr()
-                } else {
-                    null_mut()
-                };
-                let raw = ffi::fmi3GetInt32(c, access.vr_ptr(), access.n, v, access.n_values);
-                ("fmi3GetInt32", raw)
-            }
+            access.call(
+                c,
+                &mut values,
+                set.then_some(setter),
+                ("fmi3GetInt32", ffi::fmi3GetInt32),
+            )
         };
         let foreign = self.foreign3(slot, &access, int32_type, set);
         let raw = self.accessed(slot, function, raw, &access, foreign);
@@ -684,25 +714,15 @@ impl Fuzz<'_> {
             values.fill(SENTINEL);
         }
         let before = if set { self.before_setter(slot) } else { None };
-        // SAFETY: every non-NULL array holds the length passed with it.
+        let setter = ("fmi3SetInt64", ffi::fmi3SetInt64 as Setter<_>);
+        // SAFETY: a live instance or NULL; `values` holds `n_values` elements.
         let (function, raw) = unsafe {
-            if set {
-                let v = if access.with_values {
-                    values.as_ptr()
-                } else {
-                    null()
-                };
-                let raw = ffi::fmi3SetInt64(c, access.vr_ptr(), access.n, v, access.n_values);
-                ("fmi3SetInt64", raw)
-            } else {
-                let v = if access.with_values {
-                    values.as_mut_ptr()
-                } else {
-                    null_mut()
-                };
-                let raw = ffi::fmi3GetInt64(c, access.vr_ptr(), access.n, v, access.n_values);
-                ("fmi3GetInt64", raw)
-            }
+            access.call(
+                c,
+                &mut values,
+                set.then_some(setter),
+                ("fmi3GetInt64", ffi::fmi3GetInt64),
+            )
         };
         let foreign = self.foreign3(slot, &access, enumeration_type, set);
         let raw = self.accessed(slot, function, raw, &access, foreign);
@@ -758,25 +778,15 @@ impl Fuzz<'_> {
             values.fill(7);
         }
         let before = if set { self.before_setter(slot) } else { None };
-        // SAFETY: every non-NULL array holds the length passed with it.
+        let setter = ("fmi3SetBoolean", ffi::fmi3SetBoolean as Setter<_>);
+        // SAFETY: a live instance or NULL; `values` holds `n_values` elements.
         let (function, raw) = unsafe {
-            if set {
-                let v = if access.with_values {
-                    values.as_ptr()
-                } else {
-                    null()
-                };
-                let raw = ffi::fmi3SetBoolean(c, access.vr_ptr(), access.n, v, access.n_values);
-                ("fmi3SetBoolean", raw)
-            } else {
-                let v = if access.with_values {
-                    values.as_mut_ptr()
-                } else {
-                    null_mut()
-                };
-                let raw = ffi::fmi3GetBoolean(c, access.vr_ptr(), access.n, v, access.n_values);
-                ("fmi3GetBoolean", raw)
-            }
+            access.call(
+                c,
+                &mut values,
+                set.then_some(setter),
+                ("fmi3GetBoolean", ffi::fmi3GetBoolean),
+            )
         };
         let foreign = self.foreign3(slot, &access, boolean_type, set);
         let raw = self.accessed(slot, function, raw, &access, foreign);
