@@ -1,5 +1,5 @@
 """The FMI 3.0 FMUs (target/fmu/fmi3/) through fmpy: validation, simulate_fmu, and the claim
-(README, docs/GUARANTEES.md) that every output of each FMI 3.0 FMU at every communication
+(docs/FMI3.md, docs/GUARANTEES.md) that every output of each FMI 3.0 FMU at every communication
 point equals the FMI 2.0 FMU's bit for bit (FMU3Slave against FMU2Slave), for each controller
 on each scenario; the split FMI 3.0 FMUs under a feedthrough master equal the monolithic one.
 """

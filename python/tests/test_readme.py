@@ -1,4 +1,4 @@
-"""The README's first fmpy example: it runs as printed and prints what the README shows."""
+"""The fmpy examples of README.md and docs/FMU.md: they run as printed and print what they show."""
 
 from __future__ import annotations
 
@@ -7,11 +7,13 @@ import io
 import re
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+REPO = Path(__file__).resolve().parents[2]
+README = REPO / "README.md"
+FMU_PAGE = REPO / "docs" / "FMU.md"
 
 
-def readme_blocks(language: str) -> list[str]:
-    text = README.read_text(encoding="utf-8")
+def readme_blocks(language: str, page: Path = README) -> list[str]:
+    text = page.read_text(encoding="utf-8")
     return re.findall(rf"```{language}\n(.*?)```", text, flags=re.DOTALL)
 
 
@@ -43,12 +45,12 @@ def test_readme_example_is_a_run_that_settles_within_the_limits() -> None:
 def test_readme_ssp_example_runs_the_spiral_scenario(fmu_file) -> None:
     """The SSP example selects a scenario's parameter set: the run follows the spiral's
     reference speed vd = 0.2 + 0.001·t (the circle's stays 0.2)."""
-    (snippet,) = [b for b in readme_blocks("python") if "read_ssv" in b]
+    (snippet,) = [b for b in readme_blocks("python", FMU_PAGE) if "read_ssv" in b]
     ssp = fmu_file.parent / "WmrTracking.ssp"
     assert snippet.count('"target/fmu/WmrTracking.ssp"') == 2
     snippet = snippet.replace('"target/fmu/WmrTracking.ssp"', repr(str(ssp)))
     namespace: dict = {}
-    exec(compile(snippet, "README.md", "exec"), namespace)
+    exec(compile(snippet, "docs/FMU.md", "exec"), namespace)
     end = namespace["result"][-1]
     assert end["time"] > 79.9
     assert abs(end["controller.vd"] - (0.2 + 0.001 * 80.0)) < 1e-9

@@ -1,6 +1,6 @@
 """WmrController.fmu and WmrPlant.fmu, co-simulated by a small master of our own.
 
-The claim (README, docs/GUARANTEES.md): a fixed-step master at `step_size` that respects the
+The claim (docs/FMU.md, docs/GUARANTEES.md): a fixed-step master at `step_size` that respects the
 controller's direct feedthrough (plant outputs → controller inputs, controller torques →
 plant inputs, then both step) reproduces WmrTracking.fmu bit for bit, every output at every
 step, for each controller on each scenario.
@@ -331,7 +331,7 @@ def _jacobi_end(parameters: Mapping[str, Any]) -> Any:
 def test_fmpys_jacobi_master_sees_a_one_step_delay_as_documented(
     fmus: dict[str, WmrFmu],
 ) -> None:
-    """The figures README.md quotes for simulate_ssp (circle)."""
+    """The figures docs/FMU.md quotes for simulate_ssp (circle)."""
     model_based = scenario_parameters(SCENARIOS["circle"], "model_based")
     end = _jacobi_end(model_based)
     exact = monolithic(fmus, model_based)[-1]

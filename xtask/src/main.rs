@@ -48,7 +48,7 @@ enum Task {
         #[arg(long, conflicts_with = "debug")]
         all_platforms: bool,
     },
-    /// Rewrite the descriptions in modelDescription/ and README.md's variables table.
+    /// Rewrite the descriptions in modelDescription/ and docs/VARIABLES.md's table.
     Codegen,
     /// Run WmrTracking.fmu's win64 and aarch64-linux binaries under wine and qemu-user and
     /// compare every output with linux64's (after `bundle --all-platforms`).
@@ -239,13 +239,13 @@ fn codegen() -> Result<()> {
             .with_context(|| format!("writing {}", path.display()))?;
         println!("wrote {}", path.display());
     }
-    let readme_path = root.join("README.md");
-    let readme = std::fs::read_to_string(&readme_path)
-        .with_context(|| format!("reading {}", readme_path.display()))?;
-    let fresh = documentation::refresh_readme(&readme)
-        .with_context(|| format!("{} lacks the variables markers", readme_path.display()))?;
-    std::fs::write(&readme_path, fresh)?;
-    println!("wrote {}", readme_path.display());
+    let page_path = root.join("docs/VARIABLES.md");
+    let page = std::fs::read_to_string(&page_path)
+        .with_context(|| format!("reading {}", page_path.display()))?;
+    let fresh = documentation::refresh_variables_page(&page)
+        .with_context(|| format!("{} lacks the variables markers", page_path.display()))?;
+    std::fs::write(&page_path, fresh)?;
+    println!("wrote {}", page_path.display());
     Ok(())
 }
 

@@ -41,7 +41,7 @@ impl Platform {
     ];
 
     /// The folder under `binaries/`: FMI 2.0's names, and FMI 3.0's `aarch64-linux` where
-    /// FMI 2.0 has none (README, "Platforms").
+    /// FMI 2.0 has none (docs/PLATFORMS.md).
     pub fn folder(self) -> &'static str {
         match self {
             Platform::Linux64 => "linux64",
