@@ -292,6 +292,7 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
                     ],
                 );
             }
+            Kind::String { start } => empty(&mut w, "String", &[("start", s(start))]),
         }
         close(&mut w, "ScalarVariable");
     }

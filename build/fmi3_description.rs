@@ -147,6 +147,13 @@ fn model_description(fmu: Fmu, token: &str) -> String {
                 a.push(("start", start.to_string()));
                 "Enumeration"
             }
+            Kind::String { start } => {
+                // FMI 3.0 gives a String's start as a child element, not an attribute.
+                open(&mut w, "String", &a);
+                empty(&mut w, "Start", &[("value", s(start))]);
+                close(&mut w, "String");
+                continue;
+            }
         };
         empty(&mut w, element, &a);
     }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrController" guid="{6b0deb3f-47af-5b50-b144-77a178219c19}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrController" guid="{b1321428-6669-5d8b-94fb-8f13249706ee}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WmrController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -48,6 +48,7 @@
       <Enumeration>
         <Item name="internal" value="1" description="vd = vd0 + vd1*t, wd = wd0 + wd1*t"/>
         <Item name="inputs" value="2" description="The inputs input.vd, input.wd and their derivatives"/>
+        <Item name="table" value="3" description="Piecewise cubic Hermite through the samples of reference.table"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -151,7 +152,7 @@
     <ScalarVariable name="sensors.turn_rate_resolution" valueReference="84" description="Resolution of the measured turn rate w (0 = exact)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="reference.source" valueReference="27" description="Reference velocities from the parameters below or from the inputs" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reference.source" valueReference="27" description="Reference velocities from the parameters below, from the inputs or from reference.table" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ReferenceSource" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="reference.vd0" valueReference="28" description="Reference speed at t = 0" causality="parameter" variability="fixed" initial="exact">
@@ -174,6 +175,9 @@
     </ScalarVariable>
     <ScalarVariable name="reference.thetad0" valueReference="34" description="Reference heading at t = 0 (from the y axis)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" start="-1.5707963267948966"/>
+    </ScalarVariable>
+    <ScalarVariable name="reference.table" valueReference="85" description="Reference samples when reference.source = table: one row per line, t vd wd or t vd wd vd_dot wd_dot (piecewise cubic Hermite between them; PCHIP without the slopes)" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="step_size" valueReference="40" description="Fixed internal Euler step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" start="0.01"/>
@@ -286,58 +290,58 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="48" dependencies=""/>
       <Unknown index="49" dependencies=""/>
       <Unknown index="50" dependencies=""/>
-      <Unknown index="51" dependencies="41"/>
+      <Unknown index="51" dependencies=""/>
       <Unknown index="52" dependencies="42"/>
-      <Unknown index="53" dependencies="45 46 47"/>
-      <Unknown index="54" dependencies="45 46 47"/>
-      <Unknown index="55" dependencies="47"/>
-      <Unknown index="58" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="59" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="60" dependencies="45 46 47"/>
-      <Unknown index="61" dependencies="45 46 47"/>
-      <Unknown index="62" dependencies="47"/>
-      <Unknown index="63" dependencies="56"/>
+      <Unknown index="53" dependencies="43"/>
+      <Unknown index="54" dependencies="46 47 48"/>
+      <Unknown index="55" dependencies="46 47 48"/>
+      <Unknown index="56" dependencies="48"/>
+      <Unknown index="59" dependencies="42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="60" dependencies="42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="61" dependencies="46 47 48"/>
+      <Unknown index="62" dependencies="46 47 48"/>
+      <Unknown index="63" dependencies="48"/>
       <Unknown index="64" dependencies="57"/>
-      <Unknown index="65" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="66" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="67" dependencies="45 46 47"/>
-      <Unknown index="68" dependencies="45 46 47"/>
-      <Unknown index="69" dependencies="45 46 47"/>
-      <Unknown index="70" dependencies="47"/>
-      <Unknown index="71" dependencies="45 46 47"/>
-      <Unknown index="72" dependencies="45 46 47"/>
-      <Unknown index="73" dependencies="41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="74" dependencies="41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="65" dependencies="58"/>
+      <Unknown index="66" dependencies="42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="67" dependencies="42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="68" dependencies="46 47 48"/>
+      <Unknown index="69" dependencies="46 47 48"/>
+      <Unknown index="70" dependencies="46 47 48"/>
+      <Unknown index="71" dependencies="48"/>
+      <Unknown index="72" dependencies="46 47 48"/>
+      <Unknown index="73" dependencies="46 47 48"/>
+      <Unknown index="74" dependencies="42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="75" dependencies="42 43 44 45 46 47 48 57 58"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="48" dependencies="36" dependenciesKind="constant"/>
-      <Unknown index="49" dependencies="37" dependenciesKind="constant"/>
-      <Unknown index="50" dependencies="38" dependenciesKind="constant"/>
-      <Unknown index="51" dependencies="31 32 33 41"/>
-      <Unknown index="52" dependencies="31 34 35 42"/>
-      <Unknown index="53" dependencies="36 37 45 46 47"/>
-      <Unknown index="54" dependencies="36 37 45 46 47"/>
-      <Unknown index="55" dependencies="38 47"/>
-      <Unknown index="58" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="59" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="60" dependencies="36 37 45 46 47"/>
-      <Unknown index="61" dependencies="36 37 45 46 47"/>
-      <Unknown index="62" dependencies="38 47"/>
-      <Unknown index="63" dependencies="56"/>
+      <Unknown index="49" dependencies="36" dependenciesKind="constant"/>
+      <Unknown index="50" dependencies="37" dependenciesKind="constant"/>
+      <Unknown index="51" dependencies="38" dependenciesKind="constant"/>
+      <Unknown index="52" dependencies="31 32 33 39 42"/>
+      <Unknown index="53" dependencies="31 34 35 39 43"/>
+      <Unknown index="54" dependencies="36 37 46 47 48"/>
+      <Unknown index="55" dependencies="36 37 46 47 48"/>
+      <Unknown index="56" dependencies="38 48"/>
+      <Unknown index="59" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="61" dependencies="36 37 46 47 48"/>
+      <Unknown index="62" dependencies="36 37 46 47 48"/>
+      <Unknown index="63" dependencies="38 48"/>
       <Unknown index="64" dependencies="57"/>
-      <Unknown index="65" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="66" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="67" dependencies="36 37 38 40 45 46 47"/>
-      <Unknown index="68" dependencies="36 37 40 45 46 47"/>
-      <Unknown index="69" dependencies="36 37 40 45 46 47"/>
-      <Unknown index="70" dependencies="38 40 47"/>
-      <Unknown index="71" dependencies="36 37 38 40 45 46 47"/>
-      <Unknown index="72" dependencies="36 37 38 40 45 46 47"/>
-      <Unknown index="73" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
-      <Unknown index="74" dependencies="1 2 3 4 5 6 17 18 19 20 27 28 29 30 31 32 33 34 35 36 37 38 39 41 42 43 44 45 46 47 56 57"/>
+      <Unknown index="65" dependencies="58"/>
+      <Unknown index="66" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="68" dependencies="36 37 38 41 46 47 48"/>
+      <Unknown index="69" dependencies="36 37 41 46 47 48"/>
+      <Unknown index="70" dependencies="36 37 41 46 47 48"/>
+      <Unknown index="71" dependencies="38 41 48"/>
+      <Unknown index="72" dependencies="36 37 38 41 46 47 48"/>
+      <Unknown index="73" dependencies="36 37 38 41 46 47 48"/>
+      <Unknown index="74" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 42 43 44 45 46 47 48 57 58"/>
+      <Unknown index="75" dependencies="1 2 3 4 5 6 17 18 19 20 27 28 29 30 31 32 33 34 35 36 37 38 39 40 42 43 44 45 46 47 48 57 58"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{5ceae3b6-121c-56b8-9d3c-8964d7cfd3c0}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{1fe94ac0-559b-583c-91c9-d8fe6374a799}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -48,6 +48,7 @@
       <Enumeration>
         <Item name="internal" value="1" description="vd = vd0 + vd1*t, wd = wd0 + wd1*t"/>
         <Item name="inputs" value="2" description="The inputs input.vd, input.wd and their derivatives"/>
+        <Item name="table" value="3" description="Piecewise cubic Hermite through the samples of reference.table"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -163,7 +164,7 @@
     <ScalarVariable name="sensors.turn_rate_resolution" valueReference="84" description="Resolution of the measured turn rate w (0 = exact)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="reference.source" valueReference="27" description="Reference velocities from the parameters below or from the inputs" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reference.source" valueReference="27" description="Reference velocities from the parameters below, from the inputs or from reference.table" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ReferenceSource" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="reference.vd0" valueReference="28" description="Reference speed at t = 0" causality="parameter" variability="fixed" initial="exact">
@@ -186,6 +187,9 @@
     </ScalarVariable>
     <ScalarVariable name="reference.thetad0" valueReference="34" description="Reference heading at t = 0 (from the y axis)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" start="-1.5707963267948966"/>
+    </ScalarVariable>
+    <ScalarVariable name="reference.table" valueReference="85" description="Reference samples when reference.source = table: one row per line, t vd wd or t vd wd vd_dot wd_dot (piecewise cubic Hermite between them; PCHIP without the slopes)" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="initial.x0" valueReference="35" description="Robot x at t = 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="-0.5"/>
@@ -316,68 +320,68 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="55" dependencies=""/>
       <Unknown index="56" dependencies=""/>
       <Unknown index="57" dependencies=""/>
       <Unknown index="58" dependencies=""/>
       <Unknown index="59" dependencies=""/>
       <Unknown index="60" dependencies=""/>
-      <Unknown index="61" dependencies="51"/>
+      <Unknown index="61" dependencies=""/>
       <Unknown index="62" dependencies="52"/>
-      <Unknown index="63" dependencies=""/>
+      <Unknown index="63" dependencies="53"/>
       <Unknown index="64" dependencies=""/>
       <Unknown index="65" dependencies=""/>
       <Unknown index="66" dependencies=""/>
       <Unknown index="67" dependencies=""/>
-      <Unknown index="68" dependencies="51 52 53 54"/>
-      <Unknown index="69" dependencies="51 52 53 54"/>
-      <Unknown index="70" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies="52 53 54 55"/>
+      <Unknown index="70" dependencies="52 53 54 55"/>
       <Unknown index="71" dependencies=""/>
       <Unknown index="72" dependencies=""/>
       <Unknown index="73" dependencies=""/>
       <Unknown index="74" dependencies=""/>
-      <Unknown index="75" dependencies="51 52 53 54"/>
-      <Unknown index="76" dependencies="51 52 53 54"/>
-      <Unknown index="77" dependencies=""/>
+      <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies="52 53 54 55"/>
+      <Unknown index="77" dependencies="52 53 54 55"/>
       <Unknown index="78" dependencies=""/>
       <Unknown index="79" dependencies=""/>
       <Unknown index="80" dependencies=""/>
       <Unknown index="81" dependencies=""/>
       <Unknown index="82" dependencies=""/>
-      <Unknown index="83" dependencies="51 52 53 54"/>
-      <Unknown index="84" dependencies="51 52 53 54"/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies="52 53 54 55"/>
+      <Unknown index="85" dependencies="52 53 54 55"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="55" dependencies="43" dependenciesKind="constant"/>
       <Unknown index="56" dependencies="44" dependenciesKind="constant"/>
       <Unknown index="57" dependencies="45" dependenciesKind="constant"/>
-      <Unknown index="58" dependencies="40" dependenciesKind="constant"/>
-      <Unknown index="59" dependencies="41" dependenciesKind="constant"/>
-      <Unknown index="60" dependencies="42" dependenciesKind="constant"/>
-      <Unknown index="61" dependencies="35 36 37 51"/>
-      <Unknown index="62" dependencies="35 38 39 52"/>
-      <Unknown index="63" dependencies="40 41 43 44 45"/>
-      <Unknown index="64" dependencies="40 41 43 44 45"/>
-      <Unknown index="65" dependencies="42 45"/>
-      <Unknown index="66" dependencies="46" dependenciesKind="constant"/>
+      <Unknown index="58" dependencies="46" dependenciesKind="constant"/>
+      <Unknown index="59" dependencies="40" dependenciesKind="constant"/>
+      <Unknown index="60" dependencies="41" dependenciesKind="constant"/>
+      <Unknown index="61" dependencies="42" dependenciesKind="constant"/>
+      <Unknown index="62" dependencies="35 36 37 43 52"/>
+      <Unknown index="63" dependencies="35 38 39 43 53"/>
+      <Unknown index="64" dependencies="40 41 44 45 46"/>
+      <Unknown index="65" dependencies="40 41 44 45 46"/>
+      <Unknown index="66" dependencies="42 46"/>
       <Unknown index="67" dependencies="47" dependenciesKind="constant"/>
-      <Unknown index="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="69" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="70" dependencies="40 41 43 44 45"/>
-      <Unknown index="71" dependencies="40 41 43 44 45"/>
-      <Unknown index="72" dependencies="42 45"/>
-      <Unknown index="73" dependencies="46"/>
+      <Unknown index="68" dependencies="48" dependenciesKind="constant"/>
+      <Unknown index="69" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="70" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="71" dependencies="40 41 44 45 46"/>
+      <Unknown index="72" dependencies="40 41 44 45 46"/>
+      <Unknown index="73" dependencies="42 46"/>
       <Unknown index="74" dependencies="47"/>
-      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="77" dependencies="40 41 42 43 44 45 49"/>
-      <Unknown index="78" dependencies="40 41 43 44 45 49"/>
-      <Unknown index="79" dependencies="40 41 43 44 45 49"/>
-      <Unknown index="80" dependencies="42 45 49"/>
-      <Unknown index="81" dependencies="40 41 42 43 44 45 49"/>
-      <Unknown index="82" dependencies="40 41 42 43 44 45 49"/>
-      <Unknown index="83" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="84" dependencies="1 2 3 4 5 6 17 18 19 20 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="75" dependencies="48"/>
+      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="77" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="78" dependencies="40 41 42 44 45 46 50"/>
+      <Unknown index="79" dependencies="40 41 44 45 46 50"/>
+      <Unknown index="80" dependencies="40 41 44 45 46 50"/>
+      <Unknown index="81" dependencies="42 46 50"/>
+      <Unknown index="82" dependencies="40 41 42 44 45 46 50"/>
+      <Unknown index="83" dependencies="40 41 42 44 45 46 50"/>
+      <Unknown index="84" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="85" dependencies="1 2 3 4 5 6 17 18 19 20 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -77,7 +77,7 @@ HeadingResolution   = 82, "sensors.heading_resolution",    [p p _], real(0.0, "r
 SpeedResolution     = 83, "sensors.speed_resolution",      [p p _], real(0.0, "m/s"),                  [AtLeast(0.0)],                                   params.sensors.speed,          known(),                                    "Resolution of the measured speed v (0 = exact)";
 TurnRateResolution  = 84, "sensors.turn_rate_resolution",  [p p _], real(0.0, "rad/s"),                [AtLeast(0.0)],                                   params.sensors.turn_rate,      known(),                                    "Resolution of the measured turn rate w (0 = exact)";
 // Parameters: reference.
-ReferenceSource     = 27, "reference.source",              [p p _], enumeration("ReferenceSource", 1), [],                                               params.reference.source,       known(),                                    "Reference velocities from the parameters below or from the inputs";
+ReferenceSource     = 27, "reference.source",              [p p _], enumeration("ReferenceSource", 1), [],                                               params.reference.source,       known(),                                    "Reference velocities from the parameters below, from the inputs or from reference.table";
 Vd0                 = 28, "reference.vd0",                 [p p _], real(0.2, "m/s"),                  [],                                               params.reference.vd0,          known(),                                    "Reference speed at t = 0";
 Vd1                 = 29, "reference.vd1",                 [p p _], real(0.0, "m/s2"),                 [],                                               params.reference.vd1,          known(),                                    "Reference speed slope";
 Wd0                 = 30, "reference.wd0",                 [p p _], real(0.1, "rad/s"),                [],                                               params.reference.wd0,          known(),                                    "Reference turn rate at t = 0";
@@ -85,6 +85,7 @@ Wd1                 = 31, "reference.wd1",                 [p p _], real(0.0, "r
 Xd0                 = 32, "reference.xd0",                 [p p _], real(0.0, "m"),                    [],                                               params.reference.xd0,          known(),                                    "Reference x at t = 0";
 Yd0                 = 33, "reference.yd0",                 [p p _], real(0.0, "m"),                    [],                                               params.reference.yd0,          known(),                                    "Reference y at t = 0";
 Thetad0             = 34, "reference.thetad0",             [p p _], real(-FRAC_PI_2, "rad"),           [],                                               params.reference.thetad0,      known(),                                    "Reference heading at t = 0 (from the y axis)";
+ReferenceTable      = 85, "reference.table",               [p p _], string(""),                        [],                                               texts.reference_table,         known(),                                    "Reference samples when reference.source = table: one row per line, t vd wd or t vd wd vd_dot wd_dot (piecewise cubic Hermite between them; PCHIP without the slopes)";
 // Parameters: initial state.
 X0                  = 35, "initial.x0",                    [p _ p], real(-0.5, "m"),                   [],                                               params.initial.x0,             known(),                                    "Robot x at t = 0";
 Y0                  = 36, "initial.y0",                    [p _ p], real(-0.5, "m"),                   [],                                               params.initial.y0,             known(),                                    "Robot y at t = 0";
@@ -107,8 +108,8 @@ Theta               = 49, "theta",                         [o i o], output("rad"
 Xd                  = 50, "xd",                            [o o _], output("m"),                       [],                                               sample.reference_pose.x,       state(Xd0),                                 "Reference x";
 Yd                  = 51, "yd",                            [o o _], output("m"),                       [],                                               sample.reference_pose.y,       state(Yd0),                                 "Reference y";
 Thetad              = 52, "thetad",                        [o o _], output("rad"),                     [],                                               sample.reference_pose.theta,   state(Thetad0),                             "Reference heading";
-Vd                  = 53, "vd",                            [o o _], output("m/s"),                     [],                                               sample.reference.vd,           of![ReferenceSource, Vd0, Vd1, InputVd],    "Reference speed in use";
-Wd                  = 54, "wd",                            [o o _], output("rad/s"),                   [],                                               sample.reference.wd,           of![ReferenceSource, Wd0, Wd1, InputWd],    "Reference turn rate in use";
+Vd                  = 53, "vd",                            [o o _], output("m/s"),                     [],                                               sample.reference.vd,           of![ReferenceSource, Vd0, Vd1, InputVd, ReferenceTable], "Reference speed in use";
+Wd                  = 54, "wd",                            [o o _], output("rad/s"),                   [],                                               sample.reference.wd,           of![ReferenceSource, Wd0, Wd1, InputWd, ReferenceTable], "Reference turn rate in use";
 Xe                  = 55, "xe",                            [o o _], output("m"),                       [],                                               sample.error.xe,               of![X, Y, Theta, Xd, Yd],                   "Longitudinal tracking error (robot frame)";
 Ye                  = 56, "ye",                            [o o _], output("m"),                       [],                                               sample.error.ye,               of![X, Y, Theta, Xd, Yd],                   "Lateral tracking error (robot frame)";
 Thetae              = 57, "thetae",                        [o o _], output("rad"),                     [],                                               sample.error.thetae,           of![Theta, Thetad],                         "Heading error, wrapped to (-pi, pi]";
@@ -218,6 +219,11 @@ pub enum Kind {
     Enumeration {
         declared_type: &'static str,
         start: i32,
+    },
+    /// A String parameter; its value lives in the instance's texts (`core::access::Texts`),
+    /// not in a [`Value`].
+    String {
+        start: &'static str,
     },
 }
 
@@ -401,6 +407,15 @@ impl Variable {
             Kind::Integer { start } => start.map(Value::Integer),
             Kind::Boolean { start } => start.map(Value::Boolean),
             Kind::Enumeration { start, .. } => Some(Value::Integer(start)),
+            Kind::String { .. } => None,
+        }
+    }
+
+    /// The start value of a String variable.
+    pub fn start_text(&self) -> Option<&'static str> {
+        match self.kind {
+            Kind::String { start } => Some(start),
+            _ => None,
         }
     }
 
@@ -478,6 +493,11 @@ pub const ENUM_TYPES: &[EnumType] = &[
                 2,
                 "The inputs input.vd, input.wd and their derivatives",
             ),
+            (
+                "table",
+                3,
+                "Piecewise cubic Hermite through the samples of reference.table",
+            ),
         ],
     },
 ];
@@ -537,7 +557,7 @@ const GUARD_INPUTS: &[Var] = {
     use Var::*;
     &[
         X, Y, Theta, V, W, Xd, Yd, Thetad, Vd, Wd, InputVdDot, InputWdDot, ReferenceSource, Vd1,
-        Wd1, Controller, K1, K2, K3, Rho1, Rho2, VCm1, VCm2, WCm1, WCm2, StepSize,
+        Wd1, ReferenceTable, Controller, K1, K2, K3, Rho1, Rho2, VCm1, VCm2, WCm1, WCm2, StepSize,
         PositionResolution, HeadingResolution, SpeedResolution, TurnRateResolution,
     ]
 };
@@ -578,6 +598,10 @@ const fn enumeration(declared_type: &'static str, start: i32) -> Kind {
         declared_type,
         start,
     }
+}
+
+const fn string(start: &'static str) -> Kind {
+    Kind::String { start }
 }
 
 const fn boolean(start: bool) -> Kind {

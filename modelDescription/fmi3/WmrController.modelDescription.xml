@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrController" instantiationToken="{a007f24a-f257-570c-96f2-10e1fb87429a}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrController" instantiationToken="{e4843c4b-6fc6-5f4d-b991-fcaa258ebc49}" description="The tracking controller of WmrTracking alone: the robot&apos;s state in, the torques, errors, reference and metrics out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrController" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -48,6 +48,7 @@
     <EnumerationType name="ReferenceSource" description="Where the reference velocities come from">
       <Item name="internal" value="1" description="vd = vd0 + vd1*t, wd = wd0 + wd1*t"/>
       <Item name="inputs" value="2" description="The inputs input.vd, input.wd and their derivatives"/>
+      <Item name="table" value="3" description="Piecewise cubic Hermite through the samples of reference.table"/>
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
@@ -91,7 +92,7 @@
     <Float64 name="sensors.heading_resolution" valueReference="82" description="Resolution of the measured heading (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="0.0" start="0.0"/>
     <Float64 name="sensors.speed_resolution" valueReference="83" description="Resolution of the measured speed v (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0" start="0.0"/>
     <Float64 name="sensors.turn_rate_resolution" valueReference="84" description="Resolution of the measured turn rate w (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" min="0.0" start="0.0"/>
-    <Enumeration name="reference.source" valueReference="27" description="Reference velocities from the parameters below or from the inputs" causality="parameter" variability="fixed" initial="exact" declaredType="ReferenceSource" start="1"/>
+    <Enumeration name="reference.source" valueReference="27" description="Reference velocities from the parameters below, from the inputs or from reference.table" causality="parameter" variability="fixed" initial="exact" declaredType="ReferenceSource" start="1"/>
     <Float64 name="reference.vd0" valueReference="28" description="Reference speed at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.2"/>
     <Float64 name="reference.vd1" valueReference="29" description="Reference speed slope" causality="parameter" variability="fixed" initial="exact" unit="m/s2" start="0.0"/>
     <Float64 name="reference.wd0" valueReference="30" description="Reference turn rate at t = 0" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" start="0.1"/>
@@ -99,6 +100,9 @@
     <Float64 name="reference.xd0" valueReference="32" description="Reference x at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
     <Float64 name="reference.yd0" valueReference="33" description="Reference y at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
     <Float64 name="reference.thetad0" valueReference="34" description="Reference heading at t = 0 (from the y axis)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" start="-1.5707963267948966"/>
+    <String name="reference.table" valueReference="85" description="Reference samples when reference.source = table: one row per line, t vd wd or t vd wd vd_dot wd_dot (piecewise cubic Hermite between them; PCHIP without the slopes)" causality="parameter" variability="fixed" initial="exact">
+      <Start value=""/>
+    </String>
     <Float64 name="step_size" valueReference="40" description="Fixed internal Euler step" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="0.01"/>
     <Float64 name="settling_band" valueReference="41" description="Settling band as a fraction of the initial error, in (0, 1)" causality="parameter" variability="fixed" initial="exact" min="0.0" start="0.02"/>
     <Float64 name="input.vd" valueReference="43" description="Reference speed when reference.source = inputs" causality="input" variability="continuous" unit="m/s" start="0.2"/>
@@ -165,27 +169,27 @@
     <InitialUnknown valueReference="50" dependencies="32" dependenciesKind="constant"/>
     <InitialUnknown valueReference="51" dependencies="33" dependenciesKind="constant"/>
     <InitialUnknown valueReference="52" dependencies="34" dependenciesKind="constant"/>
-    <InitialUnknown valueReference="53" dependencies="27 28 29 43"/>
-    <InitialUnknown valueReference="54" dependencies="27 30 31 44"/>
+    <InitialUnknown valueReference="53" dependencies="27 28 29 85 43"/>
+    <InitialUnknown valueReference="54" dependencies="27 30 31 85 44"/>
     <InitialUnknown valueReference="55" dependencies="32 33 47 48 49"/>
     <InitialUnknown valueReference="56" dependencies="32 33 47 48 49"/>
     <InitialUnknown valueReference="57" dependencies="34 49"/>
-    <InitialUnknown valueReference="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
-    <InitialUnknown valueReference="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 40 43 44 45 46 47 48 49 58 59"/>
     <InitialUnknown valueReference="62" dependencies="32 33 47 48 49"/>
     <InitialUnknown valueReference="63" dependencies="32 33 47 48 49"/>
     <InitialUnknown valueReference="64" dependencies="34 49"/>
     <InitialUnknown valueReference="65" dependencies="58"/>
     <InitialUnknown valueReference="66" dependencies="59"/>
-    <InitialUnknown valueReference="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
-    <InitialUnknown valueReference="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 40 43 44 45 46 47 48 49 58 59"/>
     <InitialUnknown valueReference="69" dependencies="32 33 34 41 47 48 49"/>
     <InitialUnknown valueReference="70" dependencies="32 33 41 47 48 49"/>
     <InitialUnknown valueReference="71" dependencies="32 33 41 47 48 49"/>
     <InitialUnknown valueReference="72" dependencies="34 41 49"/>
     <InitialUnknown valueReference="73" dependencies="32 33 34 41 47 48 49"/>
     <InitialUnknown valueReference="74" dependencies="32 33 34 41 47 48 49"/>
-    <InitialUnknown valueReference="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
-    <InitialUnknown valueReference="76" dependencies="1 2 3 4 5 6 17 18 19 20 81 82 83 84 27 28 29 30 31 32 33 34 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 40 43 44 45 46 47 48 49 58 59"/>
+    <InitialUnknown valueReference="76" dependencies="1 2 3 4 5 6 17 18 19 20 81 82 83 84 27 28 29 30 31 32 33 34 85 40 43 44 45 46 47 48 49 58 59"/>
   </ModelStructure>
 </fmiModelDescription>

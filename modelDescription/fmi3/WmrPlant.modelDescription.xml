@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{00a39d81-5040-515a-a7a0-4ad89c5610af}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{0b1c90d9-5fe5-5885-8c44-9093ebf3d068}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -48,6 +48,7 @@
     <EnumerationType name="ReferenceSource" description="Where the reference velocities come from">
       <Item name="internal" value="1" description="vd = vd0 + vd1*t, wd = wd0 + wd1*t"/>
       <Item name="inputs" value="2" description="The inputs input.vd, input.wd and their derivatives"/>
+      <Item name="table" value="3" description="Piecewise cubic Hermite through the samples of reference.table"/>
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>

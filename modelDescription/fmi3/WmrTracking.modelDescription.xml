@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{e6cd6f33-9904-51e4-9228-49f14ae2c1eb}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{45be66a4-5f84-5c73-93e8-20b7d4cc490c}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -48,6 +48,7 @@
     <EnumerationType name="ReferenceSource" description="Where the reference velocities come from">
       <Item name="internal" value="1" description="vd = vd0 + vd1*t, wd = wd0 + wd1*t"/>
       <Item name="inputs" value="2" description="The inputs input.vd, input.wd and their derivatives"/>
+      <Item name="table" value="3" description="Piecewise cubic Hermite through the samples of reference.table"/>
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
@@ -95,7 +96,7 @@
     <Float64 name="sensors.heading_resolution" valueReference="82" description="Resolution of the measured heading (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="0.0" start="0.0"/>
     <Float64 name="sensors.speed_resolution" valueReference="83" description="Resolution of the measured speed v (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0" start="0.0"/>
     <Float64 name="sensors.turn_rate_resolution" valueReference="84" description="Resolution of the measured turn rate w (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" min="0.0" start="0.0"/>
-    <Enumeration name="reference.source" valueReference="27" description="Reference velocities from the parameters below or from the inputs" causality="parameter" variability="fixed" initial="exact" declaredType="ReferenceSource" start="1"/>
+    <Enumeration name="reference.source" valueReference="27" description="Reference velocities from the parameters below, from the inputs or from reference.table" causality="parameter" variability="fixed" initial="exact" declaredType="ReferenceSource" start="1"/>
     <Float64 name="reference.vd0" valueReference="28" description="Reference speed at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.2"/>
     <Float64 name="reference.vd1" valueReference="29" description="Reference speed slope" causality="parameter" variability="fixed" initial="exact" unit="m/s2" start="0.0"/>
     <Float64 name="reference.wd0" valueReference="30" description="Reference turn rate at t = 0" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" start="0.1"/>
@@ -103,6 +104,9 @@
     <Float64 name="reference.xd0" valueReference="32" description="Reference x at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
     <Float64 name="reference.yd0" valueReference="33" description="Reference y at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
     <Float64 name="reference.thetad0" valueReference="34" description="Reference heading at t = 0 (from the y axis)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" start="-1.5707963267948966"/>
+    <String name="reference.table" valueReference="85" description="Reference samples when reference.source = table: one row per line, t vd wd or t vd wd vd_dot wd_dot (piecewise cubic Hermite between them; PCHIP without the slopes)" causality="parameter" variability="fixed" initial="exact">
+      <Start value=""/>
+    </String>
     <Float64 name="initial.x0" valueReference="35" description="Robot x at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="-0.5"/>
     <Float64 name="initial.y0" valueReference="36" description="Robot y at t = 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="-0.5"/>
     <Float64 name="initial.theta0" valueReference="37" description="Robot heading at t = 0 (from the y axis)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" start="-0.7"/>
@@ -183,29 +187,29 @@
     <InitialUnknown valueReference="50" dependencies="32" dependenciesKind="constant"/>
     <InitialUnknown valueReference="51" dependencies="33" dependenciesKind="constant"/>
     <InitialUnknown valueReference="52" dependencies="34" dependenciesKind="constant"/>
-    <InitialUnknown valueReference="53" dependencies="27 28 29 43"/>
-    <InitialUnknown valueReference="54" dependencies="27 30 31 44"/>
+    <InitialUnknown valueReference="53" dependencies="27 28 29 85 43"/>
+    <InitialUnknown valueReference="54" dependencies="27 30 31 85 44"/>
     <InitialUnknown valueReference="55" dependencies="32 33 35 36 37"/>
     <InitialUnknown valueReference="56" dependencies="32 33 35 36 37"/>
     <InitialUnknown valueReference="57" dependencies="34 37"/>
     <InitialUnknown valueReference="58" dependencies="38" dependenciesKind="constant"/>
     <InitialUnknown valueReference="59" dependencies="39" dependenciesKind="constant"/>
-    <InitialUnknown valueReference="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
-    <InitialUnknown valueReference="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
     <InitialUnknown valueReference="62" dependencies="32 33 35 36 37"/>
     <InitialUnknown valueReference="63" dependencies="32 33 35 36 37"/>
     <InitialUnknown valueReference="64" dependencies="34 37"/>
     <InitialUnknown valueReference="65" dependencies="38"/>
     <InitialUnknown valueReference="66" dependencies="39"/>
-    <InitialUnknown valueReference="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
-    <InitialUnknown valueReference="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
     <InitialUnknown valueReference="69" dependencies="32 33 34 35 36 37 41"/>
     <InitialUnknown valueReference="70" dependencies="32 33 35 36 37 41"/>
     <InitialUnknown valueReference="71" dependencies="32 33 35 36 37 41"/>
     <InitialUnknown valueReference="72" dependencies="34 37 41"/>
     <InitialUnknown valueReference="73" dependencies="32 33 34 35 36 37 41"/>
     <InitialUnknown valueReference="74" dependencies="32 33 34 35 36 37 41"/>
-    <InitialUnknown valueReference="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
-    <InitialUnknown valueReference="76" dependencies="1 2 3 4 5 6 17 18 19 20 81 82 83 84 27 28 29 30 31 32 33 34 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="76" dependencies="1 2 3 4 5 6 17 18 19 20 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
   </ModelStructure>
 </fmiModelDescription>

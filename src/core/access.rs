@@ -2,6 +2,9 @@
 //! `crate::variables`: a parameter field (`Params::slot`), an input field, or a value of the
 //! current sample and metrics (Reference-FMUs' per-getter `switch`, without the list).
 //!
+//! A String parameter's place is a field of [`Texts`] (`texts.…`), which the instance holds
+//! beside the parameters: the numeric parameters stay a `Copy` value the step loop reads.
+//!
 //! A signal one FMU outputs is an input of another (the controller measures `x`, the plant
 //! takes `tau1`), so a `sample.…` place also names an input field in [`Inputs`].
 #![forbid(unsafe_code)]
@@ -12,7 +15,29 @@ use crate::model::metrics::Summary;
 use crate::model::plant::{RobotState, Torques};
 use crate::model::reference::ReferenceVelocity;
 use crate::model::simulation::Sample;
-use crate::variables::{declarations, table, Fmu, Slot, Value, Var};
+use crate::variables::{declarations, table, Fmu, Slot, Value, Var, VARIABLES};
+
+/// The String parameters' values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Texts {
+    /// `reference.table`: the reference samples' text (MODEL.md §2).
+    pub reference_table: String,
+}
+
+impl Default for Texts {
+    /// The declared start values.
+    fn default() -> Self {
+        let mut texts = Self {
+            reference_table: String::new(),
+        };
+        for v in VARIABLES {
+            if let (Some(slot), Some(start)) = (text_mut(&mut texts, v.var), v.start_text()) {
+                start.clone_into(slot);
+            }
+        }
+        texts
+    }
+}
 
 /// Every input of every FMU; each FMU uses its own.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -43,6 +68,22 @@ macro_rules! input {
         Some(&mut $inputs.torques.$field as &mut dyn Slot)
     };
     ($inputs:ident, $other:ident $(. $field:ident)+) => {
+        None
+    };
+}
+
+/// `Some(&field)` (`&mut` with `mut`) for a `texts.…` place, `None` for any other.
+macro_rules! text {
+    ($texts:ident, texts . $field:ident) => {
+        Some(&$texts.$field)
+    };
+    (mut $texts:ident, texts . $field:ident) => {
+        Some(&mut $texts.$field)
+    };
+    (mut $texts:ident, $other:ident $(. $field:ident)+) => {
+        None
+    };
+    ($texts:ident, $other:ident $(. $field:ident)+) => {
         None
     };
 }
@@ -85,6 +126,20 @@ macro_rules! places {
         pub fn input(inputs: &mut Inputs, var: Var) -> Option<&mut dyn Slot> {
             match var {
                 $( Var::$var => input!(inputs, $src $(. $field)+), )*
+            }
+        }
+
+        /// The String parameter `var`'s value, if it is one.
+        pub fn text(texts: &Texts, var: Var) -> Option<&String> {
+            match var {
+                $( Var::$var => text!(texts, $src $(. $field)+), )*
+            }
+        }
+
+        /// The String field behind `var`, writable, if it is a String parameter.
+        pub fn text_mut(texts: &mut Texts, var: Var) -> Option<&mut String> {
+            match var {
+                $( Var::$var => text!(mut texts, $src $(. $field)+), )*
             }
         }
 

@@ -225,6 +225,29 @@ pub(crate) unsafe fn text(ptr: *const c_char) -> Option<String> {
     })
 }
 
+/// The bytes of each C string in `values` (without the NUL), which must all be non-NULL.
+///
+/// # Safety
+/// Each non-NULL entry must be NUL-terminated and outlive the call.
+pub(crate) unsafe fn c_texts<'a>(values: &[*const c_char], what: &str) -> FmiResult<Vec<&'a [u8]>> {
+    let mut texts = Vec::with_capacity(values.len());
+    for (i, pointer) in values.iter().enumerate() {
+        if pointer.is_null() {
+            return error(format!("{what}[{i}] is NULL"));
+        }
+        // SAFETY: non-NULL, NUL-terminated by the caller's contract.
+        texts.push(unsafe { CStr::from_ptr(*pointer) }.to_bytes());
+    }
+    Ok(texts)
+}
+
+/// Writes the address of each of `texts` into `values` (as many as both hold).
+pub(crate) fn text_pointers(texts: &[CString], values: &mut [*const c_char]) {
+    for (value, text) in values.iter_mut().zip(texts) {
+        *value = text.as_ptr();
+    }
+}
+
 /// An FMU state handle: the address of the boxed state, or None for NULL.
 pub(crate) fn handle(state: *mut c_void) -> Option<usize> {
     (!state.is_null()).then_some(state as usize)

@@ -4,10 +4,11 @@
 #![forbid(unsafe_code)]
 
 use std::collections::HashMap;
+use std::ffi::CString;
 
 use serde::{Deserialize, Serialize};
 
-use super::access::{self, Inputs};
+use super::access::{self, Inputs, Texts};
 use super::logging::{CategoryFilter, LogSink, CATEGORIES};
 use super::run::Run;
 use super::snapshot;
@@ -16,6 +17,7 @@ use super::status::{discard, error, Failure, FmiResult, Status};
 use super::FmiVersion;
 use crate::model::maths;
 use crate::model::params::Params;
+use crate::model::table::MAX_TABLE_BYTES;
 use crate::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES, TIME_VR};
 
 /// Largest relative-band buffer reserved up front (samples): a longer run grows it instead of
@@ -27,6 +29,7 @@ const MAX_RESERVED_SAMPLES: f64 = 1e5;
 pub struct ModelState {
     pub(crate) machine: MachineState,
     pub(crate) params: Params,
+    pub(crate) texts: Texts,
     pub(crate) inputs: Inputs,
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
@@ -43,6 +46,7 @@ impl ModelState {
         Self {
             machine: MachineState::Instantiated,
             params,
+            texts: Texts::default(),
             inputs,
             start_time: 0.0,
             stop_time: None,
@@ -63,6 +67,8 @@ pub struct Instance {
     filter: CategoryFilter,
     model: ModelState,
     snapshots: HashMap<usize, Box<ModelState>>,
+    /// The strings the last fmi2GetString returned: they live until the next one.
+    returned_texts: Vec<CString>,
 }
 
 /// `fmi2StatusKind`.
@@ -128,6 +134,7 @@ fn kind_name(kind: &Kind, version: FmiVersion) -> &'static str {
         (Kind::Integer { .. }, FmiVersion::Fmi3) => "an Int32",
         (Kind::Boolean { .. }, _) => "a Boolean",
         (Kind::Enumeration { .. }, _) => "an Enumeration",
+        (Kind::String { .. }, _) => "a String",
     }
 }
 
@@ -200,6 +207,7 @@ impl Instance {
             filter: CategoryFilter::new(logging_on),
             model: ModelState::new(fmu),
             snapshots: HashMap::new(),
+            returned_texts: Vec::new(),
         }
     }
 
@@ -374,13 +382,18 @@ impl Instance {
                     maths::ceil((stop - m.start_time) / m.params.step_size) + 1.0
                 })
                 .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
-            let simulation =
-                Run::new(fmu, m.params, m.start_time, &m.inputs, capacity).map_err(|message| {
-                    Failure {
-                        status: Status::Error,
-                        message,
-                    }
-                })?;
+            let simulation = Run::new(
+                fmu,
+                m.params,
+                &m.texts,
+                (m.start_time, m.stop_time),
+                &m.inputs,
+                capacity,
+            )
+            .map_err(|message| Failure {
+                status: Status::Error,
+                message,
+            })?;
             m.simulation = Some(simulation);
         }
         Ok(m.simulation.as_mut().expect("just built"))
@@ -479,18 +492,66 @@ impl Instance {
         ))
     }
 
-    /// fmi2GetString / fmi2SetString: this FMU has no String variables.
-    pub fn no_strings(&self, vrs: &[u32], function: &str) -> FmiResult {
-        let function = if function.contains("Set") {
-            Function::SetString
-        } else {
-            Function::GetString
-        };
-        self.no_variables_of(vrs, function)
+    /// fmi2GetString: the values as NUL-terminated copies, which stay valid until the next
+    /// fmi2GetString on this instance (the standard's "until the next call").
+    pub fn get_string(&mut self, vrs: &[u32]) -> FmiResult<&[CString]> {
+        let mut copies = Vec::with_capacity(vrs.len());
+        for vr in vrs {
+            let v = lookup(self.fmu, *vr)?;
+            if !matches!(v.kind, Kind::String { .. }) {
+                return self.wrong_type(&v, Function::GetString);
+            }
+            let text = access::text(&self.model.texts, v.var).expect("a String has a text place");
+            // No NUL inside: every text came in as a C string or is a declared start.
+            copies.push(CString::new(text.as_bytes()).expect("a text holds no NUL"));
+        }
+        self.returned_texts = copies;
+        Ok(&self.returned_texts)
     }
 
-    /// A getter or setter of a type this FMU has no variable of (strings; in FMI 3.0 also
-    /// Float32, the other integers and Binary): any value reference is refused.
+    /// fmi2SetString, from the bytes of each C string (without its NUL): all values are
+    /// checked (type, state, size, UTF-8) before any is copied in.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&[u8]]) -> FmiResult {
+        let mut texts = Vec::with_capacity(vrs.len());
+        for (vr, bytes) in vrs.iter().zip(values) {
+            let v = lookup(self.fmu, *vr)?;
+            if !matches!(v.kind, Kind::String { .. }) {
+                if v.causality == Causality::Output {
+                    return error(format!("{} is an output and cannot be set", describe(&v)));
+                }
+                return self.wrong_type(&v, Function::SetString);
+            }
+            self.settable(&v)?;
+            if bytes.len() > MAX_TABLE_BYTES {
+                return error(format!(
+                    "{} is {} bytes long, more than the {MAX_TABLE_BYTES} (64 MiB) it may hold",
+                    v.name,
+                    bytes.len()
+                ));
+            }
+            match std::str::from_utf8(bytes) {
+                Ok(text) => texts.push((v.var, text)),
+                Err(e) => {
+                    return error(format!(
+                        "{} is not UTF-8 text (an invalid byte at offset {})",
+                        v.name,
+                        e.valid_up_to()
+                    ))
+                }
+            }
+        }
+        if texts.is_empty() {
+            return Ok(());
+        }
+        for (var, text) in texts {
+            let slot = access::text_mut(&mut self.model.texts, var).expect("a String has a place");
+            text.clone_into(slot);
+        }
+        self.changed(true)
+    }
+
+    /// A getter or setter of a type this FMU has no variable of (in FMI 3.0 Float32, the
+    /// other integers and Binary): any value reference is refused.
     pub fn no_variables_of(&self, vrs: &[u32], function: Function) -> FmiResult {
         match vrs.first() {
             None => Ok(()),
@@ -715,6 +776,7 @@ impl Instance {
                 ));
             }
         }
+        let stop_time = self.model.stop_time;
         let simulation = self.simulation()?;
         let ahead = target - simulation.time();
         let dt = simulation.params().step_size;
@@ -724,24 +786,34 @@ impl Instance {
                 simulation.time()
             ));
         }
-        let outcome = simulation.advance_to(target);
-        match outcome {
-            Ok(()) => {
+        // Without a stopTime nothing checked that the table covers this step: it ends
+        // the run at its last sample.
+        let table_end = match stop_time {
+            None => simulation.table().map(|t| t.table().end()),
+            Some(_) => None,
+        }
+        .filter(|end| target > end + 1e-9 * end.abs().max(1.0));
+        let outcome = simulation.advance_to(table_end.unwrap_or(target));
+        let reached = simulation.time();
+        let failure = match (outcome, table_end) {
+            (Ok(()), None) => {
                 self.model.communication_time = target;
                 self.model.last_successful_time = target;
-                Ok(())
+                return Ok(());
             }
-            Err(divergence) => {
-                let reached = self.simulation()?.time();
-                self.model.last_successful_time = reached;
-                self.model.terminated = true;
-                self.model.machine = MachineState::StepFailed;
-                Err(Failure {
-                    status: Status::Discard,
-                    message: format!("{divergence}; the simulation cannot continue"),
-                })
-            }
-        }
+            (Ok(()), Some(end)) => format!(
+                "a step to t = {target} goes past the last sample of reference.table \
+                 (t = {end}) and no stopTime was set; the run stops at t = {reached}"
+            ),
+            (Err(divergence), _) => format!("{divergence}; the simulation cannot continue"),
+        };
+        self.model.last_successful_time = reached;
+        self.model.terminated = true;
+        self.model.machine = MachineState::StepFailed;
+        Err(Failure {
+            status: Status::Discard,
+            message: failure,
+        })
     }
 
     /// The time the last step reached: its end, or where a diverging run stopped.

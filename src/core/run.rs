@@ -4,9 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::access::{self, Inputs};
+use super::access::{self, Inputs, Texts};
 use crate::model::params::{Params, ReferenceSource};
 use crate::model::simulation::Sample;
+use crate::model::table::{ReferenceTable, TableRun};
 use crate::model::{ControllerRun, Divergence, PlantRun, Simulation};
 use crate::variables::{Fmu, Value, Var};
 
@@ -25,11 +26,13 @@ pub enum Run {
 }
 
 impl Run {
-    /// Builds the run of `fmu` from the parameters and inputs; a message on failure.
+    /// Builds the run of `fmu` from the parameters (numbers and `texts`) and inputs over
+    /// `[start_time, stop_time]`; a message on failure.
     pub fn new(
         fmu: Fmu,
         params: Params,
-        start_time: f64,
+        texts: &Texts,
+        (start_time, stop_time): (f64, Option<f64>),
         inputs: &Inputs,
         capacity: usize,
     ) -> Result<Self, String> {
@@ -43,10 +46,16 @@ impl Run {
                 format!("invalid parameter: {first}")
             }
         };
+        // The numbers first: a table is only parsed for a run they allow.
+        if let Some(first) = params.violations_for(fmu).into_iter().next() {
+            return Err(invalid(first));
+        }
+        let table = reference_table(fmu, &params, texts, start_time, stop_time)?;
         match fmu {
             Fmu::Tracking => {
-                let run = Simulation::new(params, start_time, inputs.reference, capacity)
-                    .map_err(invalid)?;
+                let run =
+                    Simulation::with_table(params, table, start_time, inputs.reference, capacity)
+                        .map_err(invalid)?;
                 match unusable(run.sample()) {
                     Some(what) => Err(format!(
                         "the first sample (t = {start_time}) {what}: these parameters give no \
@@ -56,8 +65,9 @@ impl Run {
                 }
             }
             Fmu::Controller => {
-                let mut run = ControllerRun::new(
+                let mut run = ControllerRun::with_table(
                     params,
+                    table,
                     start_time,
                     inputs.reference,
                     inputs.measurement,
@@ -80,6 +90,15 @@ impl Run {
             Run::Tracking(run) => run.params(),
             Run::Controller(run) => run.params(),
             Run::Plant(run) => run.params(),
+        }
+    }
+
+    /// The reference table with its cursor, when the run follows one.
+    pub fn table(&self) -> Option<&TableRun> {
+        match self {
+            Run::Tracking(run) => run.table(),
+            Run::Controller(run) => run.table(),
+            Run::Plant(_) => None,
         }
     }
 
@@ -173,6 +192,63 @@ impl Run {
         values.push(self.time());
         values
     }
+}
+
+/// The reference table a run of `fmu` with these parameters follows, parsed from `texts`
+/// and checked to cover `[start_time, stop_time]`; None unless the source is the table.
+pub fn reference_table(
+    fmu: Fmu,
+    params: &Params,
+    texts: &Texts,
+    start_time: f64,
+    stop_time: Option<f64>,
+) -> Result<Option<ReferenceTable>, String> {
+    let Some(table) = parsed_table(fmu, params, texts)? else {
+        return Ok(None);
+    };
+    let mut gaps = Vec::new();
+    if table.start() > start_time {
+        gaps.push(format!(
+            "starts at t = {}, after startTime = {start_time}",
+            table.start()
+        ));
+    }
+    if let Some(stop) = stop_time.filter(|stop| table.end() < *stop) {
+        gaps.push(format!(
+            "ends at t = {}, before stopTime = {stop}",
+            table.end()
+        ));
+    }
+    if gaps.is_empty() {
+        Ok(Some(table))
+    } else {
+        Err(format!(
+            "reference.table {}: the table must cover the whole run",
+            gaps.join(" and ")
+        ))
+    }
+}
+
+/// The reference table of a run of `fmu` with these parameters, parsed from `texts`;
+/// None unless the source is the table.
+pub fn parsed_table(
+    fmu: Fmu,
+    params: &Params,
+    texts: &Texts,
+) -> Result<Option<ReferenceTable>, String> {
+    if fmu == Fmu::Plant || params.reference.source != ReferenceSource::Table {
+        return Ok(None);
+    }
+    let text = &texts.reference_table;
+    if text.is_empty() {
+        return Err(format!(
+            "reference.source = {} (table) needs reference.table, which is empty",
+            ReferenceSource::Table as i32
+        ));
+    }
+    ReferenceTable::parse(text)
+        .map(Some)
+        .map_err(|e| e.to_string())
 }
 
 /// Why `sample` cannot be WmrTracking's current one, if it cannot: a quantity that is not

@@ -8,12 +8,13 @@
 use thiserror::Error;
 
 use super::instance::ModelState;
-use super::run::Run;
+use super::run::{self, Run};
 use super::state_machine::MachineState;
 use crate::variables::Fmu;
 
 const MAGIC: &[u8; 4] = b"WMRS";
-const FORMAT_VERSION: u32 = 2;
+// 3: the String parameters' texts and a table run's parsed samples with their cursor.
+const FORMAT_VERSION: u32 = 3;
 const GUID_LEN: usize = 38;
 const HEADER_LEN: usize = 4 + 4 + GUID_LEN + 4 + 4;
 
@@ -137,6 +138,18 @@ fn check(state: &ModelState, fmu: Fmu) -> Result<(), DecodeError> {
         }
         if simulation.quantities().iter().any(|v| !v.is_finite()) {
             return inconsistent("a state variable is not finite".to_owned());
+        }
+        // The table a run follows is the instance's text, parsed: the same knots.
+        let expected = run::parsed_table(fmu, &state.params, &state.texts)
+            .map_err(DecodeError::Inconsistent)?;
+        let held = simulation.table();
+        if held.map(|t| t.table()) != expected.as_ref() {
+            return inconsistent("the run's reference table is not reference.table's".to_owned());
+        }
+        if held.is_some_and(|t| t.cursor() + 1 >= t.table().knots().len()) {
+            return inconsistent(
+                "the reference table's cursor is past its last segment".to_owned(),
+            );
         }
     }
     if !state.communication_time.is_finite() || !state.start_time.is_finite() {

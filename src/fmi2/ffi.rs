@@ -30,7 +30,8 @@ use super::packaging::packaged_as;
 use super::state_machine::Function;
 use super::status::{error, FmiResult, Status};
 use crate::core::boundary::{
-    c_string, category_names, free, handle, out, slice, slice_mut, text, with_instance, Component,
+    c_string, c_texts, category_names, free, handle, out, slice, slice_mut, text, text_pointers,
+    with_instance, Component,
 };
 use crate::variables::Fmu;
 
@@ -333,10 +334,9 @@ pub unsafe extern "C" fn fmi2GetString(
 ) -> fmi2Status {
     call(c, Function::GetString, |instance| {
         // SAFETY: both arrays hold `nvr` elements by the FMI contract.
-        let vrs = unsafe { slice(vr, nvr, "vr")? };
-        // SAFETY: as above.
-        unsafe { slice_mut(value, nvr, "value")? };
-        instance.no_strings(vrs, "fmi2GetString")
+        let (vrs, values) = unsafe { (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?) };
+        text_pointers(instance.get_string(vrs)?, values);
+        Ok(())
     })
 }
 
@@ -390,11 +390,15 @@ pub unsafe extern "C" fn fmi2SetString(
     value: *const fmi2String,
 ) -> fmi2Status {
     call(c, Function::SetString, |instance| {
-        // SAFETY: both arrays hold `nvr` elements by the FMI contract.
-        let vrs = unsafe { slice(vr, nvr, "vr")? };
-        // SAFETY: as above.
-        unsafe { slice(value, nvr, "value")? };
-        instance.no_strings(vrs, "fmi2SetString")
+        // SAFETY: both arrays hold `nvr` elements, each string NUL-terminated, by the FMI
+        // contract.
+        let (vrs, texts) = unsafe {
+            (
+                slice(vr, nvr, "vr")?,
+                c_texts(slice(value, nvr, "value")?, "value")?,
+            )
+        };
+        instance.set_string(vrs, &texts)
     })
 }
 

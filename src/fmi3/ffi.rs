@@ -20,7 +20,8 @@ use std::ffi::{c_char, c_int, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::core::boundary::{
-    c_string, category_names, free, handle, out, slice, slice_mut, text, with_instance, Component,
+    c_string, c_texts, category_names, free, handle, out, slice, slice_mut, text, text_pointers,
+    with_instance, Component,
 };
 use crate::core::instance::Instance;
 use crate::core::logging::{LogSink, NoLog};
@@ -403,6 +404,50 @@ typed_access! {
     fmi3SetBoolean: SetBoolean(*const fmi3Boolean, slice) => set_boolean;
 }
 
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3String,
+    nValues: usize,
+) -> fmi3Status {
+    call(instance, Function::GetString, |i| {
+        scalars(nValueReferences, nValues)?;
+        // SAFETY: both arrays hold their lengths' elements by the FMI contract.
+        let (vrs, values) = unsafe {
+            (
+                slice(valueReferences, nValueReferences, "valueReferences")?,
+                slice_mut(values, nValues, "values")?,
+            )
+        };
+        text_pointers(i.get_string(vrs)?, values);
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3String,
+    nValues: usize,
+) -> fmi3Status {
+    call(instance, Function::SetString, |i| {
+        scalars(nValueReferences, nValues)?;
+        // SAFETY: both arrays hold their lengths' elements, each string NUL-terminated, by
+        // the FMI contract.
+        let (vrs, texts) = unsafe {
+            (
+                slice(valueReferences, nValueReferences, "valueReferences")?,
+                c_texts(slice(values, nValues, "values")?, "values")?,
+            )
+        };
+        i.set_string(vrs, &texts)
+    })
+}
+
 /// The body of every getter and setter of a type this FMU has no variable of: the lengths
 /// and arrays checked as for any getter, then each value reference refused with its real
 /// type. The values are never touched, so only their NULL-ness is passed.
@@ -459,7 +504,6 @@ absent_types! {
     fmi3GetUInt16: GetOther(*mut fmi3UInt16);
     fmi3GetUInt32: GetOther(*mut fmi3UInt32);
     fmi3GetUInt64: GetOther(*mut fmi3UInt64);
-    fmi3GetString: GetOther(*mut fmi3String);
     fmi3SetFloat32: SetOther(*const fmi3Float32);
     fmi3SetInt8: SetOther(*const fmi3Int8);
     fmi3SetUInt8: SetOther(*const fmi3UInt8);
@@ -467,7 +511,6 @@ absent_types! {
     fmi3SetUInt16: SetOther(*const fmi3UInt16);
     fmi3SetUInt32: SetOther(*const fmi3UInt32);
     fmi3SetUInt64: SetOther(*const fmi3UInt64);
-    fmi3SetString: SetOther(*const fmi3String);
 }
 
 #[no_mangle]

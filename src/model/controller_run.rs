@@ -7,19 +7,22 @@
 use serde::{Deserialize, Serialize};
 
 use super::metrics::{Metrics, Summary};
-use super::params::{ControllerKind, ParamError, Params};
+use super::params::{ControllerKind, ParamError, Params, ReferenceSource};
 use super::plant::RobotState;
 use super::reference::ReferenceVelocity;
 use super::simulation::{
     advance_reference, diverged_quantity, initial_reference_pose, last_index, reference_at,
-    Divergence, Sample,
+    table_missing, Divergence, Sample,
 };
+use super::table::{ReferenceTable, TableRun};
 use crate::variables::Fmu;
 
 /// A controller run in progress.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ControllerRun {
     params: Params,
+    /// The reference table, when the source is one.
+    table: Option<TableRun>,
     start_time: f64,
     index: u64,
     capacity: usize,
@@ -45,15 +48,35 @@ impl ControllerRun {
         state: RobotState,
         capacity: usize,
     ) -> Result<Self, ParamError> {
+        Self::with_table(params, None, start_time, inputs, state, capacity)
+    }
+
+    /// [`ControllerRun::new`] with the reference `table`, which the table source needs (and
+    /// the others ignore).
+    pub fn with_table(
+        params: Params,
+        table: Option<ReferenceTable>,
+        start_time: f64,
+        inputs: ReferenceVelocity,
+        state: RobotState,
+        capacity: usize,
+    ) -> Result<Self, ParamError> {
         params.validate_for(Fmu::Controller)?;
+        if let Some(error) = table_missing(&params, table.as_ref()) {
+            return Err(error);
+        }
         if !start_time.is_finite() {
             return Err(ParamError::new("startTime", start_time, "must be finite"));
         }
-        let reference = reference_at(&params, start_time, inputs);
+        let mut table = table
+            .filter(|_| params.reference.source == ReferenceSource::Table)
+            .map(TableRun::new);
+        let reference = reference_at(&params, start_time, inputs, table.as_mut());
         let sample = Sample::measured(&params, state, initial_reference_pose(&params), reference);
         let committed = Metrics::new(params.settling_band, &sample.error, capacity);
         let mut run = Self {
             params,
+            table,
             start_time,
             index: 0,
             capacity,
@@ -69,6 +92,11 @@ impl ControllerRun {
     /// The parameters of this run.
     pub fn params(&self) -> &Params {
         &self.params
+    }
+
+    /// The reference table with its cursor, when the source is one.
+    pub fn table(&self) -> Option<&TableRun> {
+        self.table.as_ref()
     }
 
     /// Time of the current sample.
@@ -103,7 +131,11 @@ impl ControllerRun {
     /// controller cannot act on them (a torque not finite or beyond 1e12, e.g. a speed at the
     /// model-based controller's limit).
     pub fn check(&self, state: RobotState, inputs: ReferenceVelocity) -> Result<Sample, Unusable> {
-        let reference = reference_at(&self.params, self.time(), inputs);
+        // A table's velocities at this time are the current sample's already.
+        let reference = match self.params.reference.source {
+            ReferenceSource::Table => self.sample.reference,
+            _ => reference_at(&self.params, self.time(), inputs, None),
+        };
         let sample = Sample::measured(&self.params, state, self.sample.reference_pose, reference);
         let torques = [("tau1", sample.torques.tau1), ("tau2", sample.torques.tau2)];
         match diverged_quantity(torques) {
@@ -158,8 +190,13 @@ impl ControllerRun {
         }
         let s = self.sample;
         let t_next = self.start_time + (self.index + 1) as f64 * self.params.step_size;
-        let (reference_pose, reference) =
-            advance_reference(&self.params, s.reference_pose, s.reference, t_next);
+        let (reference_pose, reference) = advance_reference(
+            &self.params,
+            s.reference_pose,
+            s.reference,
+            t_next,
+            self.table.as_mut(),
+        );
         let next = Sample::measured(&self.params, s.state(), reference_pose, reference);
         let quantities = [
             ("xd", next.reference_pose.x),

@@ -18,6 +18,7 @@ pub mod settling;
 pub mod simulation;
 pub mod sliding_mode;
 pub mod slots;
+pub mod table;
 pub mod tracking_error;
 
 pub use controller_run::ControllerRun;

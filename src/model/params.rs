@@ -39,6 +39,8 @@ pub enum ReferenceSource {
     Internal = 1,
     /// Fed from outside (FMU inputs), with their derivatives.
     Inputs = 2,
+    /// Interpolated in the samples of `reference.table` (MODEL.md §2).
+    Table = 3,
 }
 
 impl Slot for ControllerKind {
@@ -60,6 +62,7 @@ impl ReferenceSource {
         match value {
             1 => Some(Self::Internal),
             2 => Some(Self::Inputs),
+            3 => Some(Self::Table),
             _ => None,
         }
     }
@@ -186,7 +189,7 @@ pub struct SlidingModeGains {
 /// `Default` is all zeros, a placeholder: the declared start values are [`Params::default`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceParams {
-    /// Internal profile or inputs.
+    /// Internal profile, inputs or table.
     pub source: ReferenceSource,
     /// vd at t = 0 (m/s).
     pub vd0: f64,

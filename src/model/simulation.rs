@@ -16,6 +16,7 @@ use super::metrics::{Metrics, Summary};
 use super::params::{ParamError, Params, ReferenceSource, Robot, Sensors};
 use super::plant::{Pose, RobotState, Torques};
 use super::reference::ReferenceVelocity;
+use super::table::{ReferenceTable, TableRun};
 use super::tracking_error::TrackingError;
 
 /// Magnitude beyond which a state or torque counts as diverged, well before overflow.
@@ -183,6 +184,7 @@ impl Constants {
 fn next_sample(
     params: &Params,
     constants: &Constants,
+    table: Option<&mut TableRun>,
     s: &Sample,
     heading: (f64, f64),
     t_next: f64,
@@ -192,7 +194,7 @@ fn next_sample(
         .state()
         .advanced_at(heading, &constants.plant, constants.applied(s.torques), dt);
     let (reference_pose, reference) =
-        advance_reference(params, s.reference_pose, s.reference, t_next);
+        advance_reference(params, s.reference_pose, s.reference, t_next, table);
     let next_heading = state.pose.heading();
     let next = Sample::measured_with(constants, state, next_heading, reference_pose, reference);
     (next, next_heading)
@@ -232,17 +234,38 @@ pub fn advance_reference(
     pose: Pose,
     velocity: ReferenceVelocity,
     t_next: f64,
+    table: Option<&mut TableRun>,
 ) -> (Pose, ReferenceVelocity) {
     let next_pose = pose.advanced(velocity.vd, velocity.wd, params.step_size);
-    (next_pose, reference_at(params, t_next, velocity))
+    (next_pose, reference_at(params, t_next, velocity, table))
 }
 
-/// The reference velocities at `t`: the internal profile, or `inputs`.
-pub fn reference_at(params: &Params, t: f64, inputs: ReferenceVelocity) -> ReferenceVelocity {
-    match params.reference.source {
-        ReferenceSource::Internal => params.reference.velocity_at(t),
-        ReferenceSource::Inputs => inputs,
+/// The reference velocities at `t`: the internal profile, `inputs`, or the table's (a run
+/// with the table source always has one: `inputs` stand in only where none is given).
+#[inline(always)]
+pub fn reference_at(
+    params: &Params,
+    t: f64,
+    inputs: ReferenceVelocity,
+    table: Option<&mut TableRun>,
+) -> ReferenceVelocity {
+    match (params.reference.source, table) {
+        (ReferenceSource::Internal, _) => params.reference.velocity_at(t),
+        (ReferenceSource::Table, Some(table)) => table.at(t),
+        (ReferenceSource::Inputs | ReferenceSource::Table, _) => inputs,
     }
+}
+
+/// Why a run with these parameters cannot use `table`, if it cannot: the table source
+/// without a table.
+pub fn table_missing(params: &Params, table: Option<&ReferenceTable>) -> Option<ParamError> {
+    (params.reference.source == ReferenceSource::Table && table.is_none()).then(|| {
+        ParamError::new(
+            "reference.source",
+            f64::from(ReferenceSource::Table as i32),
+            "(table) needs reference.table, which is empty",
+        )
+    })
 }
 
 /// Whether every value is finite and within the divergence bound: one test, since a sum of
@@ -295,6 +318,8 @@ pub fn initial_reference_pose(params: &Params) -> Pose {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Simulation {
     params: Params,
+    /// The reference table, when the source is one.
+    table: Option<TableRun>,
     start_time: f64,
     index: u64,
     sample: Sample,
@@ -312,18 +337,37 @@ impl Simulation {
         inputs: ReferenceVelocity,
         expected_samples: usize,
     ) -> Result<Self, ParamError> {
+        Self::with_table(params, None, start_time, inputs, expected_samples)
+    }
+
+    /// [`Simulation::new`] with the reference `table`, which the table source needs (and
+    /// the others ignore).
+    pub fn with_table(
+        params: Params,
+        table: Option<ReferenceTable>,
+        start_time: f64,
+        inputs: ReferenceVelocity,
+        expected_samples: usize,
+    ) -> Result<Self, ParamError> {
         params.validate()?;
+        if let Some(error) = table_missing(&params, table.as_ref()) {
+            return Err(error);
+        }
         if !start_time.is_finite() {
             return Err(ParamError::new("startTime", start_time, "must be finite"));
         }
+        let mut table = table
+            .filter(|_| params.reference.source == ReferenceSource::Table)
+            .map(TableRun::new);
         let sample = Sample::measured(
             &params,
             initial_state(&params),
             initial_reference_pose(&params),
-            reference_at(&params, start_time, inputs),
+            reference_at(&params, start_time, inputs, table.as_mut()),
         );
         let mut simulation = Self {
             params,
+            table,
             start_time,
             index: 0,
             sample,
@@ -340,6 +384,11 @@ impl Simulation {
     /// The parameters of this run.
     pub fn params(&self) -> &Params {
         &self.params
+    }
+
+    /// The reference table with its cursor, when the source is one.
+    pub fn table(&self) -> Option<&TableRun> {
+        self.table.as_ref()
     }
 
     /// Time of the current sample, `start + j·Δt` (no accumulated rounding).
@@ -406,14 +455,21 @@ impl Simulation {
         let constants = Constants::new(&self.params);
         let (start, dt) = (self.start_time, self.params.step_size);
         let mut sample = self.sample;
+        let mut table = self.table.as_mut();
         // Each step hands its new heading on to the next: one sin_cos a step fewer.
         let mut heading = sample.pose.heading();
         let mut steps = 0;
         let mut outcome = Ok(());
         while index < last {
             let t_next = start + (index + 1.0) * dt;
-            let (next, next_heading) =
-                next_sample(&self.params, &constants, &sample, heading, t_next);
+            let (next, next_heading) = next_sample(
+                &self.params,
+                &constants,
+                table.as_deref_mut(),
+                &sample,
+                heading,
+                t_next,
+            );
             if let Some(divergence) = divergence_of(&next, start + index * dt) {
                 self.diverged = Some(divergence.clone());
                 outcome = Err(divergence);

@@ -33,6 +33,7 @@ fn columns(v: &Variable) -> Columns {
             declared_type,
             start,
         } => (*declared_type, Some(start.to_string()), ""),
+        Kind::String { start } => ("String", Some(format!("\"{start}\"")), ""),
     };
     Columns {
         causality,

@@ -1,0 +1,354 @@
+//! A tabulated reference (MODEL.md §2, docs/MODEL.md "Tabulated references"): the text of
+//! `reference.table` parsed once into knots with slopes (the given ones, or PCHIP's as SciPy's
+//! `PchipInterpolator` computes them), and evaluated between knots as SciPy's
+//! `CubicHermiteSpline` does, through a segment cursor so a run's lookups are O(1) amortised
+//! and never allocate.
+#![forbid(unsafe_code)]
+
+use serde::{Deserialize, Serialize};
+
+use super::reference::ReferenceVelocity;
+
+/// The longest text `reference.table` may hold (64 MiB), refused when it is set.
+pub const MAX_TABLE_BYTES: usize = 64 << 20;
+
+/// The most rows a table may have.
+pub const MAX_TABLE_ROWS: usize = 1_000_000;
+
+/// One sample with the slopes of both signals there.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Knot {
+    /// Time t_i (s).
+    pub t: f64,
+    /// vd at t_i (m/s).
+    pub vd: f64,
+    /// ωd at t_i (rad/s).
+    pub wd: f64,
+    /// The slope of vd at t_i (m/s²).
+    pub vd_dot: f64,
+    /// The slope of ωd at t_i (rad/s²).
+    pub wd_dot: f64,
+}
+
+/// The parsed table: at least two knots, times strictly increasing, every number finite.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceTable {
+    knots: Vec<Knot>,
+    /// Whether the text gave the slopes (5 columns) or PCHIP made them (3 columns).
+    given_slopes: bool,
+}
+
+/// Why a text is not a reference table: the line (1-based, counting headers, comments and
+/// blank lines) and the rule, or a rule of the whole table (`line` = None).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TableError {
+    /// The line of the text at fault, if one is.
+    pub line: Option<usize>,
+    /// The rule it breaks, as a phrase.
+    pub rule: String,
+}
+
+impl std::fmt::Display for TableError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "reference.table line {line}: {}", self.rule),
+            None => write!(f, "reference.table {}", self.rule),
+        }
+    }
+}
+
+impl std::error::Error for TableError {}
+
+fn at_line(line: usize, rule: impl Into<String>) -> TableError {
+    TableError {
+        line: Some(line),
+        rule: rule.into(),
+    }
+}
+
+/// The fields of a line without its comment, split on spaces, commas and tabs.
+fn fields(line: &str) -> impl Iterator<Item = &str> {
+    let content = line.split('#').next().unwrap_or("");
+    content
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|f| !f.is_empty())
+}
+
+impl ReferenceTable {
+    /// Parses `text`: one row per line, `t vd wd` or `t vd wd vd_dot wd_dot`, numbers
+    /// separated by spaces, commas or tabs; `#` starts a comment; the first line with fields
+    /// is a header when its first field is not a number. Every row has the first row's
+    /// column count.
+    pub fn parse(text: &str) -> Result<Self, TableError> {
+        if text.len() > MAX_TABLE_BYTES {
+            return Err(TableError {
+                line: None,
+                rule: format!(
+                    "is {} bytes, more than the {MAX_TABLE_BYTES} (64 MiB) it may hold",
+                    text.len()
+                ),
+            });
+        }
+        let mut knots: Vec<Knot> = Vec::new();
+        let mut columns: Option<(usize, usize)> = None; // (count, line of the first row)
+        let mut seen_content = false;
+        for (index, line) in text.lines().enumerate() {
+            let number = index + 1;
+            let mut row = [0.0; 5];
+            let mut count = 0;
+            let mut first = true;
+            for field in fields(line) {
+                let value = field.parse::<f64>();
+                if first && !seen_content && value.is_err() {
+                    // A header: the first line with fields, not starting with a number.
+                    count = usize::MAX;
+                    break;
+                }
+                first = false;
+                let value =
+                    value.map_err(|_| at_line(number, format!("'{field}' is not a number")))?;
+                if !value.is_finite() {
+                    return Err(at_line(number, format!("{field} is not a finite number")));
+                }
+                if count < row.len() {
+                    row[count] = value;
+                }
+                count += 1;
+            }
+            if first && count == 0 {
+                continue; // blank or comment only
+            }
+            seen_content = true;
+            if count == usize::MAX {
+                continue;
+            }
+            let (expected, first_line) = *columns.get_or_insert((count, number));
+            if count != 3 && count != 5 {
+                return Err(at_line(
+                    number,
+                    format!(
+                        "{count} columns; a row is t vd wd (3 columns) or t vd wd vd_dot wd_dot (5)"
+                    ),
+                ));
+            }
+            if count != expected {
+                return Err(at_line(
+                    number,
+                    format!(
+                        "{count} columns, but the first row (line {first_line}) has {expected}"
+                    ),
+                ));
+            }
+            if let Some(previous) = knots.last() {
+                if row[0] <= previous.t {
+                    return Err(at_line(
+                        number,
+                        format!(
+                            "times must increase strictly, but t = {} follows t = {}",
+                            row[0], previous.t
+                        ),
+                    ));
+                }
+            }
+            if knots.len() == MAX_TABLE_ROWS {
+                return Err(at_line(
+                    number,
+                    format!("more than {MAX_TABLE_ROWS} rows, the most a table may have"),
+                ));
+            }
+            knots.push(Knot {
+                t: row[0],
+                vd: row[1],
+                wd: row[2],
+                vd_dot: row[3],
+                wd_dot: row[4],
+            });
+        }
+        if knots.len() < 2 {
+            return Err(TableError {
+                line: None,
+                rule: format!(
+                    "has {} row{}; it needs at least two",
+                    knots.len(),
+                    if knots.len() == 1 { "" } else { "s" }
+                ),
+            });
+        }
+        let given_slopes = columns.is_some_and(|(count, _)| count == 5);
+        if !given_slopes {
+            let vd = pchip_slopes(&knots, |k| k.vd);
+            let wd = pchip_slopes(&knots, |k| k.wd);
+            for ((knot, vd_dot), wd_dot) in knots.iter_mut().zip(vd).zip(wd) {
+                (knot.vd_dot, knot.wd_dot) = (vd_dot, wd_dot);
+            }
+        }
+        // A finite table can still overflow its secants (1e308 apart over 1e-300 s).
+        for (i, k) in knots.iter().enumerate() {
+            if !(k.vd_dot.is_finite() && k.wd_dot.is_finite()) {
+                return Err(TableError {
+                    line: None,
+                    rule: format!(
+                        "row {} (t = {}) has a slope that is not finite (the samples change too \
+                         fast for their spacing)",
+                        i + 1,
+                        k.t
+                    ),
+                });
+            }
+        }
+        Ok(Self {
+            knots,
+            given_slopes,
+        })
+    }
+
+    /// The knots with their slopes.
+    pub fn knots(&self) -> &[Knot] {
+        &self.knots
+    }
+
+    /// Whether the slopes came from the text (rather than PCHIP).
+    pub fn given_slopes(&self) -> bool {
+        self.given_slopes
+    }
+
+    /// The first sample's time.
+    pub fn start(&self) -> f64 {
+        self.knots[0].t
+    }
+
+    /// The last sample's time.
+    pub fn end(&self) -> f64 {
+        self.knots[self.knots.len() - 1].t
+    }
+
+    /// The segment that holds `t`, as SciPy's `PPoly` picks it (the last knot at or before
+    /// `t`, clamped to the first and last segments, which extrapolate), moved from
+    /// `cursor`: O(1) for the small steps of a run.
+    #[inline]
+    pub fn segment(&self, t: f64, cursor: usize) -> usize {
+        let last = self.knots.len() - 2;
+        let mut i = cursor.min(last);
+        while i < last && t >= self.knots[i + 1].t {
+            i += 1;
+        }
+        while i > 0 && t < self.knots[i].t {
+            i -= 1;
+        }
+        i
+    }
+
+    /// vd, ωd and their derivatives at `t`; `cursor` is the segment of the last lookup,
+    /// updated to this one's.
+    #[inline]
+    pub fn at(&self, t: f64, cursor: &mut usize) -> ReferenceVelocity {
+        let i = self.segment(t, *cursor);
+        *cursor = i;
+        let (a, b) = (&self.knots[i], &self.knots[i + 1]);
+        let h = b.t - a.t;
+        let x = t - a.t;
+        let (vd, vd_dot) = hermite(h, x, (a.vd, a.vd_dot), (b.vd, b.vd_dot));
+        let (wd, wd_dot) = hermite(h, x, (a.wd, a.wd_dot), (b.wd, b.wd_dot));
+        ReferenceVelocity {
+            vd,
+            wd,
+            vd_dot,
+            wd_dot,
+        }
+    }
+}
+
+/// The cubic Hermite on a segment of length `h` through `(y0, d0)` and `(y1, d1)`, and its
+/// derivative, at `x` from the segment's start, with SciPy's `CubicHermiteSpline`
+/// coefficients and Horner evaluation (docs/MODEL.md gives the order).
+#[inline(always)]
+fn hermite(h: f64, x: f64, (y0, d0): (f64, f64), (y1, d1): (f64, f64)) -> (f64, f64) {
+    let slope = (y1 - y0) / h;
+    let t = (d0 + d1 - 2.0 * slope) / h;
+    let c0 = t / h;
+    let c1 = (slope - d0) / h - t;
+    let c2 = d0;
+    let c3 = y0;
+    let value = ((c0 * x + c1) * x + c2) * x + c3;
+    let derivative = (3.0 * c0 * x + 2.0 * c1) * x + c2;
+    (value, derivative)
+}
+
+/// PCHIP's slopes of one signal (`value` of each knot), as SciPy's
+/// `PchipInterpolator._find_derivatives` computes them, operation for operation.
+fn pchip_slopes(knots: &[Knot], value: impl Fn(&Knot) -> f64) -> Vec<f64> {
+    let n = knots.len();
+    let h = |k: usize| knots[k + 1].t - knots[k].t;
+    let m = |k: usize| (value(&knots[k + 1]) - value(&knots[k])) / h(k);
+    if n == 2 {
+        return vec![m(0), m(0)];
+    }
+    let mut slopes = Vec::with_capacity(n);
+    slopes.push(edge(h(0), h(1), m(0), m(1)));
+    for k in 1..n - 1 {
+        let (m_before, m_after) = (m(k - 1), m(k));
+        if sign(m_after) != sign(m_before) || m_after == 0.0 || m_before == 0.0 {
+            slopes.push(0.0);
+        } else {
+            let w1 = 2.0 * h(k) + h(k - 1);
+            let w2 = h(k) + 2.0 * h(k - 1);
+            let harmonic_mean = (w1 / m_before + w2 / m_after) / (w1 + w2);
+            slopes.push(1.0 / harmonic_mean);
+        }
+    }
+    slopes.push(edge(h(n - 2), h(n - 3), m(n - 2), m(n - 3)));
+    slopes
+}
+
+/// SciPy's `pchip._edge_case`: the one-sided three-point slope, kept shape-preserving.
+fn edge(h0: f64, h1: f64, m0: f64, m1: f64) -> f64 {
+    let d = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1);
+    if sign(d) != sign(m0) {
+        0.0
+    } else if sign(m0) != sign(m1) && d.abs() > 3.0 * m0.abs() {
+        3.0 * m0
+    } else {
+        d
+    }
+}
+
+/// NumPy's `sign`: -1, 0 or 1.
+fn sign(x: f64) -> i8 {
+    if x > 0.0 {
+        1
+    } else if x < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// A table with the segment of its last lookup: what a run holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TableRun {
+    table: ReferenceTable,
+    cursor: usize,
+}
+
+impl TableRun {
+    /// A run of `table` from its first segment.
+    pub fn new(table: ReferenceTable) -> Self {
+        Self { table, cursor: 0 }
+    }
+
+    /// The table.
+    pub fn table(&self) -> &ReferenceTable {
+        &self.table
+    }
+
+    /// The segment of the last lookup.
+    pub fn cursor(&self) -> usize {
+        self.cursor
+    }
+
+    /// vd, ωd and their derivatives at `t`.
+    #[inline]
+    pub fn at(&mut self, t: f64) -> ReferenceVelocity {
+        self.table.at(t, &mut self.cursor)
+    }
+}
