@@ -513,6 +513,43 @@ impl Instance<'_> {
         status(unsafe { ffi::fmi2SetString(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
+    /// fmi2SetString with `texts`, one per value reference.
+    pub fn set_texts(&self, vrs: &[u32], texts: &[&str]) -> Status {
+        let bytes: Vec<&[u8]> = texts.iter().map(|t| t.as_bytes()).collect();
+        self.set_text_bytes(vrs, &bytes)
+    }
+
+    /// fmi2SetString with raw bytes (any but NUL), one string per value reference.
+    pub fn set_text_bytes(&self, vrs: &[u32], texts: &[&[u8]]) -> Status {
+        assert_eq!(vrs.len(), texts.len());
+        let owned: Vec<CString> = texts
+            .iter()
+            .map(|t| CString::new(*t).expect("no NUL in a text"))
+            .collect();
+        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        status(unsafe { ffi::fmi2SetString(self.c, vrs.as_ptr(), vrs.len(), pointers.as_ptr()) })
+    }
+
+    /// fmi2GetString, each string copied out (empty where the call failed).
+    pub fn get_texts(&self, vrs: &[u32]) -> (Status, Vec<String>) {
+        let mut out = vec![null::<c_char>(); vrs.len()];
+        let s = status(unsafe {
+            ffi::fmi2GetString(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        });
+        let texts = out
+            .iter()
+            .map(|p| {
+                if s == Status::Ok {
+                    assert!(!p.is_null(), "an Ok fmi2GetString fills every pointer");
+                    unsafe { CStr::from_ptr(*p) }.to_string_lossy().into_owned()
+                } else {
+                    String::new()
+                }
+            })
+            .collect();
+        (s, texts)
+    }
+
     /// fmi2GetFMUstate; `existing` updates a state in place.
     pub fn get_state(&self, existing: Option<State>) -> (Status, Option<State>) {
         let mut raw: fmi2FMUstate = existing.map_or(null_mut(), |s| s.0 as fmi2FMUstate);

@@ -389,13 +389,6 @@ pub fn absent_types() -> Vec<AbsentType> {
         ("fmi3SetUInt64", |c, vr| unsafe {
             ffi::fmi3SetUInt64(c, &vr, 1, [0u64].as_ptr(), 1)
         }),
-        ("fmi3GetString", |c, vr| unsafe {
-            let mut v = [null::<c_char>()];
-            ffi::fmi3GetString(c, &vr, 1, v.as_mut_ptr(), 1)
-        }),
-        ("fmi3SetString", |c, vr| unsafe {
-            ffi::fmi3SetString(c, &vr, 1, [c"x".as_ptr()].as_ptr(), 1)
-        }),
         ("fmi3GetBinary", |c, vr| unsafe {
             let (mut sizes, mut v) = ([0usize], [null::<u8>()]);
             ffi::fmi3GetBinary(c, &vr, 1, sizes.as_mut_ptr(), v.as_mut_ptr(), 1)
@@ -683,6 +676,52 @@ impl Instance3<'_> {
                 values.len(),
             )
         })
+    }
+
+    /// fmi3SetString with `texts`, one per value reference.
+    pub fn set_texts(&self, vrs: &[u32], texts: &[&str]) -> Status {
+        assert_eq!(
+            vrs.len(),
+            texts.len(),
+            "the harness passes matching lengths"
+        );
+        let owned: Vec<CString> = texts
+            .iter()
+            .map(|t| CString::new(*t).expect("no NUL in a text"))
+            .collect();
+        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: the arrays hold the lengths passed; the strings outlive the call.
+        status(unsafe {
+            ffi::fmi3SetString(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_ptr(),
+                pointers.len(),
+            )
+        })
+    }
+
+    /// fmi3GetString, each string copied out (empty where the call failed).
+    pub fn get_texts(&self, vrs: &[u32]) -> (Status, Vec<String>) {
+        let mut out = vec![null::<c_char>(); vrs.len()];
+        // SAFETY: the arrays hold the lengths passed.
+        let s = status(unsafe {
+            ffi::fmi3GetString(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
+        });
+        let texts = out
+            .iter()
+            .map(|p| {
+                if s == Status::Ok {
+                    assert!(!p.is_null(), "an Ok fmi3GetString fills every pointer");
+                    // SAFETY: the FMU's NUL-terminated copy, valid until its next call.
+                    unsafe { CStr::from_ptr(*p) }.to_string_lossy().into_owned()
+                } else {
+                    String::new()
+                }
+            })
+            .collect();
+        (s, texts)
     }
 
     /// fmi3GetFMUState.

@@ -38,3 +38,30 @@ pub fn vr_of(name: &str) -> u32 {
         .unwrap_or_else(|| panic!("no variable named {name}"))
         .value_reference()
 }
+
+/// The text of a `reference.table` that samples the ramp `vd0 + vd1·t`, `wd0 + wd1·t` of
+/// `params` every `spacing` seconds over `[0, stop]`, with the slope columns when `slopes`.
+pub fn ramp_table(
+    params: &wmr_tracking::model::Params,
+    stop: f64,
+    spacing: f64,
+    slopes: bool,
+) -> String {
+    let r = &params.reference;
+    let mut text = String::from(if slopes {
+        "t,vd,wd,vd_dot,wd_dot\n"
+    } else {
+        "t,vd,wd\n"
+    });
+    let rows = (stop / spacing).ceil() as usize;
+    for j in 0..=rows {
+        let t = j as f64 * spacing;
+        let (vd, wd) = (r.vd0 + r.vd1 * t, r.wd0 + r.wd1 * t);
+        text.push_str(&if slopes {
+            format!("{t},{vd},{wd},{},{}\n", r.vd1, r.wd1)
+        } else {
+            format!("{t},{vd},{wd}\n")
+        });
+    }
+    text
+}

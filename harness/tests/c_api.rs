@@ -176,7 +176,7 @@ fn call_sequence_matrix() {
     use Reached::*;
     use Status::{Discard as D, Error as E, Ok as K};
     type Call = fn(&Instance) -> Status;
-    let calls: [(&str, Call, [Status; 6]); 16] = [
+    let calls: [(&str, Call, [Status; 6]); 18] = [
         // states:               Instantiated, InitMode, StepComplete, StepFailed, Terminated, Error
         (
             "fmi2SetupExperiment",
@@ -215,6 +215,16 @@ fn call_sequence_matrix() {
             "fmi2SetReal(input)",
             |i| i.set_reals(&[vr(Var::InputVd)], &[0.3]),
             [K, K, K, E, E, E],
+        ),
+        (
+            "fmi2GetString(parameter)",
+            |i| i.get_texts(&[vr(Var::ReferenceTable)]).0,
+            [E, K, K, K, K, K],
+        ),
+        (
+            "fmi2SetString(parameter)",
+            |i| i.set_texts(&[vr(Var::ReferenceTable)], &["0 0.2 0.1\n80 0.2 0.1"]),
+            [K, K, E, E, E, E],
         ),
         (
             "fmi2GetFMUstate",
@@ -544,6 +554,10 @@ fn start_values_match_the_table_and_reset_restores_them() {
                     i.get_booleans(&[v.value_reference()]),
                     (Status::Ok, vec![start])
                 ),
+                Kind::String { start } => assert_eq!(
+                    i.get_texts(&[v.value_reference()]),
+                    (Status::Ok, vec![start.to_owned()])
+                ),
                 _ => panic!("{} has no start value", v.name),
             }
         }
@@ -756,6 +770,7 @@ fn every_variable_reads_with_the_getter_of_its_type() {
             }
             Kind::Integer { .. } | Kind::Enumeration { .. } => i.get_integers(&[vr]).0,
             Kind::Boolean { .. } => i.get_booleans(&[vr]).0,
+            Kind::String { .. } => i.get_texts(&[vr]).0,
         };
         assert_eq!(status, Status::Ok, "{}", v.name);
     }
@@ -1091,4 +1106,147 @@ fn a_logger_calling_back_into_its_instance_is_refused_without_aliasing() {
         );
         assert_eq!(i.reset(), Status::Ok, "{what:?}");
     }
+}
+
+/// Sets the table `text` as the reference (reference.source = table).
+fn set_table(instance: &Instance, text: &str) {
+    assert_eq!(
+        instance.set_texts(&[vr(Var::ReferenceTable)], &[text]),
+        Status::Ok
+    );
+    assert_eq!(
+        instance.set_integers(&[vr(Var::ReferenceSource)], &[3]),
+        Status::Ok
+    );
+}
+
+#[test]
+fn a_table_run_reproduces_the_ramp_and_restores_bit_for_bit() {
+    let host = Harness::default();
+    let params = Params::scenario(Scenario::Spiral);
+    let ramp = model_metrics(params);
+    let i = host.instantiate("table");
+    set_scenario(&i, Scenario::Spiral, ControllerKind::ModelBased);
+    let text = wmr_fmi_harness::ramp_table(&params, 80.0, 0.5, false);
+    set_table(&i, &text);
+    i.initialize(Some(80.0));
+    assert!(i.get_texts(&[vr(Var::ReferenceTable)]) == (Status::Ok, vec![text.clone()]));
+    assert_eq!(i.do_step(0.0, 20.0), Status::Ok);
+    let (_, saved) = i.get_state(None);
+    let (_, bytes) = i.serialize(saved.unwrap());
+    assert_eq!(i.do_step(20.0, 60.0), Status::Ok);
+    let whole = metrics(&i);
+    for (a, b) in whole.iter().zip(&ramp) {
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{whole:?} vs {ramp:?}");
+    }
+    assert_eq!(i.set_state(saved.unwrap()), Status::Ok);
+    assert_eq!(i.do_step(20.0, 60.0), Status::Ok);
+    assert_eq!(metrics(&i), whole);
+    let other = host.instantiate("other");
+    let (status, restored) = other.deserialize(&bytes);
+    assert_eq!(status, Status::Ok);
+    assert_eq!(other.set_state(restored.unwrap()), Status::Ok);
+    assert!(other.get_texts(&[vr(Var::ReferenceTable)]) == (Status::Ok, vec![text]));
+    assert_eq!(other.do_step(20.0, 60.0), Status::Ok);
+    assert_eq!(metrics(&other), whole);
+}
+
+#[test]
+fn bad_tables_are_errors_that_name_the_row_and_the_rule() {
+    let host = Harness::default();
+    let exit_with = |text: &str, stop: Option<f64>, parts: &[&str]| {
+        let i = host.instantiate("bad table");
+        set_table(&i, text);
+        i.setup_experiment(0.0, stop);
+        i.enter_initialization_mode();
+        host.clear();
+        rejected(&host, i.exit_initialization_mode(), parts);
+    };
+    exit_with(
+        "",
+        Some(1.0),
+        &["reference.source = 3 (table) needs reference.table, which is empty"],
+    );
+    exit_with(
+        "0 0.2 0.1\n",
+        Some(1.0),
+        &["reference.table has 1 row; it needs at least two"],
+    );
+    exit_with(
+        "t vd wd\n0 0.2 0.1\n2 0.2 0.1\n1 0.2 0.1\n",
+        Some(1.0),
+        &["reference.table line 4: times must increase strictly, but t = 1 follows t = 2"],
+    );
+    exit_with(
+        "0 0.2 0.1\n1 nan 0.1\n",
+        Some(1.0),
+        &["reference.table line 2: nan is not a finite number"],
+    );
+    exit_with(
+        "0 0.2 0.1 0\n1 0.2 0.1 0\n",
+        Some(1.0),
+        &["reference.table line 1: 4 columns"],
+    );
+    exit_with(
+        "1 0.2 0.1\n5 0.2 0.1\n",
+        Some(8.0),
+        &[
+            "reference.table starts at t = 1, after startTime = 0 and ends at t = 5, before \
+             stopTime = 8",
+        ],
+    );
+    exit_with(
+        "0 0.2 0.1\n5 0.2 0.1\n",
+        Some(8.0),
+        &["reference.table ends at t = 5, before stopTime = 8"],
+    );
+    // Refused when set, and nothing of a refused set is stored.
+    let i = host.instantiate("bad table");
+    host.clear();
+    let table = vr(Var::ReferenceTable);
+    rejected(
+        &host,
+        i.set_text_bytes(&[table], &[&vec![b' '; 64 << 20 | 1]]),
+        &["reference.table is 67108865 bytes long, more than the 67108864 (64 MiB)"],
+    );
+    let i = host.instantiate("bad table");
+    rejected(
+        &host,
+        i.set_text_bytes(&[table], &[b"0 0.2 \xff"]),
+        &["reference.table is not UTF-8 text (an invalid byte at offset 6)"],
+    );
+    let i = host.instantiate("half set");
+    rejected(
+        &host,
+        i.set_texts(&[table, vr(Var::K1)], &["0 1 1\n1 1 1\n", "2"]),
+        &["(gains.k1) is a Real, not a String"],
+    );
+    assert_eq!(i.reset(), Status::Ok);
+    i.setup_experiment(0.0, None);
+    i.enter_initialization_mode();
+    assert_eq!(i.get_texts(&[table]), (Status::Ok, vec![String::new()]));
+}
+
+#[test]
+fn a_step_past_the_table_without_a_stop_time_is_a_discard_that_says_so() {
+    let host = Harness::default();
+    let i = host.instantiate("open end");
+    set_table(&i, "0 0.2 0.1\n2 0.3 0.1\n5.005 0.2 0\n");
+    i.initialize(None);
+    assert_eq!(i.do_step(0.0, 4.0), Status::Ok);
+    host.clear();
+    assert_eq!(i.do_step(4.0, 2.0), Status::Discard);
+    assert!(
+        host.logged(&[
+            "a step to t = 6 goes past the last sample of reference.table (t = 5.005) and no \
+             stopTime was set; the run stops at t = 5",
+        ]),
+        "{:?}",
+        host.records()
+    );
+    assert_eq!(i.boolean_status(3), (Status::Ok, true));
+    let (status, last) = i.real_status(2);
+    assert_eq!(status, Status::Ok);
+    assert!((last - 5.0).abs() < 1e-9, "{last}");
+    assert_eq!(i.terminate(), Status::Ok);
 }

@@ -29,7 +29,9 @@ fn outputs(fmu: Fmu) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
             Kind::Real { .. } => out.0.push(vr(v.var)),
             Kind::Integer { .. } => out.1.push(vr(v.var)),
             Kind::Boolean { .. } => out.2.push(vr(v.var)),
-            Kind::Enumeration { .. } => unreachable!("no enumeration is an output"),
+            Kind::Enumeration { .. } | Kind::String { .. } => {
+                unreachable!("no enumeration or string is an output")
+            }
         }
     }
     out
@@ -607,4 +609,89 @@ fn enumerations_and_booleans_read_back_through_int64_and_boolean() {
     assert_eq!(i.do_step(0.0, 0.25).0, Status::Ok);
     assert_eq!(i.get_float64(&[time]), (Status::Ok, vec![0.25]));
     assert_eq!(i.set_float64(&[time], &[1.0]), Status::Error);
+}
+
+/// Sets the table `text` as the reference (reference.source = table).
+fn set_table3(i: &Instance3, text: &str) {
+    assert_eq!(i.set_texts(&[vr(Var::ReferenceTable)], &[text]), Status::Ok);
+    assert_eq!(i.set_int64(&[vr(Var::ReferenceSource)], &[3]), Status::Ok);
+}
+
+#[test]
+fn strings_follow_the_fmi3_state_machine() {
+    use Reached::*;
+    let table = vr(Var::ReferenceTable);
+    for state in REACHED {
+        let host = Harness3::default();
+        let i = reach(&host, state);
+        let got = i.get_texts(&[table]);
+        if [InitializationMode, StepMode, Discarded, Terminated].contains(&state) {
+            assert_eq!(got, (Status::Ok, vec![String::new()]), "{state:?}");
+        } else {
+            assert_eq!(got.0, Status::Error, "fmi3GetString in {state:?}");
+            assert!(host.logged(&["fmi3GetString", "is not allowed in state"]));
+        }
+        let host = Harness3::default();
+        let i = reach(&host, state);
+        let set = i.set_texts(&[table], &["0 1 0\n80 1 0\n"]);
+        if [Instantiated, InitializationMode].contains(&state) {
+            assert_eq!(set, Status::Ok, "fmi3SetString in {state:?}");
+        } else {
+            assert_eq!(set, Status::Error, "fmi3SetString in {state:?}");
+            assert!(
+                host.logged(&["fmi3SetString", "not allowed in state"])
+                    || host.logged(&["fmi3SetString", "fixed parameter"]),
+                "{state:?}: {:?}",
+                host.records()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_table_run_in_fmi3_restores_bit_for_bit_and_feeds_the_controller() {
+    let host = Harness3::default();
+    let params = Params::scenario(Scenario::Spiral);
+    let text = wmr_fmi_harness::ramp_table(&params, 80.0, 0.25, true);
+    let first = host.instantiate(Fmu::Tracking);
+    configure3(&first, Fmu::Tracking, &params);
+    set_table3(&first, &text);
+    assert_eq!(first.exit_initialization_mode(), Status::Ok);
+    assert!(first.get_texts(&[vr(Var::ReferenceTable)]) == (Status::Ok, vec![text.clone()]));
+    assert_eq!(first.do_step(0.0, 7.5).0, Status::Ok);
+    let (_, state) = first.get_state(None);
+    let (status, bytes) = first.serialize(state.expect("a state"));
+    assert_eq!(status, Status::Ok);
+    let run = |i: &Instance3| -> Vec<(Vec<u64>, Vec<i32>, Vec<bool>)> {
+        (750..1000)
+            .map(|j| {
+                assert_eq!(i.do_step(j as f64 * 0.01, 0.01).0, Status::Ok);
+                snapshot3(i, Fmu::Tracking)
+            })
+            .collect()
+    };
+    let original = run(&first);
+    let second = host.instantiate(Fmu::Tracking);
+    let (status, restored) = second.deserialize(&bytes);
+    assert_eq!(status, Status::Ok);
+    assert_eq!(second.set_state(restored.expect("a state")), Status::Ok);
+    assert_eq!(run(&second), original, "deserialised into another instance");
+    // The controller alone follows the same table.
+    let controller = host.instantiate(Fmu::Controller);
+    configure3(&controller, Fmu::Controller, &params);
+    set_table3(&controller, &text);
+    assert_eq!(controller.exit_initialization_mode(), Status::Ok);
+    assert_eq!(controller.do_step(0.0, 10.0).0, Status::Ok);
+    let (_, vd) = controller.get_float64(&[vr(Var::Vd), vr(Var::Wd)]);
+    let (_, expected) = first.get_float64(&[vr(Var::Vd), vr(Var::Wd)]);
+    assert_eq!(vd, expected);
+    // A table that ends before the stop time is refused at initialisation.
+    let short = host.instantiate(Fmu::Controller);
+    configure3(&short, Fmu::Controller, &params);
+    set_table3(&short, "0 0.2 0.1\n10 0.2 0.1\n");
+    assert_eq!(short.exit_initialization_mode(), Status::Error);
+    assert!(host.logged(&[
+        "fmi3ExitInitializationMode",
+        "reference.table ends at t = 10, before stopTime = 80"
+    ]));
 }

@@ -529,6 +529,66 @@ mod tests {
         }
     }
 
+    /// A table sampling the ramp of `params` every `spacing` s over [0, 80].
+    fn ramp_table(params: &Params, spacing: f64, slopes: bool) -> ReferenceTable {
+        let r = params.reference;
+        let text: String = (0..=(80.0 / spacing).ceil() as usize)
+            .map(|j| {
+                let t = j as f64 * spacing;
+                let (vd, wd) = (r.vd0 + r.vd1 * t, r.wd0 + r.wd1 * t);
+                match slopes {
+                    true => format!("{t} {vd} {wd} {} {}\n", r.vd1, r.wd1),
+                    false => format!("{t} {vd} {wd}\n"),
+                }
+            })
+            .collect();
+        ReferenceTable::parse(&text).unwrap()
+    }
+
+    #[test]
+    fn a_table_sampling_a_ramp_reproduces_its_metrics() {
+        for scenario in [Scenario::Circle, Scenario::Spiral] {
+            for slopes in [false, true] {
+                let ramp = Params::scenario(scenario);
+                let mut params = ramp;
+                params.reference.source = ReferenceSource::Table;
+                let table = Some(ramp_table(&ramp, 0.7, slopes));
+                let mut sim =
+                    Simulation::with_table(params, table, 0.0, ReferenceVelocity::default(), 0)
+                        .unwrap();
+                sim.advance_to(80.0).unwrap();
+                let (a, b) = (sim.summary(), run(ramp, 80.0).summary());
+                let pairs = [
+                    (a.xe_max, b.xe_max),
+                    (a.ye_max, b.ye_max),
+                    (a.thetae_max, b.thetae_max),
+                    (a.v_max, b.v_max),
+                    (a.w_max, b.w_max),
+                    (a.tau1_max, b.tau1_max),
+                    (a.tau2_max, b.tau2_max),
+                    (a.settling_time, b.settling_time),
+                ];
+                for (i, (x, y)) in pairs.into_iter().enumerate() {
+                    assert!(
+                        (x - y).abs() <= 1e-12 * y.abs(),
+                        "{scenario:?}, slopes {slopes}, metric {i}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_table_source_needs_a_table() {
+        let mut params = Params::default();
+        params.reference.source = ReferenceSource::Table;
+        let error = Simulation::new(params, 0.0, ReferenceVelocity::default(), 0).unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "reference.source = 3 (table) needs reference.table, which is empty"
+        );
+    }
+
     #[test]
     fn eighty_seconds_is_8001_samples() {
         let sim = run(Params::default(), 80.0);

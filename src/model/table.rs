@@ -352,3 +352,180 @@ impl TableRun {
         self.table.at(t, &mut self.cursor)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> ReferenceTable {
+        ReferenceTable::parse(text).unwrap()
+    }
+
+    fn error(text: &str) -> String {
+        ReferenceTable::parse(text).unwrap_err().to_string()
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-15 * b.abs().max(1.0)
+    }
+
+    /// The worked example of docs/MODEL.md: its slopes and values, computed by hand there.
+    #[test]
+    fn the_worked_example_has_the_documented_slopes_and_values() {
+        let table = parse("t vd wd\n0 0 0\n1 1 0\n3 1.5 0\n4 0.5 0\n");
+        let slopes: Vec<f64> = table.knots().iter().map(|k| k.vd_dot).collect();
+        let expected = [1.25, 3.0 / 7.0, 0.0, -17.0 / 12.0];
+        for (got, want) in slopes.iter().zip(expected) {
+            assert!(close(*got, want), "{slopes:?}");
+        }
+        let mut cursor = 0;
+        let r = table.at(2.0, &mut cursor);
+        assert!(close(r.vd, 19.0 / 14.0), "{}", r.vd);
+        assert!(close(r.vd_dot, 15.0 / 56.0), "{}", r.vd_dot);
+        assert_eq!(cursor, 1);
+        assert_eq!((r.wd, r.wd_dot), (0.0, 0.0));
+    }
+
+    #[test]
+    fn pchip_never_overshoots_the_samples() {
+        let table = parse("0 0 1\n1 1 1\n2 1 0\n3 5 0\n4 4 0\n");
+        let mut cursor = 0;
+        for j in 0..=400 {
+            let t = f64::from(j) * 0.01;
+            let r = table.at(t, &mut cursor);
+            let i = table.segment(t, 0);
+            let (a, b) = (table.knots()[i], table.knots()[i + 1]);
+            let (lo, hi) = (a.vd.min(b.vd), a.vd.max(b.vd));
+            assert!(
+                r.vd >= lo - 1e-15 && r.vd <= hi + 1e-15,
+                "t = {t}: {}",
+                r.vd
+            );
+        }
+    }
+
+    #[test]
+    fn samples_of_a_line_give_the_line_and_its_slope() {
+        let text: String = (0..=8)
+            .map(|i| {
+                let t = f64::from(i) * 1.5;
+                format!("{t}\t{}\t{}\n", 0.2 + 0.001 * t, 0.1 + 0.008 * t)
+            })
+            .collect();
+        let table = parse(&text);
+        let mut cursor = 0;
+        for j in 0..=1200 {
+            let t = f64::from(j) * 0.01;
+            let r = table.at(t, &mut cursor);
+            assert!((r.vd - (0.2 + 0.001 * t)).abs() < 1e-15, "{t}");
+            assert!((r.wd - (0.1 + 0.008 * t)).abs() < 1e-15, "{t}");
+            assert!((r.vd_dot - 0.001).abs() < 1e-15 && (r.wd_dot - 0.008).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn given_slopes_are_kept_and_two_rows_take_the_secant() {
+        let table = parse("# comment\n0, 1, 2, 3, 4  # trailing\n\n2, 1, 2, -3, -4\n");
+        assert!(table.given_slopes());
+        assert_eq!(table.knots()[1].vd_dot, -3.0);
+        assert_eq!(table.knots()[1].wd_dot, -4.0);
+        let mut cursor = 0;
+        // The cubic through the given slopes: p'(0) = 3 at the first knot.
+        assert_eq!(table.at(0.0, &mut cursor).vd_dot, 3.0);
+        let two = parse("0 0 1\n2 1 0\n");
+        assert!(!two.given_slopes());
+        assert_eq!((two.knots()[0].vd_dot, two.knots()[1].wd_dot), (0.5, -0.5));
+    }
+
+    #[test]
+    fn the_cursor_finds_the_segment_from_anywhere() {
+        let table = parse("0 0 0\n1 1 1\n2 0 4\n3 2 2\n5 1 1\n");
+        for t in [-1.0, 0.0, 0.5, 1.0, 1.5, 2.0, 2.9, 3.0, 4.0, 5.0, 6.0] {
+            let fresh = table.at(t, &mut 0);
+            for start in 0..8 {
+                let mut cursor = start;
+                assert_eq!(table.at(t, &mut cursor), fresh, "t = {t} from {start}");
+            }
+        }
+        // At a knot, the segment that starts there (as SciPy's PPoly picks it).
+        assert_eq!(table.segment(2.0, 0), 2);
+        assert_eq!(table.segment(5.0, 0), 3);
+        assert_eq!(table.at(2.0, &mut 0).wd, 4.0);
+    }
+
+    #[test]
+    fn bad_tables_name_the_line_and_the_rule() {
+        let cases = [
+            ("", "reference.table has 0 rows; it needs at least two"),
+            (
+                "t vd wd\n0 1 2\n",
+                "reference.table has 1 row; it needs at least two",
+            ),
+            (
+                "0 1 2\n1 1 2\n1 1 2\n",
+                "reference.table line 3: times must increase strictly, but t = 1 follows t = 1",
+            ),
+            (
+                "0 1 2\n2 1 2\n1 1 2\n",
+                "reference.table line 3: times must increase strictly, but t = 1 follows t = 2",
+            ),
+            (
+                "0 1 2\n1 inf 2\n",
+                "reference.table line 2: inf is not a finite number",
+            ),
+            (
+                "0 1 2\n1 NaN 2\n",
+                "reference.table line 2: NaN is not a finite number",
+            ),
+            (
+                "0 1 2\n1 x 2\n",
+                "reference.table line 2: 'x' is not a number",
+            ),
+            (
+                "t vd\n0 1\n1 2\n",
+                "reference.table line 2: 2 columns; a row is t vd wd (3 columns) or t vd wd \
+                 vd_dot wd_dot (5)",
+            ),
+            (
+                "0 1 2 3\n",
+                "reference.table line 1: 4 columns; a row is t vd wd (3 columns) or t vd wd \
+                 vd_dot wd_dot (5)",
+            ),
+            (
+                "0 1 2 3 4 5\n",
+                "reference.table line 1: 6 columns; a row is t vd wd (3 columns) or t vd wd \
+                 vd_dot wd_dot (5)",
+            ),
+            (
+                "# header next\nt,vd,wd\n0,1,2\n1,1,2,0,0\n",
+                "reference.table line 4: 5 columns, but the first row (line 3) has 3",
+            ),
+            (
+                "0 1e308 0\n1e-300 -1e308 0\n2e-300 1e308 0\n",
+                "reference.table row 1 (t = 0) has a slope that is not finite (the samples \
+                 change too fast for their spacing)",
+            ),
+        ];
+        for (text, message) in cases {
+            assert_eq!(error(text), message, "{text:?}");
+        }
+    }
+
+    #[test]
+    fn the_row_and_size_limits_hold() {
+        let mut text = String::with_capacity(14 * (MAX_TABLE_ROWS + 1));
+        for i in 0..=MAX_TABLE_ROWS {
+            text.push_str(&i.to_string());
+            text.push_str(" 0 0\n");
+        }
+        assert_eq!(
+            error(&text),
+            "reference.table line 1000001: more than 1000000 rows, the most a table may have"
+        );
+        let long = " ".repeat(MAX_TABLE_BYTES + 1);
+        assert_eq!(
+            error(&long),
+            "reference.table is 67108865 bytes, more than the 67108864 (64 MiB) it may hold"
+        );
+    }
+}
