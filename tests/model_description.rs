@@ -58,7 +58,7 @@ fn description_matches_the_table() {
                             .unwrap(),
                         attribute(&e, "causality").unwrap(),
                     )),
-                    "Real" | "Integer" | "Boolean" | "Enumeration"
+                    "Real" | "Integer" | "Boolean" | "Enumeration" | "String"
                         if section == "ModelVariables" =>
                     {
                         let last = variables.len() - 1;
@@ -81,6 +81,9 @@ fn description_matches_the_table() {
                             }
                             Kind::Integer { start: s } => {
                                 assert_eq!(start, s.map(|i| i.to_string()))
+                            }
+                            Kind::String { start: s } => {
+                                assert_eq!(start.as_deref(), Some(s), "{}", v.name)
                             }
                         }
                     }
@@ -155,7 +158,7 @@ fn scalar_variables(xml: &str) -> (Vec<Described>, Vec<usize>) {
                         attribute(&e, "causality").unwrap(),
                         false,
                     )),
-                    "Real" | "Integer" | "Boolean" | "Enumeration"
+                    "Real" | "Integer" | "Boolean" | "Enumeration" | "String"
                         if section == "ModelVariables" =>
                     {
                         variables.last_mut().unwrap().3 = attribute(&e, "start").is_some();

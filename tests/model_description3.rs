@@ -78,7 +78,12 @@ fn parse(xml: &str) -> Description {
                         assert_eq!(attribute(&e, "valueReference"), Some(TIME_VR.to_string()));
                         d.independent += 1;
                     }
-                    "Float64" | "Int32" | "Boolean" | "Enumeration"
+                    // A String's start is its <Start value="…"/> child.
+                    "Start" if section == "ModelVariables" => {
+                        let last = d.variables.last_mut().expect("a Start inside a variable");
+                        last.4 = attribute(&e, "value");
+                    }
+                    "Float64" | "Int32" | "Boolean" | "Enumeration" | "String"
                         if section == "ModelVariables" =>
                     {
                         d.variables.push((
@@ -156,6 +161,7 @@ fn each_fmi3_description_describes_the_table() {
                     Kind::Enumeration { start, .. } => {
                         ("Enumeration", Some(start.to_string()), None)
                     }
+                    Kind::String { start } => ("String", Some(start.to_owned()), None),
                 };
                 let display = unit.as_deref().and_then(|u| {
                     DISPLAY_UNITS

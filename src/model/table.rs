@@ -386,6 +386,55 @@ mod tests {
         assert_eq!((r.wd, r.wd_dot), (0.0, 0.0));
     }
 
+    /// SciPy's values and derivatives on two tables (python/tests/test_table.py writes the
+    /// file and checks it is SciPy's), matched to 1e-12 of each signal's largest magnitude.
+    #[test]
+    fn scipys_vectors_are_matched() {
+        let file = include_str!("../../tests/data/table_scipy.txt");
+        let mut sections: Vec<(String, String)> = Vec::new();
+        for line in file.lines() {
+            if let Some(title) = line.strip_prefix("## ") {
+                sections.push((title.to_owned(), String::new()));
+            } else if let Some((_, body)) = sections.last_mut() {
+                body.push_str(line);
+                body.push('\n');
+            }
+        }
+        assert_eq!(sections.len(), 4, "two tables, each with SciPy's points");
+        for pair in sections.chunks(2) {
+            let table = parse(&pair[0].1);
+            let rows: Vec<[f64; 5]> = pair[1]
+                .1
+                .lines()
+                .map(|l| {
+                    let v: Vec<f64> = l.split(' ').map(|x| x.parse().unwrap()).collect();
+                    [v[0], v[1], v[2], v[3], v[4]]
+                })
+                .collect();
+            assert_eq!(rows.len(), 257, "{}", pair[1].0);
+            let mut scale = [0.0f64; 4];
+            for row in &rows {
+                for (s, x) in scale.iter_mut().zip(&row[1..]) {
+                    *s = s.max(x.abs());
+                }
+            }
+            let mut cursor = 0;
+            for row in &rows {
+                let r = table.at(row[0], &mut cursor);
+                for (k, got) in [r.vd, r.wd, r.vd_dot, r.wd_dot].into_iter().enumerate() {
+                    let want = row[k + 1];
+                    assert!(
+                        (got - want).abs() <= 1e-12 * scale[k],
+                        "{} at t = {}: column {} is {got}, SciPy {want}",
+                        pair[0].0,
+                        row[0],
+                        k + 1
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn pchip_never_overshoots_the_samples() {
         let table = parse("0 0 1\n1 1 1\n2 1 0\n3 5 0\n4 4 0\n");
