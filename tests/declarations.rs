@@ -46,8 +46,21 @@ fn every_variable_has_exactly_the_place_its_causality_needs() {
     let state = sample.state();
     let mut params = Params::default();
     let mut inputs = access::start_inputs(Fmu::Tracking);
+    let mut texts = access::Texts::default();
     for fmu in Fmu::ALL {
         for v in table(fmu) {
+            let text = access::text(&texts, v.var).is_some();
+            assert_eq!(access::text_mut(&mut texts, v.var).is_some(), text);
+            if let Kind::String { .. } = v.kind {
+                // A String parameter lives in the texts only.
+                assert!(text && v.causality == Causality::Parameter, "{}", v.name);
+                assert!(
+                    params.slot(v.var).is_none() && access::input(&mut inputs, v.var).is_none()
+                );
+                assert!(access::output(&sample, &summary, v.var).is_none());
+                continue;
+            }
+            assert!(!text, "{} has a text place", v.name);
             let parameter = params.slot(v.var).map(|s| s.get());
             let input = access::input(&mut inputs, v.var).map(|s| s.get());
             let output = match fmu {
@@ -78,7 +91,12 @@ fn every_variable_has_exactly_the_place_its_causality_needs() {
 fn the_defaults_are_the_declared_starts() {
     let params = Params::default();
     let mut inputs = access::start_inputs(Fmu::Tracking);
+    let texts = access::Texts::default();
     for v in VARIABLES {
+        if let Some(start) = v.start_text() {
+            assert_eq!(access::text(&texts, v.var).map(String::as_str), Some(start));
+            continue;
+        }
         let now = match v.causality {
             Causality::Parameter => params.slot(v.var).map(|s| s.get()),
             Causality::Input => access::input(&mut inputs, v.var).map(|s| s.get()),
@@ -361,7 +379,7 @@ fn each_fmu_draws_its_table_from_the_same_declarations() {
         for v in table(fmu) {
             let expected = v.causality != Causality::Output;
             assert_eq!(
-                v.start().is_some(),
+                v.start().is_some() || v.start_text().is_some(),
                 expected,
                 "{}: {}",
                 fmu.model_identifier(),

@@ -11,7 +11,7 @@ use wmr_tracking::fmi2::logging::NoLog;
 use wmr_tracking::fmi2::state_machine::Function;
 use wmr_tracking::model::reference::ReferenceVelocity;
 use wmr_tracking::model::{ControllerKind, Params, Scenario, Simulation};
-use wmr_tracking::variables::Fmu;
+use wmr_tracking::variables::{Fmu, Var};
 
 /// The system allocator, counting allocations and bytes on threads inside a window.
 struct Counting;
@@ -164,4 +164,75 @@ fn an_fmi_do_step_allocates_nothing() {
     });
     result.unwrap();
     assert_eq!((count, bytes), (0, 0), "{STEPS} fmi2DoStep calls allocated");
+}
+
+#[test]
+fn a_table_reference_step_allocates_nothing() {
+    // Steps through the segments of a table, in the model loop and through fmi2DoStep
+    // (no stop time, so every step also checks the table's end).
+    let table: String = (0..=20)
+        .map(|k| {
+            let t = f64::from(k) * 5.0;
+            format!(
+                "{t} {} {}\n",
+                0.2 + 0.01 * f64::from(k % 3),
+                0.1 * f64::from(k % 4)
+            )
+        })
+        .collect();
+    let mut params = Params::default();
+    params.reference.source = wmr_tracking::model::ReferenceSource::Table;
+    let parsed = wmr_tracking::model::table::ReferenceTable::parse(&table).unwrap();
+    let mut sim =
+        Simulation::with_table(params, Some(parsed), 0.0, ReferenceVelocity::default(), 0).unwrap();
+    sim.step().unwrap();
+    let (result, count, bytes) = allocations_in(|| {
+        for _ in 0..STEPS {
+            sim.step()?;
+        }
+        Ok::<_, wmr_tracking::model::Divergence>(())
+    });
+    result.unwrap();
+    assert_eq!((count, bytes), (0, 0), "{STEPS} table steps allocated");
+
+    let mut instance = Instance::new(Fmu::Tracking, "no-alloc", Box::new(NoLog), false);
+    let (source, text) = (Var::ReferenceSource as u32, Var::ReferenceTable as u32);
+    instance
+        .call(Function::SetString, |i| {
+            i.set_string(&[text], &[table.as_bytes()])
+        })
+        .unwrap();
+    instance
+        .call(Function::SetInteger, |i| i.set_integer(&[source], &[3]))
+        .unwrap();
+    instance
+        .call(Function::SetupExperiment, |i| i.setup_experiment(0.0, None))
+        .unwrap();
+    instance
+        .call(Function::EnterInitializationMode, |i| {
+            i.enter_initialization_mode()
+        })
+        .unwrap();
+    instance
+        .call(Function::ExitInitializationMode, |i| {
+            i.exit_initialization_mode()
+        })
+        .unwrap();
+    let step = |instance: &mut Instance, j: usize| {
+        let t = j as f64 * 0.01;
+        instance.call(Function::DoStep, |i| i.do_step(t, 0.01))
+    };
+    step(&mut instance, 0).unwrap(); // warm-up
+    let (result, count, bytes) = allocations_in(|| {
+        for j in 1..=STEPS {
+            step(&mut instance, j)?;
+        }
+        Ok::<_, wmr_tracking::fmi2::status::Status>(())
+    });
+    result.unwrap();
+    assert_eq!(
+        (count, bytes),
+        (0, 0),
+        "{STEPS} table fmi2DoStep calls allocated"
+    );
 }
