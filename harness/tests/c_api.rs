@@ -1250,3 +1250,21 @@ fn a_step_past_the_table_without_a_stop_time_is_a_discard_that_says_so() {
     assert!((last - 5.0).abs() < 1e-9, "{last}");
     assert_eq!(i.terminate(), Status::Ok);
 }
+
+#[test]
+fn a_state_of_the_format_before_strings_is_refused_by_name() {
+    let host = Harness::default();
+    let i = host.instantiate("old format");
+    i.initialize(Some(10.0));
+    let (_, state) = i.get_state(None);
+    let (_, mut bytes) = i.serialize(state.unwrap());
+    assert_eq!(bytes[4..8], 3u32.to_le_bytes(), "format 3 holds the texts");
+    bytes[4..8].copy_from_slice(&2u32.to_le_bytes());
+    let fresh = host.instantiate("target");
+    host.clear();
+    rejected(
+        &host,
+        fresh.deserialize(&bytes).0,
+        &["the serialized FMU state is invalid: format version 2 is not 3"],
+    );
+}

@@ -14,20 +14,31 @@ use wmr_tracking::variables::{
 const STATE: [Var; 5] = [Var::X, Var::Y, Var::Theta, Var::V, Var::W];
 const TORQUES: [Var; 2] = [Var::Tau1, Var::Tau2];
 
+/// A value of any type a known may be given: a number (of its type) or a String's text.
+#[derive(Clone, Copy, Debug)]
+enum Setting {
+    Value(Value),
+    Text(&'static str),
+}
+
 /// Sets `value` on `v`, by its type.
-fn set(instance: &Instance, v: &Variable, value: Value) -> Status {
+fn set(instance: &Instance, v: &Variable, value: Setting) -> Status {
     let r = [v.value_reference()];
     match value {
-        Value::Real(x) => instance.set_reals(&r, &[x]),
-        Value::Integer(i) => instance.set_integers(&r, &[i]),
-        Value::Boolean(b) => instance.set_booleans(&r, &[b]),
+        Setting::Value(Value::Real(x)) => instance.set_reals(&r, &[x]),
+        Setting::Value(Value::Integer(i)) => instance.set_integers(&r, &[i]),
+        Setting::Value(Value::Boolean(b)) => instance.set_booleans(&r, &[b]),
+        Setting::Text(text) => instance.set_texts(&r, &[text]),
     }
 }
 
-/// Every parameter of `fmu` set from `params` (the master's start values).
-fn set_parameters(instance: &Instance, fmu: Fmu, params: &Params) {
+/// Every parameter of `fmu` set from `params` and `text` (the master's start values).
+fn set_parameters(instance: &Instance, fmu: Fmu, params: &Params, text: &'static str) {
     for v in table(fmu).filter(|v| v.causality == Causality::Parameter) {
-        let value = params.slot(v.var).expect("a parameter has a slot").get();
+        let value = match v.kind {
+            Kind::String { .. } => Setting::Text(text),
+            _ => Setting::Value(params.slot(v.var).expect("a parameter has a slot").get()),
+        };
         assert_eq!(set(instance, &v, value), Status::Ok, "{}", v.name);
     }
 }
@@ -91,14 +102,14 @@ fn reading_the_plants_initial_outputs_first_reproduces_wmr_tracking_bit_for_bit(
             let tracking = host.open(Fmu::Tracking);
             assert_eq!(tracking.setup_experiment(0.0, Some(80.0)), Status::Ok);
             assert_eq!(tracking.enter_initialization_mode(), Status::Ok);
-            set_parameters(&tracking, Fmu::Tracking, &params);
+            set_parameters(&tracking, Fmu::Tracking, &params, "");
             assert_eq!(tracking.exit_initialization_mode(), Status::Ok);
 
             let (c, p) = (host.open(Fmu::Controller), host.open(Fmu::Plant));
             for (instance, fmu) in [(&c, Fmu::Controller), (&p, Fmu::Plant)] {
                 assert_eq!(instance.setup_experiment(0.0, Some(80.0)), Status::Ok);
                 assert_eq!(instance.enter_initialization_mode(), Status::Ok);
-                set_parameters(instance, fmu, &params);
+                set_parameters(instance, fmu, &params, "");
             }
             // Initialization Mode, no input set anywhere yet: the plant's initial outputs
             // are its initial state, whatever its torque inputs.
@@ -150,9 +161,15 @@ fn reading_the_plants_initial_outputs_first_reproduces_wmr_tracking_bit_for_bit(
 struct Baseline {
     name: &'static str,
     params: Params,
+    /// `reference.table`.
+    table: &'static str,
     start: f64,
     inputs: Vec<(Var, f64)>,
 }
+
+/// The table of the table baseline, and another one a probe sets instead.
+const TABLE: &str = "0 0.2 0.1\n0.5 0.25 0.12\n3 0.2 0.1\n";
+const OTHER_TABLE: &str = "0 0.21 0.1\n0.5 0.25 0.13\n3 0.2 0.1\n";
 
 fn baselines() -> Vec<Baseline> {
     let circle = Params::scenario(Scenario::Circle);
@@ -164,6 +181,7 @@ fn baselines() -> Vec<Baseline> {
         Baseline {
             name,
             params,
+            table: "",
             start,
             inputs,
         }
@@ -175,6 +193,8 @@ fn baselines() -> Vec<Baseline> {
     sensors.sensors.turn_rate = 0.001;
     let mut inputs = Params::scenario(Scenario::Spiral);
     inputs.reference.source = ReferenceSource::Inputs;
+    let mut tabulated = circle;
+    tabulated.reference.source = ReferenceSource::Table;
     let reference = [
         (Var::InputVd, 0.2),
         (Var::InputWd, 0.1),
@@ -209,12 +229,20 @@ fn baselines() -> Vec<Baseline> {
             &[],
         ),
         with("reference inputs", inputs, 0.0, &reference),
+        Baseline {
+            table: TABLE,
+            ..with("reference table", tabulated, 0.0, &[])
+        },
     ]
 }
 
 /// Another valid value of `v`, near `value`.
-fn perturbed(v: &Variable, value: Value) -> Value {
-    match (value, v.kind) {
+fn perturbed(v: &Variable, value: Setting) -> Setting {
+    let value = match value {
+        Setting::Text(_) => return Setting::Text(OTHER_TABLE),
+        Setting::Value(value) => value,
+    };
+    Setting::Value(match (value, v.kind) {
         (Value::Real(0.0), _) => Value::Real(0.01),
         (Value::Real(x), _) => Value::Real(x * 1.01),
         (Value::Boolean(b), _) => Value::Boolean(!b),
@@ -224,7 +252,7 @@ fn perturbed(v: &Variable, value: Value) -> Value {
             Value::Integer(other.1)
         }
         (Value::Integer(i), _) => Value::Integer(i + 1),
-    }
+    })
 }
 
 /// `fmu`'s outputs at `baseline` in `phase`, with `change` applied last: in Initialization
@@ -234,7 +262,7 @@ fn probe(
     fmu: Fmu,
     baseline: &Baseline,
     phase: Phase,
-    change: Option<(&Variable, Value)>,
+    change: Option<(&Variable, Setting)>,
 ) -> Vec<(&'static str, u64)> {
     let instance = host.open(fmu);
     let step = baseline.params.step_size;
@@ -243,18 +271,23 @@ fn probe(
         Status::Ok
     );
     assert_eq!(instance.enter_initialization_mode(), Status::Ok);
-    set_parameters(&instance, fmu, &baseline.params);
+    set_parameters(&instance, fmu, &baseline.params, baseline.table);
     let inputs: Vec<Variable> = table(fmu)
         .filter(|v| v.causality == Causality::Input)
         .collect();
-    let set_inputs = |change: Option<(&Variable, Value)>| {
+    let set_inputs = |change: Option<(&Variable, Setting)>| {
         for v in &inputs {
             let value = baseline
                 .inputs
                 .iter()
                 .find(|(var, _)| *var == v.var)
                 .map_or(v.start().unwrap(), |(_, x)| Value::Real(*x));
-            assert_eq!(set(&instance, v, value), Status::Ok, "{}", v.name);
+            assert_eq!(
+                set(&instance, v, Setting::Value(value)),
+                Status::Ok,
+                "{}",
+                v.name
+            );
         }
         if let Some((v, value)) = change {
             assert_eq!(set(&instance, v, value), Status::Ok, "{} perturbed", v.name);
@@ -288,13 +321,20 @@ fn a_known_outside_an_unknowns_dependencies_never_changes_it() {
             for baseline in baselines() {
                 let before = probe(&host, fmu, &baseline, phase, None);
                 for known in &knowns {
-                    let value = match known.causality {
-                        Causality::Parameter => baseline.params.slot(known.var).unwrap().get(),
-                        _ => baseline
-                            .inputs
-                            .iter()
-                            .find(|(var, _)| *var == known.var)
-                            .map_or(known.start().unwrap(), |(_, x)| Value::Real(*x)),
+                    let value = match (known.causality, known.kind) {
+                        (Causality::Parameter, Kind::String { .. }) => {
+                            Setting::Text(baseline.table)
+                        }
+                        (Causality::Parameter, _) => {
+                            Setting::Value(baseline.params.slot(known.var).unwrap().get())
+                        }
+                        _ => Setting::Value(
+                            baseline
+                                .inputs
+                                .iter()
+                                .find(|(var, _)| *var == known.var)
+                                .map_or(known.start().unwrap(), |(_, x)| Value::Real(*x)),
+                        ),
                     };
                     let change = Some((known, perturbed(known, value)));
                     let after = probe(&host, fmu, &baseline, phase, change);
