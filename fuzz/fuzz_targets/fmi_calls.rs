@@ -4,7 +4,8 @@
 //! WmrPlant: chosen by the GUID or instantiationToken, as instantiation does): instantiation
 //! with right and wrong arguments, the whole lifecycle, each kind's inputs (the controller's
 //! measured state, the plant's torques), getters and setters of every type with random value
-//! references, values (NaN, infinities, subnormals), lengths and NULL arrays, steps at random
+//! references, values (NaN, infinities, subnormals), lengths and NULL arrays, random
+//! reference tables (valid and not) in `reference.table` of every FMU that has it, steps at random
 //! points (fmi3DoStep with NULL out-parameters too), FMU states (get, set, free, serialize,
 //! deserialize, with corrupted, forged and relabelled bytes, handed across instances, FMUs
 //! and versions), status queries, debug logging with random categories, unsupported, Model
@@ -16,7 +17,8 @@
 //! Oracles (each a panic, which libFuzzer reports as a crash), for both versions unless
 //! said otherwise:
 //! - every status is in 0..=4; fmi2Pending never (steps are synchronous), Discard only from
-//!   fmi2DoStep and fmi3DoStep (a diverging run) and from the FMI 2.0 status queries (a
+//!   fmi2DoStep and fmi3DoStep (a diverging run, or a step past a table's last sample
+//!   without a stop time) and from the FMI 2.0 status queries (a
 //!   status this FMU cannot provide), Fatal never (this FMU returns it only after it caught
 //!   a panic, i.e. after a bug);
 //! - fmi2Instantiate and fmi3InstantiateCoSimulation return non-NULL exactly for valid
@@ -31,7 +33,7 @@
 //!   lastSuccessfulTime the step's end; Discard means terminateSimulation and a
 //!   lastSuccessfulTime within the step;
 //! - a value set through fmi3SetFloat64, fmi3SetInt64 or fmi3SetBoolean reads back the
-//!   same, bit for bit, and a refused FMI 3.0 setter stores nothing (the instance's
+//!   same, bit for bit, a String set through fmi2SetString or fmi3SetString byte for byte, and a refused FMI 3.0 setter stores nothing (the instance's
 //!   serialised state is unchanged but for its machine state);
 //! - a successful getter writes every element (a sentinel never survives), Booleans are 0/1;
 //! - a value reference that is not a variable of the instance's FMU, or not of the getter's
@@ -58,7 +60,7 @@ mod fmi3;
 #[path = "fmi_calls/states.rs"]
 mod states;
 
-use std::ffi::{c_char, c_int, CString};
+use std::ffi::{c_char, c_int, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
@@ -150,6 +152,57 @@ impl<'a> Bytes<'a> {
             9 => -f64::from(self.u16()) / 100.0,
             _ => f64::from(self.u16()) / 1000.0,
         }
+    }
+
+    /// A `reference.table` text: mostly a table of 2 to 17 rows over up to 650 s (3 or 5
+    /// columns, any separator, sometimes a header and comments), else each kind of bad one
+    /// (times not increasing, a number not finite or not a number, a wrong column count,
+    /// one row, a start after 0) or random bytes. Never a NUL.
+    fn table_text(&mut self) -> Vec<u8> {
+        let kind = self.u8() % 16;
+        if kind == 15 {
+            let n = usize::from(self.u8());
+            return self.take(n).iter().copied().filter(|b| *b != 0).collect();
+        }
+        let rows = 2 + usize::from(self.u8() % 16);
+        let columns = if self.bool() { 5 } else { 3 };
+        let separator = [" ", ",", "\t", ", "][usize::from(self.u8() % 4)];
+        let span = 0.01 + f64::from(self.u16()) / 100.0;
+        let mut text = String::new();
+        if self.bool() {
+            text.push_str("t,vd,wd\n# a comment\n\n");
+        }
+        for r in 0..rows {
+            let mut t = span * r as f64 / (rows - 1) as f64;
+            match kind {
+                0 if r == rows - 1 => t = 0.0,
+                1 => t += 1.0,
+                _ => {}
+            }
+            let mut fields: Vec<String> = vec![
+                t.to_string(),
+                (f64::from(self.u8()) / 400.0).to_string(),
+                ((f64::from(self.u8()) - 128.0) / 400.0).to_string(),
+                ((f64::from(self.u8()) - 128.0) / 1000.0).to_string(),
+                ((f64::from(self.u8()) - 128.0) / 1000.0).to_string(),
+            ];
+            fields.truncate(columns);
+            match kind {
+                2 if r == 1 => fields[1] = self.real().to_string(),
+                3 if r == 1 => fields[2] = "x".to_owned(),
+                4 if r == rows - 1 => {
+                    fields.pop();
+                }
+                5 if r == 0 => fields.push("0".to_owned()),
+                _ => {}
+            }
+            text.push_str(&fields.join(separator));
+            text.push_str(if r % 3 == 2 { " # note\n" } else { "\n" });
+            if kind == 6 {
+                break;
+            }
+        }
+        text.into_bytes()
     }
 
     /// A value reference: 0, every variable, a few past the end, or any u32.
@@ -277,6 +330,10 @@ fn integer_type(kind: &Kind) -> bool {
 
 fn boolean_type(kind: &Kind) -> bool {
     matches!(kind, Kind::Boolean { .. })
+}
+
+fn string_type(kind: &Kind) -> bool {
+    matches!(kind, Kind::String { .. })
 }
 
 /// The value references of `fmu`'s variables of one causality and type.
@@ -854,34 +911,77 @@ impl Fuzz<'_> {
     }
 
     /// fmi2GetString / fmi2SetString: there are no String variables, so any non-empty call fails.
+    /// fmi2GetString and fmi2SetString, mostly of `reference.table` with a random table
+    /// (valid or not), then often `reference.source = table`; a slot of FMI 3.0 gets the
+    /// FMI 3.0 calls. A value set reads back the same bytes wherever a getter may read.
     fn strings(&mut self) {
-        let slot = self.pick();
+        let slot = self.pick_any();
+        if self
+            .live(slot)
+            .is_some_and(|l| l.version == FmiVersion::Fmi3)
+        {
+            return self.strings3(slot);
+        }
         let c = self.component(slot);
-        let (vrs, n) = self.vrs();
+        let (vrs, n) = match self.input.u8() % 4 {
+            0 => self.vrs(),
+            _ => (Some(vec![Var::ReferenceTable as u32]), 1),
+        };
         let with_values = !self.input.u8().is_multiple_of(8);
         let set = self.input.bool();
-        let mut values: Vec<*const c_char> = vec![c"%s%n".as_ptr(); n];
         let vr_ptr = vrs.as_ref().map_or(null(), |v| v.as_ptr());
-        // SAFETY: every non-NULL array holds `n` elements, every string is NUL-terminated.
-        let (function, raw) = unsafe {
-            if set {
-                let v = if with_values { values.as_ptr() } else { null() };
-                ("fmi2SetString", ffi::fmi2SetString(c, vr_ptr, n, v))
+        let bad_arrays = self.null_with_length(&[vrs.is_some(), with_values], n);
+        if set {
+            let texts: Vec<CString> = (0..n).map(|_| c_string(&self.input.table_text())).collect();
+            let pointers: Vec<*const c_char> = texts.iter().map(|t| t.as_ptr()).collect();
+            let v = if with_values {
+                pointers.as_ptr()
             } else {
-                let v = if with_values {
-                    values.as_mut_ptr()
-                } else {
-                    null_mut()
-                };
-                ("fmi2GetString", ffi::fmi2GetString(c, vr_ptr, n, v))
+                null()
+            };
+            let foreign = self.foreign(slot, vrs.as_deref(), string_type, true);
+            // SAFETY: every non-NULL array holds `n` elements, every string is NUL-terminated.
+            let raw = unsafe { ffi::fmi2SetString(c, vr_ptr, n, v) };
+            let raw = self.done(slot, "fmi2SetString", raw);
+            if foreign || bad_arrays {
+                assert_eq!(raw, ERROR, "fmi2SetString of {vrs:?} must be an Error");
             }
-        };
-        let raw = self.done(slot, function, raw);
-        if n > 0 {
-            assert_eq!(
-                raw, ERROR,
-                "{function} of {n} values: this FMU has no Strings"
-            );
+            if raw == OK && n == 1 {
+                let mut out = [null::<c_char>()];
+                // SAFETY: one value reference and a one-element out-array.
+                let raw = unsafe { ffi::fmi2GetString(c, vr_ptr, 1, out.as_mut_ptr()) };
+                if self.done(slot, "fmi2GetString", raw) == OK {
+                    // SAFETY: an Ok getter's pointer, valid until the next call.
+                    let back = unsafe { CStr::from_ptr(out[0]) };
+                    assert_eq!(back.to_bytes(), texts[0].as_bytes(), "a String reads back");
+                }
+                if self.input.bool() {
+                    let source = [Var::ReferenceSource as u32];
+                    // SAFETY: one value reference and one value.
+                    let raw = unsafe { ffi::fmi2SetInteger(c, source.as_ptr(), 1, [3].as_ptr()) };
+                    self.done(slot, "fmi2SetInteger", raw);
+                }
+            }
+        } else {
+            let mut values: Vec<*const c_char> = vec![null(); n];
+            let v = if with_values {
+                values.as_mut_ptr()
+            } else {
+                null_mut()
+            };
+            let foreign = self.foreign(slot, vrs.as_deref(), string_type, false);
+            // SAFETY: every non-NULL array holds `n` elements.
+            let raw = unsafe { ffi::fmi2GetString(c, vr_ptr, n, v) };
+            let raw = self.done(slot, "fmi2GetString", raw);
+            if foreign || bad_arrays {
+                assert_eq!(raw, ERROR, "fmi2GetString of {vrs:?} must be an Error");
+            }
+            if raw == OK {
+                assert!(
+                    values.iter().all(|p| !p.is_null()),
+                    "a successful fmi2GetString writes every element"
+                );
+            }
         }
     }
 

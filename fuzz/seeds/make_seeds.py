@@ -140,6 +140,21 @@ def inputs3(slot, values, mask=0xFF, verify=0, read_back=1):
     return [39, slot, mask] + [b for x in values for b in plausible(x)] + [verify, read_back]
 
 
+def table_text(kind=7, rows=10, columns=3, separator=1, span=80.01, header=1):
+    # strings' random table: kind 7 valid (0 times not increasing, 2 a bad number, ...);
+    # each row takes four bytes (vd, wd and the two slopes: 80, 168, 128 = 0.2, 0.1, 0, 0)
+    head = [kind, rows - 2, 1 if columns == 5 else 0, separator]
+    return head + [*struct.pack("<H", round((span - 0.01) * 100)), header] + [80, 168, 128, 128] * rows
+
+
+def set_table(slot, text, source=1):  # fmi2SetString of reference.table, then source = table
+    return [12, slot, 1, 1, 1, *text, source]
+
+
+def set_table3(slot, text, source=1):  # the same through fmi3SetString (a slot of FMI 3.0)
+    return [12, slot, 1, 0, 2, 2, 1, 1, 1, *text, source]
+
+
 SEEDS = {
     "lifecycle_states": instantiate(0)
     + initialize(0)
@@ -308,6 +323,30 @@ SEEDS = {
     + [37, 0, 200]
     + [33, 0, 1, TAU1, 2, 2, 1, 1, 1, 3, 1]
     + do_step3(0, 3, 9000),
+    "table_reference": instantiate(0)
+    + setup(0)
+    + lifecycle(0, 0)
+    + set_table(0, table_text())
+    + lifecycle(0, 1)
+    + do_step(0) * 3
+    + get_state(0)
+    + serialize(0)
+    + do_step(0)
+    + checked_roundtrip(0, 1)
+    + instantiate(2, guid=CONTROLLER_FMU)
+    + set_table(2, table_text(columns=5, separator=2))
+    + initialize(2)
+    + do_step(2) * 2
+    + instantiate(3)
+    + set_table(3, table_text(kind=0))
+    + initialize(3)
+    + instantiate3(1)
+    + set_table3(1, table_text(header=0))
+    + initialize3(1)
+    + do_step3(1) * 2
+    + lifecycle3(1, 2)
+    + set_table3(1, table_text(kind=2))
+    + initialize3(1),
 }
 
 os.makedirs(OUT, exist_ok=True)

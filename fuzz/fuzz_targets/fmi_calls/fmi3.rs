@@ -15,8 +15,8 @@ use wmr_tracking::fmi3::ffi;
 
 use super::states::{Api, Handle};
 use super::{
-    boolean_type, c_string, check, fmu_of_choice, must_fail, real_type, refs, Fuzz, Live, CRC_AT,
-    ERROR, HEADER_LEN, MIN_STEP_SIZE, OK, SLOTS,
+    boolean_type, c_string, check, fmu_of_choice, must_fail, real_type, refs, string_type, Fuzz,
+    Live, CRC_AT, ERROR, HEADER_LEN, MIN_STEP_SIZE, OK, SLOTS,
 };
 
 const V3: FmiVersion = FmiVersion::Fmi3;
@@ -835,10 +835,10 @@ impl Fuzz<'_> {
             must_fail(function, raw);
             return;
         }
-        // fmi3GetString and fmi3SetFloat32 with random arrays and lengths.
+        // fmi3GetFloat32 and fmi3SetFloat32 with random arrays and lengths.
         let access = self.access();
         let set = self.input.bool();
-        let mut strings: Vec<*const c_char> = vec![c"%s%n".as_ptr(); access.n_values];
+        let mut read = vec![0.0f32; access.n_values];
         let floats = vec![f32::NAN; access.n_values];
         // SAFETY: every non-NULL array holds the length passed with it.
         let (function, raw) = unsafe {
@@ -852,12 +852,12 @@ impl Fuzz<'_> {
                 ("fmi3SetFloat32", raw)
             } else {
                 let v = if access.with_values {
-                    strings.as_mut_ptr()
+                    read.as_mut_ptr()
                 } else {
                     null_mut()
                 };
-                let raw = ffi::fmi3GetString(c, access.vr_ptr(), access.n, v, access.n_values);
-                ("fmi3GetString", raw)
+                let raw = ffi::fmi3GetFloat32(c, access.vr_ptr(), access.n, v, access.n_values);
+                ("fmi3GetFloat32", raw)
             }
         };
         let raw = self.accessed(slot, function, raw, &access, false);
@@ -867,6 +867,69 @@ impl Fuzz<'_> {
                 "{function} of {} values: the FMU has none",
                 access.n
             );
+        }
+    }
+
+    /// fmi3GetString and fmi3SetString on `slot` (an FMI 3.0 instance), mostly of
+    /// `reference.table` with a random table, then often `reference.source = table`; a
+    /// value set reads back the same bytes wherever a getter may read.
+    pub(super) fn strings3(&mut self, slot: Option<usize>) {
+        let c = self.component(slot);
+        let mut access = self.access();
+        if !self.input.u8().is_multiple_of(4) {
+            (access.vrs, access.n, access.n_values) =
+                (Some(vec![Var::ReferenceTable as u32]), 1, 1);
+        }
+        let set = self.input.bool();
+        let foreign = self.foreign3(slot, &access, string_type, set);
+        if set {
+            let texts: Vec<CString> = (0..access.n_values)
+                .map(|_| c_string(&self.input.table_text()))
+                .collect();
+            let pointers: Vec<*const c_char> = texts.iter().map(|t| t.as_ptr()).collect();
+            let v = if access.with_values {
+                pointers.as_ptr()
+            } else {
+                null()
+            };
+            // SAFETY: every non-NULL array holds the length passed with it; every string is
+            // NUL-terminated.
+            let raw =
+                unsafe { ffi::fmi3SetString(c, access.vr_ptr(), access.n, v, access.n_values) };
+            let raw = self.accessed(slot, "fmi3SetString", raw, &access, foreign);
+            if raw == OK && access.n == 1 && access.n_values == 1 {
+                let mut out = [null::<c_char>()];
+                // SAFETY: one value reference and a one-element out-array.
+                let raw = unsafe { ffi::fmi3GetString(c, access.vr_ptr(), 1, out.as_mut_ptr(), 1) };
+                if self.done(slot, "fmi3GetString", raw) == OK {
+                    // SAFETY: an Ok getter's pointer, valid until the next call.
+                    let back = unsafe { std::ffi::CStr::from_ptr(out[0]) };
+                    assert_eq!(back.to_bytes(), texts[0].as_bytes(), "a String reads back");
+                }
+                if self.input.bool() {
+                    let source = [Var::ReferenceSource as u32];
+                    // SAFETY: one value reference and one value.
+                    let raw = unsafe { ffi::fmi3SetInt64(c, source.as_ptr(), 1, [3].as_ptr(), 1) };
+                    self.done(slot, "fmi3SetInt64", raw);
+                }
+            }
+        } else {
+            let mut values: Vec<*const c_char> = vec![null(); access.n_values];
+            let v = if access.with_values {
+                values.as_mut_ptr()
+            } else {
+                null_mut()
+            };
+            // SAFETY: every non-NULL array holds the length passed with it.
+            let raw =
+                unsafe { ffi::fmi3GetString(c, access.vr_ptr(), access.n, v, access.n_values) };
+            let raw = self.accessed(slot, "fmi3GetString", raw, &access, foreign);
+            if raw == OK {
+                assert!(
+                    values.iter().all(|p| !p.is_null()),
+                    "a successful fmi3GetString writes every element"
+                );
+            }
         }
     }
 
