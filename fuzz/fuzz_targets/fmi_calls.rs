@@ -947,10 +947,13 @@ impl Fuzz<'_> {
                 assert_eq!(raw, ERROR, "fmi2SetString of {vrs:?} must be an Error");
             }
             if raw == OK && n == 1 {
+                // Read back when the input asks (a getter is an Error in Instantiated).
+                let read_back = self.input.bool();
                 let mut out = [null::<c_char>()];
                 // SAFETY: one value reference and a one-element out-array.
-                let raw = unsafe { ffi::fmi2GetString(c, vr_ptr, 1, out.as_mut_ptr()) };
-                if self.done(slot, "fmi2GetString", raw) == OK {
+                let raw = read_back
+                    .then(|| unsafe { ffi::fmi2GetString(c, vr_ptr, 1, out.as_mut_ptr()) });
+                if raw.is_some_and(|raw| self.done(slot, "fmi2GetString", raw) == OK) {
                     // SAFETY: an Ok getter's pointer, valid until the next call.
                     let back = unsafe { CStr::from_ptr(out[0]) };
                     assert_eq!(back.to_bytes(), texts[0].as_bytes(), "a String reads back");

@@ -147,12 +147,15 @@ def table_text(kind=7, rows=10, columns=3, separator=1, span=80.01, header=1):
     return head + [*struct.pack("<H", round((span - 0.01) * 100)), header] + [80, 168, 128, 128] * rows
 
 
-def set_table(slot, text, source=1):  # fmi2SetString of reference.table, then source = table
-    return [12, slot, 1, 1, 1, *text, source]
+# fmi2SetString of reference.table, then (read_back 1) fmi2GetString, then source = table;
+# reading back is an Error in Instantiated.
+def set_table(slot, text, read_back=0, source=1):
+    return [12, slot, 1, 1, 1, *text, read_back, source]
 
 
-def set_table3(slot, text, source=1):  # the same through fmi3SetString (a slot of FMI 3.0)
-    return [12, slot, 1, 0, 2, 2, 1, 1, 1, *text, source]
+# The same through fmi3SetString (a slot of FMI 3.0); here read_back 0 reads back.
+def set_table3(slot, text, read_back=1, source=1):
+    return [12, slot, 1, 0, 2, 2, 1, 1, 1, *text, read_back, source]
 
 
 SEEDS = {
@@ -326,7 +329,7 @@ SEEDS = {
     "table_reference": instantiate(0)
     + setup(0)
     + lifecycle(0, 0)
-    + set_table(0, table_text())
+    + set_table(0, table_text(), read_back=1)
     + lifecycle(0, 1)
     + do_step(0) * 3
     + get_state(0)
@@ -345,7 +348,7 @@ SEEDS = {
     + initialize3(1)
     + do_step3(1) * 2
     + lifecycle3(1, 2)
-    + set_table3(1, table_text(kind=2))
+    + set_table3(1, table_text(kind=4))
     + initialize3(1),
 }
 

@@ -898,10 +898,14 @@ impl Fuzz<'_> {
                 unsafe { ffi::fmi3SetString(c, access.vr_ptr(), access.n, v, access.n_values) };
             let raw = self.accessed(slot, "fmi3SetString", raw, &access, foreign);
             if raw == OK && access.n == 1 && access.n_values == 1 {
+                // Read back when the input asks (a getter is an Error in Instantiated).
+                let read_back = self.read_back(raw);
                 let mut out = [null::<c_char>()];
                 // SAFETY: one value reference and a one-element out-array.
-                let raw = unsafe { ffi::fmi3GetString(c, access.vr_ptr(), 1, out.as_mut_ptr(), 1) };
-                if self.done(slot, "fmi3GetString", raw) == OK {
+                let raw = read_back.then(|| unsafe {
+                    ffi::fmi3GetString(c, access.vr_ptr(), 1, out.as_mut_ptr(), 1)
+                });
+                if raw.is_some_and(|raw| self.done(slot, "fmi3GetString", raw) == OK) {
                     // SAFETY: an Ok getter's pointer, valid until the next call.
                     let back = unsafe { std::ffi::CStr::from_ptr(out[0]) };
                     assert_eq!(back.to_bytes(), texts[0].as_bytes(), "a String reads back");
