@@ -180,11 +180,12 @@ impl Constants {
 /// The sample after `s`, at `t_next`: the plant's step (the simulated robot) under the
 /// applied torques, the reference's, then the controller's on the new state. `heading` is
 /// `s.pose`'s [`Pose::heading`]; the new pose's comes back with the sample.
+/// `velocity_at(t, held)` gives the reference velocities at `t` ([`reference_at`]).
 #[inline(always)]
 fn next_sample(
     params: &Params,
     constants: &Constants,
-    table: Option<&mut TableRun>,
+    velocity_at: &mut impl FnMut(f64, ReferenceVelocity) -> ReferenceVelocity,
     s: &Sample,
     heading: (f64, f64),
     t_next: f64,
@@ -194,13 +195,15 @@ fn next_sample(
         .state()
         .advanced_at(heading, &constants.plant, constants.applied(s.torques), dt);
     let (reference_pose, reference) =
-        advance_reference(params, s.reference_pose, s.reference, t_next, table);
+        advance_reference_with(params, s.reference_pose, s.reference, t_next, velocity_at);
     let next_heading = state.pose.heading();
     let next = Sample::measured_with(constants, state, next_heading, reference_pose, reference);
     (next, next_heading)
 }
 
 /// Why the candidate sample `s` diverged, if it did; `time` is the last good sample's.
+// Inlined: the loop's step stays one function (BENCHMARKS.md), in both of its copies.
+#[inline(always)]
 fn divergence_of(s: &Sample, time: f64) -> Option<Divergence> {
     let values = [
         s.pose.x,
@@ -236,8 +239,22 @@ pub fn advance_reference(
     t_next: f64,
     table: Option<&mut TableRun>,
 ) -> (Pose, ReferenceVelocity) {
+    advance_reference_with(params, pose, velocity, t_next, |t, held| {
+        reference_at(params, t, held, table)
+    })
+}
+
+/// [`advance_reference`] with the velocities at `t_next` from `velocity_at(t_next, velocity)`.
+#[inline(always)]
+fn advance_reference_with(
+    params: &Params,
+    pose: Pose,
+    velocity: ReferenceVelocity,
+    t_next: f64,
+    velocity_at: impl FnOnce(f64, ReferenceVelocity) -> ReferenceVelocity,
+) -> (Pose, ReferenceVelocity) {
     let next_pose = pose.advanced(velocity.vd, velocity.wd, params.step_size);
-    (next_pose, reference_at(params, t_next, velocity, table))
+    (next_pose, velocity_at(t_next, velocity))
 }
 
 /// The reference velocities at `t`: the internal profile, `inputs`, or the table's (a run
@@ -440,22 +457,41 @@ impl Simulation {
         self.steps_to(last_index(self.start_time, self.params.step_size, target))
     }
 
-    /// Steps while the index is below `last`. The loop keeps the sample in locals and
-    /// writes it back once; the step index counts as a float too, exact below 2^53.
+    /// Steps while the index is below `last`, in a loop made for the run's reference
+    /// (the table's or the parameters'), so a ramp's step does no table check.
     fn steps_to(&mut self, last: f64) -> Result<(), Divergence> {
-        let mut index = self.index as f64;
         if let Some(divergence) = &self.diverged {
             // A diverged run fails every step, and holds at a target it already reached.
-            return if index < last {
+            return if (self.index as f64) < last {
                 Err(divergence.clone())
             } else {
                 Ok(())
             };
         }
+        let params = self.params;
+        match self.table.take() {
+            None => self.steps_with(last, |t, held| reference_at(&params, t, held, None)),
+            Some(mut table) => {
+                let outcome = self.steps_with(last, |t, _| table.at(t));
+                self.table = Some(table);
+                outcome
+            }
+        }
+    }
+
+    /// The loop of [`Simulation::steps_to`], the velocities from `velocity_at`. It keeps the
+    /// sample in locals and writes it back once; the step index counts as a float too,
+    /// exact below 2^53.
+    #[inline(always)]
+    fn steps_with(
+        &mut self,
+        last: f64,
+        mut velocity_at: impl FnMut(f64, ReferenceVelocity) -> ReferenceVelocity,
+    ) -> Result<(), Divergence> {
+        let mut index = self.index as f64;
         let constants = Constants::new(&self.params);
         let (start, dt) = (self.start_time, self.params.step_size);
         let mut sample = self.sample;
-        let mut table = self.table.as_mut();
         // Each step hands its new heading on to the next: one sin_cos a step fewer.
         let mut heading = sample.pose.heading();
         let mut steps = 0;
@@ -465,7 +501,7 @@ impl Simulation {
             let (next, next_heading) = next_sample(
                 &self.params,
                 &constants,
-                table.as_deref_mut(),
+                &mut velocity_at,
                 &sample,
                 heading,
                 t_next,
