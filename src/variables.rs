@@ -3,8 +3,9 @@
 //! `declarations!` holds the table and hands it to a callback macro; each consumer turns the
 //! same lines into what it needs: this file the [`Var`] enum, [`VARIABLES`] and each output's
 //! [`dependencies`], build.rs the modelDescription.xml, `model::slots` the parameter access (from which `Params::default`
-//! sets the starts), `model::rules` the validation, and `fmi2::access` the inputs and
-//! outputs. So a parameter is declared once.
+//! sets the starts), `model::rules` the validation, and `fmi2::access` the inputs,
+//! outputs and String parameters (whose text `model::table` validates). So a parameter is
+//! declared once.
 //!
 //! This file is also compiled into build.rs (`#[path]`), so it must stay plain data with no
 //! crate-internal imports.
@@ -19,8 +20,9 @@
 ///   WmrPlant): `p` parameter, `i` input, `o` output, `_` not in that FMU;
 /// - the type with its start value and unit;
 /// - the validation rules ([`Rule`]), checked at fmi2ExitInitializationMode;
-/// - where the value lives: `params.…` (a field of `Params`), `inputs.…` (of the reference
-///   inputs), `sample.…` or `summary.…` (computed, read only);
+/// - where the value lives: `params.…` (a field of `Params`), `texts.…` (a String
+///   parameter's text, in `core::access::Texts`), `inputs.…` (of the reference inputs),
+///   `sample.…` or `summary.…` (computed, read only);
 /// - what the value is computed from where it is an output ([`Sources`]): `known()` (only
 ///   ever a parameter or an input), `state(V)` (held between steps, starting as `V`) or
 ///   `of![…]` (computed at each instant from those variables); [`dependencies`] turns it
@@ -400,7 +402,7 @@ impl Variable {
         self.var as u32
     }
 
-    /// The start value, if it has one.
+    /// The start value, if it has one (a String's is [`Variable::start_text`]).
     pub fn start(&self) -> Option<Value> {
         match self.kind {
             Kind::Real { start, .. } => start.map(Value::Real),

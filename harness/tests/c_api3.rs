@@ -694,4 +694,20 @@ fn a_table_run_in_fmi3_restores_bit_for_bit_and_feeds_the_controller() {
         "fmi3ExitInitializationMode",
         "reference.table ends at t = 10, before stopTime = 80"
     ]));
+    // Without a stop time, a step past the last sample runs up to it and is a Discard.
+    let open = host.instantiate(Fmu::Tracking);
+    assert_eq!(open.enter_initialization_mode(None, 0.0, None), Status::Ok);
+    set_table3(&open, "0 0.2 0.1\n2 0.2 0.1\n");
+    assert_eq!(open.exit_initialization_mode(), Status::Ok);
+    let (status, report) = open.do_step(0.0, 3.0);
+    assert_eq!(status, Status::Discard);
+    assert!(report.terminate_simulation);
+    assert!(
+        (report.last_successful_time - 2.0).abs() < 1e-9,
+        "{report:?}"
+    );
+    assert!(host.logged(&[
+        "fmi3DoStep",
+        "goes past the last sample of reference.table (t = 2) and no stopTime was set"
+    ]));
 }
