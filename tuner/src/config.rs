@@ -151,11 +151,9 @@ impl fmt::Display for Violation {
 /// Why a configuration was rejected.
 #[derive(Debug, Error)]
 pub enum ConfigError {
-    #[error("cannot read config {path}: {source}")]
-    Read {
-        path: String,
-        source: std::io::Error,
-    },
+    // `cause`, not `source`: the message includes it, so it is no separate cause to print.
+    #[error("cannot read config {path}: {cause}")]
+    Read { path: String, cause: std::io::Error },
     #[error("config {origin} is not valid TOML for this tool: {message}")]
     Parse { origin: String, message: String },
     #[error("config {origin} is invalid:\n{}", list(.violations))]
@@ -176,9 +174,9 @@ fn list(violations: &[Violation]) -> String {
 impl Config {
     /// Reads, parses and validates a config file.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        let text = std::fs::read_to_string(path).map_err(|cause| ConfigError::Read {
             path: path.display().to_string(),
-            source,
+            cause,
         })?;
         Self::from_toml(&text, &path.display().to_string())
     }

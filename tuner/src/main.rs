@@ -14,7 +14,7 @@ fn main() -> ExitCode {
     match wmr_tuner::commands::run(cli) {
         Ok(code) => code,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", wmr_tuner::commands::error_line(&error));
             ExitCode::FAILURE
         }
     }

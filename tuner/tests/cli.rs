@@ -358,3 +358,173 @@ fn usage_errors_exit_with_two() {
     let out = tuner(&["optimize", "--scenario", "ellipse"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A small FMI 2.0 description, for the bad FMUs the tests below make.
+const GOOD_DESCRIPTION: &str = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+<fmiModelDescription fmiVersion=\"2.0\" modelName=\"M\" guid=\"{g}\">\n  \
+<CoSimulation modelIdentifier=\"M\"/>\n  <ModelVariables/>\n  <ModelStructure/>\n\
+</fmiModelDescription>\n";
+
+/// Writes a zip archive of `entries`, names as given (absolute or with `..` too).
+fn write_zip(path: &std::path::Path, entries: &[(&str, &[u8])]) {
+    use std::io::Write;
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+    for (name, data) in entries {
+        zip.start_file(*name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        zip.write_all(data).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+/// Each kind of bad FMU file: its name, how to make it, and what the line says after
+/// `cannot import FMU PATH: ` (the Python driver's words too, python/tests/test_bad_input.py).
+fn bad_fmus(dir: &std::path::Path) -> Vec<(std::path::PathBuf, &'static str)> {
+    let description = GOOD_DESCRIPTION.as_bytes();
+    let library: &[u8] = &[b'x'; 4000];
+    let path = |name: &str| dir.join(format!("{name}.fmu"));
+    std::fs::write(path("not_a_zip"), "this is a text file, not an FMU\n").unwrap();
+    write_zip(
+        &path("truncated"),
+        &[
+            ("modelDescription.xml", description),
+            ("binaries/linux64/M.so", library),
+        ],
+    );
+    let whole = std::fs::read(path("truncated")).unwrap();
+    std::fs::write(path("truncated"), &whole[..whole.len() / 2]).unwrap();
+    let unclosed = GOOD_DESCRIPTION.replace("</fmiModelDescription>", "");
+    write_zip(
+        &path("not_well_formed"),
+        &[("modelDescription.xml", unclosed.as_bytes())],
+    );
+    write_zip(
+        &path("absolute_path"),
+        &[
+            ("modelDescription.xml", description),
+            ("/tmp/wmr-escaped.txt", b"x"),
+        ],
+    );
+    write_zip(
+        &path("dot_dot"),
+        &[
+            ("modelDescription.xml", description),
+            ("resources/../../escaped.txt", b"x"),
+        ],
+    );
+    let entities = format!(
+        "<?xml version=\"1.0\"?>\n<!DOCTYPE fmiModelDescription [\n  <!ENTITY a \"aaaaaaaaaa\">\n]>\n{}<!-- &a; -->",
+        GOOD_DESCRIPTION.split_once('\n').unwrap().1
+    );
+    write_zip(
+        &path("entities"),
+        &[("modelDescription.xml", entities.as_bytes())],
+    );
+    write_zip(&path("no_description"), &[("binaries/linux64/M.so", b"x")]);
+    vec![
+        (path("not_a_zip"), "it is not a zip archive (an FMU is one)"),
+        (path("truncated"), "its zip archive is truncated or damaged"),
+        (
+            path("not_well_formed"),
+            "modelDescription.xml is not well-formed XML: ",
+        ),
+        (
+            path("absolute_path"),
+            "archive entry \"/tmp/wmr-escaped.txt\" has an absolute path: refused",
+        ),
+        (
+            path("dot_dot"),
+            "archive entry \"resources/../../escaped.txt\" leaves the archive (\"..\"): refused",
+        ),
+        (
+            path("entities"),
+            "modelDescription.xml has a document type declaration (<!DOCTYPE>, which can \
+             declare entities): refused, entities are never expanded",
+        ),
+        (
+            path("no_description"),
+            "there is no modelDescription.xml in its archive",
+        ),
+    ]
+}
+
+/// The one line of stderr of a failed run, checked to be one line and exit code 1.
+fn one_line_error(out: &std::process::Output) -> String {
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(stderr.lines().count(), 1, "not one line:\n{stderr}");
+    stderr
+}
+
+#[test]
+fn a_bad_fmu_file_is_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (bad, says) in bad_fmus(dir.path()) {
+        let out = tuner(&[
+            "--fmu",
+            bad.to_str().unwrap(),
+            "simulate",
+            "--scenario",
+            "circle",
+        ]);
+        let line = one_line_error(&out);
+        let expected = format!("error: cannot import FMU {}: {says}", bad.display());
+        assert!(line.starts_with(&expected), "{line}\nexpected: {expected}");
+    }
+    assert!(!dir.path().parent().unwrap().join("escaped.txt").exists());
+}
+
+#[test]
+fn a_bad_plant_or_controller_fmu_is_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let bads = bad_fmus(dir.path());
+    let (truncated, says) = &bads[1];
+    let fmu = common::fmu_path();
+    let out = tuner(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "simulate",
+        "--scenario",
+        "circle",
+        "--plant",
+        truncated.to_str().unwrap(),
+    ]);
+    let line = one_line_error(&out);
+    assert_eq!(
+        line.trim_end(),
+        format!(
+            "error: cannot import plant FMU {}: {says}",
+            truncated.display()
+        )
+    );
+    let plant = fmu.parent().unwrap().join("WmrPlant.fmu");
+    let out = tuner(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "simulate",
+        "--scenario",
+        "circle",
+        "--plant",
+        plant.to_str().unwrap(),
+        "--controller-fmu",
+        truncated.to_str().unwrap(),
+    ]);
+    let line = one_line_error(&out);
+    assert_eq!(
+        line.trim_end(),
+        format!(
+            "error: the controller FMU: cannot import FMU {}: {says}",
+            truncated.display()
+        )
+    );
+}
+
+#[test]
+fn an_unreadable_config_is_one_line_without_its_cause_twice() {
+    let out = tuner(&["simulate", "--config", "/nonexistent/study.toml"]);
+    let line = one_line_error(&out);
+    assert_eq!(
+        line.trim_end(),
+        "error: cannot read config /nonexistent/study.toml: No such file or directory (os error 2)"
+    );
+}

@@ -995,5 +995,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
     except (FileNotFoundError, RuntimeError, UncertaintyError, ConfigError, PlantError) as exc:
-        print(exc, file=sys.stderr)
+        # One line, as the Rust tuner's `error: …`.
+        print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -34,6 +34,7 @@ from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2Terminated
 from fmpy.fmi3 import FMU3Slave, fmi3Discard
 from fmpy.model_description import ModelDescription, ModelVariable
 
+from .archive import check_fmu, read_description
 from .executors import Batch, _chunks
 from .fmu import LogCapture, RunResult, WmrFmu
 from .platform import library_path
@@ -142,7 +143,9 @@ class Plant:
         unzip_dir: str | None = None,
     ) -> None:
         self.path = Path(path)
-        md = fmpy.read_model_description(str(self.path), validate=False)
+        if unzip_dir is None:
+            check_fmu(self.path, "plant FMU")
+        md = read_description(self.path, str(self.path), "plant FMU")
         builtin = WMR_PLANT_PARAMETERS if md.modelName == WMR_PLANT else {}
         self.mapping = {**builtin, **(mapping or {})}
         where = f"plant FMU {self.path}"

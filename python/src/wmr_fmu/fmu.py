@@ -36,6 +36,7 @@ from fmpy.fmi3 import FMU3Slave, fmi3Discard
 from fmpy.logging import addLoggerProxy
 from fmpy.model_description import ModelDescription, ModelVariable
 
+from .archive import FmuFileError, check_fmu, read_description
 from .platform import library_path
 from .scenarios import GAIN_NAMES
 
@@ -197,17 +198,22 @@ class WmrFmu:
         `unzip_dir` is given, reuse a folder another `WmrFmu` already extracted (worker
         processes do this, so the archive is extracted once)."""
         self.path = Path(path)
+        if unzip_dir is None:
+            check_fmu(self.path)
         self._owns_dir = unzip_dir is None
         self.unzip_dir = str(fmpy.extract(str(self.path))) if unzip_dir is None else unzip_dir
-        self.model_description: ModelDescription = fmpy.read_model_description(
-            self.unzip_dir, validate=False
-        )
+        self.model_description: ModelDescription = read_description(self.path, self.unzip_dir)
         self.variables: dict[str, ModelVariable] = {
             v.name: v for v in self.model_description.modelVariables
         }
         #: Whether this is an FMI 3.0 FMU (driven through `FMU3Slave`).
         self.fmi3 = self.model_description.fmiVersion.startswith("3.")
         experiment = self.model_description.defaultExperiment
+        if experiment is None or experiment.stopTime is None or experiment.stepSize is None:
+            raise FmuFileError(
+                f"FMU {self.path} has no DefaultExperiment stopTime and stepSize: the Python"
+                " driver takes them from it"
+            )
         self.stop_time = float(experiment.stopTime)
         self.step_size = float(experiment.stepSize)
 

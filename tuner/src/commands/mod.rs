@@ -22,10 +22,27 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// Finds and loads the FMU.
+/// Finds and loads the FMU (its errors name the file).
 pub fn load_fmu(flag: Option<&std::path::Path>) -> anyhow::Result<Fmu> {
     let path = locate(flag)?;
-    Fmu::load(&path).with_context(|| format!("loading {}", path.display()))
+    Ok(Fmu::load(&path)?)
+}
+
+/// The error and its causes on one line, `a: b: c`, leaving out a cause whose text is already
+/// in the line (a message that includes its cause is not followed by it again).
+pub fn error_line(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
 }
 
 /// Finds and loads the controller FMU for `--plant`: `--controller-fmu`, else
@@ -51,7 +68,7 @@ pub fn load_controller(
          bundle` in the workspace, or pass --controller-fmu PATH",
         path.display()
     );
-    Fmu::load(&path).with_context(|| format!("loading the controller FMU {}", path.display()))
+    Fmu::load(&path).context("the controller FMU")
 }
 
 /// Applies command-line overrides and validates the result again, so an override is held to

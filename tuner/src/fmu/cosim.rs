@@ -39,8 +39,11 @@ use crate::series::Sample;
 /// The plant FMU does not fit, or the config does not fit the pair of FMUs.
 #[derive(Debug, Error)]
 pub enum PlantError {
-    #[error("cannot import plant FMU {path}: {source}")]
-    Import { path: PathBuf, source: fmi::Error },
+    #[error("cannot import plant FMU {path}: {problem}")]
+    Archive { path: PathBuf, problem: String },
+    // `cause`, not `source`: the message includes it, so it is no separate cause to print.
+    #[error("cannot import plant FMU {path}: {cause}")]
+    Import { path: PathBuf, cause: fmi::Error },
     #[error("cannot load plant FMU {path}: {failure}")]
     Library {
         path: PathBuf,
@@ -122,8 +125,15 @@ pub enum PlantError {
          own plant model"
     )]
     Robust,
+    /// Not `#[from]`, which would make the error its own cause: printed twice.
     #[error("the controller FMU: {0}")]
-    Controller(#[from] FmuError),
+    Controller(FmuError),
+}
+
+impl From<FmuError> for PlantError {
+    fn from(error: FmuError) -> Self {
+        PlantError::Controller(error)
+    }
 }
 
 /// Our WmrPlant's `modelName`: it gets [`WMR_PLANT_PARAMETERS`] on top of the config's mapping.
@@ -170,7 +180,8 @@ impl PlantFmu {
         let import = Import::open(path).map_err(|e| {
             let path = path.to_path_buf();
             match e {
-                OpenError::Import(source) => PlantError::Import { path, source },
+                OpenError::Archive(problem) => PlantError::Archive { path, problem },
+                OpenError::Import(cause) => PlantError::Import { path, cause },
                 OpenError::Version(version) => PlantError::Version { path, version },
                 OpenError::NotCoSimulation { model_exchange } => PlantError::NotCoSimulation {
                     path,

@@ -22,6 +22,9 @@ use super::{description3, library, messages, RunError};
 /// Opening an FMU failed.
 #[derive(Debug, Error)]
 pub enum OpenError {
+    /// The file is no sound FMU archive ([`super::archive::problem`]).
+    #[error("{0}")]
+    Archive(String),
     #[error(transparent)]
     Import(#[from] fmi::Error),
     #[error("it is FMI {0}; the tuner imports FMI 2.0 and FMI 3.0")]
@@ -56,6 +59,9 @@ impl Import {
     /// Extracts the FMU at `path`, reads its description and loads this machine's binary.
     pub fn open(path: &Path) -> Result<Self, OpenError> {
         messages::install();
+        if let Some(why) = super::archive::problem(path) {
+            return Err(OpenError::Archive(why));
+        }
         let version = fmi::import::peek_descr_path(path)?.fmi_version;
         let version = version.trim();
         if version.starts_with("3.") {

@@ -9,6 +9,7 @@
 //! Co-Simulation instance, sets only what the config and the optimiser choose, runs to the stop
 //! time, reads the outputs and frees the instance, so runs are independent and can go in parallel.
 
+mod archive;
 pub mod cosim;
 pub mod description;
 mod description3;
@@ -54,8 +55,11 @@ pub enum FmuError {
         .tried.iter().map(|p| format!("  {}", p.display())).collect::<Vec<_>>().join("\n")
     )]
     NotFound { origin: String, tried: Vec<PathBuf> },
-    #[error("cannot import FMU {path}: {source}")]
-    Import { path: PathBuf, source: fmi::Error },
+    #[error("cannot import FMU {path}: {problem}")]
+    Archive { path: PathBuf, problem: String },
+    // `cause`, not `source`: the message includes it, so it is no separate cause to print.
+    #[error("cannot import FMU {path}: {cause}")]
+    Import { path: PathBuf, cause: fmi::Error },
     #[error("cannot load FMU {path}: {failure}")]
     Library {
         path: PathBuf,
@@ -202,7 +206,8 @@ impl Fmu {
         let import = Import::open(path).map_err(|e| {
             let path = path.to_path_buf();
             match e {
-                OpenError::Import(source) => FmuError::Import { path, source },
+                OpenError::Archive(problem) => FmuError::Archive { path, problem },
+                OpenError::Import(cause) => FmuError::Import { path, cause },
                 OpenError::Version(version) => FmuError::Version { path, version },
                 OpenError::NotCoSimulation { .. } => FmuError::NotCoSimulation { path },
                 OpenError::Library(failure) => FmuError::Library { path, failure },
