@@ -62,7 +62,7 @@ pub enum Command {
 /// Which study: a built-in scenario or a config file.
 #[derive(Debug, Args)]
 #[group(required = true, multiple = false)]
-pub struct Study {
+pub struct StudyChoice {
     /// A built-in scenario of the paper.
     #[arg(long)]
     pub scenario: Option<Scenario>,
@@ -71,14 +71,31 @@ pub struct Study {
     pub config: Option<PathBuf>,
 }
 
+/// The study and the reference it follows.
+#[derive(Debug, Args)]
+pub struct Study {
+    #[command(flatten)]
+    pub choice: StudyChoice,
+    /// Follow this tabulated reference instead of the study's: a table (rows `t vd wd [vd_dot
+    /// wd_dot]`; the start pose stays the study's) or a `.toml` snippet naming one and the
+    /// start pose (`[reference] table = "FILE"`, `xd0`, `yd0`, `thetad0`). With no
+    /// simulation.stop_time, the runs end at the table's last sample.
+    #[arg(long, value_name = "PATH")]
+    pub reference: Option<PathBuf>,
+}
+
 impl Study {
-    /// The validated config.
+    /// The validated config, with `--reference` applied.
     pub fn load(&self) -> Result<Config, ConfigError> {
-        match (&self.scenario, &self.config) {
-            (Some(scenario), _) => Ok(scenario.config()),
-            (None, Some(path)) => Config::from_file(path),
+        let mut config = match (&self.choice.scenario, &self.choice.config) {
+            (Some(scenario), _) => scenario.config(),
+            (None, Some(path)) => Config::from_file(path)?,
             (None, None) => unreachable!("clap requires one of --scenario and --config"),
+        };
+        if let Some(path) = &self.reference {
+            config.use_reference(path)?;
         }
+        Ok(config)
     }
 }
 

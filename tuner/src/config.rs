@@ -20,6 +20,7 @@ use thiserror::Error;
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
 use crate::plant_map::{self, PlantMap};
+use crate::reference::{self, Reference, ReferenceError, Table};
 use crate::uncertainty::Uncertainty;
 
 /// The section of the tuner's own experiment settings; its other keys are FMU variables
@@ -47,6 +48,9 @@ pub struct Config {
     pub robust: bool,
     /// `[plant_fmu]`: the names of a plant FMU's variables, for `--plant` (empty: ours).
     pub plant_fmu: PlantMap,
+    /// `[reference] table = "FILE"` or `--reference`: a tabulated reference, set as the FMU's
+    /// `reference.table` with `reference.source = table`.
+    pub reference_table: Option<Table>,
 }
 
 impl Default for Config {
@@ -61,6 +65,7 @@ impl Default for Config {
             uncertainty: None,
             robust: false,
             plant_fmu: PlantMap::default(),
+            reference_table: None,
         }
     }
 }
@@ -161,6 +166,9 @@ pub enum ConfigError {
         origin: String,
         violations: Vec<Violation>,
     },
+    /// Its table (or `--reference`) cannot be read; the message names the file.
+    #[error("{0}")]
+    Reference(ReferenceError),
 }
 
 fn list(violations: &[Violation]) -> String {
@@ -172,17 +180,23 @@ fn list(violations: &[Violation]) -> String {
 }
 
 impl Config {
-    /// Reads, parses and validates a config file.
+    /// Reads, parses and validates a config file; its `[reference] table` is relative to it.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|cause| ConfigError::Read {
             path: path.display().to_string(),
             cause,
         })?;
-        Self::from_toml(&text, &path.display().to_string())
+        Self::parse(&text, &path.display().to_string(), path)
     }
 
-    /// Parses and validates TOML text; `origin` names it in error messages.
+    /// Parses and validates TOML text; `origin` names it in error messages (and a
+    /// `[reference] table` is relative to the current directory).
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        Self::parse(text, origin, Path::new(""))
+    }
+
+    /// [`Config::from_toml`], a table relative to the folder of `place`.
+    fn parse(text: &str, origin: &str, place: &Path) -> Result<Self, ConfigError> {
         let parse_error = |message: String| ConfigError::Parse {
             origin: origin.to_owned(),
             message,
@@ -222,6 +236,24 @@ impl Config {
                         plant_map::TABLE
                     )))
                 }
+                ("reference", toml::Value::Table(mut entries)) => {
+                    match entries.remove("table") {
+                        Some(toml::Value::String(file)) => {
+                            let table = Table::read(&reference::beside(place, &file))
+                                .map_err(ConfigError::Reference)?;
+                            config.reference_table = Some(table);
+                        }
+                        Some(other) => {
+                            return Err(parse_error(format!(
+                                "reference.table = {other} must be a file name (a string)"
+                            )))
+                        }
+                        None => {}
+                    }
+                    config
+                        .add(String::new(), key, toml::Value::Table(entries))
+                        .map_err(parse_error)?;
+                }
                 (SIMULATION, toml::Value::Table(entries)) => {
                     for (key, value) in entries {
                         if key == "stop_time" {
@@ -239,6 +271,9 @@ impl Config {
                 (_, value) => config.add(String::new(), key, value).map_err(parse_error)?,
             }
         }
+        if config.reference_table.is_some() {
+            config.select_table().map_err(parse_error)?;
+        }
         config
             .validate()
             .map_err(|violations| ConfigError::Invalid {
@@ -246,6 +281,47 @@ impl Config {
                 violations,
             })?;
         Ok(config)
+    }
+
+    /// `reference.source = table`, unless the config chose another source.
+    fn select_table(&mut self) -> Result<(), String> {
+        match self.get(reference::SOURCE_VARIABLE) {
+            None => {}
+            Some(Setting::Integer(reference::SOURCE_TABLE)) => {}
+            Some(other) => {
+                return Err(format!(
+                    "{} = {other} contradicts reference.table: a table is source {} (table)",
+                    reference::SOURCE_VARIABLE,
+                    reference::SOURCE_TABLE
+                ))
+            }
+        }
+        self.set(
+            reference::SOURCE_VARIABLE,
+            Setting::Integer(reference::SOURCE_TABLE),
+        );
+        Ok(())
+    }
+
+    /// `--reference PATH`: the table (and a snippet's start pose) instead of the config's
+    /// reference; the command line wins over the config's `reference.source`.
+    pub fn use_reference(&mut self, path: &Path) -> Result<(), ConfigError> {
+        let reference = Reference::read(path).map_err(ConfigError::Reference)?;
+        for (name, value) in reference.pose {
+            self.set(&name, Setting::Number(value));
+        }
+        self.reference_table = Some(reference.table);
+        self.parameters.remove(reference::SOURCE_VARIABLE);
+        self.select_table()
+            .expect("no source is set, so the table's is chosen");
+        self.origin = format!("{} with --reference {}", self.origin, path.display());
+        Ok(())
+    }
+
+    /// The stop time runs take when the config sets none and the FMU has no other say: the
+    /// table's last sample time.
+    pub fn table_end(&self) -> Option<f64> {
+        self.reference_table.as_ref().and_then(Table::last_time)
     }
 
     /// Adds `prefix.key` (tables nest with dots) as FMU parameters.
@@ -325,6 +401,18 @@ impl Config {
         }
         if !simulation.is_empty() {
             table.insert(SIMULATION.to_owned(), toml::Value::Table(simulation));
+        }
+        if let Some(reference) = &self.reference_table {
+            // The path as read (relative to where the tuner ran, or absolute).
+            table
+                .entry("reference".to_owned())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .expect("reference.* are FMU parameters, so [reference] is a table")
+                .insert(
+                    "table".to_owned(),
+                    toml::Value::String(reference.path.display().to_string()),
+                );
         }
         if !self.plant_fmu.is_empty() {
             table.insert(

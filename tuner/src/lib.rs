@@ -22,6 +22,7 @@ pub mod optimizer;
 pub mod plant_map;
 pub mod presets;
 pub mod progress;
+pub mod reference;
 pub mod requirements;
 pub mod robust;
 pub mod series;

@@ -151,7 +151,7 @@ fn line_and_column(text: &str, at: u64) -> (usize, usize) {
 }
 
 /// An I/O error without Rust's ` (os error N)` suffix, as Python's `strerror`.
-fn io_text(error: &std::io::Error) -> String {
+pub(crate) fn io_text(error: &std::io::Error) -> String {
     let text = error.to_string();
     match text.split_once(" (os error") {
         Some((message, _)) => message.to_owned(),

@@ -8,6 +8,8 @@ use fmi::fmi2::Fmi2Error;
 use fmi::fmi3::instance::InstanceCS as Instance3;
 use fmi::fmi3::{CoSimulation as _, Common as Common3, Fmi3Error, GetSet as _};
 
+use std::ffi::CString;
+
 use super::description::Version;
 use super::{messages, RunError};
 
@@ -141,6 +143,19 @@ impl Instance {
                 let wide: Vec<i64> = values.iter().map(|&v| i64::from(v)).collect();
                 check3("fmi3SetInt64", role, i.set_int64(vrs, &wide))
             }
+        }
+    }
+
+    /// Sets String variables (the reference table's text).
+    pub fn set_string(&mut self, vrs: &[u32], values: &[CString]) -> Result<(), RunError> {
+        let role = self.role;
+        match &mut self.inner {
+            Inner::Fmi2(i) => check2(
+                "fmi2SetString",
+                role,
+                Common2::set_string(&mut **i, vrs, values),
+            ),
+            Inner::Fmi3(i) => check3("fmi3SetString", role, i.set_string(vrs, values)),
         }
     }
 

@@ -23,10 +23,12 @@ mod parameters;
 mod values;
 
 use std::collections::BTreeMap;
+use std::ffi::CString;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+pub(crate) use archive::io_text;
 pub use locate::{locate, locate_in, DEFAULT_RELATIVE, ENV_VAR};
 pub use parameters::{
     Controller, CONTROLLER_VARIABLE, GAIN_VARIABLES, TORQUE_LIMIT_VARIABLES,
@@ -36,6 +38,7 @@ pub use parameters::{
 use crate::config::Config;
 use crate::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 use crate::optimizer::Vector;
+use crate::reference::TABLE_VARIABLE;
 use crate::series::Sample;
 use crate::uncertainty::{PlantSample, Uncertainty};
 use description::{Base, Causality, Variable, Version};
@@ -162,6 +165,8 @@ pub struct Experiment {
     pub plants: Vec<Plant>,
     /// `limits.v_cm1` and `limits.w_cm1` as the runs see them (robust feasibility).
     pub velocity_limits: [f64; 2],
+    /// The String values: `reference.table`'s text, for a tabulated reference.
+    strings: (Vec<u32>, Vec<CString>),
 }
 
 /// One sampled plant of a robust experiment, resolved to value references.
@@ -297,7 +302,7 @@ impl Fmu {
                 None => self.start_value(name)?,
             };
         }
-        let stop_time = match config.stop_time {
+        let stop_time = match config.stop_time.or_else(|| config.table_end()) {
             Some(stop) => stop,
             None => self
                 .import
@@ -317,7 +322,23 @@ impl Fmu {
             gain_vrs: self.resolve_all(&GAIN_VARIABLES, Base::Real)?,
             plants: Vec::new(),
             velocity_limits,
+            strings: Default::default(),
         };
+        if let Some(table) = &config.reference_table {
+            let variable = self.variable(TABLE_VARIABLE)?;
+            if variable.type_name != "String" || variable.causality != Causality::Parameter {
+                return Err(FmuError::WrongType {
+                    path: self.path.clone(),
+                    name: TABLE_VARIABLE.to_owned(),
+                    found: variable.type_name,
+                    expected: "a String parameter",
+                });
+            }
+            let text = CString::new(table.text.as_str())
+                .expect("Table::read refuses a text with a NUL character");
+            experiment.strings.0.push(variable.value_reference);
+            experiment.strings.1.push(text);
+        }
         for (name, setting) in &config.parameters {
             let variable = self
                 .variable(name)
@@ -347,7 +368,12 @@ impl Fmu {
                     expected,
                 })?;
         }
-        self.check(&experiment, None, &config.origin)?;
+        // A rejected table names its file (the FMU names the row and the rule).
+        let checked = match &config.reference_table {
+            Some(table) => format!("{}, table {}", config.origin, table.path.display()),
+            None => config.origin.clone(),
+        };
+        self.check(&experiment, None, &checked)?;
         if let Some(uncertainty) = config.robust_set() {
             experiment.plants = self.plants(config, &uncertainty)?;
             for plant in &experiment.plants {
@@ -491,6 +517,10 @@ impl Fmu {
             &[experiment.controller.value()],
         )?;
         experiment.values.set_on(&mut instance)?;
+        let (vrs, texts) = &experiment.strings;
+        if !vrs.is_empty() {
+            instance.set_string(vrs, texts)?;
+        }
         if let Some(plant) = plant {
             instance.set_real(&plant.vrs, &plant.values)?;
         }
