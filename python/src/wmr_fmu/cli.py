@@ -25,7 +25,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.simulation import Recorder
 
-from .config import ConfigError, load_config
+from .config import ConfigError, load_config, with_reference
 from .cosim import (
     CoSimExecutor,
     CoSimRunner,
@@ -58,6 +58,7 @@ from .fmu import (
 from .global_search import GlobalSettings, Progress
 from .optimizer import IterationRecord, Settings
 from .plotting import plot_runs, plot_tuning
+from .reference import TABLE_VARIABLE, rejection, stop_time_of
 from .scenarios import CONTROLLERS, GAIN_NAMES, SCENARIOS, gains_parameters
 from .tuner import (
     GlobalReport,
@@ -211,6 +212,14 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
         "--scenario", choices=sorted(SCENARIOS), help="a scenario of the paper (default circle)"
     )
     parser.add_argument("--fmu", help="the FMU (default: $WMR_FMU or target/fmu/WmrTracking.fmu)")
+    parser.add_argument(
+        "--reference",
+        metavar="PATH",
+        help="follow this tabulated reference instead of the study's: a table (rows t vd wd"
+        " [vd_dot wd_dot]; the start pose stays the study's) or a .toml snippet naming one and"
+        " the start pose ([reference] table = FILE, xd0, yd0, thetad0); the runs end at the"
+        " table's last sample",
+    )
     parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     parser.add_argument("--plot", metavar="PNG", help="write a figure to this file")
 
@@ -383,11 +392,24 @@ def _simulation_study(
     """The scenario (or config) to simulate and its gains: --gains, else the config's, else
     the FMU's start values. With a plant, the config's parameters of the plant go to it."""
     if args.config is None:
-        scenario = SCENARIOS[args.scenario or "circle"]
+        scenario = _referenced(fmu, args, SCENARIOS[args.scenario or "circle"])
         return scenario, args.gains or fmu.start_gains()
     takes = (lambda n: n in plant.mapping or plant.has_parameter(n)) if plant else (lambda _: False)
     config = load_config(args.config, fmu, elsewhere=takes)
-    return config.scenario, args.gains or config.start
+    return _referenced(fmu, args, config.scenario), args.gains or config.start
+
+
+def _referenced(fmu: WmrFmu, args: argparse.Namespace, scenario: Any) -> Any:
+    """The scenario with `--reference` applied; a table the FMU refuses is one line naming
+    the file (the FMU names the line and the rule), before any run."""
+    if args.reference is not None:
+        scenario = with_reference(scenario, args.reference)
+    table = getattr(scenario, "table", None)
+    if table is not None:
+        rule = rejection(fmu, scenario_parameters(scenario))
+        if rule is not None and rule.startswith(TABLE_VARIABLE):
+            raise ConfigError(f"table {table.path}: {rule}")
+    return scenario
 
 
 def _open_plant(args: argparse.Namespace) -> Plant:
@@ -502,7 +524,7 @@ def _simulate(args: argparse.Namespace) -> int:
                 for m in messages:
                     print(f"  {m}", file=sys.stderr)
                 return 1
-        stop_time = fmu.stop_time
+        stop_time = stop_time_of(parameters, fmu.stop_time)
         if args.out:
             fmpy.util.write_csv(args.out, result)
         if args.plot:
@@ -829,7 +851,7 @@ class _Study:
 def _study(fmu: WmrFmu, args: argparse.Namespace) -> _Study:
     if args.config is None:
         return _Study(
-            SCENARIOS[args.scenario or "circle"],
+            _referenced(fmu, args, SCENARIOS[args.scenario or "circle"]),
             Settings(
                 max_iterations=Settings.max_iterations
                 if args.max_iterations is None
@@ -840,7 +862,7 @@ def _study(fmu: WmrFmu, args: argparse.Namespace) -> _Study:
         )
     config = load_config(args.config, fmu)
     return _Study(
-        config.scenario,
+        _referenced(fmu, args, config.scenario),
         config.settings(args.max_iterations),
         args.gains or config.start,
         config.uncertainty if args.robust else None,

@@ -21,6 +21,18 @@ from typing import Any
 
 from .fmu import WmrFmu
 from .optimizer import Settings
+from .reference import (
+    SOURCE_TABLE,
+    SOURCE_VARIABLE,
+    TABLE_VARIABLE,
+    ReferenceError,
+    Table,
+    beside,
+    read_reference,
+    read_table,
+    stop_time_of,
+    table_parameters,
+)
 from .scenarios import GAIN_NAMES
 from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
 
@@ -50,6 +62,8 @@ class ConfigScenario:
     name: str
     tau_max: float
     values: tuple[tuple[str, Any], ...]
+    #: The table of a tabulated reference (its text is in `values`).
+    table: Table | None = None
 
     def parameters(self) -> dict[str, Any]:
         return dict(self.values)
@@ -99,7 +113,9 @@ def _check_value(origin: str, fmu: WmrFmu, name: str, value: Any) -> None:
             f"config {origin}: controller = {value!r} is chosen by the command, not by a config"
         )
     # FMI 2.0 and FMI 3.0 spell the types differently (Real/Float64, Integer/Int32).
-    if kind in ("Real", "Float64"):
+    if kind == "String":
+        ok = isinstance(value, str)
+    elif kind in ("Real", "Float64"):
         ok = isinstance(value, int | float) and not isinstance(value, bool)
     elif kind in ("Integer", "Int32", "Enumeration"):
         ok = isinstance(value, int) and not isinstance(value, bool)
@@ -109,6 +125,23 @@ def _check_value(origin: str, fmu: WmrFmu, name: str, value: Any) -> None:
         raise ConfigError(
             f"config {origin}: {name} = {value!r} does not fit the FMU's {kind} variable"
         )
+
+
+def with_reference(scenario: Any, path: str | Path) -> ConfigScenario:
+    """`--reference PATH` on a scenario or config: its table (and a snippet's start pose)
+    instead of the scenario's reference; the command line wins over its reference.source."""
+    try:
+        table, pose = read_reference(path)
+    except ReferenceError as exc:
+        raise ConfigError(str(exc)) from None
+    values = {
+        name: value
+        for name, value in scenario.parameters().items()
+        if name not in (SOURCE_VARIABLE, TABLE_VARIABLE)
+    }
+    values.update(pose)
+    values.update(table_parameters(table))
+    return ConfigScenario(scenario.name, scenario.tau_max, tuple(values.items()), table)
 
 
 def load_config(
@@ -124,6 +157,8 @@ def load_config(
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"config {origin} is not valid TOML: {exc}") from None
     name = "custom"
+    stop_times: list[Any] = []
+    reference_table: Table | None = None
     optimizer: dict[str, Any] = {}
     uncertainty = DEFAULT_UNCERTAINTY
     parameters: dict[str, Any] = {}
@@ -156,16 +191,43 @@ def load_config(
         elif key == "simulation" and isinstance(value, dict):
             for inner, setting in value.items():
                 if inner == "stop_time":
-                    if setting != fmu.stop_time:
-                        raise ConfigError(
-                            f"config {origin}: simulation.stop_time = {setting!r}: the Python"
-                            f" driver runs the FMU's DefaultExperiment, stop time"
-                            f" {fmu.stop_time:g} s"
-                        )
+                    stop_times.append(setting)
                 else:
                     _flatten(inner, setting, parameters)
+        elif key == "reference" and isinstance(value, dict) and "table" in value:
+            entries = dict(value)
+            file = entries.pop("table")
+            if not isinstance(file, str):
+                raise ConfigError(
+                    f"config {origin}: reference.table = {file!r} must be a file name (a string)"
+                )
+            try:
+                reference_table = read_table(beside(path, file))
+            except ReferenceError as exc:
+                raise ConfigError(str(exc)) from None
+            _flatten(key, entries, parameters)
         else:
             _flatten(key, value, parameters)
+    if reference_table is not None:
+        source = parameters.get(SOURCE_VARIABLE, SOURCE_TABLE)
+        if source != SOURCE_TABLE or isinstance(source, bool):
+            raise ConfigError(
+                f"config {origin}: {SOURCE_VARIABLE} = {source!r} contradicts {TABLE_VARIABLE}:"
+                f" a table is source {SOURCE_TABLE} (table)"
+            )
+        parameters.update(table_parameters(reference_table))
+    runs_to = stop_time_of(parameters, fmu.stop_time)
+    for setting in stop_times:
+        if setting != runs_to:
+            what = (
+                f"to its table's last sample, t = {runs_to:g} s"
+                if reference_table is not None
+                else f"the FMU's DefaultExperiment, stop time {fmu.stop_time:g} s"
+            )
+            raise ConfigError(
+                f"config {origin}: simulation.stop_time = {setting!r}: the Python driver runs"
+                f" {what}"
+            )
     for parameter, value in parameters.items():
         if not (elsewhere(parameter) and parameter not in fmu.variables):
             _check_value(origin, fmu, parameter, value)
@@ -176,5 +238,5 @@ def load_config(
             " Python driver takes one torque limit for both wheels"
         )
     start = tuple(float(parameters.get(n, fmu.start_value(n))) for n in GAIN_NAMES)
-    scenario = ConfigScenario(name, tau1, tuple(parameters.items()))
+    scenario = ConfigScenario(name, tau1, tuple(parameters.items()), reference_table)
     return Config(origin, scenario, tuple(optimizer.items()), start, uncertainty)

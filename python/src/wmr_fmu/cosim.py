@@ -38,6 +38,7 @@ from .archive import check_fmu, read_description
 from .executors import Batch, _chunks
 from .fmu import LogCapture, RunResult, WmrFmu
 from .platform import library_path
+from .reference import stop_time_of
 
 #: Our WmrPlant's modelName: it gets `WMR_PLANT_PARAMETERS` on top of the mapping.
 WMR_PLANT = "WmrPlant"
@@ -372,7 +373,9 @@ class CoSimRunner:
 
         `observe(controller, t)` sees the controller after every exchange, the first at t = 0
         (`simulate --plant` records its outputs there)."""
-        stop = self.controller.stop_time if stop_time is None else stop_time
+        stop = (
+            stop_time_of(parameters, self.controller.stop_time) if stop_time is None else stop_time
+        )
         mine, theirs = split_parameters(self.controller, self.plant, parameters)
         c, p = self._c, self._p
         c3, p3 = self.controller.fmi3, self.plant.fmi3

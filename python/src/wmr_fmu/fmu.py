@@ -38,6 +38,7 @@ from fmpy.model_description import ModelDescription, ModelVariable
 
 from .archive import FmuFileError, check_fmu, read_description
 from .platform import library_path
+from .reference import stop_time_of
 from .scenarios import GAIN_NAMES
 
 #: python/src/wmr_fmu/fmu.py → the repository root.
@@ -289,6 +290,7 @@ class WmrFmu:
             "Boolean": lambda r, v: slave.setBoolean(r, [bool(x) for x in v]),
             "Float64": lambda r, v: slave.setFloat64(r, [float(x) for x in v]),
             "Int64": lambda r, v: slave.setInt64(r, [int(x) for x in v]),
+            "String": lambda r, v: slave.setString(r, [str(x) for x in v]),
         }
         for kind, (refs, vals) in by_type.items():
             setters[kind](refs, vals)
@@ -331,6 +333,7 @@ class WmrFmu:
         try:
             return fmpy.simulate_fmu(
                 self.unzip_dir,
+                stop_time=stop_time_of(parameters, self.stop_time),
                 model_description=self.model_description,
                 fmu_instance=slave,
                 start_values=dict(parameters),
@@ -363,10 +366,11 @@ class Runner:
         self._capture = LogCapture()
 
     def run(self, parameters: Mapping[str, Any], stop_time: float | None = None) -> RunResult:
-        """One full run with `parameters` over [0, stop_time] (default: the DefaultExperiment)."""
+        """One full run with `parameters` over [0, stop_time] (default: a table reference's
+        last sample, else the DefaultExperiment)."""
         if self.fmu.fmi3:
             return self._run3(parameters, stop_time)
-        stop = self.fmu.stop_time if stop_time is None else stop_time
+        stop = stop_time_of(parameters, self.fmu.stop_time) if stop_time is None else stop_time
         slave = self._slave
         messages = self._capture.messages
         messages.clear()
@@ -401,7 +405,7 @@ class Runner:
     def _run3(self, parameters: Mapping[str, Any], stop_time: float | None) -> RunResult:
         """`run` of an FMI 3.0 FMU: the same sequence, the experiment given at
         fmi3EnterInitializationMode, a diverging run a discarded fmi3DoStep."""
-        stop = self.fmu.stop_time if stop_time is None else stop_time
+        stop = stop_time_of(parameters, self.fmu.stop_time) if stop_time is None else stop_time
         slave = self._slave
         messages = self._capture.messages
         messages.clear()

@@ -27,6 +27,7 @@ from .fmu import (
     WmrFmu,
 )
 from .optimizer import Vector
+from .reference import stop_time_of
 from .scenarios import gains_parameters
 from .tuner import FmuEvaluator
 from .uncertainty import Uncertainty, UncertaintyError
@@ -58,9 +59,13 @@ def check_samples(fmu: WmrFmu, base: Mapping[str, Any], uncertainty: Uncertainty
             try:
                 if fmu.fmi3:
                     fmu.set_values(slave, {**base, **sample})
-                    slave.enterInitializationMode(startTime=0.0, stopTime=fmu.stop_time)
+                    slave.enterInitializationMode(
+                        startTime=0.0, stopTime=stop_time_of(base, fmu.stop_time)
+                    )
                 else:
-                    slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=fmu.stop_time)
+                    slave.setupExperiment(
+                        tolerance=None, startTime=0.0, stopTime=stop_time_of(base, fmu.stop_time)
+                    )
                     fmu.set_values(slave, {**base, **sample})
                     slave.enterInitializationMode()
                 slave.exitInitializationMode()

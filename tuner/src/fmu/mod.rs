@@ -368,12 +368,19 @@ impl Fmu {
                     expected,
                 })?;
         }
-        // A rejected table names its file (the FMU names the row and the rule).
-        let checked = match &config.reference_table {
-            Some(table) => format!("{}, table {}", config.origin, table.path.display()),
-            None => config.origin.clone(),
-        };
-        self.check(&experiment, None, &checked)?;
+        self.check(&experiment, None, &config.origin)
+            .map_err(|error| match (error, &config.reference_table) {
+                // A rejected table is named by its file (the FMU names the line and the rule).
+                (FmuError::Rejected { message, .. }, Some(table))
+                    if message.starts_with(TABLE_VARIABLE) =>
+                {
+                    FmuError::Rejected {
+                        origin: format!("table {}", table.path.display()),
+                        message,
+                    }
+                }
+                (error, _) => error,
+            })?;
         if let Some(uncertainty) = config.robust_set() {
             experiment.plants = self.plants(config, &uncertainty)?;
             for plant in &experiment.plants {
