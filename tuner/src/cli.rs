@@ -8,6 +8,7 @@ use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use crate::config::{Config, ConfigError, Gains};
 use crate::fmu::Controller;
 use crate::global::{GlobalMethod, GlobalSettings};
+use crate::paths;
 use crate::presets::Scenario;
 use crate::requirements::{parse_max_settling_time, Requirement};
 
@@ -57,6 +58,33 @@ pub enum Command {
     /// Run Algorithm 1 and report optimal schemes 1 and 2; with --method multistart|cmaes, a
     /// global method on top of it and its global scheme.
     Optimize(OptimizeArgs),
+    /// Lay a reference through waypoints: write a table (TABLE.csv) and its start-pose
+    /// snippet (TABLE.toml) for `[reference] table`, and print how far the reference pose, as
+    /// the FMU integrates it, passes from each waypoint (docs/PATHS.md).
+    Reference(ReferenceArgs),
+}
+
+/// `reference`'s flags; the numbers are checked (finite, above 0) when the command runs.
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    /// The waypoint file: `x y` rows in metres (heading from the y axis), `#` comments.
+    #[arg(long, value_name = "FILE")]
+    pub waypoints: PathBuf,
+    /// The cruising speed V (m/s).
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub speed: f64,
+    /// The largest acceleration and deceleration A along the path (m/s²).
+    #[arg(long, value_name = "A", default_value_t = paths::DEFAULT_ACCEL, allow_negative_numbers = true)]
+    pub accel: f64,
+    /// The largest turn rate W (rad/s): the speed is held to W/|κ| in turns.
+    #[arg(long, value_name = "W", default_value_t = paths::DEFAULT_TURN_RATE, allow_negative_numbers = true)]
+    pub turn_rate: f64,
+    /// The FMU step size the table is laid out for (s): the FMU's `step_size`.
+    #[arg(long, value_name = "S", default_value_t = paths::DEFAULT_STEP_SIZE, allow_negative_numbers = true)]
+    pub step_size: f64,
+    /// The table to write (CSV); the snippet goes beside it with the extension .toml.
+    #[arg(long, value_name = "TABLE.csv")]
+    pub out: PathBuf,
 }
 
 /// Which study: a built-in scenario or a config file.

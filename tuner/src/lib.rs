@@ -19,6 +19,7 @@ pub mod grid;
 pub mod iteration_log;
 pub mod metrics;
 pub mod optimizer;
+pub mod paths;
 pub mod plant_map;
 pub mod presets;
 pub mod progress;

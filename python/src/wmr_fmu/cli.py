@@ -1,8 +1,10 @@
-"""`python -m wmr_fmu {simulate,optimize}`: the FMU driven from the command line through fmpy.
+"""`python -m wmr_fmu {simulate,optimize,reference}`: the FMU driven from the command line.
 
-Progress goes to stderr and results to stdout (`--json` makes stdout one JSON document), so
-the output can be piped while a long tuning run still shows where it is. `optimize --method
-multistart|cmaes` runs a global method on top of the gradient method (docs/OPTIMIZER.md).
+`simulate` and `optimize` go through fmpy; `reference` lays a reference table through waypoints
+(docs/PATHS.md). Progress goes to stderr and results to stdout (`--json` makes stdout one JSON
+document), so the output can be piped while a long tuning run still shows where it is.
+`optimize --method multistart|cmaes` runs a global method on top of the gradient method
+(docs/OPTIMIZER.md).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.simulation import Recorder
 
+from . import paths
 from .config import ConfigError, load_config
 from .cosim import (
     CoSimExecutor,
@@ -57,6 +60,7 @@ from .fmu import (
 )
 from .global_search import GlobalSettings, Progress
 from .optimizer import IterationRecord, Settings
+from .paths import PathError
 from .plotting import plot_runs, plot_tuning
 from .scenarios import CONTROLLERS, GAIN_NAMES, SCENARIOS, gains_parameters
 from .tuner import (
@@ -374,7 +378,58 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the iteration log (a global method: its search log): CSV, or JSON Lines "
         "if FILE ends in .jsonl",
     )
+    _add_reference(commands)
     return parser
+
+
+def _add_reference(commands: Any) -> None:
+    """`reference`: the twin of `wmr-tuner reference` (docs/PATHS.md), same flags."""
+    ref = commands.add_parser(
+        "reference",
+        help="lay a reference table and its start-pose snippet through waypoints",
+        description="Write TABLE.csv and TABLE.toml (for [reference] table) from a waypoint"
+        " file and print how far the reference pose, as the FMU integrates it, passes from each"
+        " waypoint (docs/PATHS.md).",
+    )
+    ref.add_argument("--waypoints", required=True, metavar="FILE", help="x y rows (m), # comments")
+    ref.add_argument("--speed", required=True, type=float, metavar="V", help="cruising speed (m/s)")
+    ref.add_argument(
+        "--accel",
+        type=float,
+        default=paths.DEFAULT_ACCEL,
+        metavar="A",
+        help=f"largest acceleration and deceleration (m/s², default {paths.DEFAULT_ACCEL})",
+    )
+    ref.add_argument(
+        "--turn-rate",
+        type=float,
+        default=paths.DEFAULT_TURN_RATE,
+        metavar="W",
+        help=f"largest turn rate (rad/s, default {paths.DEFAULT_TURN_RATE})",
+    )
+    ref.add_argument(
+        "--step-size",
+        type=float,
+        default=paths.DEFAULT_STEP_SIZE,
+        metavar="S",
+        help=f"the FMU step the table is laid out for (s, default {paths.DEFAULT_STEP_SIZE})",
+    )
+    ref.add_argument(
+        "--out", required=True, metavar="TABLE.csv", help="the table; the snippet goes beside it"
+    )
+
+
+def _reference(args: argparse.Namespace) -> int:
+    lines = paths.run(
+        Path(args.waypoints),
+        Path(args.out),
+        speed=args.speed,
+        accel=args.accel,
+        turn_rate=args.turn_rate,
+        step_size=args.step_size,
+    )
+    print("\n".join(lines))
+    return 0
 
 
 def _simulation_study(
@@ -952,6 +1007,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     3 no gains keeping the torque limits were found."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "reference":
+        try:
+            return _reference(args)
+        except PathError as exc:
+            print(exc, file=sys.stderr)
+            return 1
     if args.command == "optimize" and args.method == "gradient":
         for flag in ("budget", "seed"):
             if getattr(args, flag) is not None:

@@ -2,6 +2,7 @@
 //! the FMU, applying overrides to a config and the human summary of a tuning.
 
 mod optimize;
+mod reference;
 mod simulate;
 
 use std::process::ExitCode;
@@ -19,6 +20,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Simulate(args) => simulate::run(&args, cli.fmu.as_deref()),
         Command::Optimize(args) => optimize::run(&args, cli.fmu.as_deref()),
+        Command::Reference(args) => reference::run(&args),
     }
 }
 
