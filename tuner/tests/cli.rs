@@ -358,3 +358,69 @@ fn usage_errors_exit_with_two() {
     let out = tuner(&["optimize", "--scenario", "ellipse"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn reference_writes_the_committed_example_and_bad_waypoints_get_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lane-change.csv");
+    let run = tuner(&[
+        "reference",
+        "--waypoints",
+        "tuner/paths/lane-change.txt",
+        "--speed",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{run:?}");
+    let paths = common::workspace().join("tuner/paths");
+    for name in ["lane-change.csv", "lane-change.toml"] {
+        let written = std::fs::read(dir.path().join(name)).unwrap();
+        assert!(
+            written == std::fs::read(paths.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+    let printed = String::from_utf8(run.stdout).unwrap();
+    assert_eq!(
+        printed,
+        std::fs::read_to_string(paths.join("lane-change.report")).unwrap()
+    );
+
+    let waypoints = dir.path().join("route.txt");
+    std::fs::write(&waypoints, "0 0\n1 0\n2 0\n1 0\n").unwrap();
+    let bad = tuner(&[
+        "reference",
+        "--waypoints",
+        waypoints.to_str().unwrap(),
+        "--speed",
+        "0.3",
+        "--out",
+        dir.path().join("route.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(1));
+    let err = String::from_utf8(bad.stderr).unwrap();
+    assert_eq!(
+        err,
+        format!(
+            "error: {}: line 3: the path reverses at this waypoint (a cusp), which no speed \
+             above 0 can drive\n",
+            waypoints.display()
+        )
+    );
+    assert!(!dir.path().join("route.csv").exists());
+    let zero = tuner(&[
+        "reference",
+        "--waypoints",
+        "tuner/paths/lane-change.txt",
+        "--speed",
+        "-1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(zero.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8(zero.stderr).unwrap(),
+        "error: --speed -1: must be a finite number above 0\n"
+    );
+}

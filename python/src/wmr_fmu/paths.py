@@ -502,6 +502,13 @@ def run(
     snippet = snippet_path(out)
     if snippet == out:
         raise PathError(f"{out}: --out must not end in .toml (the snippet goes there)")
+    for flag, value in (
+        ("--speed", speed),
+        ("--accel", accel),
+        ("--turn-rate", turn_rate),
+        ("--step-size", step_size),
+    ):
+        check_option(flag, value)
     points = read_waypoints(waypoints)
     reference = build(points, str(waypoints), out.name, speed, accel, turn_rate, step_size)
     poses = euler_poses(reference, step_size)

@@ -11,6 +11,8 @@ mod check;
 mod profile;
 mod spline;
 mod table;
+#[cfg(test)]
+mod vectors;
 mod waypoints;
 
 use std::path::{Path, PathBuf};
@@ -121,6 +123,7 @@ pub fn run(waypoints: &Path, out: &Path, limits: Limits) -> Result<Vec<String>, 
             out.display()
         )));
     }
+    limits.check()?;
     let points = read_waypoints(waypoints)?;
     let table_name = out
         .file_name()
@@ -143,9 +146,8 @@ pub fn run(waypoints: &Path, out: &Path, limits: Limits) -> Result<Vec<String>, 
         limits.step_size,
     );
     let write = |path: &Path, text: &str| {
-        std::fs::write(path, text).map_err(|error| {
-            PathError(format!("{}: cannot write it ({error})", path.display()))
-        })
+        std::fs::write(path, text)
+            .map_err(|error| PathError(format!("{}: cannot write it ({error})", path.display())))
     };
     write(out, &reference.csv)?;
     write(&snippet, &reference.toml)?;

@@ -208,17 +208,18 @@ mod tests {
     fn a_straight_line_is_a_trapezoid_within_speed_and_acceleration() {
         let limits = Limits::with_speed(0.5);
         let p = profile(&line(&[0.0, 2.0, 4.0]), "w", limits).unwrap();
-        // Accelerating 1.25 s over 0.625 m, cruising 2.75 m, braking 1.25 s: 8 s.
-        assert!((p.duration() - 8.0).abs() < 1e-9, "{}", p.duration());
+        // Accelerating 2.5 s over 0.625 m, cruising 2.75 m in 5.5 s, braking 2.5 s: 10.5 s
+        // (the grid interval where the cruise starts has v² linear in s, a little slower).
+        assert!((p.duration() - 10.5).abs() < 1e-4, "{}", p.duration());
         let (mut i, mut peak) = (0, 0.0_f64);
-        for step in 0..800 {
+        for step in 0..1100 {
             let m = p.motion(step as f64 * 0.01, &mut i);
             assert!(m.v_dot.abs() <= limits.accel * (1.0 + 1e-9));
             assert_eq!((m.w, m.w_dot), (0.0, 0.0));
             peak = peak.max(m.v);
         }
         assert!((peak - 0.5).abs() < 1e-12);
-        assert_eq!(p.motion(8.5, &mut i).v, 0.0);
+        assert_eq!(p.motion(10.6, &mut i).v, 0.0);
     }
 
     #[test]

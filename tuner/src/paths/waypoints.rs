@@ -150,7 +150,9 @@ mod tests {
         for good in ["0", "-1.5", "+2.", ".5", "1e3", "1.5E-2", "007"] {
             assert!(parse_number(good).is_some(), "{good}");
         }
-        for bad in ["", ".", "e3", "1e", "1_0", "0x10", "inf", "nan", "1.2.3", "--1"] {
+        for bad in [
+            "", ".", "e3", "1e", "1_0", "0x10", "inf", "nan", "1.2.3", "--1",
+        ] {
             assert_eq!(parse_number(bad), None, "{bad}");
         }
         assert_eq!(parse_number("1e999"), Some(f64::INFINITY));
@@ -167,12 +169,27 @@ mod tests {
     fn bad_files_get_one_line_naming_the_line_and_the_rule() {
         for (text, expected) in [
             ("0 0\n", "w.txt: 1 waypoint(s): a path needs at least two"),
-            ("# none\n", "w.txt: 0 waypoint(s): a path needs at least two"),
-            ("0 0\n1 0 2\n", "w.txt: line 2: expected 2 numbers (x y), found 3"),
+            (
+                "# none\n",
+                "w.txt: 0 waypoint(s): a path needs at least two",
+            ),
+            (
+                "0 0\n1 0 2\n",
+                "w.txt: line 2: expected 2 numbers (x y), found 3",
+            ),
             ("0 0\nx 1\n", "w.txt: line 2: `x` is not a number"),
-            ("0 0\n1 NaN\n", "w.txt: line 2: `NaN` is not a finite number"),
-            ("0 0\n1 -inf\n", "w.txt: line 2: `-inf` is not a finite number"),
-            ("0 0\n1e999 0\n", "w.txt: line 2: `1e999` is not a finite number"),
+            (
+                "0 0\n1 NaN\n",
+                "w.txt: line 2: `NaN` is not a finite number",
+            ),
+            (
+                "0 0\n1 -inf\n",
+                "w.txt: line 2: `-inf` is not a finite number",
+            ),
+            (
+                "0 0\n1e999 0\n",
+                "w.txt: line 2: `1e999` is not a finite number",
+            ),
             (
                 "0 0\n1 1\n1 1\n",
                 "w.txt: line 3: the same waypoint as line 2: two equal waypoints in a row make \
