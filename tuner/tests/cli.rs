@@ -594,3 +594,254 @@ fn reference_writes_the_committed_example_and_bad_waypoints_get_one_line() {
         "error: --speed -1: must be a finite number above 0\n"
     );
 }
+
+/// A table sampling the circle's ramp (vd = 0.2 m/s, ωd = 0.1 rad/s) every 0.5 s up to 10 s,
+/// with a header and comments, as a user would write one.
+fn circle_table(path: &std::path::Path) {
+    let mut text = String::from("# the circle, tabulated\nt,vd,wd\n");
+    for i in 0..=20 {
+        text.push_str(&format!("{}, 0.2, 0.1  # row {i}\n", f64::from(i) * 0.5));
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn a_table_reference_runs_to_its_last_sample_from_a_config_or_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("tables")).unwrap();
+    circle_table(&dir.path().join("tables/circle.csv"));
+    let config = dir.path().join("tabled.toml");
+    std::fs::write(
+        &config,
+        "name = \"tabled\"\n[limits]\ntau1_max = 2.0\ntau2_max = 2.0\n\
+         [reference]\ntable = \"tables/circle.csv\"  # relative to this file\n",
+    )
+    .unwrap();
+    let ramp = dir.path().join("ramp.toml");
+    std::fs::write(
+        &ramp,
+        "name = \"ramp\"\n[simulation]\nstop_time = 10.0\n[limits]\ntau1_max = 2.0\n\
+         tau2_max = 2.0\n[reference]\nvd0 = 0.2\nwd0 = 0.1\n",
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        let mut all = vec!["simulate", "--json"];
+        all.extend_from_slice(args);
+        json(&tuner_ok(&all))
+    };
+    let from_config = run(&["--config", config.to_str().unwrap()]);
+    let from_flag = run(&[
+        "--scenario",
+        "circle",
+        "--reference",
+        dir.path().join("tables/circle.csv").to_str().unwrap(),
+    ]);
+    let ramp = run(&["--config", ramp.to_str().unwrap()]);
+    // The table's last sample is the stop time: 10 s on the 0.01 s grid.
+    assert_eq!(from_config["samples"], 1001);
+    assert_eq!(from_flag["samples"], 1001);
+    assert_eq!(from_config["metrics"], from_flag["metrics"]);
+    // A table sampling a ramp is the ramp (PCHIP of constants is the constant).
+    let (a, b) = (&from_config["metrics"], &ramp["metrics"]);
+    for (name, value) in a.as_object().unwrap() {
+        if let Some(x) = value.as_f64() {
+            let y = f(&b[name]);
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(y.abs()),
+                "{name}: {x} vs {y}"
+            );
+        } else {
+            assert_eq!(value, &b[name], "{name}");
+        }
+    }
+}
+
+#[test]
+fn every_method_tunes_on_a_table() {
+    let fmu = common::fmu_path();
+    let plant = fmu.parent().unwrap().join("WmrPlant.fmu");
+    let reference = "tuner/paths/lane-change.toml";
+    // The robot starts near the path's start (the paper's initial offset makes runs diverge on
+    // some sampled plants, a result, but here every run is to succeed).
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("lane.toml");
+    std::fs::write(
+        &config,
+        "name = \"lane\"\n[limits]\ntau1_max = 3\ntau2_max = 3\n\
+         [initial]\nx0 = 0.05\ny0 = -0.05\ntheta0 = -1.5\n",
+    )
+    .unwrap();
+    for extra in [
+        &["--max-iterations", "2"][..],
+        &[
+            "--method",
+            "multistart",
+            "--budget",
+            "12",
+            "--max-iterations",
+            "2",
+        ],
+        &[
+            "--method",
+            "cmaes",
+            "--budget",
+            "12",
+            "--max-iterations",
+            "2",
+        ],
+        &["--robust", "--max-iterations", "1"],
+        &["--plant", plant.to_str().unwrap(), "--max-iterations", "1"],
+    ] {
+        let mut args = vec![
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "optimize",
+            "--config",
+            config.to_str().unwrap(),
+            "--reference",
+            reference,
+            "--quiet",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let out = tuner(&args);
+        // 3 (nothing found that keeps the limits) is a result, not a failure.
+        assert!(
+            matches!(out.status.code(), Some(0 | 3)),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report = json(&String::from_utf8(out.stdout).unwrap());
+        // Every run covered the table (a run past its end would have failed).
+        assert_eq!(report["failed_runs"], 0, "{extra:?}: {report:#}");
+        assert!(report["evaluations"].as_u64().unwrap() > 1, "{extra:?}");
+    }
+}
+
+#[test]
+fn the_ci_gate_runs_on_a_table() {
+    let out = tuner(&[
+        "--fmu",
+        common::fmu_path().to_str().unwrap(),
+        "simulate",
+        "--config",
+        "examples/ci/gains.toml",
+        "--reference",
+        "tuner/paths/lane-change.toml",
+        "--require",
+        "limits,settled",
+    ]);
+    let line = one_line_error(&out);
+    assert!(line.starts_with("error: requirement not met: "), "{line}");
+}
+
+/// Each kind of bad table or snippet: its file name, its bytes, and what the one line says.
+const BAD_TABLES: [(&str, &[u8], &str); 9] = [
+    (
+        "decreasing.csv",
+        b"t vd wd\n0 0.2 0.1\n2 0.2 0.1\n1 0.2 0.1\n",
+        "reference.table line 4: times must increase strictly, but t = 1 follows t = 2",
+    ),
+    (
+        "one-row.csv",
+        b"0 0.2 0.1\n",
+        "reference.table has 1 row; it needs at least two",
+    ),
+    (
+        "columns.csv",
+        b"0 0.2\n1 0.2 0.1\n",
+        "reference.table line 1: 2 columns; a row is t vd wd (3 columns) or t vd wd vd_dot \
+         wd_dot (5)",
+    ),
+    (
+        "nan.csv",
+        b"0 0.2 0.1\n1 nan 0.1\n",
+        "reference.table line 2: nan is not a finite number",
+    ),
+    (
+        "late.csv",
+        b"1 0.2 0.1\n3 0.2 0.1\n",
+        "reference.table starts at t = 1, after startTime = 0: the table must cover the whole \
+         run",
+    ),
+    (
+        "latin1.csv",
+        b"t vd wd\n0 0.2 0.1 # \xe9\n",
+        "is not UTF-8 text",
+    ),
+    (
+        "nul.csv",
+        b"0 0.2 0.1\n1 0.2\x000.1\n",
+        "contains a NUL character, which a String parameter cannot hold",
+    ),
+    (
+        "no-table.toml",
+        b"[reference]\nxd0 = 0\n",
+        "no [reference] table = \"FILE\"",
+    ),
+    (
+        "unknown.toml",
+        b"[reference]\ntable = \"late.csv\"\nvd0 = 1\n",
+        "unknown field `reference.vd0`: expected table, xd0, yd0, thetad0",
+    ),
+];
+
+#[test]
+fn a_bad_table_is_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes, says) in BAD_TABLES {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let out = tuner(&[
+            "--fmu",
+            common::fmu_path().to_str().unwrap(),
+            "simulate",
+            "--scenario",
+            "circle",
+            "--reference",
+            path.to_str().unwrap(),
+        ]);
+        let line = one_line_error(&out);
+        assert!(
+            line.contains(&path.display().to_string()) && line.trim_end().ends_with(says),
+            "{name}: {line}"
+        );
+    }
+    // A table the config names but that is not there; a table too short for the stop time.
+    let config = dir.path().join("study.toml");
+    for (toml, says) in [
+        (
+            "[reference]\ntable = \"missing.csv\"\n",
+            format!(
+                "error: cannot read table {}: No such file or directory",
+                dir.path().join("missing.csv").display()
+            ),
+        ),
+        (
+            "[simulation]\nstop_time = 5.0\n[reference]\ntable = \"late.csv\"\n",
+            format!(
+                "error: table {}: reference.table starts at t = 1, after startTime = 0 and \
+                 ends at t = 3, before stopTime = 5: the table must cover the whole run",
+                dir.path().join("late.csv").display()
+            ),
+        ),
+        (
+            "[reference]\ntable = \"late.csv\"\nsource = 1\n",
+            format!(
+                "error: config {} is not valid TOML for this tool: reference.source = 1 \
+                 contradicts reference.table: a table is source 3 (table)",
+                config.display()
+            ),
+        ),
+    ] {
+        std::fs::write(&config, toml).unwrap();
+        let out = tuner(&[
+            "--fmu",
+            common::fmu_path().to_str().unwrap(),
+            "optimize",
+            "--config",
+            config.to_str().unwrap(),
+        ]);
+        assert_eq!(one_line_error(&out).trim_end(), says);
+    }
+}
