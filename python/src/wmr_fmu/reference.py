@@ -161,10 +161,12 @@ def rule_of(messages: list[Any]) -> str | None:
 
 
 def rejection(fmu: Any, parameters: Mapping[str, Any]) -> str | None:
-    """Initialise one instance with `parameters` to its stop time (no step), as the FMU checks
-    them: its rule when it refuses them, else None."""
+    """Initialise one instance with those of `parameters` it has (a co-simulated plant takes
+    the others) to its stop time (no step), as the FMU checks them: its rule when it refuses
+    them, else None."""
     from .fmu import LogCapture  # fmu imports this module
 
+    parameters = {n: v for n, v in parameters.items() if n in fmu.variables}
     capture = LogCapture()
     slave = fmu.new_slave("wmr-check")
     stop = stop_time_of(parameters, fmu.stop_time)
