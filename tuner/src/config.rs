@@ -8,7 +8,8 @@
 //! rejects a name that is not one of its parameters). Checked here: the syntax, the value
 //! types, and the tuner's own rules (its name, stop time, optimiser settings and gain box).
 //! `[plant_fmu]` is no parameter: it maps names to a plant FMU's for `--plant`
-//! ([`crate::plant_map`]).
+//! ([`crate::plant_map`]); nor is `[reference] table`, a file (relative to the config) read
+//! into the FMU's String `reference.table` ([`crate::reference`]).
 
 use std::collections::BTreeMap;
 use std::fmt;

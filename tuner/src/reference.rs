@@ -77,15 +77,14 @@ impl Table {
 /// The first number of the last row that starts with one: rows are lines, `#` starts a
 /// comment, numbers are separated by spaces, commas or tabs (the FMU's own reading).
 pub fn last_time(text: &str) -> Option<f64> {
-    text.lines()
-        .filter_map(|line| {
-            let data = line.split('#').next().unwrap_or("");
-            let first = data
-                .split([' ', ',', '\t', '\r'])
-                .find(|field| !field.is_empty())?;
-            first.parse::<f64>().ok().filter(|t| t.is_finite())
-        })
-        .last()
+    // From the end: the last row with a time is the first found.
+    text.lines().rev().find_map(|line| {
+        let data = line.split('#').next().unwrap_or("");
+        let first = data
+            .split([' ', ',', '\t', '\r'])
+            .find(|field| !field.is_empty())?;
+        first.parse::<f64>().ok().filter(|t| t.is_finite())
+    })
 }
 
 /// What `--reference PATH` gives: the table, and the start pose a snippet sets.

@@ -6,9 +6,13 @@ study's name and `[uncertainty]` the set `--robust` samples (`wmr_fmu.uncertaint
 everything left out keeps the FMU's start value. The names and value types are checked
 against the FMU's modelDescription, and the FMU checks the values when a run initialises.
 
+`[reference] table = "FILE"` (relative to the config) reads a table reference into the FMU's
+String `reference.table`, with `reference.source = table` (`wmr_fmu.reference`).
+
 What the Python driver cannot take is refused, naming it: a stop time other than the FMU's
-(every run here covers the DefaultExperiment), different torque limits for the two wheels
-(the scenario here has one), the controller (the optimiser tunes the model-based one).
+(every run here covers the DefaultExperiment, or a table's last sample), different torque
+limits for the two wheels (the scenario here has one), the controller (the optimiser tunes the
+model-based one).
 """
 
 from __future__ import annotations
