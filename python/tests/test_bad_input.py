@@ -145,3 +145,17 @@ def test_the_rust_tuner_says_the_same(
         assert rust.stderr.startswith(f"error: cannot import FMU {bad}: {says}"), rust.stderr
     else:
         assert rust.stderr == python, (rust.stderr, python)
+
+
+def test_an_fmu_that_is_not_a_tracking_fmu_says_what_it_lacks_as_the_rust_tuner(
+    fmu_file: Path, tuner_binary: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plant = fmu_file.parent / "WmrPlant.fmu"
+    argv = ["simulate", "--fmu", str(plant), "--scenario", "circle"]
+    code, err = _python(argv, capsys)
+    assert code == 1
+    assert err == f"error: FMU {plant} has no variable `metrics.xe_max`\n"
+    rust = subprocess.run(
+        [str(tuner_binary), *argv], capture_output=True, text=True, timeout=60, check=False
+    )
+    assert (rust.returncode, rust.stderr) == (1, err)

@@ -847,16 +847,26 @@ def _print_global(report: GlobalReport) -> None:
 
 
 def _tuned_fmu(args: argparse.Namespace) -> WmrFmu:
-    """The monolithic FMU, or with --plant the controller FMU co-simulated with it."""
+    """The monolithic FMU, or with --plant the controller FMU co-simulated with it, checked
+    to have the outputs the drivers read."""
     if getattr(args, "plant", None) is None:
-        return WmrFmu(locate_fmu(args.fmu))
+        return _checked(WmrFmu(locate_fmu(args.fmu)))
     path = Path(args.controller_fmu or controller_next_to(locate_fmu(args.fmu)))
     if not path.is_file():
         raise FileNotFoundError(
             f"controller FMU not found at {path}: build it with `cargo xtask bundle` or pass"
             " --controller-fmu"
         )
-    return WmrFmu(path)
+    return _checked(WmrFmu(path))
+
+
+def _checked(fmu: WmrFmu) -> WmrFmu:
+    try:
+        fmu.check_outputs()
+    except Exception:
+        fmu.close()
+        raise
+    return fmu
 
 
 @contextmanager

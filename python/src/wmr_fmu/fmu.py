@@ -79,6 +79,15 @@ SIGNALS: tuple[str, ...] = (
     "tau2",
 )
 
+#: What the drivers read of every run, in the order the Rust tuner resolves it at load.
+_REQUIRED: tuple[str, ...] = (
+    *("metrics.xe_max", "metrics.ye_max", "metrics.thetae_max", "metrics.v_max"),
+    *("metrics.w_max", "metrics.tau1_max", "metrics.tau2_max", "metrics.settling_time"),
+    *("metrics.band_ratio", *BOOLEAN_METRICS, *INTEGER_METRICS),
+    *("x", "y", "theta", "xd", "yd", "thetad", "xe", "ye", "thetae", "v", "w", "tau1", "tau2"),
+    "step_size",
+)
+
 _STATUS_LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
 
@@ -217,6 +226,14 @@ class WmrFmu:
             )
         self.stop_time = float(experiment.stopTime)
         self.step_size = float(experiment.stepSize)
+
+    def check_outputs(self) -> None:
+        """FmuFileError naming the first output a tuner reads that this FMU lacks (an FMU
+        that is not a tracking FMU, e.g. a plant), in the Rust tuner's words and order
+        (tuner/src/fmu/mod.rs, Fmu::load)."""
+        for name in _REQUIRED:
+            if name not in self.variables:
+                raise FmuFileError(f"FMU {self.path} has no variable `{name}`")
 
     def close(self) -> None:
         """Delete the extracted folder if this object created it."""
