@@ -11,7 +11,9 @@ Short on purpose: few iterations and budgets, paths of 32 s and 38 s.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -231,3 +233,26 @@ def test_a_bad_table_is_one_line_naming_it(
     rust_code, _, rust_err = _rust(tuner_binary, argv)
     assert rust_code == 1
     assert rust_err == err
+
+
+def test_an_fmu_without_the_table_parameter_says_so_as_the_rust_tuner(
+    fmu_file: Path, tuner_binary: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An FMU from before tabulated references: its description without `reference.table`."""
+
+    old = tmp_path / "Old.fmu"
+    with zipfile.ZipFile(fmu_file) as source, zipfile.ZipFile(old, "w") as target:
+        for info in source.infolist():
+            data = source.read(info)
+            if info.filename == "modelDescription.xml":
+                # Renamed, not removed: the ModelStructure's indices stay right.
+                text, renamed = re.subn(
+                    r'name="reference\.table"', 'name="reference.legacy"', data.decode()
+                )
+                assert renamed == 1
+                data = text.encode()
+            target.writestr(info, data)
+    argv = ["simulate", "--fmu", str(old), "--scenario", "circle", "--reference", REFERENCES[0]]
+    code, _, err = _python(argv, capsys)
+    assert (code, err) == (1, f"error: FMU {old} has no variable `reference.table`\n")
+    assert _rust(tuner_binary, argv)[0::2] == (1, err)

@@ -461,6 +461,9 @@ def _referenced(fmu: WmrFmu, args: argparse.Namespace, scenario: Any) -> Any:
         scenario = with_reference(scenario, args.reference)
     table = getattr(scenario, "table", None)
     if table is not None:
+        if TABLE_VARIABLE not in fmu.variables:
+            # An FMU from before tabulated references; the Rust tuner's words.
+            raise ConfigError(f"FMU {fmu.path} has no variable `{TABLE_VARIABLE}`")
         rule = rejection(fmu, scenario_parameters(scenario))
         if rule is not None and rule.startswith(TABLE_VARIABLE):
             raise ConfigError(f"table {table.path}: {rule}")

@@ -213,6 +213,9 @@ def load_config(
         else:
             _flatten(key, value, parameters)
     if reference_table is not None:
+        if TABLE_VARIABLE not in fmu.variables:
+            # An FMU from before tabulated references; the Rust tuner's words.
+            raise ConfigError(f"FMU {fmu.path} has no variable `{TABLE_VARIABLE}`")
         source = parameters.get(SOURCE_VARIABLE, SOURCE_TABLE)
         if source != SOURCE_TABLE or isinstance(source, bool):
             raise ConfigError(
