@@ -96,3 +96,51 @@ def test_the_euler_check_is_the_fmus_integration_of_the_written_table() -> None:
             (theta + 0.01 * 0.1),
         )
     assert poses[-1] == (x, y, theta)
+
+
+EXAMPLES = [case for case in VECTORS["case"] if "/" not in case["waypoints"]]
+
+
+@pytest.mark.parametrize("case", EXAMPLES, ids=lambda c: c["waypoints"])
+def test_the_fmu_passes_every_waypoint_within_2_cm_as_the_tool_says(
+    case: dict, fmu_file: Path
+) -> None:
+    """Each example table through the packaged FMU (fmpy, reference.source = table, the start
+    pose of the snippet): its own xd, yd outputs pass every waypoint within 2 cm, at the
+    distances the tool computes from its own Euler integration (to 1e-9 m)."""
+    fmpy = pytest.importorskip("fmpy")
+    table = FOLDER / case["out"]
+    snippet = tomllib.loads(table.with_suffix(".toml").read_text(encoding="utf-8"))["reference"]
+    assert snippet["table"] == table.name
+    text = table.read_text(encoding="utf-8")
+    points = paths.read_waypoints(FOLDER / case["waypoints"])
+    reference = paths.build(points, case["waypoints"], table.name, case["speed"])
+    stop = reference.rows[-1][0]
+    result = fmpy.simulate_fmu(
+        str(fmu_file),
+        stop_time=stop,
+        output_interval=paths.DEFAULT_STEP_SIZE,
+        start_values={
+            "reference.source": 3,
+            "reference.table": text,
+            "reference.xd0": snippet["xd0"],
+            "reference.yd0": snippet["yd0"],
+            "reference.thetad0": snippet["thetad0"],
+        },
+        output=["xd", "yd"],
+    )
+    step = paths.DEFAULT_STEP_SIZE
+    assert len(result) == math.floor(stop / step + 1e-6) + 1
+    fmu = paths.waypoint_distances(
+        points, reference.waypoint_times, list(result["xd"]), list(result["yd"]), step
+    )
+    poses = paths.euler_poses(reference, step)
+    tool = paths.waypoint_distances(
+        points, reference.waypoint_times, [p[0] for p in poses], [p[1] for p in poses], step
+    )
+    assert max(fmu) <= 0.02
+    assert fmu == pytest.approx(tool, abs=1e-9)
+    # And the report's printed figures (mm, six decimals) are the FMU's to their last digit.
+    printed = (FOLDER / case["report"]).read_text(encoding="utf-8").splitlines()[3:-1]
+    for line, distance in zip(printed, fmu):
+        assert float(line.split()[-2]) == pytest.approx(distance * 1000.0, abs=5.1e-7)

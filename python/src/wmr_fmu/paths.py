@@ -398,25 +398,26 @@ def build(
 def hermite(
     rows: list[tuple[float, float, float, float, float]], t: float, start: int
 ) -> tuple[float, float, int]:
-    """(vd, ωd) at t from the table's cubic Hermite pieces (MODEL.md §2), searching from
-    row `start`; the row found."""
+    """(vd, ωd) at t from the table's cubic Hermite pieces, searching from row `start`: the
+    row at or before t (the first and last pieces extrapolate); the row found."""
     i = start
     last = len(rows) - 1
     while i < last - 1 and rows[i + 1][0] <= t:
         i += 1
     t0, v0, w0, dv0, dw0 = rows[i]
     t1, v1, w1, dv1, dw1 = rows[i + 1]
-    h = t1 - t0
-    s = (t - t0) / h
-    s2 = s * s
-    s3 = s2 * s
-    h00 = 2.0 * s3 - 3.0 * s2 + 1.0
-    h10 = s3 - 2.0 * s2 + s
-    h01 = -2.0 * s3 + 3.0 * s2
-    h11 = s3 - s2
-    v = h00 * v0 + h10 * h * dv0 + h01 * v1 + h11 * h * dv1
-    w = h00 * w0 + h10 * h * dw0 + h01 * w1 + h11 * h * dw1
-    return v, w, i
+    h, x = t1 - t0, t - t0
+    return _cubic(h, x, v0, dv0, v1, dv1), _cubic(h, x, w0, dw0, w1, dw1), i
+
+
+def _cubic(h: float, x: float, y0: float, d0: float, y1: float, d1: float) -> float:
+    """The cubic through (y0, d0), (y1, d1) over h at x, in docs/MODEL.md's coefficients and
+    Horner order (SciPy's CubicHermiteSpline), as the FMU evaluates it."""
+    slope = (y1 - y0) / h
+    t = (d0 + d1 - 2.0 * slope) / h
+    c0 = t / h
+    c1 = (slope - d0) / h - t
+    return ((c0 * x + c1) * x + d0) * x + y0
 
 
 def euler_poses(reference: Reference, step_size: float) -> list[tuple[float, float, float]]:

@@ -4,7 +4,8 @@
 
 use super::{format_number, Reference, Waypoint};
 
-/// `(vd, ωd)` at `t` from the table's Hermite pieces, searching from row `*start`.
+/// `(vd, ωd)` at `t` from the table's Hermite pieces, searching from row `*start`: the row
+/// at or before `t` (the first and last pieces extrapolate).
 fn hermite(rows: &[[f64; 5]], t: f64, start: &mut usize) -> (f64, f64) {
     let last = rows.len() - 1;
     let mut i = *start;
@@ -14,18 +15,18 @@ fn hermite(rows: &[[f64; 5]], t: f64, start: &mut usize) -> (f64, f64) {
     *start = i;
     let [t0, v0, w0, dv0, dw0] = rows[i];
     let [t1, v1, w1, dv1, dw1] = rows[i + 1];
-    let h = t1 - t0;
-    let s = (t - t0) / h;
-    let s2 = s * s;
-    let s3 = s2 * s;
-    let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-    let h10 = s3 - 2.0 * s2 + s;
-    let h01 = -2.0 * s3 + 3.0 * s2;
-    let h11 = s3 - s2;
-    (
-        h00 * v0 + h10 * h * dv0 + h01 * v1 + h11 * h * dv1,
-        h00 * w0 + h10 * h * dw0 + h01 * w1 + h11 * h * dw1,
-    )
+    let (h, x) = (t1 - t0, t - t0);
+    (cubic(h, x, v0, dv0, v1, dv1), cubic(h, x, w0, dw0, w1, dw1))
+}
+
+/// The cubic through `(y0, d0)` and `(y1, d1)` over `h`, at `x`, in the coefficients and
+/// Horner order of docs/MODEL.md (SciPy's `CubicHermiteSpline`), as the FMU evaluates it.
+fn cubic(h: f64, x: f64, y0: f64, d0: f64, y1: f64, d1: f64) -> f64 {
+    let slope = (y1 - y0) / h;
+    let t = (d0 + d1 - 2.0 * slope) / h;
+    let c0 = t / h;
+    let c1 = (slope - d0) / h - t;
+    ((c0 * x + c1) * x + d0) * x + y0
 }
 
 /// The reference pose `[x, y, θ]` at `t_k = k·step_size` over the table's span, integrated
