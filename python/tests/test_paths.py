@@ -75,7 +75,7 @@ def test_the_command_exits_1_with_one_line_naming_the_file(
     argv = ["reference", "--waypoints", str(waypoints), "--speed", "0.3", "--out", str(out)]
     assert main(argv) == 1
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith(f"{waypoints}: line 3: the same waypoint")
+    assert err.count("\n") == 1 and err.startswith(f"error: {waypoints}: line 3: the same waypoint")
     assert not out.exists()
     assert main(["reference", "--waypoints", str(tmp_path / "none.txt"), *argv[3:]]) == 1
     assert "cannot read the waypoint file" in capsys.readouterr().err

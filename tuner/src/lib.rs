@@ -23,6 +23,7 @@ pub mod paths;
 pub mod plant_map;
 pub mod presets;
 pub mod progress;
+pub mod reference;
 pub mod requirements;
 pub mod robust;
 pub mod series;
