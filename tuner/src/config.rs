@@ -695,4 +695,32 @@ mod tests {
         config.set_gains(Gains::from_array([2.5, 8.0, 10.0, 1.0, 1.0]));
         assert_eq!(Config::from_toml(&config.to_toml(), "rt").unwrap(), config);
     }
+
+    #[test]
+    fn a_table_is_read_beside_the_config_selects_the_table_source_and_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("lane.csv"),
+            "t vd wd\n0 0.2 0\n12.5 0.2 0\n",
+        )
+        .unwrap();
+        let path = dir.path().join("study.toml");
+        std::fs::write(&path, "[reference]\ntable = \"lane.csv\"\nxd0 = 1.0\n").unwrap();
+        let config = Config::from_file(&path).unwrap();
+        let table = config.reference_table.as_ref().unwrap();
+        assert_eq!(table.path, dir.path().join("lane.csv"));
+        assert_eq!(config.table_end(), Some(12.5));
+        assert_eq!(config.get("reference.source"), Some(Setting::Integer(3)));
+        assert_eq!(config.real("reference.xd0"), Some(1.0));
+        assert!(
+            config.get("reference.table").is_none(),
+            "a file, not a setting"
+        );
+        assert_eq!(
+            Config::from_toml(&config.to_toml(), &config.origin).unwrap(),
+            config
+        );
+        let e = errors("[reference]\ntable = 3\n");
+        assert!(e.contains("reference.table = 3 must be a file name"), "{e}");
+    }
 }
