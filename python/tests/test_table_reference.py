@@ -149,6 +149,19 @@ def test_a_plant_fmu_follows_the_table_as_in_the_rust_tuner(
     assert alone["metrics"] == python["metrics"], "WmrPlant is the monolithic FMU's robot"
 
 
+def test_tuning_against_a_plant_fmu_matches_the_rust_tuner(
+    fmu_file: Path, tuner_binary: Path, study: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """optimize --plant: the study's initial.* go to the plant, the table to the controller."""
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(study)]
+    argv += ["--reference", REFERENCES[0], "--plant", str(fmu_file.parent / "WmrPlant.fmu")]
+    argv += ["--max-iterations", "2", "--quiet"]
+    python, rust = _both(tuner_binary, argv, capsys, (0, 3))
+    for key in ("start", "scheme1", "scheme2", "scheme2_search", "stop", "evaluations"):
+        assert python[key] == rust[key], key
+    assert python["failed_runs"] == rust["failed_runs"] == 0
+
+
 def test_the_ci_gate_on_a_table_says_the_same(
     fmu_file: Path, tuner_binary: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -15,7 +15,7 @@ import csv
 import json
 import math
 import sys
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -928,13 +928,23 @@ def _study(fmu: WmrFmu, args: argparse.Namespace) -> _Study:
             args.gains,
             DEFAULT_UNCERTAINTY if args.robust else None,
         )
-    config = load_config(args.config, fmu)
+    config = load_config(args.config, fmu, elsewhere=_plant_takes(args))
     return _Study(
         _referenced(fmu, args, config.scenario),
         config.settings(args.max_iterations),
         args.gains or config.start,
         config.uncertainty if args.robust else None,
     )
+
+
+def _plant_takes(args: argparse.Namespace) -> Callable[[str], bool]:
+    """Which of a config's parameters `--plant` takes (initial.x0, …), as `simulate` does;
+    without a plant, none."""
+    if args.plant is None:
+        return lambda _: False
+    plant = _open_plant(args)
+    plant.close()  # only its description is needed here
+    return lambda n: n in plant.mapping or plant.has_parameter(n)
 
 
 def _optimize_global(args: argparse.Namespace) -> int:
