@@ -21,6 +21,7 @@ use wmr_tuner::progress::{Progress, SearchProgress};
 use wmr_tuner::tuning::{tune, Tuning};
 
 use crate::cli::ReproduceArgs;
+use crate::own_paths;
 use crate::paper;
 use crate::report;
 use crate::robustness;
@@ -47,16 +48,45 @@ pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::
         }
         scenarios.push(runs);
     }
+    let settings = args.global.settings();
+    let paths_started = Instant::now();
+    let paths = own_paths::study_all(&fmu, args.max_iterations, &settings, threads, &pool, &logs)?;
+    if !args.quiet {
+        for study in &paths {
+            let t_s = |scheme| {
+                study.run(scheme).map_or_else(
+                    || "none".to_owned(),
+                    |r: &own_paths::PathRun| format!("{:.3} s", r.metrics.settling_time),
+                )
+            };
+            println!(
+                "path {}: t_s circle's gains {}, tuned {}, global {}",
+                study.name,
+                t_s(own_paths::PathScheme::CircleGains),
+                t_s(own_paths::PathScheme::Gradient),
+                t_s(own_paths::PathScheme::Global)
+            );
+        }
+        println!(
+            "your own paths: {} paths in {:.1} s",
+            paths.len(),
+            paths_started.elapsed().as_secs_f64()
+        );
+    }
     let reproduction = Reproduction {
         fmu_path: fmu.path().display().to_string(),
         fmu_guid: fmu.guid().to_owned(),
         scenarios,
+        path_budget: settings.budget,
+        paths,
         elapsed: started.elapsed(),
     };
     let written = report::write_all(&args.out, &reproduction)?;
     // Besides the report's files, each scenario logged its gradient run and each global method.
     // ... and the robust scheme's gradient run and CMA-ES.
-    let logs = reproduction.scenarios.len() * (1 + GlobalMethod::ALL.len() + 2);
+    let logs = reproduction.scenarios.len() * (1 + GlobalMethod::ALL.len() + 2)
+        // ... and each path's gradient run and CMA-ES.
+        + reproduction.paths.len() * 2;
     println!(
         "wrote {} files under {} in {:.1} s; start with {}",
         written.len() + logs,

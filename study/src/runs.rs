@@ -11,6 +11,8 @@ use wmr_tuner::series::Sample;
 use wmr_tuner::tuning::Tuning;
 use wmr_tuner::uncertainty::PlantSample;
 
+use crate::own_paths::PathStudy;
+
 /// The schemes of a scenario, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SchemeKind {
@@ -261,5 +263,9 @@ pub struct Reproduction {
     pub fmu_path: String,
     pub fmu_guid: String,
     pub scenarios: Vec<ScenarioRuns>,
+    /// "Your own paths": the example paths of `tuner/paths/`.
+    pub paths: Vec<PathStudy>,
+    /// The CMA-ES budget of each path.
+    pub path_budget: usize,
     pub elapsed: Duration,
 }

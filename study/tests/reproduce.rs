@@ -47,6 +47,14 @@ fn reproduce_writes_tables_series_figures_and_report() {
         "figures/parabolic_robustness.svg",
         "logs/circle_robust_iterations.csv",
         "logs/spiral_robust_cmaes.csv",
+        "tables/paths.md",
+        "tables/paths.csv",
+        "figures/path_figure-eight.svg",
+        "figures/path_lane-change.svg",
+        "figures/path_warehouse.svg",
+        "series/path_warehouse_circle_scheme1_gains.csv",
+        "logs/lane-change_iterations.csv",
+        "logs/figure-eight_cmaes.csv",
     ] {
         let path = out_dir.join(file);
         assert!(path.is_file(), "{} missing", path.display());
@@ -103,6 +111,57 @@ fn reproduce_writes_tables_series_figures_and_report() {
         "{summary}"
     );
     assert!(report.contains("## Gains for a real robot"));
+
+    // Your own paths: the three example paths with the circle's gains and limits, each a
+    // table and a trajectory figure whose legend stands beside the plot.
+    assert!(report.contains("## Your own paths"));
+    assert!(report.contains("figures/path_warehouse.svg"));
+    let paths = std::fs::read_to_string(out_dir.join("tables/paths.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = paths
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 3 * 3, "{paths}");
+    for name in ["figure-eight", "lane-change", "warehouse"] {
+        let row = |scheme: &str| rows.iter().find(|r| r[0] == name && r[1] == scheme);
+        let circle = row("circle_scheme1_gains").unwrap_or_else(|| panic!("{name}: {paths}"));
+        assert_eq!(
+            &circle[2..7],
+            [
+                "2.662004181965706",
+                "8.846506030156295",
+                "11.49758173762747",
+                "0.329043268812957",
+                "1.551636615967679"
+            ]
+        );
+        // A tuned scheme, where one was found, keeps the circle's 2 N·m.
+        for scheme in ["gradient", "global_scheme"] {
+            let r = row(scheme).unwrap_or_else(|| panic!("{name} {scheme}: {paths}"));
+            if r[2].is_empty() {
+                continue;
+            }
+            let tau: [f64; 2] = [r[9].parse().unwrap(), r[10].parse().unwrap()];
+            assert!(
+                tau[0] <= 2.0 && tau[1] <= 2.0 && r[11] == "true",
+                "{name} {scheme}: {paths}"
+            );
+        }
+    }
+    for figure in [
+        "figures/path_lane-change.svg",
+        "figures/circle_trajectory.svg",
+    ] {
+        let svg = std::fs::read_to_string(out_dir.join(figure)).unwrap();
+        // The plot is 820 px wide; every legend label lies right of it.
+        let label = svg
+            .find("\nReference\n")
+            .unwrap_or_else(|| panic!("{figure}"));
+        let x = &svg[svg[..label].rfind("<text x=\"").unwrap() + 9..];
+        let x: u32 = x[..x.find('"').unwrap()].parse().unwrap();
+        assert!(x > 820, "{figure}: legend at x = {x}");
+    }
     assert!(report.contains("figures/circle_robustness.svg"));
     let robustness = std::fs::read_to_string(out_dir.join("tables/robustness.csv")).unwrap();
     assert!(
@@ -150,8 +209,9 @@ fn the_html_page_has_every_table_and_escapes_its_text() {
         "{on_disk} files on disk: {stdout}"
     );
     let html = std::fs::read_to_string(out_dir.join("index.html")).unwrap();
-    // Per scenario: the comparison, the details, the global methods' and the robustness table.
-    assert_eq!(html.matches("<table>").count(), 12, "{html}");
+    // Per scenario: the comparison, the details, the global methods' and the robustness
+    // table; per example path its table.
+    assert_eq!(html.matches("<table>").count(), 12 + 3, "{html}");
     assert!(html.contains("<tr class=\"diff\"><td></td><td>ours − paper</td>"));
     assert!(html.contains("<h2 id=\"why-the-numbers-differ-from-the-paper\">"));
     assert!(html.contains("<a href=\"#why-the-numbers-differ-from-the-paper\">"));

@@ -4,6 +4,7 @@
 //! `index.html` linking everything.
 
 pub mod global;
+pub mod own_paths;
 mod pages;
 mod plots;
 pub mod robustness;
@@ -57,6 +58,30 @@ pub fn write_all(out: &Path, reproduction: &Reproduction) -> anyhow::Result<Vec<
     let global_csv = out.join("tables").join("global.csv");
     write(&global_csv, &global::all_scenarios(scenarios).csv())?;
     written.extend([global_md, global_csv]);
+    for study in &reproduction.paths {
+        for run in &study.runs {
+            let path =
+                out.join("series")
+                    .join(format!("path_{}_{}.csv", study.name, run.scheme.key()));
+            let file = std::fs::File::create(&path)
+                .with_context(|| format!("cannot create {}", path.display()))?;
+            series::write_csv(&run.samples, file)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            written.push(path);
+        }
+        written.push(own_paths::figure(&out.join("figures"), study)?);
+    }
+    let paths_md = out.join("tables").join("paths.md");
+    write(
+        &paths_md,
+        &page::markdown(&own_paths::blocks(
+            &reproduction.paths,
+            reproduction.path_budget,
+        )),
+    )?;
+    let paths_csv = out.join("tables").join("paths.csv");
+    write(&paths_csv, &own_paths::all_paths(&reproduction.paths).csv())?;
+    written.extend([paths_md, paths_csv]);
     let robustness_csv = out.join("tables").join("robustness.csv");
     write(&robustness_csv, &robustness::all_scenarios(scenarios).csv())?;
     written.push(robustness_csv);

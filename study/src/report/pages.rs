@@ -2,7 +2,7 @@
 //! tables, the figures, what the optimiser did, and why our numbers differ from the paper's.
 
 use super::plots::{bar_figure_names, robustness_figure_name, scenario_figure_names};
-use super::{global, robustness, tables};
+use super::{global, own_paths, robustness, tables};
 use crate::page::Block;
 use crate::paper;
 use crate::runs::{Reproduction, ScenarioRuns, SchemeKind};
@@ -167,6 +167,9 @@ const FILES: &str = "\
   `tables/table3_parabolic.{md,csv}`: the comparison tables
 - `tables/summary.csv`: one line per scenario and scheme, with gains and flags
 - `tables/global.{md,csv}`: the global methods against the gradient method and the paper
+- `tables/paths.{md,csv}`: the example paths under each scheme (\"Your own paths\")
+- `series/path_<path>_<scheme>.csv`: their time series
+- `logs/<path>_{iterations,cmaes}.csv`: their tunings
 - `tables/robustness.csv`: every model-based scheme on the sampled plants (tuning and \
   held-out sets)
 - `series/<scenario>_<scheme>.csv`: every time series \
@@ -193,6 +196,7 @@ pub fn blocks(r: &Reproduction) -> Vec<Block> {
             "Contents: [summary](#summary) · [tables](#tables) · [figures](#figures) · \
              [global methods](#global-methods) · \
              [gains for a real robot](#gains-for-a-real-robot) · \
+             [your own paths](#your-own-paths) · \
              [why the numbers differ](#why-the-numbers-differ-from-the-paper) · \
              [files](#files). The same report for a browser: [index.html](index.html); \
              as Markdown: [report.md](report.md)."
@@ -243,6 +247,8 @@ pub fn blocks(r: &Reproduction) -> Vec<Block> {
     for sr in r.scenarios.iter().filter(|sr| !sr.robustness.is_empty()) {
         blocks.extend(robustness::blocks(sr, robustness_figure_name(sr.scenario)));
     }
+    blocks.push(heading(2, "Your own paths"));
+    blocks.extend(own_paths::blocks(&r.paths, r.path_budget));
     blocks.push(heading(2, "Figures"));
     for sr in &r.scenarios {
         blocks.push(heading(3, sr.scenario.name()));

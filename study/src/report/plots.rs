@@ -15,6 +15,7 @@ use plotters::prelude::*;
 use wmr_tuner::presets::Scenario;
 use wmr_tuner::series::Sample;
 
+use crate::own_paths::PathScheme;
 use crate::paper;
 use crate::runs::{ScenarioRuns, SchemeKind};
 
@@ -41,7 +42,7 @@ mod palette {
 
 /// A line's dash pattern.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Dash {
+pub(super) enum Dash {
     Solid,
     Dashed,
     Dotted,
@@ -62,7 +63,7 @@ impl Dash {
 
 /// How a series is drawn: its colour and dash. Every series of a figure has its own.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct LineStyle {
+pub(super) struct LineStyle {
     color: RGBColor,
     dash: Dash,
 }
@@ -89,6 +90,17 @@ fn style(kind: SchemeKind) -> LineStyle {
         SchemeKind::Robust => (palette::SKY_BLUE, Dash::LongDashed),
     };
     LineStyle { color, dash }
+}
+
+/// A scheme's style on the example paths: the circle's gains as the paper's scheme 1 gains
+/// are drawn in the scenario figures, the path's gradient scheme as scheme 1, the global
+/// scheme as the global scheme.
+pub(super) fn path_style(scheme: PathScheme) -> LineStyle {
+    match scheme {
+        PathScheme::CircleGains => style(SchemeKind::PaperScheme1),
+        PathScheme::Gradient => style(SchemeKind::Scheme1),
+        PathScheme::Global => style(SchemeKind::GlobalScheme),
+    }
 }
 
 /// Draws one curve in its style, with a legend swatch that shows the dash too.
@@ -317,43 +329,134 @@ fn draw_panel(
 
 /// The xy paths of every scheme with the reference, on equal axes.
 fn trajectory(path: &Path, title: &str, sr: &ScenarioRuns) -> anyhow::Result<()> {
-    let root = SVGBackend::new(path, (820, 860)).into_drawing_area();
-    root.fill(&WHITE).map_err(svg_error(path))?;
     let reference: Vec<(f64, f64)> = sr
         .runs
         .first()
         .map(|r| r.samples.iter().map(|s| (s.xd, s.yd)).collect())
         .unwrap_or_default();
-    let all = sr
+    let curves: Vec<Curve> = sr
         .runs
         .iter()
-        .flat_map(|r| r.samples.iter().map(|s| (s.x, s.y)))
-        .chain(reference.iter().copied());
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
+        .map(|run| Curve {
+            label: run.kind.label().to_owned(),
+            line: style(run.kind),
+            points: run.samples.iter().map(|s| (s.x, s.y)).collect(),
+        })
+        .collect();
+    let start = sr
+        .runs
+        .first()
+        .and_then(|r| r.samples.first())
+        .map(|s| (s.x, s.y));
+    let frame = Frame::around(
+        curves
+            .iter()
+            .flat_map(|c| c.points.iter().copied())
+            .chain(reference.iter().copied()),
+        0.04,
     );
-    for (x, y) in all {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
+    trajectory_figure(path, title, &reference, &curves, &[], start, frame)
+}
+
+/// One robot path of a trajectory figure.
+pub(super) struct Curve {
+    pub label: String,
+    pub line: LineStyle,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The square region a trajectory figure shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Frame {
+    cx: f64,
+    cy: f64,
+    span: f64,
+}
+
+impl Frame {
+    /// The square around `points`, widened by `pad` of its side on each side.
+    pub fn around(points: impl Iterator<Item = (f64, f64)>, pad: f64) -> Frame {
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for (x, y) in points.filter(|(x, y)| x.is_finite() && y.is_finite()) {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if !x0.is_finite() {
+            return Frame {
+                cx: 0.0,
+                cy: 0.0,
+                span: 1.0,
+            };
+        }
+        Frame {
+            cx: (x0 + x1) / 2.0,
+            cy: (y0 + y1) / 2.0,
+            span: (x1 - x0).max(y1 - y0).max(1e-6) * (1.0 + 2.0 * pad),
+        }
     }
-    // Equal scales so a circle looks like one.
-    let span = (x1 - x0).max(y1 - y0).max(1e-6) * 1.08;
-    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+
+    fn x(&self) -> std::ops::Range<f64> {
+        (self.cx - self.span / 2.0)..(self.cx + self.span / 2.0)
+    }
+
+    fn y(&self) -> std::ops::Range<f64> {
+        (self.cy - self.span / 2.0)..(self.cy + self.span / 2.0)
+    }
+
+    fn contains(&self, (x, y): (f64, f64)) -> bool {
+        self.x().contains(&x) && self.y().contains(&y)
+    }
+
+    /// The stretches of `points` inside the frame: a curve that leaves it is cut at its edge
+    /// rather than drawn along it.
+    fn inside(&self, points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+        let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+        let mut current = Vec::new();
+        for &p in points {
+            if self.contains(p) {
+                current.push(p);
+            } else if !current.is_empty() {
+                runs.push(std::mem::take(&mut current));
+            }
+        }
+        if !current.is_empty() {
+            runs.push(current);
+        }
+        runs
+    }
+}
+
+/// Width of the legend beside a trajectory plot.
+const LEGEND_WIDTH: u32 = 340;
+
+/// The reference dashed, each curve in its style, the waypoints as rings and the robot's start
+/// as a dot, on equal axes over `frame`, with the legend beside the plot (never over a curve).
+pub(super) fn trajectory_figure(
+    path: &Path,
+    title: &str,
+    reference: &[(f64, f64)],
+    curves: &[Curve],
+    waypoints: &[(f64, f64)],
+    start: Option<(f64, f64)>,
+    frame: Frame,
+) -> anyhow::Result<()> {
+    let root = SVGBackend::new(path, (820 + LEGEND_WIDTH, 860)).into_drawing_area();
+    root.fill(&WHITE).map_err(svg_error(path))?;
+    let (plot, legend) = root.split_horizontally(820);
     let draw = || -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(&plot)
             .caption(title, (FONT, 22))
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(56)
-            .build_cartesian_2d(
-                (cx - span / 2.0)..(cx + span / 2.0),
-                (cy - span / 2.0)..(cy + span / 2.0),
-            )?;
+            .build_cartesian_2d(frame.x(), frame.y())?;
         chart
             .configure_mesh()
             .x_desc("x [m]")
@@ -361,33 +464,64 @@ fn trajectory(path: &Path, title: &str, sr: &ScenarioRuns) -> anyhow::Result<()>
             .label_style((FONT, 13))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()?;
-        draw_line(
-            &mut chart,
-            decimate(reference.clone()),
-            REFERENCE,
-            "Reference",
+        let mut entries = vec![("Reference".to_owned(), REFERENCE)];
+        for curve in curves {
+            for stretch in frame.inside(&curve.points) {
+                draw_line(&mut chart, decimate(stretch), curve.line, "")?;
+            }
+            entries.push((curve.label.clone(), curve.line));
+        }
+        // The reference last, so its dashes show where a robot drives right on it.
+        for stretch in frame.inside(reference) {
+            draw_line(&mut chart, decimate(stretch), REFERENCE, "")?;
+        }
+        chart.draw_series(
+            waypoints
+                .iter()
+                .filter(|&&p| frame.contains(p))
+                .map(|&p| Circle::new(p, 4, BLACK.stroke_width(1))),
         )?;
-        for run in &sr.runs {
-            let points = decimate(run.samples.iter().map(|s| (s.x, s.y)).collect());
-            draw_line(&mut chart, points, style(run.kind), run.kind.label())?;
+        if let Some(p) = start.filter(|&p| frame.contains(p)) {
+            chart.draw_series(std::iter::once(Circle::new(p, 5, BLACK.filled())))?;
         }
-        if let Some(first) = sr.runs.first().and_then(|r| r.samples.first()) {
-            chart.draw_series(std::iter::once(Circle::new(
-                (first.x, first.y),
-                5,
-                BLACK.filled(),
-            )))?;
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .label_font((FONT, 13))
-            .draw()?;
+        draw_side_legend(&legend, &entries, !waypoints.is_empty(), start.is_some())?;
         root.present()
     };
     draw().map_err(svg_error(path))
+}
+
+/// The legend of a trajectory figure in its own area: a swatch showing each dash, the label,
+/// then the markers' meaning.
+fn draw_side_legend(
+    area: &Area,
+    entries: &[(String, LineStyle)],
+    waypoints: bool,
+    start: bool,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let row = |k: usize| 70 + 26 * k as i32;
+    for (k, (label, line)) in entries.iter().enumerate() {
+        let y = row(k);
+        let stroke = ShapeStyle::from(line.color).stroke_width(2);
+        let (size, gap) = line.dash.pattern().unwrap_or((28, 1));
+        area.draw(&DashedPathElement::new(
+            [(4, y), (32, y)],
+            size,
+            gap,
+            stroke,
+        ))?;
+        area.draw(&Text::new(label.clone(), (40, y - 7), (FONT, 13)))?;
+    }
+    let mut k = entries.len();
+    if waypoints {
+        area.draw(&Circle::new((18, row(k)), 4, BLACK.stroke_width(1)))?;
+        area.draw(&Text::new("waypoint", (40, row(k) - 7), (FONT, 13)))?;
+        k += 1;
+    }
+    if start {
+        area.draw(&Circle::new((18, row(k)), 5, BLACK.filled()))?;
+        area.draw(&Text::new("robot's start", (40, row(k) - 7), (FONT, 13)))?;
+    }
+    Ok(())
 }
 
 /// A group of bars: the metric's name, our mean per scheme, the paper's mean per scheme.
@@ -895,6 +1029,26 @@ mod tests {
             strokes(palette::BLACK) >= 2,
             "the reference is solid: {svg}"
         );
+    }
+
+    #[test]
+    fn a_curve_leaving_the_frame_is_cut_at_its_edge_not_drawn_along_it() {
+        let frame = Frame::around([(0.0, 0.0), (1.0, 1.0)].into_iter(), 0.0);
+        let curve = [
+            (0.5, 0.5),
+            (0.9, 0.9),
+            (5.0, 5.0),
+            (40.0, -3.0),
+            (0.2, 0.8),
+            (0.3, 0.7),
+        ];
+        assert_eq!(
+            frame.inside(&curve),
+            vec![vec![(0.5, 0.5), (0.9, 0.9)], vec![(0.2, 0.8), (0.3, 0.7)]]
+        );
+        // Equal scales: the frame is the square around the wider side.
+        let wide = Frame::around([(0.0, 0.0), (4.0, 1.0)].into_iter(), 0.25);
+        assert_eq!((wide.x(), wide.y()), (-1.0..5.0, -2.5..3.5));
     }
 
     #[test]
