@@ -144,3 +144,14 @@ def test_the_fmu_passes_every_waypoint_within_2_cm_as_the_tool_says(
     printed = (FOLDER / case["report"]).read_text(encoding="utf-8").splitlines()[3:-1]
     for line, distance in zip(printed, fmu):
         assert float(line.split()[-2]) == pytest.approx(distance * 1000.0, abs=5.1e-7)
+
+
+def test_a_bad_option_is_one_line_and_exit_code_1(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["reference", "--waypoints", str(FOLDER / "lane-change.txt"), "--out"]
+    assert main([*argv, str(tmp_path / "t.csv"), "--speed", "-1"]) == 1
+    assert capsys.readouterr().err == "error: --speed -1: must be a finite number above 0\n"
+    assert main([*argv, str(tmp_path / "t.toml"), "--speed", "1"]) == 1
+    assert "--out must not end in .toml" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
