@@ -8,6 +8,7 @@ use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use crate::config::{Config, ConfigError, Gains};
 use crate::fmu::Controller;
 use crate::global::{GlobalMethod, GlobalSettings};
+use crate::paths;
 use crate::presets::Scenario;
 use crate::requirements::{parse_max_settling_time, Requirement};
 
@@ -57,12 +58,39 @@ pub enum Command {
     /// Run Algorithm 1 and report optimal schemes 1 and 2; with --method multistart|cmaes, a
     /// global method on top of it and its global scheme.
     Optimize(OptimizeArgs),
+    /// Lay a reference through waypoints: write a table (TABLE.csv) and its start-pose
+    /// snippet (TABLE.toml) for `[reference] table`, and print how far the reference pose, as
+    /// the FMU integrates it, passes from each waypoint (docs/PATHS.md).
+    Reference(ReferenceArgs),
+}
+
+/// `reference`'s flags; the numbers are checked (finite, above 0) when the command runs.
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    /// The waypoint file: `x y` rows in metres (heading from the y axis), `#` comments.
+    #[arg(long, value_name = "FILE")]
+    pub waypoints: PathBuf,
+    /// The cruising speed V (m/s).
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub speed: f64,
+    /// The largest acceleration and deceleration A along the path (m/s²).
+    #[arg(long, value_name = "A", default_value_t = paths::DEFAULT_ACCEL, allow_negative_numbers = true)]
+    pub accel: f64,
+    /// The largest turn rate W (rad/s): the speed is held to W/|κ| in turns.
+    #[arg(long, value_name = "W", default_value_t = paths::DEFAULT_TURN_RATE, allow_negative_numbers = true)]
+    pub turn_rate: f64,
+    /// The FMU step size the table is laid out for (s): the FMU's `step_size`.
+    #[arg(long, value_name = "S", default_value_t = paths::DEFAULT_STEP_SIZE, allow_negative_numbers = true)]
+    pub step_size: f64,
+    /// The table to write (CSV); the snippet goes beside it with the extension .toml.
+    #[arg(long, value_name = "TABLE.csv")]
+    pub out: PathBuf,
 }
 
 /// Which study: a built-in scenario or a config file.
 #[derive(Debug, Args)]
 #[group(required = true, multiple = false)]
-pub struct Study {
+pub struct StudyChoice {
     /// A built-in scenario of the paper.
     #[arg(long)]
     pub scenario: Option<Scenario>,
@@ -71,14 +99,31 @@ pub struct Study {
     pub config: Option<PathBuf>,
 }
 
+/// The study and the reference it follows.
+#[derive(Debug, Args)]
+pub struct Study {
+    #[command(flatten)]
+    pub choice: StudyChoice,
+    /// Follow this tabulated reference instead of the study's: a table (rows `t vd wd [vd_dot
+    /// wd_dot]`; the start pose stays the study's) or a `.toml` snippet naming one and the
+    /// start pose (`[reference] table = "FILE"`, `xd0`, `yd0`, `thetad0`). With no
+    /// simulation.stop_time, the runs end at the table's last sample.
+    #[arg(long, value_name = "PATH")]
+    pub reference: Option<PathBuf>,
+}
+
 impl Study {
-    /// The validated config.
+    /// The validated config, with `--reference` applied.
     pub fn load(&self) -> Result<Config, ConfigError> {
-        match (&self.scenario, &self.config) {
-            (Some(scenario), _) => Ok(scenario.config()),
-            (None, Some(path)) => Config::from_file(path),
+        let mut config = match (&self.choice.scenario, &self.choice.config) {
+            (Some(scenario), _) => scenario.config(),
+            (None, Some(path)) => Config::from_file(path)?,
             (None, None) => unreachable!("clap requires one of --scenario and --config"),
+        };
+        if let Some(path) = &self.reference {
+            config.use_reference(path)?;
         }
+        Ok(config)
     }
 }
 

@@ -8,7 +8,8 @@
 //! rejects a name that is not one of its parameters). Checked here: the syntax, the value
 //! types, and the tuner's own rules (its name, stop time, optimiser settings and gain box).
 //! `[plant_fmu]` is no parameter: it maps names to a plant FMU's for `--plant`
-//! ([`crate::plant_map`]).
+//! ([`crate::plant_map`]); nor is `[reference] table`, a file (relative to the config) read
+//! into the FMU's String `reference.table` ([`crate::reference`]).
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -20,6 +21,7 @@ use thiserror::Error;
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
 use crate::plant_map::{self, PlantMap};
+use crate::reference::{self, Reference, ReferenceError, Table};
 use crate::uncertainty::Uncertainty;
 
 /// The section of the tuner's own experiment settings; its other keys are FMU variables
@@ -47,6 +49,9 @@ pub struct Config {
     pub robust: bool,
     /// `[plant_fmu]`: the names of a plant FMU's variables, for `--plant` (empty: ours).
     pub plant_fmu: PlantMap,
+    /// `[reference] table = "FILE"` or `--reference`: a tabulated reference, set as the FMU's
+    /// `reference.table` with `reference.source = table`.
+    pub reference_table: Option<Table>,
 }
 
 impl Default for Config {
@@ -61,6 +66,7 @@ impl Default for Config {
             uncertainty: None,
             robust: false,
             plant_fmu: PlantMap::default(),
+            reference_table: None,
         }
     }
 }
@@ -151,11 +157,9 @@ impl fmt::Display for Violation {
 /// Why a configuration was rejected.
 #[derive(Debug, Error)]
 pub enum ConfigError {
-    #[error("cannot read config {path}: {source}")]
-    Read {
-        path: String,
-        source: std::io::Error,
-    },
+    // `cause`, not `source`: the message includes it, so it is no separate cause to print.
+    #[error("cannot read config {path}: {cause}")]
+    Read { path: String, cause: std::io::Error },
     #[error("config {origin} is not valid TOML for this tool: {message}")]
     Parse { origin: String, message: String },
     #[error("config {origin} is invalid:\n{}", list(.violations))]
@@ -163,6 +167,9 @@ pub enum ConfigError {
         origin: String,
         violations: Vec<Violation>,
     },
+    /// Its table (or `--reference`) cannot be read; the message names the file.
+    #[error("{0}")]
+    Reference(ReferenceError),
 }
 
 fn list(violations: &[Violation]) -> String {
@@ -174,17 +181,23 @@ fn list(violations: &[Violation]) -> String {
 }
 
 impl Config {
-    /// Reads, parses and validates a config file.
+    /// Reads, parses and validates a config file; its `[reference] table` is relative to it.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        let text = std::fs::read_to_string(path).map_err(|cause| ConfigError::Read {
             path: path.display().to_string(),
-            source,
+            cause,
         })?;
-        Self::from_toml(&text, &path.display().to_string())
+        Self::parse(&text, &path.display().to_string(), path)
     }
 
-    /// Parses and validates TOML text; `origin` names it in error messages.
+    /// Parses and validates TOML text; `origin` names it in error messages (and a
+    /// `[reference] table` is relative to the current directory).
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        Self::parse(text, origin, Path::new(""))
+    }
+
+    /// [`Config::from_toml`], a table relative to the folder of `place`.
+    fn parse(text: &str, origin: &str, place: &Path) -> Result<Self, ConfigError> {
         let parse_error = |message: String| ConfigError::Parse {
             origin: origin.to_owned(),
             message,
@@ -224,6 +237,24 @@ impl Config {
                         plant_map::TABLE
                     )))
                 }
+                ("reference", toml::Value::Table(mut entries)) => {
+                    match entries.remove("table") {
+                        Some(toml::Value::String(file)) => {
+                            let table = Table::read(&reference::beside(place, &file))
+                                .map_err(ConfigError::Reference)?;
+                            config.reference_table = Some(table);
+                        }
+                        Some(other) => {
+                            return Err(parse_error(format!(
+                                "reference.table = {other} must be a file name (a string)"
+                            )))
+                        }
+                        None => {}
+                    }
+                    config
+                        .add(String::new(), key, toml::Value::Table(entries))
+                        .map_err(parse_error)?;
+                }
                 (SIMULATION, toml::Value::Table(entries)) => {
                     for (key, value) in entries {
                         if key == "stop_time" {
@@ -241,6 +272,9 @@ impl Config {
                 (_, value) => config.add(String::new(), key, value).map_err(parse_error)?,
             }
         }
+        if config.reference_table.is_some() {
+            config.select_table().map_err(parse_error)?;
+        }
         config
             .validate()
             .map_err(|violations| ConfigError::Invalid {
@@ -248,6 +282,47 @@ impl Config {
                 violations,
             })?;
         Ok(config)
+    }
+
+    /// `reference.source = table`, unless the config chose another source.
+    fn select_table(&mut self) -> Result<(), String> {
+        match self.get(reference::SOURCE_VARIABLE) {
+            None => {}
+            Some(Setting::Integer(reference::SOURCE_TABLE)) => {}
+            Some(other) => {
+                return Err(format!(
+                    "{} = {other} contradicts reference.table: a table is source {} (table)",
+                    reference::SOURCE_VARIABLE,
+                    reference::SOURCE_TABLE
+                ))
+            }
+        }
+        self.set(
+            reference::SOURCE_VARIABLE,
+            Setting::Integer(reference::SOURCE_TABLE),
+        );
+        Ok(())
+    }
+
+    /// `--reference PATH`: the table (and a snippet's start pose) instead of the config's
+    /// reference; the command line wins over the config's `reference.source`.
+    pub fn use_reference(&mut self, path: &Path) -> Result<(), ConfigError> {
+        let reference = Reference::read(path).map_err(ConfigError::Reference)?;
+        for (name, value) in reference.pose {
+            self.set(&name, Setting::Number(value));
+        }
+        self.reference_table = Some(reference.table);
+        self.parameters.remove(reference::SOURCE_VARIABLE);
+        self.select_table()
+            .expect("no source is set, so the table's is chosen");
+        self.origin = format!("{} with --reference {}", self.origin, path.display());
+        Ok(())
+    }
+
+    /// The stop time runs take when the config sets none and the FMU has no other say: the
+    /// table's last sample time.
+    pub fn table_end(&self) -> Option<f64> {
+        self.reference_table.as_ref().and_then(Table::last_time)
     }
 
     /// Adds `prefix.key` (tables nest with dots) as FMU parameters.
@@ -327,6 +402,18 @@ impl Config {
         }
         if !simulation.is_empty() {
             table.insert(SIMULATION.to_owned(), toml::Value::Table(simulation));
+        }
+        if let Some(reference) = &self.reference_table {
+            // The path as read (relative to where the tuner ran, or absolute).
+            table
+                .entry("reference".to_owned())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .expect("reference.* are FMU parameters, so [reference] is a table")
+                .insert(
+                    "table".to_owned(),
+                    toml::Value::String(reference.path.display().to_string()),
+                );
         }
         if !self.plant_fmu.is_empty() {
             table.insert(
@@ -607,5 +694,33 @@ mod tests {
         .unwrap();
         config.set_gains(Gains::from_array([2.5, 8.0, 10.0, 1.0, 1.0]));
         assert_eq!(Config::from_toml(&config.to_toml(), "rt").unwrap(), config);
+    }
+
+    #[test]
+    fn a_table_is_read_beside_the_config_selects_the_table_source_and_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("lane.csv"),
+            "t vd wd\n0 0.2 0\n12.5 0.2 0\n",
+        )
+        .unwrap();
+        let path = dir.path().join("study.toml");
+        std::fs::write(&path, "[reference]\ntable = \"lane.csv\"\nxd0 = 1.0\n").unwrap();
+        let config = Config::from_file(&path).unwrap();
+        let table = config.reference_table.as_ref().unwrap();
+        assert_eq!(table.path, dir.path().join("lane.csv"));
+        assert_eq!(config.table_end(), Some(12.5));
+        assert_eq!(config.get("reference.source"), Some(Setting::Integer(3)));
+        assert_eq!(config.real("reference.xd0"), Some(1.0));
+        assert!(
+            config.get("reference.table").is_none(),
+            "a file, not a setting"
+        );
+        assert_eq!(
+            Config::from_toml(&config.to_toml(), &config.origin).unwrap(),
+            config
+        );
+        let e = errors("[reference]\ntable = 3\n");
+        assert!(e.contains("reference.table = 3 must be a file name"), "{e}");
     }
 }

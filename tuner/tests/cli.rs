@@ -358,3 +358,490 @@ fn usage_errors_exit_with_two() {
     let out = tuner(&["optimize", "--scenario", "ellipse"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A small FMI 2.0 description, for the bad FMUs the tests below make.
+const GOOD_DESCRIPTION: &str = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+<fmiModelDescription fmiVersion=\"2.0\" modelName=\"M\" guid=\"{g}\">\n  \
+<CoSimulation modelIdentifier=\"M\"/>\n  <ModelVariables/>\n  <ModelStructure/>\n\
+</fmiModelDescription>\n";
+
+/// Writes a zip archive of `entries`, names as given (absolute or with `..` too).
+fn write_zip(path: &std::path::Path, entries: &[(&str, &[u8])]) {
+    use std::io::Write;
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+    for (name, data) in entries {
+        zip.start_file(*name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        zip.write_all(data).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+/// Each kind of bad FMU file: its name, how to make it, and what the line says after
+/// `cannot import FMU PATH: ` (the Python driver's words too, python/tests/test_bad_input.py).
+fn bad_fmus(dir: &std::path::Path) -> Vec<(std::path::PathBuf, &'static str)> {
+    let description = GOOD_DESCRIPTION.as_bytes();
+    let library: &[u8] = &[b'x'; 4000];
+    let path = |name: &str| dir.join(format!("{name}.fmu"));
+    std::fs::write(path("not_a_zip"), "this is a text file, not an FMU\n").unwrap();
+    write_zip(
+        &path("truncated"),
+        &[
+            ("modelDescription.xml", description),
+            ("binaries/linux64/M.so", library),
+        ],
+    );
+    let whole = std::fs::read(path("truncated")).unwrap();
+    std::fs::write(path("truncated"), &whole[..whole.len() / 2]).unwrap();
+    let unclosed = GOOD_DESCRIPTION.replace("</fmiModelDescription>", "");
+    write_zip(
+        &path("not_well_formed"),
+        &[("modelDescription.xml", unclosed.as_bytes())],
+    );
+    write_zip(
+        &path("absolute_path"),
+        &[
+            ("modelDescription.xml", description),
+            ("/tmp/wmr-escaped.txt", b"x"),
+        ],
+    );
+    write_zip(
+        &path("dot_dot"),
+        &[
+            ("modelDescription.xml", description),
+            ("resources/../../escaped.txt", b"x"),
+        ],
+    );
+    let entities = format!(
+        "<?xml version=\"1.0\"?>\n<!DOCTYPE fmiModelDescription [\n  <!ENTITY a \"aaaaaaaaaa\">\n]>\n{}<!-- &a; -->",
+        GOOD_DESCRIPTION.split_once('\n').unwrap().1
+    );
+    write_zip(
+        &path("entities"),
+        &[("modelDescription.xml", entities.as_bytes())],
+    );
+    write_zip(&path("no_description"), &[("binaries/linux64/M.so", b"x")]);
+    vec![
+        (path("not_a_zip"), "it is not a zip archive (an FMU is one)"),
+        (path("truncated"), "its zip archive is truncated or damaged"),
+        (
+            path("not_well_formed"),
+            "modelDescription.xml is not well-formed XML: ",
+        ),
+        (
+            path("absolute_path"),
+            "archive entry \"/tmp/wmr-escaped.txt\" has an absolute path: refused",
+        ),
+        (
+            path("dot_dot"),
+            "archive entry \"resources/../../escaped.txt\" leaves the archive (\"..\"): refused",
+        ),
+        (
+            path("entities"),
+            "modelDescription.xml has a document type declaration (<!DOCTYPE>, which can \
+             declare entities): refused, entities are never expanded",
+        ),
+        (
+            path("no_description"),
+            "there is no modelDescription.xml in its archive",
+        ),
+    ]
+}
+
+/// The one line of stderr of a failed run, checked to be one line and exit code 1.
+fn one_line_error(out: &std::process::Output) -> String {
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(stderr.lines().count(), 1, "not one line:\n{stderr}");
+    stderr
+}
+
+#[test]
+fn a_bad_fmu_file_is_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (bad, says) in bad_fmus(dir.path()) {
+        let out = tuner(&[
+            "--fmu",
+            bad.to_str().unwrap(),
+            "simulate",
+            "--scenario",
+            "circle",
+        ]);
+        let line = one_line_error(&out);
+        let expected = format!("error: cannot import FMU {}: {says}", bad.display());
+        assert!(line.starts_with(&expected), "{line}\nexpected: {expected}");
+    }
+    assert!(!dir.path().parent().unwrap().join("escaped.txt").exists());
+}
+
+#[test]
+fn a_bad_plant_or_controller_fmu_is_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let bads = bad_fmus(dir.path());
+    let (truncated, says) = &bads[1];
+    let fmu = common::fmu_path();
+    let out = tuner(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "simulate",
+        "--scenario",
+        "circle",
+        "--plant",
+        truncated.to_str().unwrap(),
+    ]);
+    let line = one_line_error(&out);
+    assert_eq!(
+        line.trim_end(),
+        format!(
+            "error: cannot import plant FMU {}: {says}",
+            truncated.display()
+        )
+    );
+    let plant = fmu.parent().unwrap().join("WmrPlant.fmu");
+    let out = tuner(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "simulate",
+        "--scenario",
+        "circle",
+        "--plant",
+        plant.to_str().unwrap(),
+        "--controller-fmu",
+        truncated.to_str().unwrap(),
+    ]);
+    let line = one_line_error(&out);
+    assert_eq!(
+        line.trim_end(),
+        format!(
+            "error: the controller FMU: cannot import FMU {}: {says}",
+            truncated.display()
+        )
+    );
+}
+
+#[test]
+fn an_unreadable_config_is_one_line_without_its_cause_twice() {
+    let out = tuner(&["simulate", "--config", "/nonexistent/study.toml"]);
+    let line = one_line_error(&out);
+    assert_eq!(
+        line.trim_end(),
+        "error: cannot read config /nonexistent/study.toml: No such file or directory (os error 2)"
+    );
+}
+
+#[test]
+fn reference_writes_the_committed_example_and_bad_waypoints_get_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lane-change.csv");
+    let run = tuner(&[
+        "reference",
+        "--waypoints",
+        "tuner/paths/lane-change.txt",
+        "--speed",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{run:?}");
+    let paths = common::workspace().join("tuner/paths");
+    for name in ["lane-change.csv", "lane-change.toml"] {
+        let written = std::fs::read(dir.path().join(name)).unwrap();
+        assert!(
+            written == std::fs::read(paths.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+    let printed = String::from_utf8(run.stdout).unwrap();
+    assert_eq!(
+        printed,
+        std::fs::read_to_string(paths.join("lane-change.report")).unwrap()
+    );
+
+    let waypoints = dir.path().join("route.txt");
+    std::fs::write(&waypoints, "0 0\n1 0\n2 0\n1 0\n").unwrap();
+    let bad = tuner(&[
+        "reference",
+        "--waypoints",
+        waypoints.to_str().unwrap(),
+        "--speed",
+        "0.3",
+        "--out",
+        dir.path().join("route.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(1));
+    let err = String::from_utf8(bad.stderr).unwrap();
+    assert_eq!(
+        err,
+        format!(
+            "error: {}: line 3: the path reverses at this waypoint (a cusp), which no speed \
+             above 0 can drive\n",
+            waypoints.display()
+        )
+    );
+    assert!(!dir.path().join("route.csv").exists());
+    let zero = tuner(&[
+        "reference",
+        "--waypoints",
+        "tuner/paths/lane-change.txt",
+        "--speed",
+        "-1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(zero.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8(zero.stderr).unwrap(),
+        "error: --speed -1: must be a finite number above 0\n"
+    );
+}
+
+/// A table sampling the circle's ramp (vd = 0.2 m/s, ωd = 0.1 rad/s) every 0.5 s up to 10 s,
+/// with a header and comments, as a user would write one.
+fn circle_table(path: &std::path::Path) {
+    let mut text = String::from("# the circle, tabulated\nt,vd,wd\n");
+    for i in 0..=20 {
+        text.push_str(&format!("{}, 0.2, 0.1  # row {i}\n", f64::from(i) * 0.5));
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn a_table_reference_runs_to_its_last_sample_from_a_config_or_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("tables")).unwrap();
+    circle_table(&dir.path().join("tables/circle.csv"));
+    let config = dir.path().join("tabled.toml");
+    std::fs::write(
+        &config,
+        "name = \"tabled\"\n[limits]\ntau1_max = 2.0\ntau2_max = 2.0\n\
+         [reference]\ntable = \"tables/circle.csv\"  # relative to this file\n",
+    )
+    .unwrap();
+    let ramp = dir.path().join("ramp.toml");
+    std::fs::write(
+        &ramp,
+        "name = \"ramp\"\n[simulation]\nstop_time = 10.0\n[limits]\ntau1_max = 2.0\n\
+         tau2_max = 2.0\n[reference]\nvd0 = 0.2\nwd0 = 0.1\n",
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        let mut all = vec!["simulate", "--json"];
+        all.extend_from_slice(args);
+        json(&tuner_ok(&all))
+    };
+    let from_config = run(&["--config", config.to_str().unwrap()]);
+    let from_flag = run(&[
+        "--scenario",
+        "circle",
+        "--reference",
+        dir.path().join("tables/circle.csv").to_str().unwrap(),
+    ]);
+    let ramp = run(&["--config", ramp.to_str().unwrap()]);
+    // The table's last sample is the stop time: 10 s on the 0.01 s grid.
+    assert_eq!(from_config["samples"], 1001);
+    assert_eq!(from_flag["samples"], 1001);
+    assert_eq!(from_config["metrics"], from_flag["metrics"]);
+    // A table sampling a ramp is the ramp (PCHIP of constants is the constant).
+    let (a, b) = (&from_config["metrics"], &ramp["metrics"]);
+    for (name, value) in a.as_object().unwrap() {
+        if let Some(x) = value.as_f64() {
+            let y = f(&b[name]);
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(y.abs()),
+                "{name}: {x} vs {y}"
+            );
+        } else {
+            assert_eq!(value, &b[name], "{name}");
+        }
+    }
+}
+
+#[test]
+fn every_method_tunes_on_a_table() {
+    let fmu = common::fmu_path();
+    let plant = fmu.parent().unwrap().join("WmrPlant.fmu");
+    let reference = "tuner/paths/lane-change.toml";
+    // The robot starts near the path's start (the paper's initial offset makes runs diverge on
+    // some sampled plants, a result, but here every run is to succeed).
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("lane.toml");
+    std::fs::write(
+        &config,
+        "name = \"lane\"\n[limits]\ntau1_max = 3\ntau2_max = 3\n\
+         [initial]\nx0 = 0.05\ny0 = -0.05\ntheta0 = -1.5\n",
+    )
+    .unwrap();
+    for extra in [
+        &["--max-iterations", "2"][..],
+        &[
+            "--method",
+            "multistart",
+            "--budget",
+            "12",
+            "--max-iterations",
+            "2",
+        ],
+        &[
+            "--method",
+            "cmaes",
+            "--budget",
+            "12",
+            "--max-iterations",
+            "2",
+        ],
+        &["--robust", "--max-iterations", "1"],
+        &["--plant", plant.to_str().unwrap(), "--max-iterations", "1"],
+    ] {
+        let mut args = vec![
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "optimize",
+            "--config",
+            config.to_str().unwrap(),
+            "--reference",
+            reference,
+            "--quiet",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let out = tuner(&args);
+        // 3 (nothing found that keeps the limits) is a result, not a failure.
+        assert!(
+            matches!(out.status.code(), Some(0 | 3)),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report = json(&String::from_utf8(out.stdout).unwrap());
+        // Every run covered the table (a run past its end would have failed).
+        assert_eq!(report["failed_runs"], 0, "{extra:?}: {report:#}");
+        assert!(report["evaluations"].as_u64().unwrap() > 1, "{extra:?}");
+    }
+}
+
+#[test]
+fn the_ci_gate_runs_on_a_table() {
+    let out = tuner(&[
+        "--fmu",
+        common::fmu_path().to_str().unwrap(),
+        "simulate",
+        "--config",
+        "examples/ci/gains.toml",
+        "--reference",
+        "tuner/paths/lane-change.toml",
+        "--require",
+        "limits,settled",
+    ]);
+    let line = one_line_error(&out);
+    assert!(line.starts_with("error: requirement not met: "), "{line}");
+}
+
+/// Each kind of bad table or snippet: its file name, its bytes, and what the one line says.
+const BAD_TABLES: [(&str, &[u8], &str); 9] = [
+    (
+        "decreasing.csv",
+        b"t vd wd\n0 0.2 0.1\n2 0.2 0.1\n1 0.2 0.1\n",
+        "reference.table line 4: times must increase strictly, but t = 1 follows t = 2",
+    ),
+    (
+        "one-row.csv",
+        b"0 0.2 0.1\n",
+        "reference.table has 1 row; it needs at least two",
+    ),
+    (
+        "columns.csv",
+        b"0 0.2\n1 0.2 0.1\n",
+        "reference.table line 1: 2 columns; a row is t vd wd (3 columns) or t vd wd vd_dot \
+         wd_dot (5)",
+    ),
+    (
+        "nan.csv",
+        b"0 0.2 0.1\n1 nan 0.1\n",
+        "reference.table line 2: nan is not a finite number",
+    ),
+    (
+        "late.csv",
+        b"1 0.2 0.1\n3 0.2 0.1\n",
+        "reference.table starts at t = 1, after startTime = 0: the table must cover the whole \
+         run",
+    ),
+    (
+        "latin1.csv",
+        b"t vd wd\n0 0.2 0.1 # \xe9\n",
+        "is not UTF-8 text",
+    ),
+    (
+        "nul.csv",
+        b"0 0.2 0.1\n1 0.2\x000.1\n",
+        "contains a NUL character, which a String parameter cannot hold",
+    ),
+    (
+        "no-table.toml",
+        b"[reference]\nxd0 = 0\n",
+        "no [reference] table = \"FILE\"",
+    ),
+    (
+        "unknown.toml",
+        b"[reference]\ntable = \"late.csv\"\nvd0 = 1\n",
+        "unknown field `reference.vd0`: expected table, xd0, yd0, thetad0",
+    ),
+];
+
+#[test]
+fn a_bad_table_is_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes, says) in BAD_TABLES {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let out = tuner(&[
+            "--fmu",
+            common::fmu_path().to_str().unwrap(),
+            "simulate",
+            "--scenario",
+            "circle",
+            "--reference",
+            path.to_str().unwrap(),
+        ]);
+        let line = one_line_error(&out);
+        assert!(
+            line.contains(&path.display().to_string()) && line.trim_end().ends_with(says),
+            "{name}: {line}"
+        );
+    }
+    // A table the config names but that is not there; a table too short for the stop time.
+    let config = dir.path().join("study.toml");
+    for (toml, says) in [
+        (
+            "[reference]\ntable = \"missing.csv\"\n",
+            format!(
+                "error: cannot read table {}: No such file or directory",
+                dir.path().join("missing.csv").display()
+            ),
+        ),
+        (
+            "[simulation]\nstop_time = 5.0\n[reference]\ntable = \"late.csv\"\n",
+            format!(
+                "error: table {}: reference.table starts at t = 1, after startTime = 0 and \
+                 ends at t = 3, before stopTime = 5: the table must cover the whole run",
+                dir.path().join("late.csv").display()
+            ),
+        ),
+        (
+            "[reference]\ntable = \"late.csv\"\nsource = 1\n",
+            format!(
+                "error: config {} is not valid TOML for this tool: reference.source = 1 \
+                 contradicts reference.table: a table is source 3 (table)",
+                config.display()
+            ),
+        ),
+    ] {
+        std::fs::write(&config, toml).unwrap();
+        let out = tuner(&[
+            "--fmu",
+            common::fmu_path().to_str().unwrap(),
+            "optimize",
+            "--config",
+            config.to_str().unwrap(),
+        ]);
+        assert_eq!(one_line_error(&out).trim_end(), says);
+    }
+}

@@ -1,8 +1,10 @@
-"""`python -m wmr_fmu {simulate,optimize}`: the FMU driven from the command line through fmpy.
+"""`python -m wmr_fmu {simulate,optimize,reference}`: the FMU driven from the command line.
 
-Progress goes to stderr and results to stdout (`--json` makes stdout one JSON document), so
-the output can be piped while a long tuning run still shows where it is. `optimize --method
-multistart|cmaes` runs a global method on top of the gradient method (docs/OPTIMIZER.md).
+`simulate` and `optimize` go through fmpy; `reference` lays a reference table through waypoints
+(docs/PATHS.md). Progress goes to stderr and results to stdout (`--json` makes stdout one JSON
+document), so the output can be piped while a long tuning run still shows where it is.
+`optimize --method multistart|cmaes` runs a global method on top of the gradient method
+(docs/OPTIMIZER.md).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import csv
 import json
 import math
 import sys
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +27,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.simulation import Recorder
 
-from .config import ConfigError, load_config
+from . import paths
+from .config import ConfigError, load_config, with_reference
 from .cosim import (
     CoSimExecutor,
     CoSimRunner,
@@ -57,7 +60,9 @@ from .fmu import (
 )
 from .global_search import GlobalSettings, Progress
 from .optimizer import IterationRecord, Settings
+from .paths import PathError
 from .plotting import plot_runs, plot_tuning
+from .reference import TABLE_VARIABLE, rejection, stop_time_of
 from .scenarios import CONTROLLERS, GAIN_NAMES, SCENARIOS, gains_parameters
 from .tuner import (
     GlobalReport,
@@ -211,6 +216,14 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
         "--scenario", choices=sorted(SCENARIOS), help="a scenario of the paper (default circle)"
     )
     parser.add_argument("--fmu", help="the FMU (default: $WMR_FMU or target/fmu/WmrTracking.fmu)")
+    parser.add_argument(
+        "--reference",
+        metavar="PATH",
+        help="follow this tabulated reference instead of the study's: a table (rows t vd wd"
+        " [vd_dot wd_dot]; the start pose stays the study's) or a .toml snippet naming one and"
+        " the start pose ([reference] table = FILE, xd0, yd0, thetad0); the runs end at the"
+        " table's last sample",
+    )
     parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     parser.add_argument("--plot", metavar="PNG", help="write a figure to this file")
 
@@ -374,7 +387,58 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the iteration log (a global method: its search log): CSV, or JSON Lines "
         "if FILE ends in .jsonl",
     )
+    _add_reference(commands)
     return parser
+
+
+def _add_reference(commands: Any) -> None:
+    """`reference`: the twin of `wmr-tuner reference` (docs/PATHS.md), same flags."""
+    ref = commands.add_parser(
+        "reference",
+        help="lay a reference table and its start-pose snippet through waypoints",
+        description="Write TABLE.csv and TABLE.toml (for [reference] table) from a waypoint"
+        " file and print how far the reference pose, as the FMU integrates it, passes from each"
+        " waypoint (docs/PATHS.md).",
+    )
+    ref.add_argument("--waypoints", required=True, metavar="FILE", help="x y rows (m), # comments")
+    ref.add_argument("--speed", required=True, type=float, metavar="V", help="cruising speed (m/s)")
+    ref.add_argument(
+        "--accel",
+        type=float,
+        default=paths.DEFAULT_ACCEL,
+        metavar="A",
+        help=f"largest acceleration and deceleration (m/s², default {paths.DEFAULT_ACCEL})",
+    )
+    ref.add_argument(
+        "--turn-rate",
+        type=float,
+        default=paths.DEFAULT_TURN_RATE,
+        metavar="W",
+        help=f"largest turn rate (rad/s, default {paths.DEFAULT_TURN_RATE})",
+    )
+    ref.add_argument(
+        "--step-size",
+        type=float,
+        default=paths.DEFAULT_STEP_SIZE,
+        metavar="S",
+        help=f"the FMU step the table is laid out for (s, default {paths.DEFAULT_STEP_SIZE})",
+    )
+    ref.add_argument(
+        "--out", required=True, metavar="TABLE.csv", help="the table; the snippet goes beside it"
+    )
+
+
+def _reference(args: argparse.Namespace) -> int:
+    lines = paths.run(
+        Path(args.waypoints),
+        Path(args.out),
+        speed=args.speed,
+        accel=args.accel,
+        turn_rate=args.turn_rate,
+        step_size=args.step_size,
+    )
+    print("\n".join(lines))
+    return 0
 
 
 def _simulation_study(
@@ -383,11 +447,27 @@ def _simulation_study(
     """The scenario (or config) to simulate and its gains: --gains, else the config's, else
     the FMU's start values. With a plant, the config's parameters of the plant go to it."""
     if args.config is None:
-        scenario = SCENARIOS[args.scenario or "circle"]
+        scenario = _referenced(fmu, args, SCENARIOS[args.scenario or "circle"])
         return scenario, args.gains or fmu.start_gains()
     takes = (lambda n: n in plant.mapping or plant.has_parameter(n)) if plant else (lambda _: False)
     config = load_config(args.config, fmu, elsewhere=takes)
-    return config.scenario, args.gains or config.start
+    return _referenced(fmu, args, config.scenario), args.gains or config.start
+
+
+def _referenced(fmu: WmrFmu, args: argparse.Namespace, scenario: Any) -> Any:
+    """The scenario with `--reference` applied; a table the FMU refuses is one line naming
+    the file (the FMU names the line and the rule), before any run."""
+    if args.reference is not None:
+        scenario = with_reference(scenario, args.reference)
+    table = getattr(scenario, "table", None)
+    if table is not None:
+        if TABLE_VARIABLE not in fmu.variables:
+            # An FMU from before tabulated references; the Rust tuner's words.
+            raise ConfigError(f"FMU {fmu.path} has no variable `{TABLE_VARIABLE}`")
+        rule = rejection(fmu, scenario_parameters(scenario))
+        if rule is not None and rule.startswith(TABLE_VARIABLE):
+            raise ConfigError(f"table {table.path}: {rule}")
+    return scenario
 
 
 def _open_plant(args: argparse.Namespace) -> Plant:
@@ -502,7 +582,7 @@ def _simulate(args: argparse.Namespace) -> int:
                 for m in messages:
                     print(f"  {m}", file=sys.stderr)
                 return 1
-        stop_time = fmu.stop_time
+        stop_time = stop_time_of(parameters, fmu.stop_time)
         if args.out:
             fmpy.util.write_csv(args.out, result)
         if args.plot:
@@ -770,16 +850,26 @@ def _print_global(report: GlobalReport) -> None:
 
 
 def _tuned_fmu(args: argparse.Namespace) -> WmrFmu:
-    """The monolithic FMU, or with --plant the controller FMU co-simulated with it."""
+    """The monolithic FMU, or with --plant the controller FMU co-simulated with it, checked
+    to have the outputs the drivers read."""
     if getattr(args, "plant", None) is None:
-        return WmrFmu(locate_fmu(args.fmu))
+        return _checked(WmrFmu(locate_fmu(args.fmu)))
     path = Path(args.controller_fmu or controller_next_to(locate_fmu(args.fmu)))
     if not path.is_file():
         raise FileNotFoundError(
             f"controller FMU not found at {path}: build it with `cargo xtask bundle` or pass"
             " --controller-fmu"
         )
-    return WmrFmu(path)
+    return _checked(WmrFmu(path))
+
+
+def _checked(fmu: WmrFmu) -> WmrFmu:
+    try:
+        fmu.check_outputs()
+    except Exception:
+        fmu.close()
+        raise
+    return fmu
 
 
 @contextmanager
@@ -829,7 +919,7 @@ class _Study:
 def _study(fmu: WmrFmu, args: argparse.Namespace) -> _Study:
     if args.config is None:
         return _Study(
-            SCENARIOS[args.scenario or "circle"],
+            _referenced(fmu, args, SCENARIOS[args.scenario or "circle"]),
             Settings(
                 max_iterations=Settings.max_iterations
                 if args.max_iterations is None
@@ -838,13 +928,23 @@ def _study(fmu: WmrFmu, args: argparse.Namespace) -> _Study:
             args.gains,
             DEFAULT_UNCERTAINTY if args.robust else None,
         )
-    config = load_config(args.config, fmu)
+    config = load_config(args.config, fmu, elsewhere=_plant_takes(args))
     return _Study(
-        config.scenario,
+        _referenced(fmu, args, config.scenario),
         config.settings(args.max_iterations),
         args.gains or config.start,
         config.uncertainty if args.robust else None,
     )
+
+
+def _plant_takes(args: argparse.Namespace) -> Callable[[str], bool]:
+    """Which of a config's parameters `--plant` takes (initial.x0, …), as `simulate` does;
+    without a plant, none."""
+    if args.plant is None:
+        return lambda _: False
+    plant = _open_plant(args)
+    plant.close()  # only its description is needed here
+    return lambda n: n in plant.mapping or plant.has_parameter(n)
 
 
 def _optimize_global(args: argparse.Namespace) -> int:
@@ -952,6 +1052,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     3 no gains keeping the torque limits were found."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "reference":
+        try:
+            return _reference(args)
+        except PathError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
     if args.command == "optimize" and args.method == "gradient":
         for flag in ("budget", "seed"):
             if getattr(args, flag) is not None:
@@ -995,5 +1101,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
     except (FileNotFoundError, RuntimeError, UncertaintyError, ConfigError, PlantError) as exc:
-        print(exc, file=sys.stderr)
+        # One line, as the Rust tuner's `error: …`.
+        print(f"error: {exc}", file=sys.stderr)
         return 1

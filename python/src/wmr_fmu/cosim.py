@@ -34,9 +34,11 @@ from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2Terminated
 from fmpy.fmi3 import FMU3Slave, fmi3Discard
 from fmpy.model_description import ModelDescription, ModelVariable
 
+from .archive import check_fmu, read_description
 from .executors import Batch, _chunks
 from .fmu import LogCapture, RunResult, WmrFmu
 from .platform import library_path
+from .reference import stop_time_of
 
 #: Our WmrPlant's modelName: it gets `WMR_PLANT_PARAMETERS` on top of the mapping.
 WMR_PLANT = "WmrPlant"
@@ -142,7 +144,9 @@ class Plant:
         unzip_dir: str | None = None,
     ) -> None:
         self.path = Path(path)
-        md = fmpy.read_model_description(str(self.path), validate=False)
+        if unzip_dir is None:
+            check_fmu(self.path, "plant FMU")
+        md = read_description(self.path, str(self.path), "plant FMU")
         builtin = WMR_PLANT_PARAMETERS if md.modelName == WMR_PLANT else {}
         self.mapping = {**builtin, **(mapping or {})}
         where = f"plant FMU {self.path}"
@@ -369,7 +373,9 @@ class CoSimRunner:
 
         `observe(controller, t)` sees the controller after every exchange, the first at t = 0
         (`simulate --plant` records its outputs there)."""
-        stop = self.controller.stop_time if stop_time is None else stop_time
+        stop = (
+            stop_time_of(parameters, self.controller.stop_time) if stop_time is None else stop_time
+        )
         mine, theirs = split_parameters(self.controller, self.plant, parameters)
         c, p = self._c, self._p
         c3, p3 = self.controller.fmi3, self.plant.fmi3

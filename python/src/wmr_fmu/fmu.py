@@ -36,7 +36,9 @@ from fmpy.fmi3 import FMU3Slave, fmi3Discard
 from fmpy.logging import addLoggerProxy
 from fmpy.model_description import ModelDescription, ModelVariable
 
+from .archive import FmuFileError, check_fmu, read_description
 from .platform import library_path
+from .reference import stop_time_of
 from .scenarios import GAIN_NAMES
 
 #: python/src/wmr_fmu/fmu.py → the repository root.
@@ -75,6 +77,15 @@ SIGNALS: tuple[str, ...] = (
     "w",
     "tau1",
     "tau2",
+)
+
+#: What the drivers read of every run, in the order the Rust tuner resolves it at load.
+_REQUIRED: tuple[str, ...] = (
+    *("metrics.xe_max", "metrics.ye_max", "metrics.thetae_max", "metrics.v_max"),
+    *("metrics.w_max", "metrics.tau1_max", "metrics.tau2_max", "metrics.settling_time"),
+    *("metrics.band_ratio", *BOOLEAN_METRICS, *INTEGER_METRICS),
+    *("x", "y", "theta", "xd", "yd", "thetad", "xe", "ye", "thetae", "v", "w", "tau1", "tau2"),
+    "step_size",
 )
 
 _STATUS_LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
@@ -197,19 +208,32 @@ class WmrFmu:
         `unzip_dir` is given, reuse a folder another `WmrFmu` already extracted (worker
         processes do this, so the archive is extracted once)."""
         self.path = Path(path)
+        if unzip_dir is None:
+            check_fmu(self.path)
         self._owns_dir = unzip_dir is None
         self.unzip_dir = str(fmpy.extract(str(self.path))) if unzip_dir is None else unzip_dir
-        self.model_description: ModelDescription = fmpy.read_model_description(
-            self.unzip_dir, validate=False
-        )
+        self.model_description: ModelDescription = read_description(self.path, self.unzip_dir)
         self.variables: dict[str, ModelVariable] = {
             v.name: v for v in self.model_description.modelVariables
         }
         #: Whether this is an FMI 3.0 FMU (driven through `FMU3Slave`).
         self.fmi3 = self.model_description.fmiVersion.startswith("3.")
         experiment = self.model_description.defaultExperiment
+        if experiment is None or experiment.stopTime is None or experiment.stepSize is None:
+            raise FmuFileError(
+                f"FMU {self.path} has no DefaultExperiment stopTime and stepSize: the Python"
+                " driver takes them from it"
+            )
         self.stop_time = float(experiment.stopTime)
         self.step_size = float(experiment.stepSize)
+
+    def check_outputs(self) -> None:
+        """FmuFileError naming the first output a tuner reads that this FMU lacks (an FMU
+        that is not a tracking FMU, e.g. a plant), in the Rust tuner's words and order
+        (tuner/src/fmu/mod.rs, Fmu::load)."""
+        for name in _REQUIRED:
+            if name not in self.variables:
+                raise FmuFileError(f"FMU {self.path} has no variable `{name}`")
 
     def close(self) -> None:
         """Delete the extracted folder if this object created it."""
@@ -283,6 +307,7 @@ class WmrFmu:
             "Boolean": lambda r, v: slave.setBoolean(r, [bool(x) for x in v]),
             "Float64": lambda r, v: slave.setFloat64(r, [float(x) for x in v]),
             "Int64": lambda r, v: slave.setInt64(r, [int(x) for x in v]),
+            "String": lambda r, v: slave.setString(r, [str(x) for x in v]),
         }
         for kind, (refs, vals) in by_type.items():
             setters[kind](refs, vals)
@@ -325,6 +350,7 @@ class WmrFmu:
         try:
             return fmpy.simulate_fmu(
                 self.unzip_dir,
+                stop_time=stop_time_of(parameters, self.stop_time),
                 model_description=self.model_description,
                 fmu_instance=slave,
                 start_values=dict(parameters),
@@ -357,10 +383,11 @@ class Runner:
         self._capture = LogCapture()
 
     def run(self, parameters: Mapping[str, Any], stop_time: float | None = None) -> RunResult:
-        """One full run with `parameters` over [0, stop_time] (default: the DefaultExperiment)."""
+        """One full run with `parameters` over [0, stop_time] (default: a table reference's
+        last sample, else the DefaultExperiment)."""
         if self.fmu.fmi3:
             return self._run3(parameters, stop_time)
-        stop = self.fmu.stop_time if stop_time is None else stop_time
+        stop = stop_time_of(parameters, self.fmu.stop_time) if stop_time is None else stop_time
         slave = self._slave
         messages = self._capture.messages
         messages.clear()
@@ -395,7 +422,7 @@ class Runner:
     def _run3(self, parameters: Mapping[str, Any], stop_time: float | None) -> RunResult:
         """`run` of an FMI 3.0 FMU: the same sequence, the experiment given at
         fmi3EnterInitializationMode, a diverging run a discarded fmi3DoStep."""
-        stop = self.fmu.stop_time if stop_time is None else stop_time
+        stop = stop_time_of(parameters, self.fmu.stop_time) if stop_time is None else stop_time
         slave = self._slave
         messages = self._capture.messages
         messages.clear()

@@ -9,6 +9,7 @@
 //! Co-Simulation instance, sets only what the config and the optimiser choose, runs to the stop
 //! time, reads the outputs and frees the instance, so runs are independent and can go in parallel.
 
+mod archive;
 pub mod cosim;
 pub mod description;
 mod description3;
@@ -22,10 +23,12 @@ mod parameters;
 mod values;
 
 use std::collections::BTreeMap;
+use std::ffi::CString;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+pub(crate) use archive::io_text;
 pub use locate::{locate, locate_in, DEFAULT_RELATIVE, ENV_VAR};
 pub use parameters::{
     Controller, CONTROLLER_VARIABLE, GAIN_VARIABLES, TORQUE_LIMIT_VARIABLES,
@@ -35,6 +38,7 @@ pub use parameters::{
 use crate::config::Config;
 use crate::metrics::{Metrics, BOOL_METRICS, INT_METRICS, REAL_METRICS};
 use crate::optimizer::Vector;
+use crate::reference::TABLE_VARIABLE;
 use crate::series::Sample;
 use crate::uncertainty::{PlantSample, Uncertainty};
 use description::{Base, Causality, Variable, Version};
@@ -54,8 +58,11 @@ pub enum FmuError {
         .tried.iter().map(|p| format!("  {}", p.display())).collect::<Vec<_>>().join("\n")
     )]
     NotFound { origin: String, tried: Vec<PathBuf> },
-    #[error("cannot import FMU {path}: {source}")]
-    Import { path: PathBuf, source: fmi::Error },
+    #[error("cannot import FMU {path}: {problem}")]
+    Archive { path: PathBuf, problem: String },
+    // `cause`, not `source`: the message includes it, so it is no separate cause to print.
+    #[error("cannot import FMU {path}: {cause}")]
+    Import { path: PathBuf, cause: fmi::Error },
     #[error("cannot load FMU {path}: {failure}")]
     Library {
         path: PathBuf,
@@ -158,6 +165,8 @@ pub struct Experiment {
     pub plants: Vec<Plant>,
     /// `limits.v_cm1` and `limits.w_cm1` as the runs see them (robust feasibility).
     pub velocity_limits: [f64; 2],
+    /// The String values: `reference.table`'s text, for a tabulated reference.
+    strings: (Vec<u32>, Vec<CString>),
 }
 
 /// One sampled plant of a robust experiment, resolved to value references.
@@ -202,7 +211,8 @@ impl Fmu {
         let import = Import::open(path).map_err(|e| {
             let path = path.to_path_buf();
             match e {
-                OpenError::Import(source) => FmuError::Import { path, source },
+                OpenError::Archive(problem) => FmuError::Archive { path, problem },
+                OpenError::Import(cause) => FmuError::Import { path, cause },
                 OpenError::Version(version) => FmuError::Version { path, version },
                 OpenError::NotCoSimulation { .. } => FmuError::NotCoSimulation { path },
                 OpenError::Library(failure) => FmuError::Library { path, failure },
@@ -292,7 +302,7 @@ impl Fmu {
                 None => self.start_value(name)?,
             };
         }
-        let stop_time = match config.stop_time {
+        let stop_time = match config.stop_time.or_else(|| config.table_end()) {
             Some(stop) => stop,
             None => self
                 .import
@@ -312,7 +322,23 @@ impl Fmu {
             gain_vrs: self.resolve_all(&GAIN_VARIABLES, Base::Real)?,
             plants: Vec::new(),
             velocity_limits,
+            strings: Default::default(),
         };
+        if let Some(table) = &config.reference_table {
+            let variable = self.variable(TABLE_VARIABLE)?;
+            if variable.type_name != "String" || variable.causality != Causality::Parameter {
+                return Err(FmuError::WrongType {
+                    path: self.path.clone(),
+                    name: TABLE_VARIABLE.to_owned(),
+                    found: variable.type_name,
+                    expected: "a String parameter",
+                });
+            }
+            let text = CString::new(table.text.as_str())
+                .expect("Table::read refuses a text with a NUL character");
+            experiment.strings.0.push(variable.value_reference);
+            experiment.strings.1.push(text);
+        }
         for (name, setting) in &config.parameters {
             let variable = self
                 .variable(name)
@@ -342,7 +368,19 @@ impl Fmu {
                     expected,
                 })?;
         }
-        self.check(&experiment, None, &config.origin)?;
+        self.check(&experiment, None, &config.origin)
+            .map_err(|error| match (error, &config.reference_table) {
+                // A rejected table is named by its file (the FMU names the line and the rule).
+                (FmuError::Rejected { message, .. }, Some(table))
+                    if message.starts_with(TABLE_VARIABLE) =>
+                {
+                    FmuError::Rejected {
+                        origin: format!("table {}", table.path.display()),
+                        message,
+                    }
+                }
+                (error, _) => error,
+            })?;
         if let Some(uncertainty) = config.robust_set() {
             experiment.plants = self.plants(config, &uncertainty)?;
             for plant in &experiment.plants {
@@ -486,6 +524,10 @@ impl Fmu {
             &[experiment.controller.value()],
         )?;
         experiment.values.set_on(&mut instance)?;
+        let (vrs, texts) = &experiment.strings;
+        if !vrs.is_empty() {
+            instance.set_string(vrs, texts)?;
+        }
         if let Some(plant) = plant {
             instance.set_real(&plant.vrs, &plant.values)?;
         }
