@@ -54,3 +54,19 @@ def test_readme_ssp_example_runs_the_spiral_scenario(fmu_file) -> None:
     end = namespace["result"][-1]
     assert end["time"] > 79.9
     assert abs(end["controller.vd"] - (0.2 + 0.001 * 80.0)) < 1e-9
+
+
+def test_readme_table_example_prints_what_the_readme_shows(fmu_file) -> None:
+    """The "Your own path" example: the warehouse table through fmpy ends where it shows."""
+    (snippet,) = [b for b in readme_blocks("python") if "reference.table" in b]
+    (shown,) = [b for b in readme_blocks("text") if b.startswith("reference at")]
+    assert '"target/fmu/WmrTracking.fmu"' in snippet
+    assert '"tuner/paths/warehouse.csv"' in snippet
+    snippet = snippet.replace('"target/fmu/WmrTracking.fmu"', repr(str(fmu_file)))
+    snippet = snippet.replace(
+        '"tuner/paths/warehouse.csv"', repr(str(REPO / "tuner" / "paths" / "warehouse.csv"))
+    )
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(snippet, "README.md", "exec"), {})
+    assert out.getvalue() == shown
