@@ -340,6 +340,17 @@ class Reference:
     rows: list[tuple[float, float, float, float, float]]  # as written (parsed back)
 
 
+def check_options(speed: float, accel: float, turn_rate: float, step_size: float) -> None:
+    """Each option's rule, in the order the Rust twin checks them."""
+    for flag, value in (
+        ("--speed", speed),
+        ("--accel", accel),
+        ("--turn-rate", turn_rate),
+        ("--step-size", step_size),
+    ):
+        check_option(flag, value)
+
+
 def build(
     points: list[Waypoint],
     name: str,
@@ -349,13 +360,7 @@ def build(
     turn_rate: float = DEFAULT_TURN_RATE,
     step_size: float = DEFAULT_STEP_SIZE,
 ) -> Reference:
-    for flag, value in (
-        ("--speed", speed),
-        ("--accel", accel),
-        ("--turn-rate", turn_rate),
-        ("--step-size", step_size),
-    ):
-        check_option(flag, value)
+    check_options(speed, accel, turn_rate, step_size)
     p = profile(points, name, speed, accel, turn_rate)
     count = math.ceil(p.duration / SAMPLE_INTERVAL) + 1
     if count > MAX_ROWS:
@@ -503,13 +508,7 @@ def run(
     snippet = snippet_path(out)
     if snippet == out:
         raise PathError(f"{out}: --out must not end in .toml (the snippet goes there)")
-    for flag, value in (
-        ("--speed", speed),
-        ("--accel", accel),
-        ("--turn-rate", turn_rate),
-        ("--step-size", step_size),
-    ):
-        check_option(flag, value)
+    check_options(speed, accel, turn_rate, step_size)
     points = read_waypoints(waypoints)
     reference = build(points, str(waypoints), out.name, speed, accel, turn_rate, step_size)
     poses = euler_poses(reference, step_size)

@@ -89,6 +89,19 @@ pub fn waypoint_distances(
         .collect()
 }
 
+/// For each waypoint, how far the reference pose the FMU integrates from `reference` at
+/// `step_size` passes from it ([`euler_poses`], then [`waypoint_distances`]).
+pub fn fmu_waypoint_distances(
+    points: &[Waypoint],
+    reference: &Reference,
+    step_size: f64,
+) -> Vec<f64> {
+    let poses = euler_poses(reference, step_size);
+    let xs: Vec<f64> = poses.iter().map(|p| p[0]).collect();
+    let ys: Vec<f64> = poses.iter().map(|p| p[1]).collect();
+    waypoint_distances(points, &reference.waypoint_times, &xs, &ys, step_size)
+}
+
 /// What the command prints: the start pose, then each waypoint's distance and the largest.
 pub fn report_lines(points: &[Waypoint], reference: &Reference, distances: &[f64]) -> Vec<String> {
     let [x0, y0, theta0] = reference.start;

@@ -17,7 +17,7 @@ mod waypoints;
 
 use std::path::{Path, PathBuf};
 
-pub use check::{euler_poses, report_lines, waypoint_distances};
+pub use check::{euler_poses, fmu_waypoint_distances, report_lines, waypoint_distances};
 pub use table::{build, Reference};
 pub use waypoints::{parse_waypoints, read_waypoints, Waypoint};
 
@@ -135,16 +135,7 @@ pub fn run(waypoints: &Path, out: &Path, limits: Limits) -> Result<Vec<String>, 
         &table_name,
         limits,
     )?;
-    let poses = euler_poses(&reference, limits.step_size);
-    let xs: Vec<f64> = poses.iter().map(|p| p[0]).collect();
-    let ys: Vec<f64> = poses.iter().map(|p| p[1]).collect();
-    let distances = waypoint_distances(
-        &points,
-        &reference.waypoint_times,
-        &xs,
-        &ys,
-        limits.step_size,
-    );
+    let distances = fmu_waypoint_distances(&points, &reference, limits.step_size);
     let write = |path: &Path, text: &str| {
         std::fs::write(path, text)
             .map_err(|error| PathError(format!("{}: cannot write it ({error})", path.display())))

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::{build, euler_poses, parse_waypoints, report_lines, waypoint_distances, Limits};
+use super::{build, fmu_waypoint_distances, parse_waypoints, report_lines, Limits};
 use super::{DEFAULT_ACCEL, DEFAULT_STEP_SIZE, DEFAULT_TURN_RATE};
 
 #[derive(Deserialize)]
@@ -98,16 +98,7 @@ fn every_case_regenerates_its_committed_table_snippet_and_report() {
             "{}",
             case.out
         );
-        let poses = euler_poses(&reference, limits.step_size);
-        let xs: Vec<f64> = poses.iter().map(|p| p[0]).collect();
-        let ys: Vec<f64> = poses.iter().map(|p| p[1]).collect();
-        let distances = waypoint_distances(
-            &points,
-            &reference.waypoint_times,
-            &xs,
-            &ys,
-            limits.step_size,
-        );
+        let distances = fmu_waypoint_distances(&points, &reference, limits.step_size);
         let report = report_lines(&points, &reference, &distances).join("\n") + "\n";
         assert_eq!(
             report,
