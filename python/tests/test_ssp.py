@@ -9,6 +9,7 @@ feedthrough-respecting master, reproduce WmrTracking.fmu's run of that scenario 
 
 from __future__ import annotations
 
+import re
 import zipfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
@@ -196,38 +197,36 @@ def test_each_variant_selects_its_scenario_bit_for_bit(
     assert not np.array_equal(got, elsewhere), "the scenarios' runs differ"
 
 
-#: A table reference as docs/MODEL.md writes it into an `.ssv` (line breaks as `&#10;`).
-SSV_TABLE = "t,vd,wd\n0,0.2,0.1\n40,0.3,0\n80,0.2,-0.1\n"
+#: The `.ssv` parameters README.md shows for a table reference.
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def _readme_ssv_parameters() -> bytes:
+    (block,) = re.findall(r"```xml\n(.*?)```", README.read_text(encoding="utf-8"), re.DOTALL)
+    return (
+        f'<?xml version="1.0" encoding="UTF-8"?>\n<ssv:ParameterSet version="1.0" name="table" '
+        f'xmlns:ssv="{NS["ssv"]}"><ssv:Parameters>{block}</ssv:Parameters></ssv:ParameterSet>'
+    ).encode()
 
 
 def test_an_ssv_sets_a_table_reference_as_a_string(tmp_path: Path, fmus: dict[str, WmrFmu]) -> None:
-    """An SSV 1.0 parameter set with `reference.table` as an `ssv:String` passes the schema,
-    fmpy's `read_ssv` reads the text back with its line breaks, and the split FMUs it
-    parametrises run the table bit for bit as WmrTracking does."""
-    ssv = etree.Element(
-        f"{{{NS['ssv']}}}ParameterSet", nsmap={"ssv": NS["ssv"]}, version="1.0", name="table"
-    )
-    parameters = etree.SubElement(ssv, f"{{{NS['ssv']}}}Parameters")
-    for name, kind, value in (
-        ("controller.reference.source", "Integer", "3"),
-        ("controller.reference.table", "String", SSV_TABLE),
-    ):
-        parameter = etree.SubElement(parameters, f"{{{NS['ssv']}}}Parameter", name=name)
-        etree.SubElement(parameter, f"{{{NS['ssv']}}}{kind}", value=value)
-    data = etree.tostring(ssv, xml_declaration=True, encoding="UTF-8")
-    assert b"&#10;" in data, "lxml writes the line breaks as character references"
+    """README's `.ssv` parameters (`reference.table` as an `ssv:String`) pass the SSV 1.0
+    schema, fmpy's `read_ssv` reads the text back with its line breaks, and the split FMUs
+    they parametrise run the table bit for bit as WmrTracking does."""
+    data = _readme_ssv_parameters()
     _schema("SystemStructureParameterValues.xsd").assertValid(etree.fromstring(data))
     path = tmp_path / "table.ssv"
     path.write_bytes(data)
     read = {p.name: p for p in read_ssv(str(path)).parameters}
-    assert read["controller.reference.table"].type == "String"
-    assert read["controller.reference.table"].value == SSV_TABLE
+    table = read["controller.reference.table"]
+    assert table.type == "String"
+    assert table.value.count("\n") == 4, "the &#10; references are line breaks"
     bound: dict[str, dict[str, object]] = {"controller": {}, "plant": {}}
     for name, parameter in read.items():
         element, _, variable = name.partition(".")
         bound[element][variable] = parameter.value
     got = _split_run(fmus, bound)
-    expected = monolithic(fmus, {"reference.source": 3, "reference.table": SSV_TABLE})
+    expected = monolithic(fmus, {"reference.source": 3, "reference.table": table.value})
     assert got.view(np.uint64).tolist() == expected.view(np.uint64).tolist()
     vd = len(STATE) + CONTROLLER_SIGNALS.index("vd")
     assert got[4000, vd] == 0.3, "the run follows the table (vd = 0.3 at t = 40 s)"
