@@ -520,6 +520,27 @@ fn a_bad_plant_or_controller_fmu_is_one_line_naming_it() {
 }
 
 #[test]
+fn no_fmu_at_the_default_location_is_one_line_naming_where_it_looked() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_wmr-tuner"))
+        .args(["simulate", "--scenario", "circle"])
+        .current_dir(dir.path())
+        .env_remove("WMR_FMU")
+        .output()
+        .unwrap();
+    let line = one_line_error(&out);
+    let first = dir.path().join("target/fmu/WmrTracking.fmu");
+    assert!(
+        line.starts_with(&format!(
+            "error: no FMU found (the default location): tried {}, ",
+            first.display()
+        )),
+        "{line}"
+    );
+    assert!(line.trim_end().ends_with("or pass --fmu PATH or set WMR_FMU"), "{line}");
+}
+
+#[test]
 fn an_unreadable_config_is_one_line_without_its_cause_twice() {
     let out = tuner(&["simulate", "--config", "/nonexistent/study.toml"]);
     let line = one_line_error(&out);

@@ -52,10 +52,11 @@ const STEP_SIZE: &str = "step_size";
 /// Loading the FMU or preparing an experiment failed.
 #[derive(Debug, Error)]
 pub enum FmuError {
+    // One line, as every error: the places tried, then what to do.
     #[error(
-        "no FMU found ({origin}); tried:\n{}\nBuild it with `cargo xtask bundle` in the workspace, \
-         or pass --fmu PATH or set {ENV_VAR}",
-        .tried.iter().map(|p| format!("  {}", p.display())).collect::<Vec<_>>().join("\n")
+        "no FMU found ({origin}): tried {}; build it with `cargo xtask bundle` in the \
+         workspace, or pass --fmu PATH or set {ENV_VAR}",
+        .tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     )]
     NotFound { origin: String, tried: Vec<PathBuf> },
     #[error("cannot import FMU {path}: {problem}")]
