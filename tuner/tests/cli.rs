@@ -537,7 +537,11 @@ fn no_fmu_at_the_default_location_is_one_line_naming_where_it_looked() {
         )),
         "{line}"
     );
-    assert!(line.trim_end().ends_with("or pass --fmu PATH or set WMR_FMU"), "{line}");
+    assert!(
+        line.trim_end()
+            .ends_with("or pass --fmu PATH or set WMR_FMU"),
+        "{line}"
+    );
 }
 
 #[test]
