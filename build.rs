@@ -12,8 +12,8 @@ use std::io::Cursor;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 use variables::{
-    dependencies, table, Causality, DependencyKind, Fmu, Kind, Phase, Var, Variable, ENUM_TYPES,
-    UNITS,
+    dependencies, table, Causality, DependencyKind, Fmu, Kind, Phase, Sources, Var, Variable,
+    ENUM_TYPES, UNITS,
 };
 
 /// Namespace for the GUID: any fixed UUID works; this one is the project's.
@@ -193,6 +193,22 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
             ("numberOfEventIndicators", s("0")),
         ],
     );
+    if fmu.has_model_exchange() {
+        empty(
+            &mut w,
+            "ModelExchange",
+            &[
+                ("modelIdentifier", s(identifier)),
+                ("needsExecutionTool", s("false")),
+                ("completedIntegratorStepNotNeeded", s("false")),
+                ("canBeInstantiatedOnlyOncePerProcess", s("false")),
+                ("canNotUseMemoryManagementFunctions", s("true")),
+                ("canGetAndSetFMUstate", s("true")),
+                ("canSerializeFMUstate", s("true")),
+                ("providesDirectionalDerivative", s("false")),
+            ],
+        );
+    }
     empty(
         &mut w,
         "CoSimulation",
@@ -241,6 +257,7 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
             (Causality::Input, _) => ("input", "continuous"),
             (Causality::Output, Kind::Real { .. }) => ("output", "continuous"),
             (Causality::Output, _) => ("output", "discrete"),
+            (Causality::Local, _) => ("local", "continuous"),
         };
         let mut attributes = vec![
             ("name", s(v.name)),
@@ -263,6 +280,13 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
                 let mut a = Vec::new();
                 a.extend(unit.filter(|u| *u != "1").map(|unit| ("unit", s(unit))));
                 real_limits(&mut a, (min, max, start));
+                if let Sources::Derivative(state, _) = v.sources {
+                    let index = variables.iter().position(|s| s.var == state);
+                    a.push((
+                        "derivative",
+                        (index.expect("a state of this FMU") + 1).to_string(),
+                    ));
+                }
                 empty(&mut w, "Real", &a);
             }
             Kind::Integer { start } => {
@@ -300,16 +324,13 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     // ModelStructure refers to variables by their 1-based position in ModelVariables.
     let index_of = |var: Var| variables.iter().position(|v| v.var == var).map(|i| i + 1);
     open(&mut w, "ModelStructure", &[]);
-    for (section, phase) in [
-        ("Outputs", Phase::CommunicationPoint),
-        ("InitialUnknowns", Phase::Initialization),
-    ] {
+    for (section, phase, unknowns) in structure(fmu, &variables) {
+        if unknowns.is_empty() && section == "Derivatives" {
+            continue;
+        }
         open(&mut w, section, &[]);
-        for v in variables
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-        {
-            let index = index_of(v.var).expect("an output of this FMU");
+        for v in unknowns {
+            let index = index_of(v.var).expect("an unknown of this FMU");
             let mut attributes = vec![("index", index.to_string())];
             attributes.extend(dependency_attributes(
                 &dependencies(fmu, v.var, phase),
@@ -322,6 +343,42 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
     close(&mut w, "ModelStructure");
     close(&mut w, "fmiModelDescription");
     finish(w)
+}
+
+/// ModelStructure's sections in FMI 2.0's names, each with its phase and its unknowns in
+/// table order: the outputs, the derivatives (of an FMU with Model Exchange) and the initial
+/// unknowns (both of those).
+fn structure(fmu: Fmu, variables: &[Variable]) -> [(&'static str, Phase, Vec<Variable>); 3] {
+    let outputs = || {
+        variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+    };
+    let derivatives = || {
+        variables
+            .iter()
+            .filter(|v| fmu.has_model_exchange() && matches!(v.sources, Sources::Derivative(..)))
+    };
+    let initial = variables
+        .iter()
+        .filter(|v| outputs().chain(derivatives()).any(|u| u.var == v.var));
+    [
+        (
+            "Outputs",
+            Phase::CommunicationPoint,
+            outputs().copied().collect(),
+        ),
+        (
+            "Derivatives",
+            Phase::ContinuousTime,
+            derivatives().copied().collect(),
+        ),
+        (
+            "InitialUnknowns",
+            Phase::Initialization,
+            initial.copied().collect(),
+        ),
+    ]
 }
 
 /// The description of `fmu` and its GUID.

@@ -4,12 +4,12 @@
 //! display units, and the Co-Simulation capabilities FMI 3.0 added (all false here).
 
 use super::variables::{
-    dependencies, table, Causality, Fmu, Kind, Phase, Variable, DISPLAY_UNITS, ENUM_TYPES, TIME_VR,
-    UNITS,
+    dependencies, table, Causality, Fmu, Kind, Sources, Variable, DISPLAY_UNITS, ENUM_TYPES,
+    TIME_VR, UNITS,
 };
 use super::{
     base_unit, close, dependency_attributes, document, empty, enumeration_items, finish,
-    log_categories_and_default_experiment, open, real, real_limits, stamped,
+    log_categories_and_default_experiment, open, real, real_limits, stamped, structure,
 };
 
 fn model_description(fmu: Fmu, token: &str) -> String {
@@ -31,6 +31,24 @@ fn model_description(fmu: Fmu, token: &str) -> String {
             ("variableNamingConvention", s("structured")),
         ],
     );
+    if fmu.has_model_exchange() {
+        empty(
+            &mut w,
+            "ModelExchange",
+            &[
+                ("modelIdentifier", s(identifier)),
+                ("needsExecutionTool", s("false")),
+                ("canBeInstantiatedOnlyOncePerProcess", s("false")),
+                ("canGetAndSetFMUState", s("true")),
+                ("canSerializeFMUState", s("true")),
+                ("providesDirectionalDerivatives", s("false")),
+                ("providesAdjointDerivatives", s("false")),
+                ("providesPerElementDependencies", s("false")),
+                ("needsCompletedIntegratorStep", s("true")),
+                ("providesEvaluateDiscreteStates", s("true")),
+            ],
+        );
+    }
     empty(
         &mut w,
         "CoSimulation",
@@ -104,6 +122,7 @@ fn model_description(fmu: Fmu, token: &str) -> String {
             (Causality::Input, _) => ("input", "discrete"),
             (Causality::Output, Kind::Real { .. }) => ("output", "continuous"),
             (Causality::Output, _) => ("output", "discrete"),
+            (Causality::Local, _) => ("local", "continuous"),
         };
         let mut a = vec![
             ("name", s(v.name)),
@@ -129,6 +148,9 @@ fn model_description(fmu: Fmu, token: &str) -> String {
                     }
                 }
                 real_limits(&mut a, (min, max, start));
+                if let Sources::Derivative(state, _) = v.sources {
+                    a.push(("derivative", (state as u32).to_string()));
+                }
                 "Float64"
             }
             Kind::Integer { start } => {
@@ -155,14 +177,13 @@ fn model_description(fmu: Fmu, token: &str) -> String {
     // FMI 3.0's ModelStructure names variables by value reference; the dependencies are
     // the FMI 2.0 description's (the same function of the table), in both phases.
     open(&mut w, "ModelStructure", &[]);
-    for (element, phase) in [
-        ("Output", Phase::CommunicationPoint),
-        ("InitialUnknown", Phase::Initialization),
-    ] {
-        for v in variables
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-        {
+    for (section, phase, unknowns) in structure(fmu, &variables) {
+        let element = match section {
+            "Outputs" => "Output",
+            "Derivatives" => "ContinuousStateDerivative",
+            _ => "InitialUnknown",
+        };
+        for v in unknowns {
             let mut attributes = vec![("valueReference", v.value_reference().to_string())];
             attributes.extend(dependency_attributes(
                 &dependencies(fmu, v.var, phase),

@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrPlant" guid="{7833a73f-726c-5c20-8044-077ab7b35016}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrPlant" guid="{63bbbd03-8cc2-5da0-88c3-04159f88a3fe}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="WmrPlant" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="WmrPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -112,6 +113,21 @@
     <ScalarVariable name="tau2" valueReference="61" description="Torque applied to wheel 2" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="90" description="Rate of x: -v sin(theta)" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="11"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(y)" valueReference="91" description="Rate of y: v cos(theta)" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="12"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(theta)" valueReference="92" description="Rate of theta: w" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="13"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(v)" valueReference="93" description="Rate of v: (tau1 + tau2) / (m r) of the simulated robot" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="14"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(w)" valueReference="94" description="Rate of w: (tau1 - tau2) l / (J r) of the simulated robot" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="15"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -121,12 +137,24 @@
       <Unknown index="14" dependencies=""/>
       <Unknown index="15" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="18" dependencies="13 14"/>
+      <Unknown index="19" dependencies="13 14"/>
+      <Unknown index="20" dependencies="15"/>
+      <Unknown index="21" dependencies="16 17"/>
+      <Unknown index="22" dependencies="16 17"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="11" dependencies="5" dependenciesKind="constant"/>
       <Unknown index="12" dependencies="6" dependenciesKind="constant"/>
       <Unknown index="13" dependencies="7" dependenciesKind="constant"/>
       <Unknown index="14" dependencies="8" dependenciesKind="constant"/>
       <Unknown index="15" dependencies="9" dependenciesKind="constant"/>
+      <Unknown index="18" dependencies="7 8"/>
+      <Unknown index="19" dependencies="7 8"/>
+      <Unknown index="20" dependencies="9"/>
+      <Unknown index="21" dependencies="1 4 16 17"/>
+      <Unknown index="22" dependencies="2 3 4 16 17"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{5ceae3b6-121c-56b8-9d3c-8964d7cfd3c0}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{9c990e6b-e6b8-55d3-807d-bde20c60cc64}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -268,6 +268,21 @@
     <ScalarVariable name="tau2" valueReference="61" description="Commanded torque of wheel 2" causality="output" variability="continuous">
       <Real unit="N.m"/>
     </ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="90" description="Rate of x: -v sin(theta)" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="55"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(y)" valueReference="91" description="Rate of y: v cos(theta)" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="56"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(theta)" valueReference="92" description="Rate of theta: w" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="57"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(v)" valueReference="93" description="Rate of v: (tau1 + tau2) / (m r) of the simulated robot" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="66"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(w)" valueReference="94" description="Rate of w: (tau1 - tau2) l / (J r) of the simulated robot" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="67"/>
+    </ScalarVariable>
     <ScalarVariable name="metrics.xe_max" valueReference="62" description="max |xe| so far" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
@@ -331,21 +346,21 @@
       <Unknown index="67" dependencies=""/>
       <Unknown index="68" dependencies="51 52 53 54"/>
       <Unknown index="69" dependencies="51 52 53 54"/>
-      <Unknown index="70" dependencies=""/>
-      <Unknown index="71" dependencies=""/>
-      <Unknown index="72" dependencies=""/>
-      <Unknown index="73" dependencies=""/>
-      <Unknown index="74" dependencies=""/>
-      <Unknown index="75" dependencies="51 52 53 54"/>
-      <Unknown index="76" dependencies="51 52 53 54"/>
+      <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
       <Unknown index="77" dependencies=""/>
       <Unknown index="78" dependencies=""/>
       <Unknown index="79" dependencies=""/>
-      <Unknown index="80" dependencies=""/>
-      <Unknown index="81" dependencies=""/>
+      <Unknown index="80" dependencies="51 52 53 54"/>
+      <Unknown index="81" dependencies="51 52 53 54"/>
       <Unknown index="82" dependencies=""/>
-      <Unknown index="83" dependencies="51 52 53 54"/>
-      <Unknown index="84" dependencies="51 52 53 54"/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
+      <Unknown index="88" dependencies="51 52 53 54"/>
+      <Unknown index="89" dependencies="51 52 53 54"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="55" dependencies="43" dependenciesKind="constant"/>
@@ -363,21 +378,21 @@
       <Unknown index="67" dependencies="47" dependenciesKind="constant"/>
       <Unknown index="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
       <Unknown index="69" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="70" dependencies="40 41 43 44 45"/>
-      <Unknown index="71" dependencies="40 41 43 44 45"/>
-      <Unknown index="72" dependencies="42 45"/>
-      <Unknown index="73" dependencies="46"/>
-      <Unknown index="74" dependencies="47"/>
-      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="77" dependencies="40 41 42 43 44 45 49"/>
-      <Unknown index="78" dependencies="40 41 43 44 45 49"/>
-      <Unknown index="79" dependencies="40 41 43 44 45 49"/>
-      <Unknown index="80" dependencies="42 45 49"/>
-      <Unknown index="81" dependencies="40 41 42 43 44 45 49"/>
+      <Unknown index="75" dependencies="40 41 43 44 45"/>
+      <Unknown index="76" dependencies="40 41 43 44 45"/>
+      <Unknown index="77" dependencies="42 45"/>
+      <Unknown index="78" dependencies="46"/>
+      <Unknown index="79" dependencies="47"/>
+      <Unknown index="80" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="81" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
       <Unknown index="82" dependencies="40 41 42 43 44 45 49"/>
-      <Unknown index="83" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
-      <Unknown index="84" dependencies="1 2 3 4 5 6 17 18 19 20 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="83" dependencies="40 41 43 44 45 49"/>
+      <Unknown index="84" dependencies="40 41 43 44 45 49"/>
+      <Unknown index="85" dependencies="42 45 49"/>
+      <Unknown index="86" dependencies="40 41 42 43 44 45 49"/>
+      <Unknown index="87" dependencies="40 41 42 43 44 45 49"/>
+      <Unknown index="88" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
+      <Unknown index="89" dependencies="1 2 3 4 5 6 17 18 19 20 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 51 52 53 54"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

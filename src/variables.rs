@@ -16,15 +16,16 @@
 /// - `Var = vr`: the enum variant and the value reference;
 /// - the name in modelDescription.xml;
 /// - `[T C P]`: the causality in each FMU ([`Fmu::ALL`] order: WmrTracking, WmrController,
-///   WmrPlant): `p` parameter, `i` input, `o` output, `_` not in that FMU;
+///   WmrPlant): `p` parameter, `i` input, `o` output, `l` local, `_` not in that FMU;
 /// - the type with its start value and unit;
 /// - the validation rules ([`Rule`]), checked at fmi2ExitInitializationMode;
 /// - where the value lives: `params.…` (a field of `Params`), `inputs.…` (of the reference
 ///   inputs), `sample.…` or `summary.…` (computed, read only);
 /// - what the value is computed from where it is an output ([`Sources`]): `known()` (only
-///   ever a parameter or an input), `state(V)` (held between steps, starting as `V`) or
-///   `of![…]` (computed at each instant from those variables); [`dependencies`] turns it
-///   into each FMU's ModelStructure;
+///   ever a parameter or an input), `state(V)` (held between steps, starting as `V`),
+///   `of![…]` (computed at each instant from those variables) or `rate(S, &[…])` (the time
+///   derivative of the state `S`, computed from those); [`dependencies`] turns it into each
+///   FMU's ModelStructure;
 /// - the description, then `Fmu = "…"` where an FMU's own reads differently.
 ///
 /// `declarations!(callback)` hands the rows to `callback` without the sources and the
@@ -116,6 +117,12 @@ V                   = 58, "v",                             [o i o], output("m/s"
 W                   = 59, "w",                             [o i o], output("rad/s"),                   [],                                               sample.w,                      state(W0),                                  "Robot turn rate", Controller = "Measured robot turn rate";
 Tau1                = 60, "tau1",                          [o o i], output("N.m"),                     [],                                               sample.torques.tau1,           of![..GUARD_INPUTS, ..TORQUE_INPUTS],       "Commanded torque of wheel 1", Plant = "Torque applied to wheel 1";
 Tau2                = 61, "tau2",                          [o o i], output("N.m"),                     [],                                               sample.torques.tau2,           of![..GUARD_INPUTS, ..TORQUE_INPUTS],       "Commanded torque of wheel 2", Plant = "Torque applied to wheel 2";
+// Locals: the robot's state derivatives, which Model Exchange integrates (the states are x, y, theta, v, w).
+DerX                = 90, "der(x)",                        [l _ l], output("m/s"),                     [],                                               rate.pose.x,                   rate(X, &[Theta, V]),                       "Rate of x: -v sin(theta)";
+DerY                = 91, "der(y)",                        [l _ l], output("m/s"),                     [],                                               rate.pose.y,                   rate(Y, &[Theta, V]),                       "Rate of y: v cos(theta)";
+DerTheta            = 92, "der(theta)",                    [l _ l], output("rad/s"),                   [],                                               rate.pose.theta,               rate(Theta, &[W]),                          "Rate of theta: w";
+DerV                = 93, "der(v)",                        [l _ l], output("m/s2"),                    [],                                               rate.v,                        rate(V, &[Tau1, Tau2, Mass, WheelRadius]),  "Rate of v: (tau1 + tau2) / (m r) of the simulated robot";
+DerW                = 94, "der(w)",                        [l _ l], output("rad/s2"),                  [],                                               rate.w,                        rate(W, &[Tau1, Tau2, Inertia, HalfTrack, WheelRadius]), "Rate of w: (tau1 - tau2) l / (J r) of the simulated robot";
 // Outputs: metrics.
 XeMax               = 62, "metrics.xe_max",                [o o _], output("m"),                       [],                                               summary.xe_max,                of![Xe],                                    "max |xe| so far";
 YeMax               = 63, "metrics.ye_max",                [o o _], output("m"),                       [],                                               summary.ye_max,                of![Ye],                                    "max |ye| so far";
@@ -192,12 +199,31 @@ impl Fmu {
     }
 }
 
+impl Fmu {
+    /// Whether the FMU has the Model Exchange interface besides Co-Simulation: its
+    /// continuous states are the variables its [`derivatives`] are the rates of.
+    pub const fn has_model_exchange(self) -> bool {
+        matches!(self, Fmu::Plant)
+    }
+}
+
+/// The derivatives `fmu` declares, each with the state it is the rate of, in table order:
+/// the order of Model Exchange's continuous-state vector.
+pub fn derivatives(fmu: Fmu) -> impl Iterator<Item = (Variable, Var)> {
+    table(fmu).filter_map(|v| match v.sources {
+        Sources::Derivative(state, _) => Some((v, state)),
+        _ => None,
+    })
+}
+
 /// FMI 2.0 causality.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Causality {
     Parameter,
     Input,
     Output,
+    /// A value of the model that is no output (the state derivatives).
+    Local,
 }
 
 /// The FMI base type and, for parameters and inputs, the start value.
@@ -286,6 +312,9 @@ pub enum Sources {
     State(Var),
     /// Computed at every instant from these variables (groups of them).
     Of(&'static [&'static [Var]]),
+    /// The time derivative of the state `Var` (a continuous state of Model Exchange),
+    /// computed at every instant from these variables.
+    Derivative(Var, &'static [Var]),
 }
 
 /// When an unknown's dependencies hold: FMI's initial unknowns (Initialization Mode, whose
@@ -295,6 +324,9 @@ pub enum Sources {
 pub enum Phase {
     Initialization,
     CommunicationPoint,
+    /// Model Exchange's continuous-time evaluation, whose knowns are the inputs and the
+    /// continuous states.
+    ContinuousTime,
 }
 
 /// How a known enters an unknown (FMI's `dependenciesKind`).
@@ -306,11 +338,12 @@ pub enum DependencyKind {
     Constant,
 }
 
-/// The knowns the output `unknown` of `fmu` depends on during `phase`, with how, in table
+/// The knowns the output or derivative `unknown` of `fmu` depends on during `phase`, with how, in table
 /// order (which is every FMU's modelDescription order); empty where it depends on none. The
 /// table's sources are followed through the other outputs to the knowns of `fmu`: an input
 /// in either phase, a parameter in Initialization Mode; a state stops the search at a
-/// communication point and stands for its start parameter during initialisation.
+/// communication point, stands for its start parameter during initialisation and is itself
+/// the known in continuous time.
 ///
 /// # Panics
 ///
@@ -319,8 +352,11 @@ pub enum DependencyKind {
 pub fn dependencies(fmu: Fmu, unknown: Var, phase: Phase) -> Vec<(Var, DependencyKind)> {
     let v = row(unknown);
     assert!(
-        v.roles[fmu as usize] == Some(Causality::Output),
-        "{} is not an output of {}",
+        matches!(
+            v.roles[fmu as usize],
+            Some(Causality::Output | Causality::Local)
+        ),
+        "{} is not an output or local of {}",
         v.name,
         fmu.model_identifier()
     );
@@ -365,7 +401,7 @@ fn follow(
             ),
             Some(Causality::Input) => true,
             Some(Causality::Parameter) => phase == Phase::Initialization,
-            Some(Causality::Output) => {
+            Some(Causality::Output | Causality::Local) => {
                 follow(fmu, phase, s, identity, depth + 1, found);
                 false
             }
@@ -376,13 +412,27 @@ fn follow(
     };
     match v.sources {
         Sources::Known => panic!("the output {} has no sources", v.name),
-        Sources::State(start) => {
-            if phase == Phase::Initialization {
-                visit(start, identity);
+        Sources::State(start) => match phase {
+            Phase::Initialization => visit(start, identity),
+            Phase::CommunicationPoint => {}
+            Phase::ContinuousTime => {
+                let index = usize::from(ROW_OF_VR[v.var as usize]);
+                if found[index] != Some(DependencyKind::Dependent) {
+                    found[index] = Some(if identity {
+                        DependencyKind::Constant
+                    } else {
+                        DependencyKind::Dependent
+                    });
+                }
             }
-        }
+        },
         Sources::Of(groups) => {
             for source in groups.iter().flat_map(|group| group.iter()) {
+                visit(*source, false);
+            }
+        }
+        Sources::Derivative(_, sources) => {
+            for source in sources {
                 visit(*source, false);
             }
         }
@@ -417,7 +467,7 @@ impl Variable {
         if let (Causality::Input, Kind::Real { start, .. }) = (causality, &mut row.kind) {
             start.get_or_insert(0.0);
         }
-        if causality == Causality::Output {
+        if matches!(causality, Causality::Output | Causality::Local) {
             row.kind = match row.kind {
                 Kind::Real { unit, min, max, .. } => Kind::Real {
                     start: None,
@@ -517,6 +567,10 @@ const fn known() -> Sources {
 
 const fn state(start: Var) -> Sources {
     Sources::State(start)
+}
+
+const fn rate(state: Var, sources: &'static [Var]) -> Sources {
+    Sources::Derivative(state, sources)
 }
 
 /// `of![A, B]`, `of![..GROUP, A]`: computed from these variables and groups of them.
@@ -641,6 +695,9 @@ macro_rules! role {
     };
     (o) => {
         Some(Causality::Output)
+    };
+    (l) => {
+        Some(Causality::Local)
     };
     (_) => {
         None

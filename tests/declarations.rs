@@ -36,7 +36,8 @@ fn value_references_and_names_are_unique_and_every_var_is_declared() {
         }
     }
     assert_eq!(variable(0), None);
-    assert_eq!(variable(VARIABLES.len() as u32 + 1), None);
+    let end = VARIABLES.iter().map(|v| v.value_reference()).max().unwrap() + 1;
+    assert_eq!(variable(end), None);
 }
 
 #[test]
@@ -54,6 +55,7 @@ fn every_variable_has_exactly_the_place_its_causality_needs() {
                 Fmu::Plant => access::state_output(&state, v.var),
                 _ => access::output(&sample, &summary, v.var),
             };
+            let rate = access::rate_output(&state, v.var);
             // A signal one FMU outputs may be another's input, so it has both places.
             let input_elsewhere = v.roles.contains(&Some(Causality::Input));
             let (place, others) = match v.causality {
@@ -61,6 +63,8 @@ fn every_variable_has_exactly_the_place_its_causality_needs() {
                 Causality::Input => (input, [parameter, None]),
                 Causality::Output if input_elsewhere => (output, [parameter, None]),
                 Causality::Output => (output, [parameter, input]),
+                // A derivative is the rate of the robot's state, nothing else.
+                Causality::Local => (rate, [parameter, input.or(output)]),
             };
             let name = v.name;
             let value = place.unwrap_or_else(|| panic!("{name} has no place in {fmu:?}"));
@@ -82,7 +86,7 @@ fn the_defaults_are_the_declared_starts() {
         let now = match v.causality {
             Causality::Parameter => params.slot(v.var).map(|s| s.get()),
             Causality::Input => access::input(&mut inputs, v.var).map(|s| s.get()),
-            Causality::Output => {
+            Causality::Output | Causality::Local => {
                 assert_eq!(v.start(), None, "{}: outputs have no start", v.name);
                 continue;
             }
@@ -346,6 +350,14 @@ fn each_fmu_draws_its_table_from_the_same_declarations() {
 
     assert_eq!(names(Fmu::Plant, Causality::Input), ["tau1", "tau2"]);
     assert_eq!(
+        names(Fmu::Plant, Causality::Local),
+        ["der(x)", "der(y)", "der(theta)", "der(v)", "der(w)"]
+    );
+    let states: Vec<Var> = wmr_tracking::variables::derivatives(Fmu::Plant)
+        .map(|(_, state)| state)
+        .collect();
+    assert_eq!(states, [Var::X, Var::Y, Var::Theta, Var::V, Var::W]);
+    assert_eq!(
         names(Fmu::Plant, Causality::Output),
         ["x", "y", "theta", "v", "w"]
     );
@@ -355,11 +367,11 @@ fn each_fmu_draws_its_table_from_the_same_declarations() {
             "{name}"
         );
     }
-    // FMI 2.0: parameters and inputs have a start value, outputs none; where a monolithic
-    // output becomes an input it starts at 0.
+    // FMI 2.0: parameters and inputs have a start value, outputs and locals none; where a
+    // monolithic output becomes an input it starts at 0.
     for fmu in Fmu::ALL {
         for v in table(fmu) {
-            let expected = v.causality != Causality::Output;
+            let expected = !matches!(v.causality, Causality::Output | Causality::Local);
             assert_eq!(
                 v.start().is_some(),
                 expected,

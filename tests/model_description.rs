@@ -84,7 +84,9 @@ fn description_matches_the_table() {
                             }
                         }
                     }
-                    "ModelVariables" | "Outputs" | "InitialUnknowns" => section = name,
+                    "ModelVariables" | "Outputs" | "Derivatives" | "InitialUnknowns" => {
+                        section = name
+                    }
                     "Unknown" => {
                         let index: usize = attribute(&e, "index").unwrap().parse().unwrap();
                         if section == "Outputs" {
@@ -109,6 +111,7 @@ fn description_matches_the_table() {
             Causality::Parameter => "parameter",
             Causality::Input => "input",
             Causality::Output => "output",
+            Causality::Local => "local",
         };
         assert_eq!(causality, expected, "{name}");
     }
@@ -160,7 +163,9 @@ fn scalar_variables(xml: &str) -> (Vec<Described>, Vec<usize>) {
                     {
                         variables.last_mut().unwrap().3 = attribute(&e, "start").is_some();
                     }
-                    "ModelVariables" | "Outputs" | "InitialUnknowns" => section = name,
+                    "ModelVariables" | "Outputs" | "Derivatives" | "InitialUnknowns" => {
+                        section = name
+                    }
                     "Unknown" if section == "Outputs" => {
                         outputs.push(attribute(&e, "index").unwrap().parse().unwrap())
                     }
@@ -199,8 +204,9 @@ fn the_other_fmus_descriptions_come_from_the_same_declarations() {
                     Causality::Parameter => "parameter",
                     Causality::Input => "input",
                     Causality::Output => "output",
+                    Causality::Local => "local",
                 };
-                let has_start = v.causality != Causality::Output;
+                let has_start = !matches!(v.causality, Causality::Output | Causality::Local);
                 (
                     v.name.to_owned(),
                     v.value_reference(),
@@ -250,6 +256,8 @@ fn model_structure(xml: &str) -> (Vec<String>, Vec<Unknown>, Vec<Unknown>) {
                         match section.as_str() {
                             "Outputs" => outputs.push(unknown),
                             "InitialUnknowns" => initial.push(unknown),
+                            // Model Exchange's: `model_exchange_is_declared_for_the_plant`.
+                            "Derivatives" => {}
                             other => panic!("an Unknown under {other}"),
                         }
                     }
@@ -316,8 +324,14 @@ fn every_unknowns_dependencies_are_the_tables() {
             (Phase::CommunicationPoint, &outputs),
             (Phase::Initialization, &initial),
         ] {
+            // Initial unknowns are also Model Exchange's derivatives.
+            let derivative = |v: &wmr_tracking::variables::Variable| {
+                phase == Phase::Initialization
+                    && fmu.has_model_exchange()
+                    && v.causality == Causality::Local
+            };
             let expected: Declared = table(fmu)
-                .filter(|v| v.causality == Causality::Output)
+                .filter(|v| v.causality == Causality::Output || derivative(v))
                 .map(|v| {
                     let known = dependencies(fmu, v.var, phase);
                     let names = known.iter().map(|(k, _)| row(*k).name.to_owned()).collect();
@@ -431,5 +445,46 @@ fn each_fmu_describes_its_own_robot() {
             "name=\"robot.m\" valueReference=\"23\" description=\"Mass of the simulated robot\"",
         );
         assert_eq!(plant_words, fmu == Fmu::Plant, "{}", fmu.model_identifier());
+    }
+}
+
+#[test]
+fn model_exchange_is_declared_for_the_plant() {
+    use wmr_tracking::variables::{table, Fmu};
+    for fmu in Fmu::ALL {
+        let xml = wmr_tracking::model_description(fmu);
+        let xml3 = wmr_tracking::model_description3(fmu);
+        let me = format!(
+            "<ModelExchange modelIdentifier=\"{}\"",
+            fmu.model_identifier()
+        );
+        assert_eq!(xml.contains(&me), fmu.has_model_exchange(), "{fmu:?}");
+        assert_eq!(xml3.contains(&me), fmu.has_model_exchange(), "{fmu:?}");
+        assert_eq!(xml.contains("<Derivatives>"), fmu.has_model_exchange());
+    }
+    let xml = wmr_tracking::model_description(Fmu::Plant);
+    let names: Vec<&str> = table(Fmu::Plant).map(|v| v.name).collect();
+    let index = |name: &str| names.iter().position(|n| *n == name).unwrap() + 1;
+    // Each derivative names its state and depends on the states and inputs it is made of.
+    for (derivative, state, knowns) in [
+        ("der(x)", "x", ["theta", "v"].as_slice()),
+        ("der(y)", "y", &["theta", "v"]),
+        ("der(theta)", "theta", &["w"]),
+        ("der(v)", "v", &["tau1", "tau2"]),
+        ("der(w)", "w", &["tau1", "tau2"]),
+    ] {
+        assert!(
+            xml.contains(&format!("derivative=\"{}\"", index(state))),
+            "{derivative}"
+        );
+        let dependencies: Vec<String> = knowns.iter().map(|k| index(k).to_string()).collect();
+        let unknown = format!(
+            "<Unknown index=\"{}\" dependencies=\"{}\"/>",
+            index(derivative),
+            dependencies.join(" ")
+        );
+        let derivatives =
+            &xml[xml.find("<Derivatives>").unwrap()..xml.find("</Derivatives>").unwrap()];
+        assert!(derivatives.contains(&unknown), "{unknown}");
     }
 }

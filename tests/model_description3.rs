@@ -33,6 +33,8 @@ struct Description {
     initial_unknowns: Vec<u32>,
     /// (valueReference, dependencies) of each InitialUnknown.
     initial_dependencies: Vec<(u32, Option<String>)>,
+    /// (valueReference, dependencies) of each ContinuousStateDerivative.
+    derivatives: Vec<(u32, Option<String>)>,
     display_units: Vec<(String, String)>,
     independent: usize,
 }
@@ -46,6 +48,7 @@ fn parse(xml: &str) -> Description {
         outputs: Vec::new(),
         initial_unknowns: Vec::new(),
         initial_dependencies: Vec::new(),
+        derivatives: Vec::new(),
         display_units: Vec::new(),
         independent: 0,
     };
@@ -91,6 +94,10 @@ fn parse(xml: &str) -> Description {
                             attribute(&e, "displayUnit"),
                         ))
                     }
+                    "ContinuousStateDerivative" => d.derivatives.push((
+                        attribute(&e, "valueReference").unwrap().parse().unwrap(),
+                        attribute(&e, "dependencies"),
+                    )),
                     "Output" => d.outputs.push((
                         attribute(&e, "valueReference").unwrap().parse().unwrap(),
                         attribute(&e, "dependencies"),
@@ -144,6 +151,7 @@ fn each_fmi3_description_describes_the_table() {
                     Causality::Parameter => "parameter",
                     Causality::Input => "input",
                     Causality::Output => "output",
+                    Causality::Local => "local",
                 };
                 let (element, start, unit) = match v.kind {
                     Kind::Real { start, unit, .. } => (
@@ -193,9 +201,15 @@ fn each_fmi3_description_describes_the_table() {
             outputs,
             "{id}"
         );
+        // Model Exchange's state derivatives are initial unknowns too.
+        let derivatives: Vec<u32> = wmr_tracking::variables::derivatives(fmu)
+            .filter(|_| fmu.has_model_exchange())
+            .map(|(v, _)| v.value_reference())
+            .collect();
         assert_eq!(
-            d.initial_unknowns, outputs,
-            "{id}: every output is an initial unknown"
+            d.initial_unknowns,
+            [outputs.clone(), derivatives].concat(),
+            "{id}: every output (and derivative) is an initial unknown"
         );
         for (unit, display) in &d.display_units {
             assert!(
@@ -222,7 +236,7 @@ fn fmi2_structure(xml: &str) -> Vec<(String, u32, Option<String>)> {
                             .parse::<u32>()
                             .unwrap(),
                     ),
-                    "Outputs" | "InitialUnknowns" => section = name,
+                    "Outputs" | "Derivatives" | "InitialUnknowns" => section = name,
                     "Unknown" => {
                         let at = |i: &str| vrs[i.parse::<usize>().unwrap() - 1];
                         let dependencies = attribute(&e, "dependencies").map(|d| {
@@ -256,6 +270,11 @@ fn the_dependencies_are_the_fmi2_descriptions_in_both_phases() {
             .outputs
             .iter()
             .map(|(vr, deps)| ("Outputs".to_owned(), *vr, deps.clone()))
+            .chain(
+                d.derivatives
+                    .iter()
+                    .map(|(vr, deps)| ("Derivatives".to_owned(), *vr, deps.clone())),
+            )
             .chain(
                 d.initial_dependencies
                     .iter()

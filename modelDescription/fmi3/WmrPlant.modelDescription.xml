@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{00a39d81-5040-515a-a7a0-4ad89c5610af}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{4c431360-eb68-5e4e-9576-7c61d0d72fe3}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="WmrPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="true" providesEvaluateDiscreteStates="true"/>
   <CoSimulation modelIdentifier="WmrPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -78,6 +79,11 @@
     <Float64 name="w" valueReference="59" description="Robot turn rate" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
     <Float64 name="tau1" valueReference="60" description="Torque applied to wheel 1" causality="input" variability="continuous" unit="N.m" start="0.0"/>
     <Float64 name="tau2" valueReference="61" description="Torque applied to wheel 2" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="der(x)" valueReference="90" description="Rate of x: -v sin(theta)" causality="local" variability="continuous" unit="m/s" derivative="47"/>
+    <Float64 name="der(y)" valueReference="91" description="Rate of y: v cos(theta)" causality="local" variability="continuous" unit="m/s" derivative="48"/>
+    <Float64 name="der(theta)" valueReference="92" description="Rate of theta: w" causality="local" variability="continuous" unit="rad/s" displayUnit="deg/s" derivative="49"/>
+    <Float64 name="der(v)" valueReference="93" description="Rate of v: (tau1 + tau2) / (m r) of the simulated robot" causality="local" variability="continuous" unit="m/s2" derivative="58"/>
+    <Float64 name="der(w)" valueReference="94" description="Rate of w: (tau1 - tau2) l / (J r) of the simulated robot" causality="local" variability="continuous" unit="rad/s2" displayUnit="deg/s2" derivative="59"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="47" dependencies=""/>
@@ -85,10 +91,20 @@
     <Output valueReference="49" dependencies=""/>
     <Output valueReference="58" dependencies=""/>
     <Output valueReference="59" dependencies=""/>
+    <ContinuousStateDerivative valueReference="90" dependencies="49 58"/>
+    <ContinuousStateDerivative valueReference="91" dependencies="49 58"/>
+    <ContinuousStateDerivative valueReference="92" dependencies="59"/>
+    <ContinuousStateDerivative valueReference="93" dependencies="60 61"/>
+    <ContinuousStateDerivative valueReference="94" dependencies="60 61"/>
     <InitialUnknown valueReference="47" dependencies="35" dependenciesKind="constant"/>
     <InitialUnknown valueReference="48" dependencies="36" dependenciesKind="constant"/>
     <InitialUnknown valueReference="49" dependencies="37" dependenciesKind="constant"/>
     <InitialUnknown valueReference="58" dependencies="38" dependenciesKind="constant"/>
     <InitialUnknown valueReference="59" dependencies="39" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="90" dependencies="37 38"/>
+    <InitialUnknown valueReference="91" dependencies="37 38"/>
+    <InitialUnknown valueReference="92" dependencies="39"/>
+    <InitialUnknown valueReference="93" dependencies="23 26 60 61"/>
+    <InitialUnknown valueReference="94" dependencies="24 25 26 60 61"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{e6cd6f33-9904-51e4-9228-49f14ae2c1eb}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{5dd75ce3-eb67-501c-bc2a-b8d92ed1464f}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -130,6 +130,11 @@
     <Float64 name="w" valueReference="59" description="Robot turn rate" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
     <Float64 name="tau1" valueReference="60" description="Commanded torque of wheel 1" causality="output" variability="continuous" unit="N.m"/>
     <Float64 name="tau2" valueReference="61" description="Commanded torque of wheel 2" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="der(x)" valueReference="90" description="Rate of x: -v sin(theta)" causality="local" variability="continuous" unit="m/s" derivative="47"/>
+    <Float64 name="der(y)" valueReference="91" description="Rate of y: v cos(theta)" causality="local" variability="continuous" unit="m/s" derivative="48"/>
+    <Float64 name="der(theta)" valueReference="92" description="Rate of theta: w" causality="local" variability="continuous" unit="rad/s" displayUnit="deg/s" derivative="49"/>
+    <Float64 name="der(v)" valueReference="93" description="Rate of v: (tau1 + tau2) / (m r) of the simulated robot" causality="local" variability="continuous" unit="m/s2" derivative="58"/>
+    <Float64 name="der(w)" valueReference="94" description="Rate of w: (tau1 - tau2) l / (J r) of the simulated robot" causality="local" variability="continuous" unit="rad/s2" displayUnit="deg/s2" derivative="59"/>
     <Float64 name="metrics.xe_max" valueReference="62" description="max |xe| so far" causality="output" variability="continuous" unit="m"/>
     <Float64 name="metrics.ye_max" valueReference="63" description="max |ye| so far" causality="output" variability="continuous" unit="m"/>
     <Float64 name="metrics.thetae_max" valueReference="64" description="max |thetae| so far" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>

@@ -77,6 +77,36 @@ macro_rules! state_output {
     };
 }
 
+/// The value of a derivative's place (`rate.pose.…`, `rate.v`, `rate.w`) in the rates of the
+/// robot's state, `None` for any other.
+macro_rules! rate_output {
+    ($rate:ident, rate . pose . $field:ident) => {
+        Some($rate.pose.$field.get())
+    };
+    ($rate:ident, rate . $field:ident) => {
+        Some($rate.$field.get())
+    };
+    ($rate:ident, $other:ident $(. $field:ident)+) => {
+        None
+    };
+}
+
+/// The robot-state field behind a state's place, writable, `None` for any other.
+macro_rules! state_slot {
+    ($state:ident, sample . pose . $field:ident) => {
+        Some(&mut $state.pose.$field as &mut dyn Slot)
+    };
+    ($state:ident, sample . v) => {
+        Some(&mut $state.v as &mut dyn Slot)
+    };
+    ($state:ident, sample . w) => {
+        Some(&mut $state.w as &mut dyn Slot)
+    };
+    ($state:ident, $other:ident $(. $field:ident)+) => {
+        None
+    };
+}
+
 macro_rules! places {
     ($( $var:ident = $vr:literal, $name:literal, [$($role:tt)*], $kind:expr,
         [$($rule:expr),*], $src:ident $(. $field:ident)+, $description:literal; )*) => {
@@ -92,6 +122,21 @@ macro_rules! places {
         pub fn output(sample: &Sample, summary: &Summary, var: Var) -> Option<Value> {
             match var {
                 $( Var::$var => output!(sample, summary, $src $(. $field)+), )*
+            }
+        }
+
+        /// The derivative `var` in `rate`, the rates of the robot's state, if it is one.
+        pub fn rate_output(rate: &RobotState, var: Var) -> Option<Value> {
+            match var {
+                $( Var::$var => rate_output!(rate, $src $(. $field)+), )*
+            }
+        }
+
+        /// The field of the robot's state behind `var`, writable, if it is part of it (Model
+        /// Exchange's continuous states).
+        pub fn state_slot(state: &mut RobotState, var: Var) -> Option<&mut dyn Slot> {
+            match var {
+                $( Var::$var => state_slot!(state, $src $(. $field)+), )*
             }
         }
 

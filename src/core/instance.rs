@@ -1,6 +1,8 @@
-//! A safe Co-Simulation instance of either FMI version: every exported function delegates
-//! here, through [`Instance::call`], which checks the call-sequence table first and logs
-//! every failure. The version only picks the rules, the C names in messages and the token.
+//! A safe instance of either FMI version and either interface: every exported function
+//! delegates here, through [`Instance::call`], which checks the function's interface and the
+//! call-sequence table first and logs every failure. The version only picks the rules, the C
+//! names in messages and the token; the interface, which functions apply (Model Exchange's
+//! own are in `core::model_exchange`).
 #![forbid(unsafe_code)]
 
 use std::collections::HashMap;
@@ -13,7 +15,7 @@ use super::run::Run;
 use super::snapshot;
 use super::state_machine::{Function, MachineState};
 use super::status::{discard, error, Failure, FmiResult, Status};
-use super::FmiVersion;
+use super::{FmiVersion, Interface};
 use crate::model::maths;
 use crate::model::params::Params;
 use crate::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES, TIME_VR};
@@ -58,10 +60,11 @@ impl ModelState {
 pub struct Instance {
     fmu: Fmu,
     version: FmiVersion,
+    interface: Interface,
     name: String,
     sink: Box<dyn LogSink>,
     filter: CategoryFilter,
-    model: ModelState,
+    pub(super) model: ModelState,
     snapshots: HashMap<usize, Box<ModelState>>,
 }
 
@@ -184,7 +187,7 @@ impl Instance {
         Self::new_in(FmiVersion::Fmi2, fmu, name, sink, logging_on)
     }
 
-    /// A new instance of `fmu` made through `version`'s API.
+    /// A new Co-Simulation instance of `fmu` made through `version`'s API.
     pub fn new_in(
         version: FmiVersion,
         fmu: Fmu,
@@ -192,9 +195,31 @@ impl Instance {
         sink: Box<dyn LogSink>,
         logging_on: bool,
     ) -> Self {
+        Self::new_for(
+            version,
+            Interface::CoSimulation,
+            fmu,
+            name,
+            sink,
+            logging_on,
+        )
+    }
+
+    /// A new instance of `fmu` for `interface`, made through `version`'s API; the caller
+    /// has checked that `fmu` has that interface ([`Fmu::has_model_exchange`]).
+    pub fn new_for(
+        version: FmiVersion,
+        interface: Interface,
+        fmu: Fmu,
+        name: &str,
+        sink: Box<dyn LogSink>,
+        logging_on: bool,
+    ) -> Self {
+        debug_assert!(interface == Interface::CoSimulation || fmu.has_model_exchange());
         Self {
             fmu,
             version,
+            interface,
             name: name.to_owned(),
             sink,
             filter: CategoryFilter::new(logging_on),
@@ -211,6 +236,11 @@ impl Instance {
     /// The FMI version the instance was made through.
     pub fn version(&self) -> FmiVersion {
         self.version
+    }
+
+    /// The interface the instance was made for.
+    pub fn interface(&self) -> Interface {
+        self.interface
     }
 
     /// The token the instance's description carries (FMI 2.0's GUID, FMI 3.0's
@@ -247,18 +277,26 @@ impl Instance {
         let name = function.name_in(version);
         self.log(Status::Ok, "logCalls", name);
         let state = self.model.machine;
-        let result = if function.allowed_in_version(version, state) {
+        let result = if let Some(other) = function
+            .interface()
+            .filter(|interface| *interface != self.interface)
+        {
+            let why = if other == Interface::CoSimulation || self.fmu.has_model_exchange() {
+                format!("this instance is {}", self.interface.name())
+            } else {
+                format!(
+                    "{} supports Co-Simulation only",
+                    self.fmu.model_identifier()
+                )
+            };
+            error(format!("{name} is a {} function; {why}", other.name()))
+        } else if function.allowed_in_version(version, state) {
             body(self)
         } else if function.allowed_states_in(version) == 0 {
-            match version {
-                FmiVersion::Fmi2 => error(format!(
-                    "{name} is a Model Exchange function; this FMU supports Co-Simulation only"
-                )),
-                FmiVersion::Fmi3 => error(format!(
-                    "{name} is not available: {}",
-                    function.never_allowed_because()
-                )),
-            }
+            error(format!(
+                "{name} is not available: {}",
+                function.never_allowed_because()
+            ))
         } else {
             error(format!(
                 "{name} is not allowed in state {}",
@@ -344,7 +382,10 @@ impl Instance {
         self.simulation()?;
         self.model.communication_time = self.model.start_time;
         self.model.last_successful_time = self.model.start_time;
-        self.model.machine = MachineState::StepComplete;
+        self.model.machine = match self.interface {
+            Interface::CoSimulation => MachineState::StepComplete,
+            Interface::ModelExchange => MachineState::EventMode,
+        };
         self.log(Status::Ok, "logEvents", "initialized");
         Ok(())
     }
@@ -364,7 +405,7 @@ impl Instance {
     }
 
     /// The run, built from the current parameters if initialisation has not fixed it yet.
-    fn simulation(&mut self) -> FmiResult<&mut Run> {
+    pub(super) fn simulation(&mut self) -> FmiResult<&mut Run> {
         let fmu = self.fmu;
         let m = &mut self.model;
         if m.simulation.is_none() {
@@ -391,7 +432,7 @@ impl Instance {
         let value = match v.causality {
             Causality::Parameter => self.model.params.slot(v.var).map(|slot| slot.get()),
             Causality::Input => access::input(&mut self.model.inputs, v.var).map(|slot| slot.get()),
-            Causality::Output => self.simulation()?.output(v.var),
+            Causality::Output | Causality::Local => self.simulation()?.output(v.var),
         };
         Ok(value.expect("every declared variable has a place"))
     }
@@ -505,6 +546,10 @@ impl Instance {
     fn settable(&self, v: &Variable) -> FmiResult {
         match v.causality {
             Causality::Output => error(format!("{} is an output and cannot be set", describe(v))),
+            Causality::Local => error(format!(
+                "{} is a local variable (a state derivative) and cannot be set",
+                describe(v)
+            )),
             Causality::Parameter
                 if !matches!(
                     self.model.machine,
@@ -567,7 +612,7 @@ impl Instance {
         let slot = match v.causality {
             Causality::Parameter => self.model.params.slot_mut(v.var),
             Causality::Input => access::input(&mut self.model.inputs, v.var),
-            Causality::Output => None,
+            Causality::Output | Causality::Local => None,
         };
         let stored = slot.is_some_and(|slot| slot.set(value));
         debug_assert!(stored, "{} was checked before it was stored", v.name);
@@ -866,6 +911,14 @@ impl Instance {
             status: Status::Error,
             message: format!("the serialized FMU state is invalid: {e}"),
         })?;
+        // The format does not record the interface; the state machine's state tells it.
+        if !super::model_exchange::state_of_interface(state.machine, self.interface) {
+            return error(format!(
+                "the serialized FMU state is invalid: state {} is not one of a {} instance",
+                state.machine.name_in(self.version),
+                self.interface.name()
+            ));
+        }
         self.store(existing, state)
     }
 }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::access::{self, Inputs};
 use crate::model::params::{Params, ReferenceSource};
+use crate::model::plant::RobotState;
 use crate::model::simulation::Sample;
 use crate::model::{ControllerRun, Divergence, PlantRun, Simulation};
 use crate::variables::{Fmu, Value, Var};
@@ -142,12 +143,26 @@ impl Run {
         }
     }
 
-    /// The output `var` now.
+    /// The output or local `var` now (a derivative is the rate of the robot's state).
     pub fn output(&self, var: Var) -> Option<Value> {
         match self {
-            Run::Tracking(run) => access::output(run.sample(), &run.summary(), var),
+            Run::Tracking(run) => access::output(run.sample(), &run.summary(), var)
+                .or_else(|| access::rate_output(&run.rate(), var)),
             Run::Controller(run) => access::output(run.sample(), &run.summary(), var),
-            Run::Plant(run) => access::state_output(run.state(), var),
+            Run::Plant(run) => access::state_output(run.state(), var)
+                .or_else(|| access::rate_output(&run.rate(), var)),
+        }
+    }
+
+    /// The robot's state and its rates, of a run whose FMU has Model Exchange's continuous
+    /// states (WmrPlant), writable.
+    pub fn continuous(&mut self) -> Option<(&mut RobotState, RobotState)> {
+        match self {
+            Run::Plant(run) => {
+                let rate = run.rate();
+                Some((run.state_mut(), rate))
+            }
+            _ => None,
         }
     }
 

@@ -1,13 +1,15 @@
-//! The call-sequence rules of FMI 2.0 and FMI 3.0 Co-Simulation as data: for every function,
-//! the set of instance states in which each standard allows it (after Reference-FMUs'
-//! `MASK_fmi2*` and `MASK_fmi3*`). One set of states serves both versions: FMI 3.0's Step
-//! Mode is FMI 2.0's StepComplete, and a step FMI 3.0 discards leaves the instance in
-//! StepFailed, as FMI 2.0's fmi2Discard does.
+//! The call-sequence rules of FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange, as
+//! data: for every function, the set of instance states in which each standard allows it
+//! (after Reference-FMUs' `MASK_fmi2*` and `MASK_fmi3*`), and the interface it belongs to.
+//! One set of states serves both versions and both interfaces: FMI 3.0's Step Mode is FMI
+//! 2.0's StepComplete, a step FMI 3.0 discards leaves the instance in StepFailed, as FMI
+//! 2.0's fmi2Discard does, and only Model Exchange enters Event Mode (in FMI 2.0) and
+//! Continuous-Time Mode, so the masks can hold the states of both interfaces.
 #![forbid(unsafe_code)]
 
 use serde::{Deserialize, Serialize};
 
-use super::FmiVersion;
+use super::{FmiVersion, Interface};
 
 /// The states of a Co-Simulation instance (FMI 2.0 §4.2.4, FMI 3.0 §4.2). New states go at
 /// the end: the serialised-state format stores the variant's position.
@@ -36,10 +38,13 @@ pub enum MachineState {
     ConfigurationMode = 1 << 9,
     /// FMI 3.0 Reconfiguration Mode: never entered (no structural parameters).
     ReconfigurationMode = 1 << 10,
-    /// FMI 3.0 Event Mode: never entered (hasEventMode = false).
+    /// Event Mode: Model Exchange's, of both versions (Co-Simulation never enters it:
+    /// hasEventMode = false).
     EventMode = 1 << 11,
     /// FMI 3.0 Intermediate Update Mode: never entered (providesIntermediateUpdate = false).
     IntermediateUpdateMode = 1 << 12,
+    /// Model Exchange's Continuous-Time Mode, where the importer integrates the states.
+    ContinuousTimeMode = 1 << 13,
 }
 
 impl MachineState {
@@ -68,6 +73,7 @@ impl MachineState {
             Self::ReconfigurationMode => "ReconfigurationMode",
             Self::EventMode => "EventMode",
             Self::IntermediateUpdateMode => "IntermediateUpdateMode",
+            Self::ContinuousTimeMode => "ContinuousTimeMode",
         }
     }
 }
@@ -108,8 +114,30 @@ pub enum Function {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
-    /// Any Model Exchange function: exported so every importer can bind, never allowed.
-    ModelExchange(&'static str),
+    /// Model Exchange: fmi2EnterEventMode, fmi3EnterEventMode.
+    EnterEventMode,
+    /// Model Exchange: fmi2NewDiscreteStates, fmi3UpdateDiscreteStates.
+    NewDiscreteStates,
+    /// Model Exchange: fmi3EvaluateDiscreteStates (nothing to evaluate: no discrete states).
+    EvaluateDiscreteStates,
+    /// Model Exchange: fmi2EnterContinuousTimeMode, fmi3EnterContinuousTimeMode.
+    EnterContinuousTimeMode,
+    /// Model Exchange: fmi2CompletedIntegratorStep, fmi3CompletedIntegratorStep.
+    CompletedIntegratorStep,
+    /// Model Exchange: fmi2SetTime, fmi3SetTime.
+    SetTime,
+    /// Model Exchange: fmi2SetContinuousStates, fmi3SetContinuousStates.
+    SetContinuousStates,
+    /// Model Exchange: fmi2GetDerivatives, fmi3GetContinuousStateDerivatives.
+    GetDerivatives,
+    /// Model Exchange: fmi2GetEventIndicators, fmi3GetEventIndicators.
+    GetEventIndicators,
+    /// Model Exchange: fmi2GetContinuousStates, fmi3GetContinuousStates.
+    GetContinuousStates,
+    /// Model Exchange: fmi2GetNominalsOfContinuousStates, fmi3GetNominalsOfContinuousStates.
+    GetNominalsOfContinuousStates,
+    /// Model Exchange: fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators.
+    NumberOf(&'static str),
     /// FMI 3.0: a getter of a type this FMU has no variable of (Float32, Int8 … UInt64,
     /// Binary): allowed where getters are, and then refused for the value reference.
     GetOther(&'static str),
@@ -126,8 +154,7 @@ pub enum Function {
     /// fmi3EnterConfigurationMode, fmi3ExitConfigurationMode: never allowed (no structural
     /// parameters).
     Configuration(&'static str),
-    /// fmi3EnterEventMode, fmi3EnterStepMode, fmi3UpdateDiscreteStates,
-    /// fmi3EvaluateDiscreteStates: never allowed (hasEventMode = false).
+    /// fmi3EnterStepMode: never allowed (Co-Simulation's hasEventMode = false).
     EventMode(&'static str),
     /// The clock functions: never allowed (no clocks).
     Clock(&'static str),
@@ -165,18 +192,44 @@ const ANY: u16 = mask(&[
 const NOT_FATAL: u16 = ANY & !(S::Fatal as u16);
 const GETTERS: u16 = mask(&[
     S::InitializationMode,
+    S::EventMode,
+    S::ContinuousTimeMode,
     S::StepComplete,
     S::StepFailed,
     S::StepCanceled,
     S::Terminated,
     S::Error,
 ]);
-const SETTERS: u16 = mask(&[S::Instantiated, S::InitializationMode, S::StepComplete]);
+const SETTERS: u16 = mask(&[
+    S::Instantiated,
+    S::InitializationMode,
+    S::EventMode,
+    S::ContinuousTimeMode,
+    S::StepComplete,
+]);
+// FMI 2.0 Model Exchange sets Integers, Booleans and Strings only at events.
+const DISCRETE_SETTERS: u16 = SETTERS & !(S::ContinuousTimeMode as u16);
+// FMI 2.0 Model Exchange (§3.2.3).
+const ME_EVALUATION: u16 = mask(&[
+    S::InitializationMode,
+    S::EventMode,
+    S::ContinuousTimeMode,
+    S::Terminated,
+    S::Error,
+]);
+// FMI 3.0 Model Exchange (§3.2): no getter after an error.
+const ME_EVALUATION3: u16 = mask(&[
+    S::InitializationMode,
+    S::EventMode,
+    S::ContinuousTimeMode,
+    S::Terminated,
+]);
 // FMI 3.0 (§4.2, the Co-Simulation state machine): no getter after an error; setters also in
 // the modes this FMU never enters, for the table's completeness.
 const GETTERS3: u16 = mask(&[
     S::InitializationMode,
     S::EventMode,
+    S::ContinuousTimeMode,
     S::StepComplete,
     S::StepFailed,
     S::IntermediateUpdateMode,
@@ -187,6 +240,7 @@ const SETTERS3: u16 = mask(&[
     S::ConfigurationMode,
     S::InitializationMode,
     S::EventMode,
+    S::ContinuousTimeMode,
     S::StepComplete,
     S::IntermediateUpdateMode,
     S::ReconfigurationMode,
@@ -228,6 +282,16 @@ impl Function {
             Self::GetDirectionalDerivative => "fmi3GetDirectionalDerivative",
             Self::GetRealOutputDerivatives => "fmi3GetOutputDerivatives",
             Self::DoStep => "fmi3DoStep",
+            Self::EnterEventMode => "fmi3EnterEventMode",
+            Self::NewDiscreteStates => "fmi3UpdateDiscreteStates",
+            Self::EnterContinuousTimeMode => "fmi3EnterContinuousTimeMode",
+            Self::CompletedIntegratorStep => "fmi3CompletedIntegratorStep",
+            Self::SetTime => "fmi3SetTime",
+            Self::SetContinuousStates => "fmi3SetContinuousStates",
+            Self::GetDerivatives => "fmi3GetContinuousStateDerivatives",
+            Self::GetEventIndicators => "fmi3GetEventIndicators",
+            Self::GetContinuousStates => "fmi3GetContinuousStates",
+            Self::GetNominalsOfContinuousStates => "fmi3GetNominalsOfContinuousStates",
             other => other.name(),
         }
     }
@@ -266,7 +330,18 @@ impl Function {
             Self::GetIntegerStatus => "fmi2GetIntegerStatus",
             Self::GetBooleanStatus => "fmi2GetBooleanStatus",
             Self::GetStringStatus => "fmi2GetStringStatus",
-            Self::ModelExchange(name)
+            Self::EnterEventMode => "fmi2EnterEventMode",
+            Self::NewDiscreteStates => "fmi2NewDiscreteStates",
+            Self::EvaluateDiscreteStates => "fmi3EvaluateDiscreteStates",
+            Self::EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
+            Self::CompletedIntegratorStep => "fmi2CompletedIntegratorStep",
+            Self::SetTime => "fmi2SetTime",
+            Self::SetContinuousStates => "fmi2SetContinuousStates",
+            Self::GetDerivatives => "fmi2GetDerivatives",
+            Self::GetEventIndicators => "fmi2GetEventIndicators",
+            Self::GetContinuousStates => "fmi2GetContinuousStates",
+            Self::GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
+            Self::NumberOf(name)
             | Self::GetOther(name)
             | Self::SetOther(name)
             | Self::VariableDependencies(name)
@@ -304,8 +379,18 @@ impl Function {
             Self::GetRealOutputDerivatives => {
                 mask(&[S::StepComplete, S::StepFailed, S::Terminated])
             }
-            Self::Terminate => mask(&[S::EventMode, S::StepComplete, S::StepFailed]),
+            Self::Terminate => mask(&[
+                S::EventMode,
+                S::ContinuousTimeMode,
+                S::StepComplete,
+                S::StepFailed,
+            ]),
             Self::VariableDependencies(_) => NOT_FATAL,
+            Self::EnterEventMode => mask(&[S::ContinuousTimeMode]),
+            Self::GetDerivatives
+            | Self::GetEventIndicators
+            | Self::GetContinuousStates
+            | Self::GetNominalsOfContinuousStates => ME_EVALUATION3,
             // FMI 2.0 only: never reached through an FMI 3.0 instance.
             Self::SetupExperiment
             | Self::SetRealInputDerivatives
@@ -328,10 +413,16 @@ impl Function {
             Self::SetDebugLogging | Self::Reset => NOT_FATAL,
             Self::SetupExperiment | Self::EnterInitializationMode => mask(&[S::Instantiated]),
             Self::ExitInitializationMode => mask(&[S::InitializationMode]),
-            Self::Terminate => mask(&[S::StepComplete, S::StepFailed]),
+            Self::Terminate => mask(&[
+                S::EventMode,
+                S::ContinuousTimeMode,
+                S::StepComplete,
+                S::StepFailed,
+            ]),
             Self::GetReal | Self::GetInteger | Self::GetBoolean | Self::GetString => GETTERS,
             Self::GetDirectionalDerivative => GETTERS,
-            Self::SetReal | Self::SetInteger | Self::SetBoolean | Self::SetString => SETTERS,
+            Self::SetReal => SETTERS,
+            Self::SetInteger | Self::SetBoolean | Self::SetString => DISCRETE_SETTERS,
             Self::SetRealInputDerivatives => SETTERS,
             Self::GetFmuState
             | Self::SetFmuState
@@ -353,14 +444,55 @@ impl Function {
             | Self::GetIntegerStatus
             | Self::GetBooleanStatus
             | Self::GetStringStatus => STATUS,
-            Self::ModelExchange(_)
-            | Self::Configuration(_)
+            Self::EnterEventMode => mask(&[S::EventMode, S::ContinuousTimeMode]),
+            Self::NewDiscreteStates | Self::EnterContinuousTimeMode => mask(&[S::EventMode]),
+            Self::EvaluateDiscreteStates => mask(&[S::EventMode, S::ContinuousTimeMode]),
+            Self::CompletedIntegratorStep | Self::SetContinuousStates => {
+                mask(&[S::ContinuousTimeMode])
+            }
+            Self::SetTime => mask(&[S::EventMode, S::ContinuousTimeMode]),
+            Self::GetEventIndicators | Self::GetContinuousStates => ME_EVALUATION,
+            Self::GetDerivatives => ME_EVALUATION & !(S::InitializationMode as u16),
+            Self::GetNominalsOfContinuousStates => {
+                (ME_EVALUATION & !(S::InitializationMode as u16)) | S::Instantiated as u16
+            }
+            Self::NumberOf(_) => NOT_FATAL,
+            Self::Configuration(_)
             | Self::EventMode(_)
             | Self::Clock(_)
             | Self::ScheduledExecution(_) => 0,
             Self::GetOther(_) | Self::GetAdjointDerivative | Self::GetInt64 => GETTERS3,
             Self::SetOther(_) | Self::SetInt64 => SETTERS3,
             Self::VariableDependencies(_) => NOT_FATAL,
+        }
+    }
+
+    /// The interface the function belongs to; `None` for those both share.
+    pub fn interface(self) -> Option<Interface> {
+        match self {
+            Self::EnterEventMode
+            | Self::NewDiscreteStates
+            | Self::EvaluateDiscreteStates
+            | Self::EnterContinuousTimeMode
+            | Self::CompletedIntegratorStep
+            | Self::SetTime
+            | Self::SetContinuousStates
+            | Self::GetDerivatives
+            | Self::GetEventIndicators
+            | Self::GetContinuousStates
+            | Self::GetNominalsOfContinuousStates
+            | Self::NumberOf(_) => Some(Interface::ModelExchange),
+            Self::DoStep
+            | Self::CancelStep
+            | Self::GetStatus
+            | Self::GetRealStatus
+            | Self::GetIntegerStatus
+            | Self::GetBooleanStatus
+            | Self::GetStringStatus
+            | Self::SetRealInputDerivatives
+            | Self::GetRealOutputDerivatives
+            | Self::EventMode(_) => Some(Interface::CoSimulation),
+            _ => None,
         }
     }
 
@@ -387,7 +519,7 @@ impl Function {
             Self::ScheduledExecution(_) => {
                 "this FMU does not support Scheduled Execution; it is Co-Simulation only"
             }
-            _ => "it is a Model Exchange function; this FMU supports Co-Simulation only",
+            _ => "this FMU does not implement it",
         }
     }
 }
@@ -405,7 +537,15 @@ mod tests {
         assert!(!Function::GetReal.allowed_in(S::Instantiated));
         assert!(Function::FreeInstance.allowed_in(S::Fatal));
         assert!(!Function::Reset.allowed_in(S::Fatal));
-        assert!(!Function::ModelExchange("fmi2SetTime").allowed_in(S::StepComplete));
+        assert!(!Function::SetTime.allowed_in(S::StepComplete));
+        assert!(Function::SetTime.allowed_in(S::ContinuousTimeMode));
+        assert!(!Function::SetInteger.allowed_in(S::ContinuousTimeMode));
+        assert_eq!(
+            Function::SetTime.interface(),
+            Some(Interface::ModelExchange)
+        );
+        assert_eq!(Function::DoStep.interface(), Some(Interface::CoSimulation));
+        assert_eq!(Function::GetReal.interface(), None);
     }
 
     #[test]
@@ -422,7 +562,7 @@ mod tests {
         assert_eq!(Function::GetReal.name_in(Fmi2), "fmi2GetReal");
         assert_eq!(S::StepComplete.name_in(Fmi3), "StepMode");
         for never in [
-            Function::EventMode("fmi3EnterEventMode"),
+            Function::EventMode("fmi3EnterStepMode"),
             Function::Clock("fmi3GetClock"),
             Function::Configuration("fmi3EnterConfigurationMode"),
         ] {

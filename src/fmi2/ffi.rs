@@ -32,6 +32,7 @@ use super::status::{error, FmiResult, Status};
 use crate::core::boundary::{
     c_string, category_names, free, handle, out, slice, slice_mut, text, with_instance, Component,
 };
+use crate::core::{FmiVersion, Interface};
 use crate::variables::Fmu;
 
 // fmi2TypesPlatform.h's types over std::ffi's C types, which are libc's; `size_t` arguments
@@ -67,7 +68,19 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
+const FMI2_MODEL_EXCHANGE: c_int = 0;
 const FMI2_CO_SIMULATION: c_int = 1;
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}
 
 /// The host's logger and its environment pointer, copied at instantiation.
 #[derive(Clone, Copy)]
@@ -169,12 +182,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 "functions (fmi2CallbackFunctions) is NULL".to_owned(),
             );
         }
-        if fmuType != FMI2_CO_SIMULATION {
-            let message = format!(
-                "fmuType = {fmuType} is not fmi2CoSimulation (1): this FMU is Co-Simulation only"
-            );
-            return reject(sink.as_ref(), &name, message);
-        }
+        let interface = match fmuType {
+            FMI2_CO_SIMULATION => Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE => Interface::ModelExchange,
+            other => {
+                let message = format!(
+                    "fmuType = {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                );
+                return reject(sink.as_ref(), &name, message);
+            }
+        };
         let Some(fmu) = guid
             .as_deref()
             .and_then(crate::fmu_of_guid)
@@ -210,7 +227,21 @@ pub unsafe extern "C" fn fmi2Instantiate(
             };
             return reject(sink.as_ref(), &name, message);
         };
-        let instance = Instance::new(fmu, &name, sink, loggingOn != 0);
+        if interface == Interface::ModelExchange && !fmu.has_model_exchange() {
+            let message = format!(
+                "fmuType = 0 (fmi2ModelExchange), but {} is Co-Simulation only",
+                fmu.model_identifier()
+            );
+            return reject(sink.as_ref(), &name, message);
+        }
+        let instance = Instance::new_for(
+            FmiVersion::Fmi2,
+            interface,
+            fmu,
+            &name,
+            sink,
+            loggingOn != 0,
+        );
         instance.log(Status::Ok, "logEvents", "instantiated");
         let refusals = logger.map(|logger| Box::new(logger) as Box<dyn LogSink>);
         Component::new(instance, refusals).into_handle()
@@ -622,28 +653,128 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     })
 }
 
-/// Model Exchange entry points: exported so that any importer binds, always fmi2Error.
-macro_rules! model_exchange_only {
-    ($($name:ident($($arg:ident: $ty:ty),*);)*) => {$(
-        #[no_mangle]
-        pub unsafe extern "C" fn $name(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
-            $(let _ = $arg;)*
-            call(c, Function::ModelExchange(stringify!($name)), |_| Ok(()))
-        }
-    )*};
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+    call(c, Function::EnterEventMode, Instance::enter_event_mode)
 }
 
-model_exchange_only! {
-    fmi2EnterEventMode();
-    fmi2NewDiscreteStates(eventInfo: *mut c_void);
-    fmi2EnterContinuousTimeMode();
-    fmi2CompletedIntegratorStep(noSetFMUStatePriorToCurrentPoint: fmi2Boolean, enterEventMode: *mut fmi2Boolean, terminateSimulation: *mut fmi2Boolean);
-    fmi2SetTime(time: fmi2Real);
-    fmi2SetContinuousStates(x: *const fmi2Real, nx: usize);
-    fmi2GetDerivatives(derivatives: *mut fmi2Real, nx: usize);
-    fmi2GetEventIndicators(eventIndicators: *mut fmi2Real, ni: usize);
-    fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize);
-    fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize);
+#[no_mangle]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
+    c: fmi2Component,
+    eventInfo: *mut fmi2EventInfo,
+) -> fmi2Status {
+    call(c, Function::NewDiscreteStates, |instance| {
+        // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+        let info = unsafe { out(eventInfo, "fmi2eventInfo")? };
+        let event = instance.new_discrete_states()?;
+        *info = fmi2EventInfo {
+            newDiscreteStatesNeeded: event.discrete_states_need_update.into(),
+            terminateSimulation: event.terminate.into(),
+            nominalsOfContinuousStatesChanged: event.nominals_changed.into(),
+            valuesOfContinuousStatesChanged: event.values_changed.into(),
+            nextEventTimeDefined: event.next_event_time.is_some().into(),
+            nextEventTime: event.next_event_time.unwrap_or(0.0),
+        };
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+    call(
+        c,
+        Function::EnterContinuousTimeMode,
+        Instance::enter_continuous_time_mode,
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: fmi2Component,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    call(c, Function::CompletedIntegratorStep, |instance| {
+        // SAFETY: non-NULL out-pointers are writable by the FMI contract.
+        let (event, terminate) = unsafe {
+            (
+                out(enterEventMode, "enterEventMode")?,
+                out(terminateSimulation, "terminateSimulation")?,
+            )
+        };
+        let (enter, stop) = instance.completed_integrator_step()?;
+        (*event, *terminate) = (enter.into(), stop.into());
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    call(c, Function::SetTime, |instance| instance.set_time(time))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    call(c, Function::SetContinuousStates, |instance| {
+        // SAFETY: `x` holds `nx` elements by the FMI contract.
+        let values = unsafe { slice(x, nx, "x")? };
+        instance.set_continuous_states(values)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDerivatives(
+    c: fmi2Component,
+    derivatives: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    call(c, Function::GetDerivatives, |instance| {
+        // SAFETY: `derivatives` holds `nx` elements by the FMI contract.
+        let values = unsafe { slice_mut(derivatives, nx, "derivatives")? };
+        instance.get_derivatives(values)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: fmi2Component,
+    _eventIndicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    call(c, Function::GetEventIndicators, |instance| {
+        instance.get_event_indicators(ni)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    call(c, Function::GetContinuousStates, |instance| {
+        // SAFETY: `x` holds `nx` elements by the FMI contract.
+        let values = unsafe { slice_mut(x, nx, "x")? };
+        instance.get_continuous_states(values)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    call(c, Function::GetNominalsOfContinuousStates, |instance| {
+        // SAFETY: `x_nominal` holds `nx` elements by the FMI contract.
+        let values = unsafe { slice_mut(x_nominal, nx, "x_nominal")? };
+        instance.get_nominals(values)
+    })
 }
 
 #[cfg(test)]

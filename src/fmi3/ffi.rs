@@ -26,7 +26,7 @@ use crate::core::instance::Instance;
 use crate::core::logging::{LogSink, NoLog};
 use crate::core::state_machine::Function;
 use crate::core::status::{error, FmiResult, Status};
-use crate::core::FmiVersion;
+use crate::core::{FmiVersion, Interface};
 use crate::fmi2::packaging::packaged_as;
 use crate::variables::Fmu;
 
@@ -254,44 +254,89 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             Ok(fmu) => fmu,
             Err(message) => return reject(message),
         };
-        let sink = |callback| -> Box<dyn LogSink> {
-            Box::new(HostLogger {
-                callback,
-                environment: instanceEnvironment,
-            })
-        };
-        let instance = Instance::new_in(
-            FmiVersion::Fmi3,
+        instantiated(
+            Interface::CoSimulation,
             fmu,
             &name,
-            logMessage.map_or_else(|| Box::new(NoLog) as Box<dyn LogSink>, sink),
-            loggingOn != 0,
-        );
-        instance.log(Status::Ok, "logEvents", "instantiated");
-        Component::new(instance, logMessage.map(sink)).into_handle()
+            loggingOn,
+            instanceEnvironment,
+            logMessage,
+        )
     }));
     made.unwrap_or(std::ptr::null_mut())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-    _instanceName: fmi3String,
-    _instantiationToken: fmi3String,
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
     _resourcePath: fmi3String,
     _visible: fmi3Boolean,
-    _loggingOn: fmi3Boolean,
+    loggingOn: fmi3Boolean,
     instanceEnvironment: fmi3InstanceEnvironment,
     logMessage: Option<fmi3LogMessageCallback>,
 ) -> fmi3Instance {
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        refuse(
-            logMessage,
+    let made = catch_unwind(AssertUnwindSafe(|| {
+        let reject = |message: String| {
+            refuse(
+                logMessage,
+                instanceEnvironment,
+                &format!("fmi3InstantiateModelExchange: {message}"),
+            );
+            std::ptr::null_mut()
+        };
+        // SAFETY: the FMI contract makes both NUL-terminated when not NULL.
+        let (name, token) = unsafe { (text(instanceName), text(instantiationToken)) };
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            return reject("instanceName must be a non-empty string".to_owned());
+        };
+        let fmu = match fmu_of(token.as_deref()) {
+            Ok(fmu) => fmu,
+            Err(message) => return reject(message),
+        };
+        if !fmu.has_model_exchange() {
+            return reject(format!(
+                "{} is Co-Simulation only; use fmi3InstantiateCoSimulation",
+                fmu.model_identifier()
+            ));
+        }
+        instantiated(
+            Interface::ModelExchange,
+            fmu,
+            &name,
+            loggingOn,
             instanceEnvironment,
-            "fmi3InstantiateModelExchange: this FMU supports Co-Simulation only; use \
-             fmi3InstantiateCoSimulation",
+            logMessage,
         )
     }));
-    std::ptr::null_mut()
+    made.unwrap_or(std::ptr::null_mut())
+}
+
+/// A new instance of `fmu` for `interface`, its handle for the host.
+fn instantiated(
+    interface: Interface,
+    fmu: Fmu,
+    name: &str,
+    loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: Option<fmi3LogMessageCallback>,
+) -> fmi3Instance {
+    let sink = |callback| -> Box<dyn LogSink> {
+        Box::new(HostLogger {
+            callback,
+            environment: instanceEnvironment,
+        })
+    };
+    let instance = Instance::new_for(
+        FmiVersion::Fmi3,
+        interface,
+        fmu,
+        name,
+        logMessage.map_or_else(|| Box::new(NoLog) as Box<dyn LogSink>, sink),
+        loggingOn != 0,
+    );
+    instance.log(Status::Ok, "logEvents", "instantiated");
+    Component::new(instance, logMessage.map(sink)).into_handle()
 }
 
 #[no_mangle]
@@ -735,17 +780,7 @@ macro_rules! never_allowed {
 }
 
 never_allowed! {
-    fmi3EnterEventMode: EventMode();
     fmi3EnterStepMode: EventMode();
-    fmi3EvaluateDiscreteStates: EventMode();
-    fmi3UpdateDiscreteStates: EventMode(
-        discreteStatesNeedUpdate: *mut fmi3Boolean,
-        terminateSimulation: *mut fmi3Boolean,
-        nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
-        valuesOfContinuousStatesChanged: *mut fmi3Boolean,
-        nextEventTimeDefined: *mut fmi3Boolean,
-        nextEventTime: *mut fmi3Float64
-    );
     fmi3EnterConfigurationMode: Configuration();
     fmi3ExitConfigurationMode: Configuration();
     fmi3GetClock: Clock(valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Clock);
@@ -759,14 +794,176 @@ never_allowed! {
     fmi3SetShiftDecimal: Clock(valueReferences: *const fmi3ValueReference, nValueReferences: usize, shifts: *const fmi3Float64);
     fmi3SetShiftFraction: Clock(valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *const fmi3UInt64, resolutions: *const fmi3UInt64);
     fmi3ActivateModelPartition: ScheduledExecution(clockReference: fmi3ValueReference, activationTime: fmi3Float64);
-    fmi3EnterContinuousTimeMode: ModelExchange();
-    fmi3CompletedIntegratorStep: ModelExchange(noSetFMUStatePriorToCurrentPoint: fmi3Boolean, enterEventMode: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean);
-    fmi3SetTime: ModelExchange(time: fmi3Float64);
-    fmi3SetContinuousStates: ModelExchange(continuousStates: *const fmi3Float64, nContinuousStates: usize);
-    fmi3GetContinuousStateDerivatives: ModelExchange(derivatives: *mut fmi3Float64, nContinuousStates: usize);
-    fmi3GetEventIndicators: ModelExchange(eventIndicators: *mut fmi3Float64, nEventIndicators: usize);
-    fmi3GetContinuousStates: ModelExchange(continuousStates: *mut fmi3Float64, nContinuousStates: usize);
-    fmi3GetNominalsOfContinuousStates: ModelExchange(nominals: *mut fmi3Float64, nContinuousStates: usize);
-    fmi3GetNumberOfEventIndicators: ModelExchange(nEventIndicators: *mut usize);
-    fmi3GetNumberOfContinuousStates: ModelExchange(nContinuousStates: *mut usize);
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
+    call(
+        instance,
+        Function::EnterEventMode,
+        Instance::enter_event_mode,
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
+    // No discrete states: nothing to evaluate.
+    call(instance, Function::EvaluateDiscreteStates, |_| Ok(()))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+    instance: fmi3Instance,
+    discreteStatesNeedUpdate: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
+    valuesOfContinuousStatesChanged: *mut fmi3Boolean,
+    nextEventTimeDefined: *mut fmi3Boolean,
+    nextEventTime: *mut fmi3Float64,
+) -> fmi3Status {
+    call(instance, Function::NewDiscreteStates, |i| {
+        // SAFETY: non-NULL out-pointers are writable by the FMI contract.
+        let (update, terminate, nominals, values, defined, next) = unsafe {
+            (
+                out(discreteStatesNeedUpdate, "discreteStatesNeedUpdate")?,
+                out(terminateSimulation, "terminateSimulation")?,
+                out(
+                    nominalsOfContinuousStatesChanged,
+                    "nominalsOfContinuousStatesChanged",
+                )?,
+                out(
+                    valuesOfContinuousStatesChanged,
+                    "valuesOfContinuousStatesChanged",
+                )?,
+                out(nextEventTimeDefined, "nextEventTimeDefined")?,
+                out(nextEventTime, "nextEventTime")?,
+            )
+        };
+        let event = i.new_discrete_states()?;
+        *update = event.discrete_states_need_update.into();
+        *terminate = event.terminate.into();
+        *nominals = event.nominals_changed.into();
+        *values = event.values_changed.into();
+        *defined = event.next_event_time.is_some().into();
+        *next = event.next_event_time.unwrap_or(0.0);
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
+    call(
+        instance,
+        Function::EnterContinuousTimeMode,
+        Instance::enter_continuous_time_mode,
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+    instance: fmi3Instance,
+    _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    enterEventMode: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+) -> fmi3Status {
+    call(instance, Function::CompletedIntegratorStep, |i| {
+        // SAFETY: non-NULL out-pointers are writable by the FMI contract.
+        let (event, terminate) = unsafe {
+            (
+                out(enterEventMode, "enterEventMode")?,
+                out(terminateSimulation, "terminateSimulation")?,
+            )
+        };
+        let (enter, stop) = i.completed_integrator_step()?;
+        (*event, *terminate) = (enter.into(), stop.into());
+        Ok(())
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
+    call(instance, Function::SetTime, |i| i.set_time(time))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetContinuousStates(
+    instance: fmi3Instance,
+    continuousStates: *const fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    call(instance, Function::SetContinuousStates, |i| {
+        // SAFETY: the array holds `nContinuousStates` elements by the FMI contract.
+        let values = unsafe { slice(continuousStates, nContinuousStates, "continuousStates")? };
+        i.set_continuous_states(values)
+    })
+}
+
+/// The Model Exchange functions that fill one array of the continuous states' length.
+macro_rules! state_arrays {
+    ($($name:ident($array:ident): $function:ident => $method:ident;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: fmi3Instance,
+            $array: *mut fmi3Float64,
+            nContinuousStates: usize,
+        ) -> fmi3Status {
+            call(instance, Function::$function, |i| {
+                // SAFETY: the array holds `nContinuousStates` elements by the FMI contract.
+                let values = unsafe {
+                    slice_mut($array, nContinuousStates, stringify!($array))?
+                };
+                i.$method(values)
+            })
+        }
+    )*};
+}
+
+state_arrays! {
+    fmi3GetContinuousStateDerivatives(derivatives): GetDerivatives => get_derivatives;
+    fmi3GetContinuousStates(continuousStates): GetContinuousStates => get_continuous_states;
+    fmi3GetNominalsOfContinuousStates(nominals): GetNominalsOfContinuousStates => get_nominals;
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetEventIndicators(
+    instance: fmi3Instance,
+    _eventIndicators: *mut fmi3Float64,
+    nEventIndicators: usize,
+) -> fmi3Status {
+    call(instance, Function::GetEventIndicators, |i| {
+        i.get_event_indicators(nEventIndicators)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+    instance: fmi3Instance,
+    nContinuousStates: *mut usize,
+) -> fmi3Status {
+    call(
+        instance,
+        Function::NumberOf("fmi3GetNumberOfContinuousStates"),
+        |i| {
+            // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+            *unsafe { out(nContinuousStates, "nContinuousStates")? } =
+                i.number_of_continuous_states();
+            Ok(())
+        },
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+    instance: fmi3Instance,
+    nEventIndicators: *mut usize,
+) -> fmi3Status {
+    call(
+        instance,
+        Function::NumberOf("fmi3GetNumberOfEventIndicators"),
+        |_| {
+            // SAFETY: a non-NULL out-pointer is writable by the FMI contract.
+            *unsafe { out(nEventIndicators, "nEventIndicators")? } = 0;
+            Ok(())
+        },
+    )
 }

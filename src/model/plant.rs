@@ -124,6 +124,18 @@ impl RobotState {
         }
     }
 
+    /// The rates of (1) and (16) under `torques`: what a Model Exchange importer integrates.
+    /// [`RobotState::advanced`] is `state + dt·rate` of these very values, so an explicit
+    /// Euler step of the importer's at the same `dt` reproduces it bit for bit.
+    pub fn rate(&self, robot: &Robot, torques: Torques) -> RobotState {
+        let (v_dot, w_dot) = robot.accelerations(torques);
+        RobotState {
+            pose: self.pose.rate(self.v, self.w),
+            v: v_dot,
+            w: w_dot,
+        }
+    }
+
     /// The quantities a divergence check looks at, by output name.
     pub fn quantities(&self) -> [(&'static str, f64); 5] {
         [
@@ -150,6 +162,34 @@ mod tests {
             assert_relative_eq!(a, v_dot, max_relative = 1e-12, epsilon = 1e-12);
             assert_relative_eq!(b, w_dot, max_relative = 1e-12, epsilon = 1e-12);
         }
+    }
+
+    #[test]
+    fn an_euler_step_is_the_state_plus_dt_times_the_rate_bit_for_bit() {
+        let robot = Params::default().robot;
+        let state = RobotState {
+            pose: Pose {
+                x: 0.3,
+                y: -1.1,
+                theta: 0.7,
+            },
+            v: 0.4,
+            w: -0.2,
+        };
+        let torques = Torques {
+            tau1: 0.9,
+            tau2: -0.35,
+        };
+        let dt = 0.01;
+        let (next, rate) = (
+            state.advanced(&robot, torques, dt),
+            state.rate(&robot, torques),
+        );
+        assert_eq!(next.pose.x, state.pose.x + dt * rate.pose.x);
+        assert_eq!(next.pose.y, state.pose.y + dt * rate.pose.y);
+        assert_eq!(next.pose.theta, state.pose.theta + dt * rate.pose.theta);
+        assert_eq!(next.v, state.v + dt * rate.v);
+        assert_eq!(next.w, state.w + dt * rate.w);
     }
 
     #[test]

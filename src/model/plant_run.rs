@@ -53,6 +53,16 @@ impl PlantRun {
         &self.state
     }
 
+    /// The robot's state, writable: Model Exchange sets it (fmi2SetContinuousStates).
+    pub fn state_mut(&mut self) -> &mut RobotState {
+        &mut self.state
+    }
+
+    /// The rates of the state under the applied torques (Model Exchange's derivatives).
+    pub fn rate(&self) -> RobotState {
+        self.state.rate(&self.params.robot, self.torques)
+    }
+
     /// Why the run stopped, if it diverged.
     pub fn divergence(&self) -> Option<&Divergence> {
         self.diverged.as_ref()

@@ -352,6 +352,14 @@ impl Simulation {
         &self.sample
     }
 
+    /// The rates of the simulated robot's state now, under the torques it applies.
+    pub fn rate(&self) -> RobotState {
+        let constants = Constants::new(&self.params);
+        let s = &self.sample;
+        s.state()
+            .rate(&constants.plant, constants.applied(s.torques))
+    }
+
     /// The figures of merit over every sample so far, the current one included.
     pub fn summary(&self) -> Summary {
         let s = &self.sample;

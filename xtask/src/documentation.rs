@@ -22,6 +22,7 @@ fn columns(v: &Variable) -> Columns {
         Causality::Parameter => "parameter",
         Causality::Input => "input",
         Causality::Output => "output",
+        Causality::Local => "local",
     };
     let (ty, start, unit) = match &v.kind {
         Kind::Real { start, unit, .. } => {

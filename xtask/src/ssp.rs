@@ -87,7 +87,7 @@ fn component(out: &mut String, name: &str, fmu: Fmu) {
             .any(|(_, to, var)| *to == name && *var == v)
     };
     let connectors = table(fmu).filter(|v| match v.causality {
-        Causality::Parameter => false,
+        Causality::Parameter | Causality::Local => false,
         Causality::Input => connected(v.name),
         Causality::Output => true,
     });
