@@ -144,7 +144,7 @@ extern "C" fn harness_record(
         .push(record);
 }
 
-fn status(raw: c_int) -> Status {
+pub(crate) fn status(raw: c_int) -> Status {
     match raw {
         0 => Status::Ok,
         1 => Status::Warning,
@@ -275,6 +275,18 @@ impl Harness {
         .expect("an FMU's own GUID is accepted")
     }
 
+    /// fmi2Instantiate of `fmu` for Model Exchange (fmuType fmi2ModelExchange), with its own
+    /// GUID; `None` where the FMU refuses (it is Co-Simulation only).
+    pub fn open_model_exchange(&self, fmu: wmr_tracking::variables::Fmu) -> Option<Instance<'_>> {
+        self.instantiate_with(
+            Some(fmu.model_identifier()),
+            MODEL_EXCHANGE,
+            Some(wmr_tracking::guid(fmu)),
+            true,
+            false,
+        )
+    }
+
     /// fmi2Instantiate with every argument chosen; `None` passes NULL.
     pub fn instantiate_with(
         &self,
@@ -360,6 +372,11 @@ impl Instance<'_> {
     /// The raw component pointer.
     pub fn component(&self) -> *mut c_void {
         self.c
+    }
+
+    /// The host it was made by (whose log has its messages).
+    pub fn host(&self) -> &Harness {
+        self.harness
     }
 
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Status {

@@ -157,13 +157,15 @@ impl Harness3 {
         (!c.is_null()).then_some(Instance3 { c, _host: self })
     }
 
-    /// fmi3InstantiateModelExchange: always NULL.
-    pub fn instantiate_model_exchange(&self) -> bool {
-        // SAFETY: live strings; the environment is this host's log.
+    /// fmi3InstantiateModelExchange of `token` (`None` passes NULL); `None` where the FMU
+    /// refuses.
+    pub fn instantiate_model_exchange(&self, token: Option<&str>) -> Option<Instance3<'_>> {
+        let token = token.map(|t| CString::new(t).expect("no NUL in tokens"));
+        // SAFETY: live strings or NULL; the environment is this host's log.
         let c = unsafe {
             ffi::fmi3InstantiateModelExchange(
                 c"me".as_ptr(),
-                null(),
+                token.as_ref().map_or(null(), |t| t.as_ptr()),
                 null(),
                 0,
                 0,
@@ -171,7 +173,7 @@ impl Harness3 {
                 Some(record3),
             )
         };
-        !c.is_null()
+        (!c.is_null()).then_some(Instance3 { c, _host: self })
     }
 
     /// fmi3InstantiateScheduledExecution: always NULL.
@@ -411,6 +413,24 @@ impl Instance3<'_> {
     /// The raw handle, for the tables of calls above.
     pub fn handle(&self) -> fmi3Instance {
         self.c
+    }
+
+    /// The host it was made by (whose log has its messages).
+    pub fn host(&self) -> &Harness3 {
+        self._host
+    }
+
+    /// fmi3GetNumberOfContinuousStates and fmi3GetNumberOfEventIndicators.
+    pub fn numbers_of_states_and_indicators(&self) -> (Status, usize, usize) {
+        let (mut states, mut indicators) = (usize::MAX, usize::MAX);
+        // SAFETY: a live instance and live out-pointers.
+        let raw = unsafe {
+            [
+                ffi::fmi3GetNumberOfContinuousStates(self.c, &mut states),
+                ffi::fmi3GetNumberOfEventIndicators(self.c, &mut indicators),
+            ]
+        };
+        (status(raw[0].max(raw[1])), states, indicators)
     }
 
     /// Calls one entry of [`never_allowed`] or the like.

@@ -5,6 +5,8 @@
 
 mod host;
 mod host3;
+pub mod model_exchange;
+pub mod model_exchange_checks;
 
 pub use host::{
     null_component_statuses, Harness, Instance, Record, Reentry, State, CO_SIMULATION,

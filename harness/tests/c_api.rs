@@ -538,7 +538,7 @@ fn start_values_match_the_table_and_reset_restores_them() {
     let check = |i: &Instance| {
         for v in VARIABLES
             .iter()
-            .filter(|v| v.causality != Causality::Output)
+            .filter(|v| !matches!(v.causality, Causality::Output | Causality::Local))
         {
             match v.kind {
                 Kind::Real {
@@ -1249,4 +1249,50 @@ fn a_step_past_the_table_without_a_stop_time_is_a_discard_that_says_so() {
     assert_eq!(status, Status::Ok);
     assert!((last - 5.0).abs() < 1e-9, "{last}");
     assert_eq!(i.terminate(), Status::Ok);
+}
+
+mod model_exchange {
+    use wmr_fmi_harness::model_exchange_checks as checks;
+    use wmr_fmi_harness::Harness;
+    use wmr_tracking::variables::Fmu;
+
+    fn plant(host: &Harness) -> wmr_fmi_harness::Instance<'_> {
+        host.open_model_exchange(Fmu::Plant)
+            .expect("WmrPlant has Model Exchange")
+    }
+
+    #[test]
+    fn call_sequence_matrix() {
+        let host = Harness::default();
+        checks::call_sequence_matrix(|| plant(&host), false);
+    }
+
+    #[test]
+    fn an_euler_step_of_the_importer_is_co_simulation_bit_for_bit() {
+        let host = Harness::default();
+        checks::euler_reproduces_co_simulation(&plant(&host), &host.open(Fmu::Plant), 300);
+    }
+
+    #[test]
+    fn states_and_bad_input() {
+        let host = Harness::default();
+        checks::states_round_trip(|| plant(&host), &host.open(Fmu::Plant));
+        checks::bad_input_is_refused(|| plant(&host));
+    }
+
+    #[test]
+    fn only_the_plant_has_model_exchange() {
+        let host = Harness::default();
+        for fmu in [Fmu::Tracking, Fmu::Controller] {
+            assert!(host.open_model_exchange(fmu).is_none(), "{fmu:?}");
+            assert!(host.logged(&["fmuType = 0", fmu.model_identifier(), "Co-Simulation only"]));
+        }
+        // A Co-Simulation instance refuses the Model Exchange functions, naming them.
+        let cs = host.open(Fmu::Plant);
+        cs.initialize(Some(1.0));
+        host.clear();
+        use wmr_fmi_harness::model_exchange::Host;
+        assert_eq!(cs.me().enter_continuous_time_mode(), wmr_fmi_harness::Status::Error);
+        assert!(host.logged(&["fmi2EnterContinuousTimeMode", "Model Exchange function"]));
+    }
 }

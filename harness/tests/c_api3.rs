@@ -484,8 +484,12 @@ fn instantiation_refuses_what_the_fmu_does_not_support() {
             ..Instantiation::of(token)
         })
         .is_some());
-    assert!(!host.instantiate_model_exchange());
-    assert!(host.logged(&["fmi3InstantiateModelExchange", "Co-Simulation only"]));
+    assert!(host.instantiate_model_exchange(Some(token)).is_none());
+    assert!(host.logged(&[
+        "fmi3InstantiateModelExchange",
+        "WmrTracking is Co-Simulation only"
+    ]));
+    assert!(host.instantiate_model_exchange(None).is_none());
     assert!(!host.instantiate_scheduled_execution());
     assert!(host.logged(&["fmi3InstantiateScheduledExecution", "Scheduled Execution"]));
     assert_eq!(version(), "3.0");
@@ -694,4 +698,44 @@ fn a_table_run_in_fmi3_restores_bit_for_bit_and_feeds_the_controller() {
         "fmi3ExitInitializationMode",
         "reference.table ends at t = 10, before stopTime = 80"
     ]));
+}
+
+mod model_exchange {
+    use wmr_fmi_harness::fmi3::{Harness3, Instance3};
+    use wmr_fmi_harness::model_exchange_checks as checks;
+    use wmr_tracking::variables::Fmu;
+
+    fn plant(host: &Harness3) -> Instance3<'_> {
+        host.instantiate_model_exchange(Some(wmr_tracking::instantiation_token(Fmu::Plant)))
+            .expect("WmrPlant has Model Exchange")
+    }
+
+    #[test]
+    fn call_sequence_matrix() {
+        let host = Harness3::default();
+        checks::call_sequence_matrix(|| plant(&host), true);
+    }
+
+    #[test]
+    fn an_euler_step_of_the_importer_is_co_simulation_bit_for_bit() {
+        let host = Harness3::default();
+        checks::euler_reproduces_co_simulation(&plant(&host), &host.instantiate(Fmu::Plant), 300);
+    }
+
+    #[test]
+    fn states_and_bad_input() {
+        let host = Harness3::default();
+        checks::states_round_trip(|| plant(&host), &host.instantiate(Fmu::Plant));
+        checks::bad_input_is_refused(|| plant(&host));
+    }
+
+    #[test]
+    fn the_counts_are_the_descriptions() {
+        let host = Harness3::default();
+        let i = plant(&host);
+        assert_eq!(
+            i.numbers_of_states_and_indicators(),
+            (wmr_fmi_harness::Status::Ok, 5, 0)
+        );
+    }
 }

@@ -268,6 +268,7 @@ fn probe(
             assert_eq!(instance.do_step(baseline.start, step), Status::Ok);
             set_inputs(change);
         }
+        Phase::ContinuousTime => unreachable!("a Co-Simulation probe"),
     }
     outputs(&instance, fmu)
 }
@@ -282,7 +283,7 @@ fn a_known_outside_an_unknowns_dependencies_never_changes_it() {
                 .filter(|v| match v.causality {
                     Causality::Input => true,
                     Causality::Parameter => phase == Phase::Initialization,
-                    Causality::Output => false,
+                    Causality::Output | Causality::Local => false,
                 })
                 .collect();
             for baseline in baselines() {

@@ -247,7 +247,7 @@ fn fmi3_rejected_instantiations_leave_nothing_behind() {
         for how in refused {
             assert!(host.instantiate_with(how).is_none(), "{how:?}");
         }
-        assert!(!host.instantiate_model_exchange());
+        assert!(host.instantiate_model_exchange(None).is_none());
         assert!(!host.instantiate_scheduled_execution());
     }
     assert!(host.logged(&["instantiationToken"]));

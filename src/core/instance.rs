@@ -297,7 +297,10 @@ impl Instance {
                     self.fmu.model_identifier()
                 )
             };
-            error(format!("{name} is a {} function; {why}", other.name()))
+            error(format!(
+                "{name} is not available: it is a {} function; {why}",
+                other.name()
+            ))
         } else if function.allowed_in_version(version, state) {
             body(self)
         } else if function.allowed_states_in(version) == 0 {

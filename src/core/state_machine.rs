@@ -188,6 +188,7 @@ const ANY: u16 = mask(&[
     S::ReconfigurationMode,
     S::EventMode,
     S::IntermediateUpdateMode,
+    S::ContinuousTimeMode,
 ]);
 const NOT_FATAL: u16 = ANY & !(S::Fatal as u16);
 const GETTERS: u16 = mask(&[

@@ -1,0 +1,220 @@
+//! The Model Exchange checks, written once over [`Host`] and run by `tests/c_api.rs`
+//! (FMI 2.0) and `tests/c_api3.rs` (FMI 3.0) on WmrPlant: the call-sequence matrix, an
+//! explicit Euler step that reproduces Co-Simulation bit for bit, FMU states and bad input.
+
+use crate::model_exchange::Host;
+use crate::{vr, Status, Var};
+
+/// The continuous states, in the FMU's order.
+pub const STATES: [Var; 5] = [Var::X, Var::Y, Var::Theta, Var::V, Var::W];
+
+/// The states a Model Exchange instance is brought to for the matrix.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reached {
+    /// After instantiation.
+    Instantiated,
+    /// In Initialization Mode.
+    InitializationMode,
+    /// After initialisation (FMI 2.0 and 3.0 Model Exchange enter Event Mode).
+    EventMode,
+    /// Continuous-Time Mode.
+    ContinuousTimeMode,
+    /// After Terminate.
+    Terminated,
+    /// After a refused call.
+    Error,
+}
+
+/// Every state of [`Reached`], in the matrix's column order.
+pub const REACHED: [Reached; 6] = [
+    Reached::Instantiated,
+    Reached::InitializationMode,
+    Reached::EventMode,
+    Reached::ContinuousTimeMode,
+    Reached::Terminated,
+    Reached::Error,
+];
+
+/// Brings `instance` (just instantiated) to `state`.
+pub fn reach<H: Host>(instance: &H, state: Reached) {
+    use Reached::*;
+    if state == Instantiated {
+        return;
+    }
+    assert_eq!(instance.enter_initialization(Some(10.0)), Status::Ok);
+    if state == InitializationMode {
+        return;
+    }
+    assert_eq!(instance.exit_initialization(), Status::Ok);
+    match state {
+        Terminated => assert_eq!(instance.terminate(), Status::Ok),
+        ContinuousTimeMode | Error => {
+            assert_eq!(instance.me().enter_continuous_time_mode(), Status::Ok);
+            if state == Error {
+                assert_eq!(instance.me().set_states(&[1.0]), Status::Error);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// One row of the matrix: a name, the call, the status in each state of [`REACHED`].
+pub type Row<H> = (&'static str, fn(&H) -> Status, [Status; 6]);
+
+/// The call-sequence matrix of a Model Exchange instance: every Model Exchange function and
+/// the common ones, in every state, against `version3`'s table (FMI 3.0: no getter after an
+/// error, states read in Initialization Mode, fmi3EnterEventMode from Continuous-Time Mode
+/// only). A refusal names the function and the state.
+pub fn call_sequence_matrix<H: Host>(make: impl Fn() -> H, version3: bool) {
+    use Status::{Error as E, Ok as K};
+    const X: [f64; 5] = [0.1, -0.2, 0.3, 0.4, -0.5];
+    let x = X;
+    let (after_error, in_init) = if version3 { (E, K) } else { (K, E) };
+    let rows: Vec<Row<H>> = vec![
+        ("SetTime", |i| i.me().set_time(1.0), [E, E, K, K, E, E]),
+        ("SetContinuousStates", |i| i.me().set_states(&X), [E, E, E, K, E, E]),
+        ("GetContinuousStates", |i| i.me().states(5).0, [E, K, K, K, K, after_error]),
+        ("GetDerivatives", |i| i.me().derivatives(5).0, [E, in_init, K, K, K, after_error]),
+        ("GetEventIndicators", |i| i.me().event_indicators(0), [E, K, K, K, K, after_error]),
+        ("EnterContinuousTimeMode", |i| i.me().enter_continuous_time_mode(), [E, E, K, E, E, E]),
+        ("CompletedIntegratorStep", |i| i.me().completed_integrator_step().0, [E, E, E, K, E, E]),
+        ("DiscreteStates", |i| i.me().update_discrete_states().0, [E, E, K, E, E, E]),
+        ("Terminate", |i| i.terminate(), [E, E, K, K, E, E]),
+        ("Reset", |i| i.reset(), [K, K, K, K, K, K]),
+        ("GetReal(x)", |i| i.reals(&[vr(Var::X)]).0, [E, K, K, K, K, after_error]),
+        ("GetReal(der(v))", |i| i.reals(&[vr(Var::DerV)]).0, [E, K, K, K, K, after_error]),
+        ("SetReal(tau1)", |i| i.set_reals_of(&[vr(Var::Tau1)], &[0.5]), [K, K, K, K, E, E]),
+        ("SetReal(robot.m)", |i| i.set_reals_of(&[vr(Var::Mass)], &[40.0]), [K, K, E, E, E, E]),
+        ("GetFMUState", |i| i.save().0, [K, K, K, K, K, K]),
+        // Co-Simulation's: refused in every state of a Model Exchange instance.
+        ("DoStep", |i| i.step(0.0, 0.01), [E, E, E, E, E, E]),
+    ];
+    let mut rows = rows;
+    if version3 {
+        rows.push(("EnterEventMode", |i| i.me().enter_event_mode(), [E, E, E, K, E, E]));
+        rows.push(("GetNominals", |i| i.me().nominals(5).0, [E, K, K, K, K, E]));
+    } else {
+        rows.push(("EnterEventMode", |i| i.me().enter_event_mode(), [E, E, K, K, E, E]));
+        rows.push(("GetNominals", |i| i.me().nominals(5).0, [K, E, K, K, K, K]));
+    }
+    for (name, call, expected) in rows {
+        for (state, want) in REACHED.into_iter().zip(expected) {
+            let instance = make();
+            reach(&instance, state);
+            assert_eq!(call(&instance), want, "{name} in {state:?}");
+        }
+    }
+    // A refusal names the function and the state.
+    let prefix = make().me().functions().prefix;
+    let instance = make();
+    reach(&instance, Reached::EventMode);
+    assert_eq!(instance.me().set_states(&x), Status::Error);
+    let function = format!("{prefix}SetContinuousStates");
+    assert!(instance.logged(&[&function, "not allowed in state", "EventMode"]));
+    let instance = make();
+    reach(&instance, Reached::ContinuousTimeMode);
+    assert_eq!(instance.step(0.0, 0.01), Status::Error);
+    assert!(instance.logged(&["DoStep", "Co-Simulation function", "Model Exchange"]));
+}
+
+/// The importer's explicit Euler step at `step_size` reproduces the Co-Simulation plant bit
+/// for bit, under torques that change at every step.
+pub fn euler_reproduces_co_simulation<H: Host, C: Host>(me: &H, cs: &C, steps: usize) {
+    let h = 0.01;
+    let torques = |k: usize| {
+        let t = k as f64 * h;
+        [0.8 * (1.3 * t).sin() + 0.1, -0.6 * (0.7 * t).cos()]
+    };
+    let taus = [vr(Var::Tau1), vr(Var::Tau2)];
+    assert_eq!(me.enter_initialization(Some(1e3)), Status::Ok);
+    assert_eq!(me.exit_initialization(), Status::Ok);
+    assert_eq!(me.me().update_discrete_states().0, Status::Ok);
+    assert_eq!(me.me().enter_continuous_time_mode(), Status::Ok);
+    assert_eq!(cs.enter_initialization(Some(1e3)), Status::Ok);
+    assert_eq!(cs.exit_initialization(), Status::Ok);
+    let (_, mut x) = me.me().states(5);
+    for k in 0..steps {
+        let tau = torques(k);
+        assert_eq!(me.set_reals_of(&taus, &tau), Status::Ok);
+        assert_eq!(cs.set_reals_of(&taus, &tau), Status::Ok);
+        let (s, dx) = me.me().derivatives(5);
+        assert_eq!(s, Status::Ok);
+        for (xi, di) in x.iter_mut().zip(&dx) {
+            *xi += h * di;
+        }
+        let t = (k + 1) as f64 * h;
+        assert_eq!(me.me().set_time(t), Status::Ok);
+        assert_eq!(me.me().set_states(&x), Status::Ok);
+        assert_eq!(me.me().completed_integrator_step(), (Status::Ok, false, false));
+        assert_eq!(cs.step(k as f64 * h, h), Status::Ok);
+        let state_vrs: Vec<u32> = STATES.iter().map(|v| vr(*v)).collect();
+        let (_, of_cs) = cs.reals(&state_vrs);
+        let (_, of_me) = me.reals(&state_vrs);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&of_me), bits(&of_cs), "step {k}");
+        assert_eq!(bits(&of_me), bits(&x), "the outputs are the states");
+    }
+}
+
+/// FMU states of a Model Exchange instance restore its continuous states bit for bit, also
+/// serialised into another instance; a state of the other interface is refused.
+pub fn states_round_trip<H: Host, C: Host>(make: impl Fn() -> H, cs: &C) {
+    let a = make();
+    reach(&a, Reached::ContinuousTimeMode);
+    let x = [0.125, -1.0 / 3.0, 2.0f64.sqrt(), 0.4, -0.5];
+    assert_eq!(a.me().set_states(&x), Status::Ok);
+    assert_eq!(a.set_reals_of(&[vr(Var::Tau1)], &[0.7]), Status::Ok);
+    let (_, before) = a.me().derivatives(5);
+    let (s, saved) = a.save();
+    assert_eq!(s, Status::Ok);
+    let saved = saved.expect("a state");
+    assert_eq!(a.me().set_states(&[9.0; 5]), Status::Ok);
+    assert_eq!(a.restore(saved), Status::Ok);
+    assert_eq!(a.me().states(5).1, x);
+    assert_eq!(a.me().derivatives(5).1, before);
+    let (_, bytes) = a.serialized(saved);
+    let b = make();
+    let (s, copy) = b.deserialized(&bytes);
+    assert_eq!(s, Status::Ok);
+    assert_eq!(b.restore(copy.unwrap()), Status::Ok);
+    assert_eq!(b.me().states(5).1, x);
+    assert_eq!(b.me().derivatives(5).1, before);
+    assert_eq!(b.me().set_states(&x), Status::Ok, "b is in Continuous-Time Mode");
+    // A Co-Simulation state (StepComplete) does not fit a Model Exchange instance, nor the
+    // other way round.
+    assert_eq!(cs.enter_initialization(None), Status::Ok);
+    assert_eq!(cs.exit_initialization(), Status::Ok);
+    let (_, cs_state) = cs.save();
+    let (_, cs_bytes) = cs.serialized(cs_state.unwrap());
+    let c = make();
+    assert_eq!(c.deserialized(&cs_bytes).0, Status::Error);
+    assert!(c.logged(&["is not one of a Model Exchange instance"]));
+    assert_eq!(cs.deserialized(&bytes).0, Status::Error);
+}
+
+/// Bad arguments are errors that name them; nothing is half set.
+pub fn bad_input_is_refused<H: Host>(make: impl Fn() -> H) {
+    let i = make();
+    reach(&i, Reached::ContinuousTimeMode);
+    assert_eq!(i.me().set_states(&[0.0, 0.0, f64::NAN, 0.0, 0.0]), Status::Error);
+    assert!(i.logged(&["theta = NaN is not finite"]));
+    let i = make();
+    reach(&i, Reached::ContinuousTimeMode);
+    assert_eq!(i.me().set_states(&[0.0; 4]), Status::Error);
+    assert!(i.logged(&["WmrPlant has 5 continuous states (x, y, theta, v, w)"]));
+    let i = make();
+    reach(&i, Reached::ContinuousTimeMode);
+    assert_eq!(i.me().set_states_null(5), Status::Error);
+    assert!(i.logged(&["is NULL but its length is 5"]));
+    let i = make();
+    reach(&i, Reached::ContinuousTimeMode);
+    assert_eq!(i.me().derivatives(6).0, Status::Error);
+    let i = make();
+    reach(&i, Reached::ContinuousTimeMode);
+    assert_eq!(i.me().event_indicators(1), Status::Error);
+    assert!(i.logged(&["no event indicators"]));
+    let i = make();
+    reach(&i, Reached::ContinuousTimeMode);
+    assert_eq!(i.me().set_time(f64::INFINITY), Status::Error);
+    assert!(i.logged(&["time = inf must be finite"]));
+}
