@@ -146,7 +146,11 @@ pub struct Me<'i> {
 // `'i` borrows; every array passed holds the length passed with it.
 impl<'i> Me<'i> {
     /// The calls of `functions` on `c`, whose statuses `status` reads.
-    pub(crate) fn new(c: Instance, functions: &'static Functions, status: fn(c_int) -> Status) -> Self {
+    pub(crate) fn new(
+        c: Instance,
+        functions: &'static Functions,
+        status: fn(c_int) -> Status,
+    ) -> Self {
         Self {
             c,
             functions,
@@ -175,7 +179,11 @@ impl<'i> Me<'i> {
         (self.status)(unsafe { (self.functions.set_states)(self.c, std::ptr::null(), n) })
     }
 
-    fn read(&self, f: unsafe extern "C" fn(Instance, *mut f64, usize) -> c_int, n: usize) -> (Status, Vec<f64>) {
+    fn read(
+        &self,
+        f: unsafe extern "C" fn(Instance, *mut f64, usize) -> c_int,
+        n: usize,
+    ) -> (Status, Vec<f64>) {
         let mut values = vec![f64::NAN; n];
         let raw = unsafe { f(self.c, values.as_mut_ptr(), n) };
         ((self.status)(raw), values)

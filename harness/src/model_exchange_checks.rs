@@ -72,29 +72,81 @@ pub fn call_sequence_matrix<H: Host>(make: impl Fn() -> H, version3: bool) {
     let (after_error, in_init) = if version3 { (E, K) } else { (K, E) };
     let rows: Vec<Row<H>> = vec![
         ("SetTime", |i| i.me().set_time(1.0), [E, E, K, K, E, E]),
-        ("SetContinuousStates", |i| i.me().set_states(&X), [E, E, E, K, E, E]),
-        ("GetContinuousStates", |i| i.me().states(5).0, [E, K, K, K, K, after_error]),
-        ("GetDerivatives", |i| i.me().derivatives(5).0, [E, in_init, K, K, K, after_error]),
-        ("GetEventIndicators", |i| i.me().event_indicators(0), [E, K, K, K, K, after_error]),
-        ("EnterContinuousTimeMode", |i| i.me().enter_continuous_time_mode(), [E, E, K, E, E, E]),
-        ("CompletedIntegratorStep", |i| i.me().completed_integrator_step().0, [E, E, E, K, E, E]),
-        ("DiscreteStates", |i| i.me().update_discrete_states().0, [E, E, K, E, E, E]),
+        (
+            "SetContinuousStates",
+            |i| i.me().set_states(&X),
+            [E, E, E, K, E, E],
+        ),
+        (
+            "GetContinuousStates",
+            |i| i.me().states(5).0,
+            [E, K, K, K, K, after_error],
+        ),
+        (
+            "GetDerivatives",
+            |i| i.me().derivatives(5).0,
+            [E, in_init, K, K, K, after_error],
+        ),
+        (
+            "GetEventIndicators",
+            |i| i.me().event_indicators(0),
+            [E, K, K, K, K, after_error],
+        ),
+        (
+            "EnterContinuousTimeMode",
+            |i| i.me().enter_continuous_time_mode(),
+            [E, E, K, E, E, E],
+        ),
+        (
+            "CompletedIntegratorStep",
+            |i| i.me().completed_integrator_step().0,
+            [E, E, E, K, E, E],
+        ),
+        (
+            "DiscreteStates",
+            |i| i.me().update_discrete_states().0,
+            [E, E, K, E, E, E],
+        ),
         ("Terminate", |i| i.terminate(), [E, E, K, K, E, E]),
         ("Reset", |i| i.reset(), [K, K, K, K, K, K]),
-        ("GetReal(x)", |i| i.reals(&[vr(Var::X)]).0, [E, K, K, K, K, after_error]),
-        ("GetReal(der(v))", |i| i.reals(&[vr(Var::DerV)]).0, [E, K, K, K, K, after_error]),
-        ("SetReal(tau1)", |i| i.set_reals_of(&[vr(Var::Tau1)], &[0.5]), [K, K, K, K, E, E]),
-        ("SetReal(robot.m)", |i| i.set_reals_of(&[vr(Var::Mass)], &[40.0]), [K, K, E, E, E, E]),
+        (
+            "GetReal(x)",
+            |i| i.reals(&[vr(Var::X)]).0,
+            [E, K, K, K, K, after_error],
+        ),
+        (
+            "GetReal(der(v))",
+            |i| i.reals(&[vr(Var::DerV)]).0,
+            [E, K, K, K, K, after_error],
+        ),
+        (
+            "SetReal(tau1)",
+            |i| i.set_reals_of(&[vr(Var::Tau1)], &[0.5]),
+            [K, K, K, K, E, E],
+        ),
+        (
+            "SetReal(robot.m)",
+            |i| i.set_reals_of(&[vr(Var::Mass)], &[40.0]),
+            [K, K, E, E, E, E],
+        ),
         ("GetFMUState", |i| i.save().0, [K, K, K, K, K, K]),
         // Co-Simulation's: refused in every state of a Model Exchange instance.
         ("DoStep", |i| i.step(0.0, 0.01), [E, E, E, E, E, E]),
     ];
     let mut rows = rows;
     if version3 {
-        rows.push(("EnterEventMode", |i| i.me().enter_event_mode(), [E, E, E, K, E, E]));
+        rows.push((
+            "EnterEventMode",
+            |i| i.me().enter_event_mode(),
+            [E, E, E, K, E, E],
+        ));
         rows.push(("GetNominals", |i| i.me().nominals(5).0, [E, K, K, K, K, E]));
     } else {
-        rows.push(("EnterEventMode", |i| i.me().enter_event_mode(), [E, E, K, K, E, E]));
+        rows.push((
+            "EnterEventMode",
+            |i| i.me().enter_event_mode(),
+            [E, E, K, K, E, E],
+        ));
         rows.push(("GetNominals", |i| i.me().nominals(5).0, [K, E, K, K, K, K]));
     }
     for (name, call, expected) in rows {
@@ -145,7 +197,10 @@ pub fn euler_reproduces_co_simulation<H: Host, C: Host>(me: &H, cs: &C, steps: u
         let t = (k + 1) as f64 * h;
         assert_eq!(me.me().set_time(t), Status::Ok);
         assert_eq!(me.me().set_states(&x), Status::Ok);
-        assert_eq!(me.me().completed_integrator_step(), (Status::Ok, false, false));
+        assert_eq!(
+            me.me().completed_integrator_step(),
+            (Status::Ok, false, false)
+        );
         assert_eq!(cs.step(k as f64 * h, h), Status::Ok);
         let state_vrs: Vec<u32> = STATES.iter().map(|v| vr(*v)).collect();
         let (_, of_cs) = cs.reals(&state_vrs);
@@ -179,7 +234,11 @@ pub fn states_round_trip<H: Host, C: Host>(make: impl Fn() -> H, cs: &C) {
     assert_eq!(b.restore(copy.unwrap()), Status::Ok);
     assert_eq!(b.me().states(5).1, x);
     assert_eq!(b.me().derivatives(5).1, before);
-    assert_eq!(b.me().set_states(&x), Status::Ok, "b is in Continuous-Time Mode");
+    assert_eq!(
+        b.me().set_states(&x),
+        Status::Ok,
+        "b is in Continuous-Time Mode"
+    );
     // A Co-Simulation state (StepComplete) does not fit a Model Exchange instance, nor the
     // other way round.
     assert_eq!(cs.enter_initialization(None), Status::Ok);
@@ -196,7 +255,10 @@ pub fn states_round_trip<H: Host, C: Host>(make: impl Fn() -> H, cs: &C) {
 pub fn bad_input_is_refused<H: Host>(make: impl Fn() -> H) {
     let i = make();
     reach(&i, Reached::ContinuousTimeMode);
-    assert_eq!(i.me().set_states(&[0.0, 0.0, f64::NAN, 0.0, 0.0]), Status::Error);
+    assert_eq!(
+        i.me().set_states(&[0.0, 0.0, f64::NAN, 0.0, 0.0]),
+        Status::Error
+    );
     assert!(i.logged(&["theta = NaN is not finite"]));
     let i = make();
     reach(&i, Reached::ContinuousTimeMode);
