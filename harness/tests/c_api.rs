@@ -1267,6 +1267,7 @@ fn a_state_of_the_format_before_strings_is_refused_by_name() {
         fresh.deserialize(&bytes).0,
         &["the serialized FMU state is invalid: format version 2 is not 3"],
     );
+}
 
 mod model_exchange {
     use wmr_fmi_harness::model_exchange_checks as checks;
@@ -1309,7 +1310,10 @@ mod model_exchange {
         cs.initialize(Some(1.0));
         host.clear();
         use wmr_fmi_harness::model_exchange::Host;
-        assert_eq!(cs.me().enter_continuous_time_mode(), wmr_fmi_harness::Status::Error);
+        assert_eq!(
+            cs.me().enter_continuous_time_mode(),
+            wmr_fmi_harness::Status::Error
+        );
         assert!(host.logged(&["fmi2EnterContinuousTimeMode", "Model Exchange function"]));
     }
 }
