@@ -173,8 +173,18 @@ fn dependency_attributes(
     attributes
 }
 
+/// "true" where `fmu` provides directional (and adjoint) derivatives.
+fn jacobian_flag(fmu: Fmu) -> &'static str {
+    if fmu.provides_directional_derivatives() {
+        "true"
+    } else {
+        "false"
+    }
+}
+
 fn model_description(fmu: Fmu, guid: &str) -> String {
     let identifier = fmu.model_identifier();
+    let jacobian = jacobian_flag(fmu);
     let variables: Vec<Variable> = table(fmu).collect();
     let mut w = document();
     let s = |v: &str| v.to_owned();
@@ -205,7 +215,7 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
                 ("canNotUseMemoryManagementFunctions", s("true")),
                 ("canGetAndSetFMUstate", s("true")),
                 ("canSerializeFMUstate", s("true")),
-                ("providesDirectionalDerivative", s("false")),
+                ("providesDirectionalDerivative", s(jacobian)),
             ],
         );
     }
@@ -223,7 +233,7 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
             ("canNotUseMemoryManagementFunctions", s("true")),
             ("canGetAndSetFMUstate", s("true")),
             ("canSerializeFMUstate", s("true")),
-            ("providesDirectionalDerivative", s("false")),
+            ("providesDirectionalDerivative", s(jacobian)),
         ],
     );
 

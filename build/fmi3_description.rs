@@ -9,11 +9,13 @@ use super::variables::{
 };
 use super::{
     base_unit, close, dependency_attributes, document, empty, enumeration_items, finish,
-    log_categories_and_default_experiment, open, real, real_limits, stamped, structure,
+    jacobian_flag, log_categories_and_default_experiment, open, real, real_limits, stamped,
+    structure,
 };
 
 fn model_description(fmu: Fmu, token: &str) -> String {
     let identifier = fmu.model_identifier();
+    let jacobian = jacobian_flag(fmu);
     let variables: Vec<Variable> = table(fmu).collect();
     let mut w = document();
     let s = |v: &str| v.to_owned();
@@ -41,8 +43,8 @@ fn model_description(fmu: Fmu, token: &str) -> String {
                 ("canBeInstantiatedOnlyOncePerProcess", s("false")),
                 ("canGetAndSetFMUState", s("true")),
                 ("canSerializeFMUState", s("true")),
-                ("providesDirectionalDerivatives", s("false")),
-                ("providesAdjointDerivatives", s("false")),
+                ("providesDirectionalDerivatives", s(jacobian)),
+                ("providesAdjointDerivatives", s(jacobian)),
                 ("providesPerElementDependencies", s("false")),
                 ("needsCompletedIntegratorStep", s("true")),
                 ("providesEvaluateDiscreteStates", s("true")),
@@ -58,8 +60,8 @@ fn model_description(fmu: Fmu, token: &str) -> String {
             ("canBeInstantiatedOnlyOncePerProcess", s("false")),
             ("canGetAndSetFMUState", s("true")),
             ("canSerializeFMUState", s("true")),
-            ("providesDirectionalDerivatives", s("false")),
-            ("providesAdjointDerivatives", s("false")),
+            ("providesDirectionalDerivatives", s(jacobian)),
+            ("providesAdjointDerivatives", s(jacobian)),
             ("providesPerElementDependencies", s("false")),
             ("canHandleVariableCommunicationStepSize", s("true")),
             ("maxOutputDerivativeOrder", s("0")),

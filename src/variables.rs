@@ -206,6 +206,12 @@ impl Fmu {
     pub const fn has_model_exchange(self) -> bool {
         matches!(self, Fmu::Plant)
     }
+
+    /// Whether the FMU gives the analytic Jacobian of its derivatives and outputs
+    /// (directional and adjoint derivatives), in both interfaces.
+    pub const fn provides_directional_derivatives(self) -> bool {
+        matches!(self, Fmu::Plant)
+    }
 }
 
 /// The derivatives `fmu` declares, each with the state it is the rate of, in table order:

@@ -42,6 +42,77 @@ pub struct Functions {
     enter_continuous_time_mode: unsafe extern "C" fn(Instance) -> c_int,
     completed_integrator_step: unsafe fn(Instance) -> (c_int, bool, bool),
     update: unsafe fn(Instance) -> (c_int, Event),
+    directional: unsafe fn(Instance, &[u32], &[u32], &[f64], &mut [f64]) -> c_int,
+    /// FMI 3.0 only.
+    adjoint: Option<unsafe fn(Instance, &[u32], &[u32], &[f64], &mut [f64]) -> c_int>,
+}
+
+unsafe fn directional2(
+    c: Instance,
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    out: &mut [f64],
+) -> c_int {
+    assert_eq!((seed.len(), out.len()), (knowns.len(), unknowns.len()));
+    // SAFETY: each array holds the length passed with it.
+    unsafe {
+        fmi2::fmi2GetDirectionalDerivative(
+            c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            knowns.as_ptr(),
+            knowns.len(),
+            seed.as_ptr(),
+            out.as_mut_ptr(),
+        )
+    }
+}
+
+unsafe fn directional3(
+    c: Instance,
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    out: &mut [f64],
+) -> c_int {
+    // SAFETY: each array holds the length passed with it.
+    unsafe {
+        fmi3::fmi3GetDirectionalDerivative(
+            c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            knowns.as_ptr(),
+            knowns.len(),
+            seed.as_ptr(),
+            seed.len(),
+            out.as_mut_ptr(),
+            out.len(),
+        )
+    }
+}
+
+unsafe fn adjoint3(
+    c: Instance,
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    out: &mut [f64],
+) -> c_int {
+    // SAFETY: each array holds the length passed with it.
+    unsafe {
+        fmi3::fmi3GetAdjointDerivative(
+            c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            knowns.as_ptr(),
+            knowns.len(),
+            seed.as_ptr(),
+            seed.len(),
+            out.as_mut_ptr(),
+            out.len(),
+        )
+    }
 }
 
 unsafe fn completed2(c: Instance) -> (c_int, bool, bool) {
@@ -117,6 +188,8 @@ pub static FMI2: Functions = Functions {
     enter_continuous_time_mode: fmi2::fmi2EnterContinuousTimeMode,
     completed_integrator_step: completed2,
     update: update2,
+    directional: directional2,
+    adjoint: None,
 };
 
 /// FMI 3.0's Model Exchange functions.
@@ -132,6 +205,8 @@ pub static FMI3: Functions = Functions {
     enter_continuous_time_mode: fmi3::fmi3EnterContinuousTimeMode,
     completed_integrator_step: completed3,
     update: update3,
+    directional: directional3,
+    adjoint: Some(adjoint3),
 };
 
 /// The Model Exchange calls on one live instance.
@@ -228,6 +303,31 @@ impl<'i> Me<'i> {
     pub fn completed_integrator_step(&self) -> (Status, bool, bool) {
         let (raw, event, terminate) = unsafe { (self.functions.completed_integrator_step)(self.c) };
         ((self.status)(raw), event, terminate)
+    }
+
+    /// GetDirectionalDerivative: `J · seed`, one value per unknown.
+    pub fn directional(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> (Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; unknowns.len()];
+        let raw = unsafe { (self.functions.directional)(self.c, unknowns, knowns, seed, &mut out) };
+        ((self.status)(raw), out)
+    }
+
+    /// fmi3GetAdjointDerivative: `seedᵀ · J`, one value per known; `None` in FMI 2.0.
+    pub fn adjoint(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> Option<(Status, Vec<f64>)> {
+        let adjoint = self.functions.adjoint?;
+        let mut out = vec![f64::NAN; knowns.len()];
+        let raw = unsafe { adjoint(self.c, unknowns, knowns, seed, &mut out) };
+        Some(((self.status)(raw), out))
     }
 
     /// fmi2NewDiscreteStates / fmi3UpdateDiscreteStates.

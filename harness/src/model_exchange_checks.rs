@@ -280,3 +280,187 @@ pub fn bad_input_is_refused<H: Host>(make: impl Fn() -> H) {
     assert_eq!(i.me().set_time(f64::INFINITY), Status::Error);
     assert!(i.logged(&["time = inf must be finite"]));
 }
+
+/// The knowns of the plant's Jacobian (the states, then the inputs) and its unknowns (the
+/// derivatives, then the states as outputs), as value references.
+fn jacobian_variables() -> (Vec<u32>, Vec<u32>) {
+    let knowns = STATES.iter().chain(&[Var::Tau1, Var::Tau2]).map(|v| vr(*v));
+    let derivatives = [Var::DerX, Var::DerY, Var::DerTheta, Var::DerV, Var::DerW];
+    let unknowns = derivatives.iter().chain(&STATES).map(|v| vr(*v));
+    (knowns.collect(), unknowns.collect())
+}
+
+/// A small deterministic generator (xorshift64*), uniform in `[lo, hi)`.
+struct Points(u64);
+
+impl Points {
+    fn next(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let bits = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
+        lo + (hi - lo) * (bits as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// Sets the states and torques `point` (5 states, then 2 torques) and reads the derivatives
+/// and the states back: the values of the Jacobian's unknowns there.
+fn unknowns_at<H: Host>(i: &H, point: &[f64]) -> Vec<f64> {
+    assert_eq!(i.me().set_states(&point[..5]), Status::Ok);
+    let taus = [vr(Var::Tau1), vr(Var::Tau2)];
+    assert_eq!(i.set_reals_of(&taus, &point[5..]), Status::Ok);
+    let (s, mut values) = i.me().derivatives(5);
+    assert_eq!(s, Status::Ok);
+    values.extend(i.me().states(5).1);
+    values
+}
+
+/// The directional derivatives (and FMI 3.0's adjoint ones) are the central differences of
+/// the FMU's own derivatives at 100 random points, within 1e-7 relative to the larger of
+/// the entry and 1e-3 (where an entry is that small, the differences' rounding, about 1e-10,
+/// is what is left); a random seed gives `J · seed`. Returns how many entries were compared.
+pub fn jacobian_matches_central_differences<H: Host>(i: &H) -> usize {
+    reach(i, Reached::ContinuousTimeMode);
+    let (knowns, unknowns) = jacobian_variables();
+    let mut points = Points(0x9e37_79b9_7f4a_7c15);
+    let mut compared = 0;
+    for _ in 0..100 {
+        let mut point: Vec<f64> = (0..7).map(|_| points.next(-2.0, 2.0)).collect();
+        point[2] = points.next(-std::f64::consts::PI, std::f64::consts::PI);
+        unknowns_at(i, &point);
+        let mut jacobian = vec![vec![0.0; knowns.len()]; unknowns.len()];
+        for (j, _) in knowns.iter().enumerate() {
+            let seed: Vec<f64> = (0..knowns.len())
+                .map(|k| f64::from(u8::from(k == j)))
+                .collect();
+            let (s, column) = i.me().directional(&unknowns, &knowns, &seed);
+            assert_eq!(s, Status::Ok);
+            for (row, value) in jacobian.iter_mut().zip(column) {
+                row[j] = value;
+            }
+        }
+        for (j, _) in knowns.iter().enumerate() {
+            let h = 1e-5 * point[j].abs().max(1.0);
+            let (mut up, mut down) = (point.clone(), point.clone());
+            up[j] += h;
+            down[j] -= h;
+            let (f_up, f_down) = (unknowns_at(i, &up), unknowns_at(i, &down));
+            for (k, row) in jacobian.iter().enumerate() {
+                let difference = (f_up[k] - f_down[k]) / (up[j] - down[j]);
+                let error = (row[j] - difference).abs();
+                assert!(
+                    error <= 1e-7 * row[j].abs().max(1e-3),
+                    "∂{}/∂{} at {point:?}: {} analytic, {difference} by differences",
+                    k,
+                    j,
+                    row[j]
+                );
+                compared += 1;
+            }
+        }
+        unknowns_at(i, &point);
+        let seed: Vec<f64> = (0..knowns.len()).map(|_| points.next(-1.0, 1.0)).collect();
+        let (_, product) = i.me().directional(&unknowns, &knowns, &seed);
+        for (row, value) in jacobian.iter().zip(&product) {
+            let expected: f64 = row.iter().zip(&seed).map(|(a, b)| a * b).sum();
+            assert!((value - expected).abs() <= 1e-12 * expected.abs().max(1.0));
+        }
+        // FMI 3.0: the adjoint with a seed per unknown is seedᵀ · J.
+        let weights: Vec<f64> = (0..unknowns.len())
+            .map(|_| points.next(-1.0, 1.0))
+            .collect();
+        if let Some((s, adjoint)) = i.me().adjoint(&unknowns, &knowns, &weights) {
+            assert_eq!(s, Status::Ok);
+            for (j, value) in adjoint.iter().enumerate() {
+                let expected: f64 = jacobian
+                    .iter()
+                    .zip(&weights)
+                    .map(|(row, w)| row[j] * w)
+                    .sum();
+                assert!((value - expected).abs() <= 1e-12 * expected.abs().max(1.0));
+            }
+        }
+    }
+    compared
+}
+
+/// An implicit solver on the FMU's Jacobian: backward Euler with Newton's method, stepping
+/// the plant through the Model Exchange calls. With the exact Jacobian Newton converges in a
+/// few iterations at every step (a wrong one would converge linearly or not at all), and the
+/// speed, whose rate is constant under constant torques, is exact. Returns the most Newton
+/// iterations a step took.
+pub fn backward_euler_with_newton<H: Host>(i: &H) -> usize {
+    reach(i, Reached::ContinuousTimeMode);
+    let taus = [vr(Var::Tau1), vr(Var::Tau2)];
+    let torques = [1.0, 0.4];
+    assert_eq!(i.set_reals_of(&taus, &torques), Status::Ok);
+    let (knowns, unknowns) = jacobian_variables();
+    let (knowns, unknowns) = (&knowns[..5], &unknowns[..5]);
+    let (h, steps) = (0.05, 40);
+    let (_, mut x) = i.me().states(5);
+    let v0 = x[3];
+    let mut most = 0;
+    for step in 1..=steps {
+        let previous = x.clone();
+        let mut converged = false;
+        for iteration in 1..=8 {
+            assert_eq!(i.me().set_states(&x), Status::Ok);
+            let (_, f) = i.me().derivatives(5);
+            let residual: Vec<f64> = (0..5).map(|k| x[k] - previous[k] - h * f[k]).collect();
+            if residual.iter().all(|r| r.abs() < 1e-13) {
+                most = most.max(iteration - 1);
+                converged = true;
+                break;
+            }
+            // (I - h J) δ = -residual, J the derivatives' Jacobian in the states.
+            let mut a = [[0.0; 6]; 5];
+            for j in 0..5 {
+                let seed: Vec<f64> = (0..5).map(|k| f64::from(u8::from(k == j))).collect();
+                let (s, column) = i.me().directional(unknowns, knowns, &seed);
+                assert_eq!(s, Status::Ok);
+                for k in 0..5 {
+                    a[k][j] = f64::from(u8::from(k == j)) - h * column[k];
+                }
+            }
+            for k in 0..5 {
+                a[k][5] = -residual[k];
+            }
+            for (k, delta) in solve(a).iter().enumerate() {
+                x[k] += delta;
+            }
+        }
+        assert!(converged, "Newton did not converge at step {step}");
+        let t = step as f64 * h;
+        assert_eq!(i.me().set_time(t), Status::Ok);
+        assert_eq!(
+            i.me().completed_integrator_step(),
+            (Status::Ok, false, false)
+        );
+        let exact_v = v0 + t * (torques[0] + torques[1]) / (50.0 * 0.1);
+        assert!((x[3] - exact_v).abs() < 1e-12, "v = {} at t = {t}", x[3]);
+    }
+    most
+}
+
+/// Gaussian elimination with partial pivoting of a 5×5 system (the last column is the
+/// right-hand side).
+fn solve(mut a: [[f64; 6]; 5]) -> [f64; 5] {
+    for col in 0..5 {
+        let pivot = (col..5)
+            .max_by(|&p, &q| a[p][col].abs().total_cmp(&a[q][col].abs()))
+            .expect("rows left");
+        a.swap(col, pivot);
+        for row in col + 1..5 {
+            let factor = a[row][col] / a[col][col];
+            for k in col..6 {
+                a[row][k] -= factor * a[col][k];
+            }
+        }
+    }
+    let mut x = [0.0; 5];
+    for row in (0..5).rev() {
+        let tail: f64 = (row + 1..5).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (a[row][5] - tail) / a[row][row];
+    }
+    x
+}

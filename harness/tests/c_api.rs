@@ -1316,4 +1316,13 @@ mod model_exchange {
         );
         assert!(host.logged(&["fmi2EnterContinuousTimeMode", "Model Exchange function"]));
     }
+
+    #[test]
+    fn the_jacobian_is_the_central_differences_and_drives_a_newton_solver() {
+        let host = Harness::default();
+        let compared = checks::jacobian_matches_central_differences(&plant(&host));
+        assert_eq!(compared, 100 * 7 * 10);
+        let iterations = checks::backward_euler_with_newton(&plant(&host));
+        assert!(iterations <= 4, "{iterations} Newton iterations in a step");
+    }
 }

@@ -738,4 +738,13 @@ mod model_exchange {
             (wmr_fmi_harness::Status::Ok, 5, 0)
         );
     }
+
+    #[test]
+    fn the_jacobian_is_the_central_differences_and_drives_a_newton_solver() {
+        let host = Harness3::default();
+        let compared = checks::jacobian_matches_central_differences(&plant(&host));
+        assert_eq!(compared, 100 * 7 * 10);
+        let iterations = checks::backward_euler_with_newton(&plant(&host));
+        assert!(iterations <= 4, "{iterations} Newton iterations in a step");
+    }
 }

@@ -7,6 +7,7 @@
 
 pub mod access;
 pub mod boundary;
+pub mod derivatives;
 pub mod instance;
 pub mod logging;
 pub mod model_exchange;

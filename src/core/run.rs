@@ -173,6 +173,15 @@ impl Run {
         }
     }
 
+    /// The Jacobian of the rates of the continuous states with respect to the states and
+    /// the inputs ([`RobotState::rate_jacobian`]), of a run that has continuous states.
+    pub fn jacobian(&self) -> Option<[[f64; 7]; 5]> {
+        match self {
+            Run::Plant(run) => Some(run.state().rate_jacobian(&run.params().robot)),
+            _ => None,
+        }
+    }
+
     /// The robot's state and its rates, of a run whose FMU has Model Exchange's continuous
     /// states (WmrPlant), writable.
     pub fn continuous(&mut self) -> Option<(&mut RobotState, RobotState)> {

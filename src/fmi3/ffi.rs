@@ -730,38 +730,59 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     })
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-    instance: fmi3Instance,
-    _unknowns: *const fmi3ValueReference,
-    _nUnknowns: usize,
-    _knowns: *const fmi3ValueReference,
-    _nKnowns: usize,
-    _seed: *const fmi3Float64,
-    _nSeed: usize,
-    _sensitivity: *mut fmi3Float64,
-    _nSensitivity: usize,
-) -> fmi3Status {
-    call(instance, Function::GetDirectionalDerivative, |i| {
-        i.unsupported("providesDirectionalDerivatives = false")
-    })
+/// fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative: the same arguments; the
+/// directional one has a seed per known and a sensitivity per unknown, the adjoint one the
+/// other way round (this FMU has only scalars).
+macro_rules! derivatives {
+    ($($name:ident: $function:ident => $method:ident, adjoint = $adjoint:literal;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: fmi3Instance,
+            unknowns: *const fmi3ValueReference,
+            nUnknowns: usize,
+            knowns: *const fmi3ValueReference,
+            nKnowns: usize,
+            seed: *const fmi3Float64,
+            nSeed: usize,
+            sensitivity: *mut fmi3Float64,
+            nSensitivity: usize,
+        ) -> fmi3Status {
+            call(instance, Function::$function, |i| {
+                let (per_seed, per_sensitivity) = if $adjoint {
+                    ((nUnknowns, "nUnknowns"), (nKnowns, "nKnowns"))
+                } else {
+                    ((nKnowns, "nKnowns"), (nUnknowns, "nUnknowns"))
+                };
+                let lengths = [
+                    (nSeed, per_seed.0, "nSeed", per_seed.1),
+                    (nSensitivity, per_sensitivity.0, "nSensitivity", per_sensitivity.1),
+                ];
+                for (given, wanted, what, of) in lengths {
+                    if given != wanted {
+                        return error(format!(
+                            "{what} = {given} but {of} = {wanted}: this FMU has only scalar \
+                             variables, so they must agree"
+                        ));
+                    }
+                }
+                // SAFETY: each array holds its length's elements by the FMI contract.
+                let (unknowns, knowns, seed, sensitivity) = unsafe {
+                    (
+                        slice(unknowns, nUnknowns, "unknowns")?,
+                        slice(knowns, nKnowns, "knowns")?,
+                        slice(seed, nSeed, "seed")?,
+                        slice_mut(sensitivity, nSensitivity, "sensitivity")?,
+                    )
+                };
+                i.$method(unknowns, knowns, seed, sensitivity)
+            })
+        }
+    )*};
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetAdjointDerivative(
-    instance: fmi3Instance,
-    _unknowns: *const fmi3ValueReference,
-    _nUnknowns: usize,
-    _knowns: *const fmi3ValueReference,
-    _nKnowns: usize,
-    _seed: *const fmi3Float64,
-    _nSeed: usize,
-    _sensitivity: *mut fmi3Float64,
-    _nSensitivity: usize,
-) -> fmi3Status {
-    call(instance, Function::GetAdjointDerivative, |i| {
-        i.unsupported("providesAdjointDerivatives = false")
-    })
+derivatives! {
+    fmi3GetDirectionalDerivative: GetDirectionalDerivative => directional_derivative, adjoint = false;
+    fmi3GetAdjointDerivative: GetAdjointDerivative => adjoint_derivative, adjoint = true;
 }
 
 #[no_mangle]

@@ -136,6 +136,23 @@ impl RobotState {
         }
     }
 
+    /// The Jacobian of [`RobotState::rate`]: `∂(ẋ, ẏ, θ̇, v̇, ω̇) / ∂(x, y, θ, v, ω, τ1, τ2)`, one
+    /// row per rate. The pose rates depend on θ and v only, the accelerations on the torques
+    /// only (linearly).
+    pub fn rate_jacobian(&self, robot: &Robot) -> [[f64; 7]; 5] {
+        let (sin, cos) = self.pose.heading();
+        let v = self.v;
+        let linear = 1.0 / (robot.m * robot.r);
+        let angular = robot.l / (robot.j * robot.r);
+        [
+            [0.0, 0.0, -v * cos, -sin, 0.0, 0.0, 0.0],
+            [0.0, 0.0, -v * sin, cos, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0, linear, linear],
+            [0.0, 0.0, 0.0, 0.0, 0.0, angular, -angular],
+        ]
+    }
+
     /// The quantities a divergence check looks at, by output name.
     pub fn quantities(&self) -> [(&'static str, f64); 5] {
         [
