@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{cb1105b0-c860-5dd3-8e6a-30fbca5e92dd}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{af7ec482-7a25-5ee9-ac0f-e158aa3d18ee}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="WmrTracking" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -366,6 +367,13 @@
       <Unknown index="89" dependencies="52 53 54 55"/>
       <Unknown index="90" dependencies="52 53 54 55"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="71" dependencies="58 67"/>
+      <Unknown index="72" dependencies="58 67"/>
+      <Unknown index="73" dependencies="68"/>
+      <Unknown index="74" dependencies="52 53 54 55 56 57 58 59 60 61 67 68"/>
+      <Unknown index="75" dependencies="52 53 54 55 56 57 58 59 60 61 67 68"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="56" dependencies="44" dependenciesKind="constant"/>
       <Unknown index="57" dependencies="45" dependenciesKind="constant"/>
@@ -382,6 +390,11 @@
       <Unknown index="68" dependencies="48" dependenciesKind="constant"/>
       <Unknown index="69" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
       <Unknown index="70" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="71" dependencies="46 47"/>
+      <Unknown index="72" dependencies="46 47"/>
+      <Unknown index="73" dependencies="48"/>
+      <Unknown index="74" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
       <Unknown index="76" dependencies="40 41 44 45 46"/>
       <Unknown index="77" dependencies="40 41 44 45 46"/>
       <Unknown index="78" dependencies="42 46"/>

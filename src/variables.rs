@@ -204,7 +204,7 @@ impl Fmu {
     /// Whether the FMU has the Model Exchange interface besides Co-Simulation: its
     /// continuous states are the variables its [`derivatives`] are the rates of.
     pub const fn has_model_exchange(self) -> bool {
-        matches!(self, Fmu::Plant)
+        matches!(self, Fmu::Plant | Fmu::Tracking)
     }
 
     /// Whether the FMU gives the analytic Jacobian of its derivatives and outputs

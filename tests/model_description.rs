@@ -41,6 +41,7 @@ fn description_matches_the_table() {
     let mut reader = Reader::from_str(wmr_tracking::MODEL_DESCRIPTION);
     let mut variables = Vec::new();
     let mut outputs = Vec::new();
+    let mut derivatives = Vec::new();
     let mut initial_unknowns = Vec::new();
     let mut section = String::new();
     let mut guid = None;
@@ -92,10 +93,10 @@ fn description_matches_the_table() {
                     }
                     "Unknown" => {
                         let index: usize = attribute(&e, "index").unwrap().parse().unwrap();
-                        if section == "Outputs" {
-                            outputs.push(index);
-                        } else {
-                            initial_unknowns.push(index);
+                        match section.as_str() {
+                            "Outputs" => outputs.push(index),
+                            "Derivatives" => derivatives.push(index),
+                            _ => initial_unknowns.push(index),
                         }
                     }
                     _ => {}
@@ -125,9 +126,20 @@ fn description_matches_the_table() {
         .map(|(i, _)| i + 1)
         .collect();
     assert_eq!(outputs, expected, "every output is listed under Outputs");
+    let locals = |(i, v): (usize, &wmr_tracking::variables::Variable)| {
+        (v.causality == Causality::Local).then_some(i + 1)
+    };
+    let expected_derivatives: Vec<usize> =
+        VARIABLES.iter().enumerate().filter_map(locals).collect();
     assert_eq!(
-        initial_unknowns, expected,
-        "every output is an initial unknown"
+        derivatives, expected_derivatives,
+        "Model Exchange's derivatives"
+    );
+    let mut initial = [expected, expected_derivatives].concat();
+    initial.sort_unstable();
+    assert_eq!(
+        initial_unknowns, initial,
+        "every output and derivative is an initial unknown"
     );
     let mut names: Vec<&str> = VARIABLES.iter().map(|v| v.name).collect();
     names.sort_unstable();

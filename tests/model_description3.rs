@@ -208,13 +208,15 @@ fn each_fmi3_description_describes_the_table() {
             "{id}"
         );
         // Model Exchange's state derivatives are initial unknowns too.
-        let derivatives: Vec<u32> = wmr_tracking::variables::derivatives(fmu)
-            .filter(|_| fmu.has_model_exchange())
-            .map(|(v, _)| v.value_reference())
+        let initial: Vec<u32> = table(fmu)
+            .filter(|v| {
+                v.causality == Causality::Output
+                    || (fmu.has_model_exchange() && v.causality == Causality::Local)
+            })
+            .map(|v| v.value_reference())
             .collect();
         assert_eq!(
-            d.initial_unknowns,
-            [outputs.clone(), derivatives].concat(),
+            d.initial_unknowns, initial,
             "{id}: every output (and derivative) is an initial unknown"
         );
         for (unit, display) in &d.display_units {

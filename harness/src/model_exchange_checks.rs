@@ -464,3 +464,57 @@ fn solve(mut a: [[f64; 6]; 5]) -> [f64; 5] {
     }
     x
 }
+
+/// WmrTracking for Model Exchange under the importer's explicit Euler step at `step_size`,
+/// stopping at every time event: every output (the robot's state, the errors, the torques,
+/// the metrics) is the Co-Simulation run's, bit for bit, at every sample.
+pub fn sampled_tracking_reproduces_co_simulation<H: Host, C: Host>(me: &H, cs: &C, steps: usize) {
+    let h = 0.01;
+    assert_eq!(me.enter_initialization(Some(1e3)), Status::Ok);
+    assert_eq!(me.exit_initialization(), Status::Ok);
+    assert_eq!(cs.enter_initialization(Some(1e3)), Status::Ok);
+    assert_eq!(cs.exit_initialization(), Status::Ok);
+    let (s, event) = me.me().update_discrete_states();
+    assert_eq!(s, Status::Ok);
+    assert_eq!(
+        event.next_event_time,
+        Some(h),
+        "the first sample after t = 0"
+    );
+    assert_eq!(me.me().enter_continuous_time_mode(), Status::Ok);
+    let outputs: Vec<u32> = crate::VARIABLES
+        .iter()
+        .filter(|v| v.causality == wmr_tracking::variables::Causality::Output)
+        .filter(|v| matches!(v.kind, wmr_tracking::variables::Kind::Real { .. }))
+        .map(|v| v.value_reference())
+        .collect();
+    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    let (_, mut x) = me.me().states(5);
+    let mut next = event.next_event_time;
+    for k in 0..steps {
+        let (_, dx) = me.me().derivatives(5);
+        for (xi, di) in x.iter_mut().zip(&dx) {
+            *xi += h * di;
+        }
+        let t = next.expect("a time event at every sample");
+        assert_eq!(me.me().set_time(t), Status::Ok);
+        assert_eq!(me.me().set_states(&x), Status::Ok);
+        assert_eq!(
+            me.me().completed_integrator_step(),
+            (Status::Ok, false, false)
+        );
+        assert_eq!(me.me().enter_event_mode(), Status::Ok);
+        let (s, event) = me.me().update_discrete_states();
+        assert_eq!(s, Status::Ok);
+        assert!(!event.values_changed && !event.terminate_simulation);
+        next = event.next_event_time;
+        assert_eq!(me.me().enter_continuous_time_mode(), Status::Ok);
+        assert_eq!(cs.step(k as f64 * h, h), Status::Ok);
+        assert_eq!(
+            bits(me.reals(&outputs).1),
+            bits(cs.reals(&outputs).1),
+            "sample {}",
+            k + 1
+        );
+    }
+}

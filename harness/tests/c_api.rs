@@ -313,7 +313,7 @@ fn instantiation_is_checked() {
         .instantiate_with(
             Some("x"),
             MODEL_EXCHANGE,
-            Some(wmr_tracking::GUID),
+            Some(wmr_tracking::guid(wmr_tracking::variables::Fmu::Controller)),
             true,
             false
         )
@@ -933,7 +933,7 @@ fn messages_of_bad_calls_carry_no_debug_formatting() {
         .instantiate_with(
             Some("x"),
             MODEL_EXCHANGE,
-            Some(wmr_tracking::GUID),
+            Some(wmr_tracking::guid(wmr_tracking::variables::Fmu::Controller)),
             true,
             true
         )
@@ -1299,12 +1299,10 @@ mod model_exchange {
     }
 
     #[test]
-    fn only_the_plant_has_model_exchange() {
+    fn the_controller_has_no_model_exchange() {
         let host = Harness::default();
-        for fmu in [Fmu::Tracking, Fmu::Controller] {
-            assert!(host.open_model_exchange(fmu).is_none(), "{fmu:?}");
-            assert!(host.logged(&["fmuType = 0", fmu.model_identifier(), "Co-Simulation only"]));
-        }
+        assert!(host.open_model_exchange(Fmu::Controller).is_none());
+        assert!(host.logged(&["fmuType = 0", "WmrController", "Co-Simulation only"]));
         // A Co-Simulation instance refuses the Model Exchange functions, naming them.
         let cs = host.open(Fmu::Plant);
         cs.initialize(Some(1.0));
@@ -1324,5 +1322,12 @@ mod model_exchange {
         assert_eq!(compared, 100 * 7 * 10);
         let iterations = checks::backward_euler_with_newton(&plant(&host));
         assert!(iterations <= 4, "{iterations} Newton iterations in a step");
+    }
+
+    #[test]
+    fn the_sampled_closed_loop_under_euler_is_co_simulation_bit_for_bit() {
+        let host = Harness::default();
+        let me = host.open_model_exchange(Fmu::Tracking).unwrap();
+        checks::sampled_tracking_reproduces_co_simulation(&me, &host.open(Fmu::Tracking), 300);
     }
 }

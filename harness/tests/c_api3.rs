@@ -484,10 +484,11 @@ fn instantiation_refuses_what_the_fmu_does_not_support() {
             ..Instantiation::of(token)
         })
         .is_some());
-    assert!(host.instantiate_model_exchange(Some(token)).is_none());
+    let controller = wmr_tracking::instantiation_token(wmr_tracking::variables::Fmu::Controller);
+    assert!(host.instantiate_model_exchange(Some(controller)).is_none());
     assert!(host.logged(&[
         "fmi3InstantiateModelExchange",
-        "WmrTracking is Co-Simulation only"
+        "WmrController is Co-Simulation only"
     ]));
     assert!(host.instantiate_model_exchange(None).is_none());
     assert!(!host.instantiate_scheduled_execution());
@@ -746,5 +747,17 @@ mod model_exchange {
         assert_eq!(compared, 100 * 7 * 10);
         let iterations = checks::backward_euler_with_newton(&plant(&host));
         assert!(iterations <= 4, "{iterations} Newton iterations in a step");
+    }
+
+    #[test]
+    fn the_sampled_closed_loop_under_euler_is_co_simulation_bit_for_bit() {
+        let host = Harness3::default();
+        let token = wmr_tracking::instantiation_token(Fmu::Tracking);
+        let me = host.instantiate_model_exchange(Some(token)).unwrap();
+        checks::sampled_tracking_reproduces_co_simulation(
+            &me,
+            &host.instantiate(Fmu::Tracking),
+            300,
+        );
     }
 }

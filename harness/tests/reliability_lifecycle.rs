@@ -49,8 +49,10 @@ fn rejected_instantiations_leave_nothing_behind() {
         assert!(host
             .instantiate_with(Some("x"), CO_SIMULATION, Some("{bad}"), true, true)
             .is_none());
+        // WmrController is Co-Simulation only.
+        let controller = wmr_tracking::guid(wmr_tracking::variables::Fmu::Controller);
         assert!(host
-            .instantiate_with(Some("x"), MODEL_EXCHANGE, guid, true, true)
+            .instantiate_with(Some("x"), MODEL_EXCHANGE, Some(controller), true, true)
             .is_none());
         assert!(host
             .instantiate_with(Some("x"), 77, guid, true, true)

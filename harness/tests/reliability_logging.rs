@@ -84,7 +84,7 @@ fn instantiation_errors_echo_the_host_strings_verbatim() {
         .instantiate_with(
             Some(NAME),
             MODEL_EXCHANGE,
-            Some(wmr_tracking::GUID),
+            Some(wmr_tracking::guid(wmr_tracking::variables::Fmu::Controller)),
             true,
             false
         )

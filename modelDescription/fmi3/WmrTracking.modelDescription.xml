@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{02c622bf-7ae9-5d35-b7d6-1bbc3ac71aba}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{6ed14706-14df-5104-a50e-0a1171651d31}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="true" providesEvaluateDiscreteStates="true"/>
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -186,6 +187,11 @@
     <Output valueReference="74" dependencies=""/>
     <Output valueReference="75" dependencies="43 44 45 46"/>
     <Output valueReference="76" dependencies="43 44 45 46"/>
+    <ContinuousStateDerivative valueReference="90" dependencies="49 58"/>
+    <ContinuousStateDerivative valueReference="91" dependencies="49 58"/>
+    <ContinuousStateDerivative valueReference="92" dependencies="59"/>
+    <ContinuousStateDerivative valueReference="93" dependencies="43 44 45 46 47 48 49 50 51 52 58 59"/>
+    <ContinuousStateDerivative valueReference="94" dependencies="43 44 45 46 47 48 49 50 51 52 58 59"/>
     <InitialUnknown valueReference="47" dependencies="35" dependenciesKind="constant"/>
     <InitialUnknown valueReference="48" dependencies="36" dependenciesKind="constant"/>
     <InitialUnknown valueReference="49" dependencies="37" dependenciesKind="constant"/>
@@ -201,6 +207,11 @@
     <InitialUnknown valueReference="59" dependencies="39" dependenciesKind="constant"/>
     <InitialUnknown valueReference="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
     <InitialUnknown valueReference="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="90" dependencies="37 38"/>
+    <InitialUnknown valueReference="91" dependencies="37 38"/>
+    <InitialUnknown valueReference="92" dependencies="39"/>
+    <InitialUnknown valueReference="93" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="94" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
     <InitialUnknown valueReference="62" dependencies="32 33 35 36 37"/>
     <InitialUnknown valueReference="63" dependencies="32 33 35 36 37"/>
     <InitialUnknown valueReference="64" dependencies="34 37"/>

@@ -417,7 +417,7 @@ impl Instance {
 
     /// The run, built from the current parameters if initialisation has not fixed it yet.
     pub(super) fn simulation(&mut self) -> FmiResult<&mut Run> {
-        let fmu = self.fmu;
+        let (fmu, interface) = (self.fmu, self.interface);
         let m = &mut self.model;
         if m.simulation.is_none() {
             let capacity = m
@@ -438,7 +438,10 @@ impl Instance {
                 status: Status::Error,
                 message,
             })?;
-            m.simulation = Some(simulation);
+            m.simulation = Some(match interface {
+                Interface::CoSimulation => simulation,
+                Interface::ModelExchange => simulation.for_model_exchange(),
+            });
         }
         Ok(m.simulation.as_mut().expect("just built"))
     }
@@ -986,8 +989,13 @@ impl Instance {
             status: Status::Error,
             message: format!("the serialized FMU state is invalid: {e}"),
         })?;
-        // The format does not record the interface; the state machine's state tells it.
-        if !super::model_exchange::state_of_interface(state.machine, self.interface) {
+        // The format does not record the interface; the machine's state and the run tell it.
+        let run_fits = state
+            .simulation
+            .as_ref()
+            .and_then(Run::interface)
+            .is_none_or(|interface| interface == self.interface);
+        if !run_fits || !super::model_exchange::state_of_interface(state.machine, self.interface) {
             return error(format!(
                 "the serialized FMU state is invalid: state {} is not one of a {} instance",
                 state.machine.name_in(self.version),

@@ -1,7 +1,8 @@
 //! Model Exchange's own functions over the instance core (FMI 2.0 §3.2, FMI 3.0 §3.2): the
 //! importer integrates the continuous states (the variables the declarations give a
 //! derivative of: the robot's x, y, theta, v, w) and the FMU evaluates their rates. There are
-//! no event indicators, no time events and no discrete states, so every event is empty.
+//! no event indicators; WmrTracking's controller is sampled at time events (one every
+//! `step_size`), WmrPlant has none.
 #![forbid(unsafe_code)]
 
 use super::instance::Instance;
@@ -71,14 +72,29 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2NewDiscreteStates, fmi3UpdateDiscreteStates: nothing changes at an event.
+    /// fmi2NewDiscreteStates, fmi3UpdateDiscreteStates: the samples due now (WmrTracking's
+    /// controller; WmrPlant has none), and the next one's time. The continuous states never
+    /// change at an event, and one update always settles it.
     pub fn new_discrete_states(&mut self) -> FmiResult<EventInfo> {
+        let time = self.model.communication_time;
+        let next_event_time = match self.simulation()?.event(time) {
+            Ok(next) => next,
+            Err(divergence) => {
+                self.model.terminated = true;
+                self.log(
+                    crate::core::status::Status::Ok,
+                    "logEvents",
+                    &format!("{divergence}; terminateSimulation"),
+                );
+                None
+            }
+        };
         Ok(EventInfo {
             discrete_states_need_update: false,
             terminate: self.terminated(),
             nominals_changed: false,
             values_changed: false,
-            next_event_time: None,
+            next_event_time: next_event_time.filter(|_| !self.terminated()),
         })
     }
 

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::access::{self, Inputs, Texts};
 use crate::model::params::{Params, ReferenceSource};
 use crate::model::plant::RobotState;
+use crate::model::sampled_tracking::SampledTracking;
 use crate::model::simulation::Sample;
 use crate::model::table::{ReferenceTable, TableRun};
 use crate::model::{ControllerRun, Divergence, PlantRun, Simulation};
@@ -24,6 +25,9 @@ pub enum Run {
     Controller(ControllerRun),
     /// WmrPlant.
     Plant(PlantRun),
+    /// WmrTracking for Model Exchange: the robot continuous, the controller sampled. (New
+    /// variants go at the end: the serialised-state format stores the variant's position.)
+    SampledTracking(SampledTracking),
 }
 
 impl Run {
@@ -85,9 +89,40 @@ impl Run {
         }
     }
 
+    /// The run for Model Exchange: WmrTracking's closed loop becomes a sampled one (the
+    /// other runs serve both interfaces as they are).
+    pub fn for_model_exchange(self) -> Self {
+        match self {
+            Run::Tracking(run) => Run::SampledTracking(SampledTracking::new(run)),
+            other => other,
+        }
+    }
+
+    /// The interface the run serves only, if it serves one only.
+    pub fn interface(&self) -> Option<crate::core::Interface> {
+        match self {
+            Run::Tracking(_) => Some(crate::core::Interface::CoSimulation),
+            Run::SampledTracking(_) => Some(crate::core::Interface::ModelExchange),
+            _ => None,
+        }
+    }
+
+    /// Model Exchange's event at `time`: the samples due then; the next time event, if the
+    /// run has them.
+    pub fn event(&mut self, time: f64) -> Result<Option<f64>, Divergence> {
+        match self {
+            Run::SampledTracking(run) => {
+                run.sample_until(time)?;
+                Ok(Some(run.next_event_time()))
+            }
+            _ => Ok(None),
+        }
+    }
+
     /// The parameters of the run.
     pub fn params(&self) -> &Params {
         match self {
+            Run::SampledTracking(run) => run.closed_loop().params(),
             Run::Tracking(run) => run.params(),
             Run::Controller(run) => run.params(),
             Run::Plant(run) => run.params(),
@@ -98,6 +133,7 @@ impl Run {
     pub fn table(&self) -> Option<&TableRun> {
         match self {
             Run::Tracking(run) => run.table(),
+            Run::SampledTracking(run) => run.closed_loop().table(),
             Run::Controller(run) => run.table(),
             Run::Plant(_) => None,
         }
@@ -107,6 +143,7 @@ impl Run {
     pub fn time(&self) -> f64 {
         match self {
             Run::Tracking(run) => run.time(),
+            Run::SampledTracking(run) => run.closed_loop().time(),
             Run::Controller(run) => run.time(),
             Run::Plant(run) => run.time(),
         }
@@ -116,6 +153,8 @@ impl Run {
     pub fn advance_to(&mut self, target: f64) -> Result<(), Divergence> {
         match self {
             Run::Tracking(run) => run.advance_to(target),
+            // Never reached: a Model Exchange instance refuses fmi2DoStep.
+            Run::SampledTracking(run) => run.sample_until(target).map(|_| ()),
             Run::Controller(run) => run.advance_to(target),
             Run::Plant(run) => run.advance_to(target),
         }
@@ -126,6 +165,10 @@ impl Run {
         match self {
             Run::Tracking(run) => {
                 run.set_reference_inputs(inputs.reference);
+                Ok(())
+            }
+            Run::SampledTracking(run) => {
+                run.closed_loop_mut().set_reference_inputs(inputs.reference);
                 Ok(())
             }
             Run::Controller(run) => run
@@ -167,6 +210,13 @@ impl Run {
         match self {
             Run::Tracking(run) => access::output(run.sample(), &run.summary(), var)
                 .or_else(|| access::rate_output(&run.rate(), var)),
+            // The robot's outputs are the continuous state, the rest the last sample's.
+            Run::SampledTracking(run) => access::state_output(run.robot(), var)
+                .or_else(|| access::rate_output(&run.rate(), var))
+                .or_else(|| {
+                    let closed_loop = run.closed_loop();
+                    access::output(closed_loop.sample(), &closed_loop.summary(), var)
+                }),
             Run::Controller(run) => access::output(run.sample(), &run.summary(), var),
             Run::Plant(run) => access::state_output(run.state(), var)
                 .or_else(|| access::rate_output(&run.rate(), var)),
@@ -190,6 +240,10 @@ impl Run {
                 let rate = run.rate();
                 Some((run.state_mut(), rate))
             }
+            Run::SampledTracking(run) => {
+                let rate = run.rate();
+                Some((run.robot_mut(), rate))
+            }
             _ => None,
         }
     }
@@ -210,6 +264,11 @@ impl Run {
         };
         let mut values = match self {
             Run::Tracking(run) => sample(run.sample()),
+            Run::SampledTracking(run) => {
+                let mut values = sample(run.closed_loop().sample());
+                values.extend(run.robot().quantities().iter().map(|q| q.1));
+                values
+            }
             Run::Controller(run) => sample(run.sample()),
             Run::Plant(run) => run.state().quantities().iter().map(|q| q.1).collect(),
         };

@@ -123,7 +123,7 @@ fn check(state: &ModelState, fmu: Fmu) -> Result<(), DecodeError> {
     }
     if let Some(simulation) = &state.simulation {
         let kind = match simulation {
-            Run::Tracking(_) => Fmu::Tracking,
+            Run::Tracking(_) | Run::SampledTracking(_) => Fmu::Tracking,
             Run::Controller(_) => Fmu::Controller,
             Run::Plant(_) => Fmu::Plant,
         };

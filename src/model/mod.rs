@@ -13,6 +13,7 @@ pub mod plant;
 pub mod plant_run;
 pub mod reference;
 pub mod rules;
+pub mod sampled_tracking;
 pub mod sensors;
 pub mod settling;
 pub mod simulation;

@@ -188,11 +188,14 @@ fn next_sample(
     s: &Sample,
     heading: (f64, f64),
     t_next: f64,
+    measured: Option<RobotState>,
 ) -> (Sample, (f64, f64)) {
     let dt = params.step_size;
-    let state = s
-        .state()
-        .advanced_at(heading, &constants.plant, constants.applied(s.torques), dt);
+    // Model Exchange: the importer integrated the robot to t_next.
+    let state = measured.unwrap_or_else(|| {
+        s.state()
+            .advanced_at(heading, &constants.plant, constants.applied(s.torques), dt)
+    });
     let (reference_pose, reference) =
         advance_reference(params, s.reference_pose, s.reference, t_next, table);
     let next_heading = state.pose.heading();
@@ -403,10 +406,7 @@ impl Simulation {
 
     /// The rates of the simulated robot's state now, under the torques it applies.
     pub fn rate(&self) -> RobotState {
-        let constants = Constants::new(&self.params);
-        let s = &self.sample;
-        s.state()
-            .rate(&constants.plant, constants.applied(s.torques))
+        self.rate_at(&self.sample.state())
     }
 
     /// The figures of merit over every sample so far, the current one included.
@@ -451,6 +451,33 @@ impl Simulation {
     /// Steps while the index is below `last`. The loop keeps the sample in locals and
     /// writes it back once; the step index counts as a float too, exact below 2^53.
     fn steps_to(&mut self, last: f64) -> Result<(), Divergence> {
+        self.steps_measuring(last, None)
+    }
+
+    /// Model Exchange's sample at the next sample time, with the robot at `state` (which the
+    /// importer integrated there) instead of the closed loop's Euler step: the reference and
+    /// the controller step and the metrics record as in [`Simulation::step`].
+    pub fn sample_measuring(&mut self, state: RobotState) -> Result<(), Divergence> {
+        self.steps_measuring(self.index as f64 + 1.0, Some(state))
+    }
+
+    /// The time of the next sample.
+    pub fn next_sample_time(&self) -> f64 {
+        self.start_time + (self.index as f64 + 1.0) * self.params.step_size
+    }
+
+    /// The rates of the simulated robot at `state` under the torques the current sample
+    /// applies (held until the next sample).
+    pub fn rate_at(&self, state: &RobotState) -> RobotState {
+        let constants = Constants::new(&self.params);
+        state.rate(&constants.plant, constants.applied(self.sample.torques))
+    }
+
+    fn steps_measuring(
+        &mut self,
+        last: f64,
+        mut measured: Option<RobotState>,
+    ) -> Result<(), Divergence> {
         let mut index = self.index as f64;
         if let Some(divergence) = &self.diverged {
             // A diverged run fails every step, and holds at a target it already reached.
@@ -477,6 +504,7 @@ impl Simulation {
                 &sample,
                 heading,
                 t_next,
+                measured.take(),
             );
             if let Some(divergence) = divergence_of(&next, start + index * dt) {
                 self.diverged = Some(divergence.clone());
