@@ -518,3 +518,26 @@ pub fn sampled_tracking_reproduces_co_simulation<H: Host, C: Host>(me: &H, cs: &
         );
     }
 }
+
+/// A Model Exchange lifecycle for valgrind (`tests/reliability_lifecycle.rs`): in every
+/// state, two FMU states held (one serialised and restored), some Model Exchange calls, and
+/// the instance freed with them still held.
+pub fn lifecycle_in_every_state<H: Host>(make: impl Fn() -> H) {
+    for state in REACHED {
+        let i = make();
+        reach(&i, state);
+        let (_, a) = i.save();
+        let (_, b) = i.save();
+        if let (Some(a), Some(_)) = (a, b) {
+            let (_, bytes) = i.serialized(a);
+            if let (Status::Ok, Some(c)) = i.deserialized(&bytes) {
+                assert_eq!(i.restore(c), Status::Ok, "{state:?}");
+            }
+        }
+        i.me().states(5);
+        i.me().derivatives(5);
+        i.me().update_discrete_states();
+        i.me().set_states(&[0.0; 5]);
+        // Dropped here: freed in whatever state the calls left it, its states still held.
+    }
+}

@@ -3,6 +3,8 @@
 //! another; so does the packaged shared library from target/fmu/WmrTracking.fmu, loaded with
 //! libloading, stepped in parallel too. The same for FMI 3.0 instances (in-process, and the
 //! packaged target/fmu/fmi3/WmrTracking.fmu), whose traces also equal FMI 2.0's.
+//! Model Exchange instances of both versions, stepped in parallel, equal their Co-Simulation
+//! twins bit for bit.
 #![allow(unsafe_code)]
 
 mod reliability_common;
@@ -524,4 +526,31 @@ fn the_packaged_fmi3_library_runs_in_parallel_bit_for_bit() {
             "worker {i}: the packaged FMI 3.0 library differs from the in-process build"
         );
     }
+}
+
+#[test]
+fn model_exchange_instances_run_in_parallel_as_alone() {
+    use wmr_fmi_harness::model_exchange_checks::sampled_tracking_reproduces_co_simulation;
+    // Each thread's Model Exchange closed loop must equal its own Co-Simulation twin bit for
+    // bit while the others run (no shared state between instances).
+    std::thread::scope(|scope| {
+        for k in 0..4 {
+            scope.spawn(move || {
+                if k % 2 == 0 {
+                    let host = wmr_fmi_harness::Harness::default();
+                    let me = host.open_model_exchange(Fmu::Tracking).unwrap();
+                    sampled_tracking_reproduces_co_simulation(&me, &host.open(Fmu::Tracking), 200);
+                } else {
+                    let host = wmr_fmi_harness::fmi3::Harness3::default();
+                    let token = wmr_tracking::instantiation_token(Fmu::Tracking);
+                    let me = host.instantiate_model_exchange(Some(token)).unwrap();
+                    sampled_tracking_reproduces_co_simulation(
+                        &me,
+                        &host.instantiate(Fmu::Tracking),
+                        200,
+                    );
+                }
+            });
+        }
+    });
 }

@@ -2,7 +2,8 @@
 //! binary under valgrind memcheck (no invalid access, no definite or indirect leak): full
 //! runs with FMU states, rejected instantiations, freeing in every state with states still
 //! held, a host without a logger, NULL arguments; the same through FMI 3.0, for each of the
-//! three FMUs. Plus the open bug reports on the lifecycle.
+//! three FMUs, and Model Exchange instances of both versions. Plus the open bug reports on
+//! the lifecycle.
 
 use std::sync::mpsc;
 use std::time::Duration;
@@ -328,4 +329,15 @@ fn fmi3_no_logger_and_null_arguments() {
     assert_eq!(i.get_float64(&x).0, Status::Ok);
     assert_eq!(i.do_step(0.0, 0.1).0, Status::Ok);
     assert!(host.records().is_empty(), "no logger, no messages");
+}
+
+#[test]
+fn model_exchange_lifecycles_of_both_versions() {
+    use wmr_fmi_harness::model_exchange_checks::lifecycle_in_every_state;
+    let (host, host3) = (Harness::default(), Harness3::default());
+    for fmu in [Fmu::Plant, Fmu::Tracking] {
+        lifecycle_in_every_state(|| host.open_model_exchange(fmu).unwrap());
+        let token = wmr_tracking::instantiation_token(fmu);
+        lifecycle_in_every_state(|| host3.instantiate_model_exchange(Some(token)).unwrap());
+    }
 }
