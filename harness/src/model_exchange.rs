@@ -42,76 +42,53 @@ pub struct Functions {
     enter_continuous_time_mode: unsafe extern "C" fn(Instance) -> c_int,
     completed_integrator_step: unsafe fn(Instance) -> (c_int, bool, bool),
     update: unsafe fn(Instance) -> (c_int, Event),
-    directional: unsafe fn(Instance, &[u32], &[u32], &[f64], &mut [f64]) -> c_int,
+    directional: Derivative,
     /// FMI 3.0 only.
-    adjoint: Option<unsafe fn(Instance, &[u32], &[u32], &[f64], &mut [f64]) -> c_int>,
+    adjoint: Option<Derivative>,
 }
 
-unsafe fn directional2(
-    c: Instance,
-    unknowns: &[u32],
-    knowns: &[u32],
-    seed: &[f64],
-    out: &mut [f64],
-) -> c_int {
-    assert_eq!((seed.len(), out.len()), (knowns.len(), unknowns.len()));
-    // SAFETY: each array holds the length passed with it.
-    unsafe {
-        fmi2::fmi2GetDirectionalDerivative(
-            c,
-            unknowns.as_ptr(),
-            unknowns.len(),
-            knowns.as_ptr(),
-            knowns.len(),
-            seed.as_ptr(),
-            out.as_mut_ptr(),
-        )
-    }
+/// fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative (the same arguments).
+type Derivative3 = unsafe extern "C" fn(
+    Instance,
+    *const u32,
+    usize,
+    *const u32,
+    usize,
+    *const f64,
+    usize,
+    *mut f64,
+    usize,
+) -> c_int;
+
+/// fmi2GetDirectionalDerivative.
+type Derivative2 = unsafe extern "C" fn(
+    Instance,
+    *const u32,
+    usize,
+    *const u32,
+    usize,
+    *const f64,
+    *mut f64,
+) -> c_int;
+
+/// A version's directional (or adjoint) derivative function.
+#[derive(Clone, Copy)]
+enum Derivative {
+    Fmi2(Derivative2),
+    Fmi3(Derivative3),
 }
 
-unsafe fn directional3(
-    c: Instance,
-    unknowns: &[u32],
-    knowns: &[u32],
-    seed: &[f64],
-    out: &mut [f64],
-) -> c_int {
-    // SAFETY: each array holds the length passed with it.
-    unsafe {
-        fmi3::fmi3GetDirectionalDerivative(
-            c,
-            unknowns.as_ptr(),
-            unknowns.len(),
-            knowns.as_ptr(),
-            knowns.len(),
-            seed.as_ptr(),
-            seed.len(),
-            out.as_mut_ptr(),
-            out.len(),
-        )
-    }
-}
-
-unsafe fn adjoint3(
-    c: Instance,
-    unknowns: &[u32],
-    knowns: &[u32],
-    seed: &[f64],
-    out: &mut [f64],
-) -> c_int {
-    // SAFETY: each array holds the length passed with it.
-    unsafe {
-        fmi3::fmi3GetAdjointDerivative(
-            c,
-            unknowns.as_ptr(),
-            unknowns.len(),
-            knowns.as_ptr(),
-            knowns.len(),
-            seed.as_ptr(),
-            seed.len(),
-            out.as_mut_ptr(),
-            out.len(),
-        )
+impl Derivative {
+    /// Calls it with the arrays' lengths (FMI 2.0 has the seed's and the result's implied).
+    #[rustfmt::skip]
+    unsafe fn call(self, c: Instance, u: &[u32], k: &[u32], seed: &[f64], out: &mut [f64]) -> c_int {
+        // SAFETY: each array holds the length passed with it.
+        unsafe {
+            match self {
+                Self::Fmi2(f) => f(c, u.as_ptr(), u.len(), k.as_ptr(), k.len(), seed.as_ptr(), out.as_mut_ptr()),
+                Self::Fmi3(f) => f(c, u.as_ptr(), u.len(), k.as_ptr(), k.len(), seed.as_ptr(), seed.len(), out.as_mut_ptr(), out.len()),
+            }
+        }
     }
 }
 
@@ -188,7 +165,7 @@ pub static FMI2: Functions = Functions {
     enter_continuous_time_mode: fmi2::fmi2EnterContinuousTimeMode,
     completed_integrator_step: completed2,
     update: update2,
-    directional: directional2,
+    directional: Derivative::Fmi2(fmi2::fmi2GetDirectionalDerivative),
     adjoint: None,
 };
 
@@ -205,8 +182,8 @@ pub static FMI3: Functions = Functions {
     enter_continuous_time_mode: fmi3::fmi3EnterContinuousTimeMode,
     completed_integrator_step: completed3,
     update: update3,
-    directional: directional3,
-    adjoint: Some(adjoint3),
+    directional: Derivative::Fmi3(fmi3::fmi3GetDirectionalDerivative),
+    adjoint: Some(Derivative::Fmi3(fmi3::fmi3GetAdjointDerivative)),
 };
 
 /// The Model Exchange calls on one live instance.
@@ -313,7 +290,11 @@ impl<'i> Me<'i> {
         seed: &[f64],
     ) -> (Status, Vec<f64>) {
         let mut out = vec![f64::NAN; unknowns.len()];
-        let raw = unsafe { (self.functions.directional)(self.c, unknowns, knowns, seed, &mut out) };
+        let raw = unsafe {
+            self.functions
+                .directional
+                .call(self.c, unknowns, knowns, seed, &mut out)
+        };
         ((self.status)(raw), out)
     }
 
@@ -326,7 +307,7 @@ impl<'i> Me<'i> {
     ) -> Option<(Status, Vec<f64>)> {
         let adjoint = self.functions.adjoint?;
         let mut out = vec![f64::NAN; knowns.len()];
-        let raw = unsafe { adjoint(self.c, unknowns, knowns, seed, &mut out) };
+        let raw = unsafe { adjoint.call(self.c, unknowns, knowns, seed, &mut out) };
         Some(((self.status)(raw), out))
     }
 
@@ -369,6 +350,27 @@ pub trait Host {
     fn logged(&self, parts: &[&str]) -> bool;
 }
 
+/// The [`Host`] methods both versions' instances have under the same names.
+macro_rules! same_in_both_versions {
+    () => {
+        fn save(&self) -> (Status, Option<Self::State>) {
+            self.get_state(None)
+        }
+        fn restore(&self, state: Self::State) -> Status {
+            self.set_state(state)
+        }
+        fn serialized(&self, state: Self::State) -> (Status, Vec<u8>) {
+            self.serialize(state)
+        }
+        fn deserialized(&self, bytes: &[u8]) -> (Status, Option<Self::State>) {
+            self.deserialize(bytes)
+        }
+        fn logged(&self, parts: &[&str]) -> bool {
+            self.host().logged(parts)
+        }
+    };
+}
+
 impl Host for crate::host::Instance<'_> {
     type State = crate::host::State;
     fn enter_initialization(&self, stop: Option<f64>) -> Status {
@@ -395,23 +397,9 @@ impl Host for crate::host::Instance<'_> {
     fn step(&self, t: f64, h: f64) -> Status {
         self.do_step(t, h)
     }
-    fn save(&self) -> (Status, Option<Self::State>) {
-        self.get_state(None)
-    }
-    fn restore(&self, state: Self::State) -> Status {
-        self.set_state(state)
-    }
-    fn serialized(&self, state: Self::State) -> (Status, Vec<u8>) {
-        self.serialize(state)
-    }
-    fn deserialized(&self, bytes: &[u8]) -> (Status, Option<Self::State>) {
-        self.deserialize(bytes)
-    }
+    same_in_both_versions!();
     fn me(&self) -> Me<'_> {
         Me::new(self.component(), &FMI2, crate::host::status)
-    }
-    fn logged(&self, parts: &[&str]) -> bool {
-        self.host().logged(parts)
     }
 }
 
@@ -438,22 +426,8 @@ impl Host for crate::host3::Instance3<'_> {
     fn step(&self, t: f64, h: f64) -> Status {
         self.do_step(t, h).0
     }
-    fn save(&self) -> (Status, Option<Self::State>) {
-        self.get_state(None)
-    }
-    fn restore(&self, state: Self::State) -> Status {
-        self.set_state(state)
-    }
-    fn serialized(&self, state: Self::State) -> (Status, Vec<u8>) {
-        self.serialize(state)
-    }
-    fn deserialized(&self, bytes: &[u8]) -> (Status, Option<Self::State>) {
-        self.deserialize(bytes)
-    }
+    same_in_both_versions!();
     fn me(&self) -> Me<'_> {
         Me::new(self.handle(), &FMI3, crate::host::status)
-    }
-    fn logged(&self, parts: &[&str]) -> bool {
-        self.host().logged(parts)
     }
 }

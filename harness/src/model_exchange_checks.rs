@@ -70,85 +70,36 @@ pub fn call_sequence_matrix<H: Host>(make: impl Fn() -> H, version3: bool) {
     const X: [f64; 5] = [0.1, -0.2, 0.3, 0.4, -0.5];
     let x = X;
     let (after_error, in_init) = if version3 { (E, K) } else { (K, E) };
+    #[rustfmt::skip]
     let rows: Vec<Row<H>> = vec![
         ("SetTime", |i| i.me().set_time(1.0), [E, E, K, K, E, E]),
-        (
-            "SetContinuousStates",
-            |i| i.me().set_states(&X),
-            [E, E, E, K, E, E],
-        ),
-        (
-            "GetContinuousStates",
-            |i| i.me().states(5).0,
-            [E, K, K, K, K, after_error],
-        ),
-        (
-            "GetDerivatives",
-            |i| i.me().derivatives(5).0,
-            [E, in_init, K, K, K, after_error],
-        ),
-        (
-            "GetEventIndicators",
-            |i| i.me().event_indicators(0),
-            [E, K, K, K, K, after_error],
-        ),
-        (
-            "EnterContinuousTimeMode",
-            |i| i.me().enter_continuous_time_mode(),
-            [E, E, K, E, E, E],
-        ),
-        (
-            "CompletedIntegratorStep",
-            |i| i.me().completed_integrator_step().0,
-            [E, E, E, K, E, E],
-        ),
-        (
-            "DiscreteStates",
-            |i| i.me().update_discrete_states().0,
-            [E, E, K, E, E, E],
-        ),
+        ("SetContinuousStates", |i| i.me().set_states(&X), [E, E, E, K, E, E]),
+        ("GetContinuousStates", |i| i.me().states(5).0, [E, K, K, K, K, after_error]),
+        ("GetDerivatives", |i| i.me().derivatives(5).0, [E, in_init, K, K, K, after_error]),
+        ("GetEventIndicators", |i| i.me().event_indicators(0), [E, K, K, K, K, after_error]),
+        ("EnterContinuousTimeMode", |i| i.me().enter_continuous_time_mode(), [E, E, K, E, E, E]),
+        ("CompletedIntegratorStep", |i| i.me().completed_integrator_step().0, [E, E, E, K, E, E]),
+        ("DiscreteStates", |i| i.me().update_discrete_states().0, [E, E, K, E, E, E]),
         ("Terminate", |i| i.terminate(), [E, E, K, K, E, E]),
         ("Reset", |i| i.reset(), [K, K, K, K, K, K]),
-        (
-            "GetReal(x)",
-            |i| i.reals(&[vr(Var::X)]).0,
-            [E, K, K, K, K, after_error],
-        ),
-        (
-            "GetReal(der(v))",
-            |i| i.reals(&[vr(Var::DerV)]).0,
-            [E, K, K, K, K, after_error],
-        ),
-        (
-            "SetReal(tau1)",
-            |i| i.set_reals_of(&[vr(Var::Tau1)], &[0.5]),
-            [K, K, K, K, E, E],
-        ),
-        (
-            "SetReal(robot.m)",
-            |i| i.set_reals_of(&[vr(Var::Mass)], &[40.0]),
-            [K, K, E, E, E, E],
-        ),
+        ("GetReal(x)", |i| i.reals(&[vr(Var::X)]).0, [E, K, K, K, K, after_error]),
+        ("GetReal(der(v))", |i| i.reals(&[vr(Var::DerV)]).0, [E, K, K, K, K, after_error]),
+        ("SetReal(tau1)", |i| i.set_reals_of(&[vr(Var::Tau1)], &[0.5]), [K, K, K, K, E, E]),
+        ("SetReal(robot.m)", |i| i.set_reals_of(&[vr(Var::Mass)], &[40.0]), [K, K, E, E, E, E]),
         ("GetFMUState", |i| i.save().0, [K, K, K, K, K, K]),
         // Co-Simulation's: refused in every state of a Model Exchange instance.
         ("DoStep", |i| i.step(0.0, 0.01), [E, E, E, E, E, E]),
     ];
-    let mut rows = rows;
-    if version3 {
-        rows.push((
-            "EnterEventMode",
-            |i| i.me().enter_event_mode(),
-            [E, E, E, K, E, E],
-        ));
-        rows.push(("GetNominals", |i| i.me().nominals(5).0, [E, K, K, K, K, E]));
+    // FMI 3.0: fmi3EnterEventMode from Continuous-Time Mode only, the nominals read where
+    // the states are.
+    let (event_mode, nominals) = if version3 {
+        ([E, E, E, K, E, E], [E, K, K, K, K, E])
     } else {
-        rows.push((
-            "EnterEventMode",
-            |i| i.me().enter_event_mode(),
-            [E, E, K, K, E, E],
-        ));
-        rows.push(("GetNominals", |i| i.me().nominals(5).0, [K, E, K, K, K, K]));
-    }
+        ([E, E, K, K, E, E], [K, E, K, K, K, K])
+    };
+    let mut rows = rows;
+    rows.push(("EnterEventMode", |i| i.me().enter_event_mode(), event_mode));
+    rows.push(("GetNominals", |i| i.me().nominals(5).0, nominals));
     for (name, call, expected) in rows {
         for (state, want) in REACHED.into_iter().zip(expected) {
             let instance = make();
@@ -251,34 +202,35 @@ pub fn states_round_trip<H: Host, C: Host>(make: impl Fn() -> H, cs: &C) {
     assert_eq!(cs.deserialized(&bytes).0, Status::Error);
 }
 
-/// Bad arguments are errors that name them; nothing is half set.
+/// Bad arguments are errors that name them.
 pub fn bad_input_is_refused<H: Host>(make: impl Fn() -> H) {
-    let i = make();
-    reach(&i, Reached::ContinuousTimeMode);
-    assert_eq!(
-        i.me().set_states(&[0.0, 0.0, f64::NAN, 0.0, 0.0]),
-        Status::Error
-    );
-    assert!(i.logged(&["theta = NaN is not finite"]));
-    let i = make();
-    reach(&i, Reached::ContinuousTimeMode);
-    assert_eq!(i.me().set_states(&[0.0; 4]), Status::Error);
-    assert!(i.logged(&["WmrPlant has 5 continuous states (x, y, theta, v, w)"]));
-    let i = make();
-    reach(&i, Reached::ContinuousTimeMode);
-    assert_eq!(i.me().set_states_null(5), Status::Error);
-    assert!(i.logged(&["is NULL but its length is 5"]));
-    let i = make();
-    reach(&i, Reached::ContinuousTimeMode);
-    assert_eq!(i.me().derivatives(6).0, Status::Error);
-    let i = make();
-    reach(&i, Reached::ContinuousTimeMode);
-    assert_eq!(i.me().event_indicators(1), Status::Error);
-    assert!(i.logged(&["no event indicators"]));
-    let i = make();
-    reach(&i, Reached::ContinuousTimeMode);
-    assert_eq!(i.me().set_time(f64::INFINITY), Status::Error);
-    assert!(i.logged(&["time = inf must be finite"]));
+    type Bad<H> = (fn(&H) -> Status, &'static str);
+    let bad: [Bad<H>; 6] = [
+        (
+            |i| i.me().set_states(&[0.0, 0.0, f64::NAN, 0.0, 0.0]),
+            "theta = NaN is not finite",
+        ),
+        (
+            |i| i.me().set_states(&[0.0; 4]),
+            "WmrPlant has 5 continuous states (x, y, theta, v, w)",
+        ),
+        (|i| i.me().set_states_null(5), "is NULL but its length is 5"),
+        (
+            |i| i.me().derivatives(6).0,
+            "nx = 6, but WmrPlant has 5 continuous states",
+        ),
+        (|i| i.me().event_indicators(1), "no event indicators"),
+        (
+            |i| i.me().set_time(f64::INFINITY),
+            "time = inf must be finite",
+        ),
+    ];
+    for (call, message) in bad {
+        let i = make();
+        reach(&i, Reached::ContinuousTimeMode);
+        assert_eq!(call(&i), Status::Error, "{message}");
+        assert!(i.logged(&[message]), "{message}");
+    }
 }
 
 /// The knowns of the plant's Jacobian (the states, then the inputs) and its unknowns (the
@@ -540,4 +492,57 @@ pub fn lifecycle_in_every_state<H: Host>(make: impl Fn() -> H) {
         i.me().set_states(&[0.0; 5]);
         // Dropped here: freed in whatever state the calls left it, its states still held.
     }
+}
+
+/// The Model Exchange tests of one FMI version, written once: `host` makes a host, `me(&host,
+/// fmu)` a Model Exchange instance of `fmu` on it, `cs(&host, fmu)` a Co-Simulation one;
+/// `version3` picks FMI 3.0's call-sequence table.
+#[macro_export]
+macro_rules! model_exchange_tests {
+    (host: $host:expr, me: $me:path, cs: $cs:path, version3: $version3:expr) => {
+        mod model_exchange_checks {
+            use super::*;
+            use wmr_tracking::variables::Fmu;
+            use $crate::model_exchange_checks as checks;
+
+            #[test]
+            fn call_sequence_matrix() {
+                let host = $host;
+                checks::call_sequence_matrix(|| $me(&host, Fmu::Plant).unwrap(), $version3);
+            }
+
+            #[test]
+            fn an_euler_step_of_the_importer_is_co_simulation_bit_for_bit() {
+                let host = $host;
+                let (me, cs) = ($me(&host, Fmu::Plant).unwrap(), $cs(&host, Fmu::Plant));
+                checks::euler_reproduces_co_simulation(&me, &cs, 300);
+                let (me, cs) = (
+                    $me(&host, Fmu::Tracking).unwrap(),
+                    $cs(&host, Fmu::Tracking),
+                );
+                checks::sampled_tracking_reproduces_co_simulation(&me, &cs, 300);
+            }
+
+            #[test]
+            fn states_and_bad_input() {
+                let host = $host;
+                let cs = $cs(&host, Fmu::Plant);
+                checks::states_round_trip(|| $me(&host, Fmu::Plant).unwrap(), &cs);
+                checks::bad_input_is_refused(|| $me(&host, Fmu::Plant).unwrap());
+            }
+
+            #[test]
+            fn the_jacobian_is_the_central_differences_and_drives_a_newton_solver() {
+                let host = $host;
+                let plant = $me(&host, Fmu::Plant).unwrap();
+                assert_eq!(
+                    checks::jacobian_matches_central_differences(&plant),
+                    100 * 7 * 10
+                );
+                let iterations =
+                    checks::backward_euler_with_newton(&$me(&host, Fmu::Plant).unwrap());
+                assert!(iterations <= 4, "{iterations} Newton iterations in a step");
+            }
+        }
+    };
 }

@@ -1270,33 +1270,23 @@ fn a_state_of_the_format_before_strings_is_refused_by_name() {
 }
 
 mod model_exchange {
-    use wmr_fmi_harness::model_exchange_checks as checks;
-    use wmr_fmi_harness::Harness;
+    use super::*;
     use wmr_tracking::variables::Fmu;
 
-    fn plant(host: &Harness) -> wmr_fmi_harness::Instance<'_> {
-        host.open_model_exchange(Fmu::Plant)
-            .expect("WmrPlant has Model Exchange")
+    pub fn open_me(host: &Harness, fmu: Fmu) -> Option<Instance<'_>> {
+        host.open_model_exchange(fmu)
     }
 
-    #[test]
-    fn call_sequence_matrix() {
-        let host = Harness::default();
-        checks::call_sequence_matrix(|| plant(&host), false);
+    pub fn open_cs(host: &Harness, fmu: Fmu) -> Instance<'_> {
+        host.open(fmu)
     }
 
-    #[test]
-    fn an_euler_step_of_the_importer_is_co_simulation_bit_for_bit() {
-        let host = Harness::default();
-        checks::euler_reproduces_co_simulation(&plant(&host), &host.open(Fmu::Plant), 300);
-    }
-
-    #[test]
-    fn states_and_bad_input() {
-        let host = Harness::default();
-        checks::states_round_trip(|| plant(&host), &host.open(Fmu::Plant));
-        checks::bad_input_is_refused(|| plant(&host));
-    }
+    wmr_fmi_harness::model_exchange_tests!(
+        host: Harness::default(),
+        me: open_me,
+        cs: open_cs,
+        version3: false
+    );
 
     #[test]
     fn the_controller_has_no_model_exchange() {
@@ -1308,26 +1298,7 @@ mod model_exchange {
         cs.initialize(Some(1.0));
         host.clear();
         use wmr_fmi_harness::model_exchange::Host;
-        assert_eq!(
-            cs.me().enter_continuous_time_mode(),
-            wmr_fmi_harness::Status::Error
-        );
+        assert_eq!(cs.me().enter_continuous_time_mode(), Status::Error);
         assert!(host.logged(&["fmi2EnterContinuousTimeMode", "Model Exchange function"]));
-    }
-
-    #[test]
-    fn the_jacobian_is_the_central_differences_and_drives_a_newton_solver() {
-        let host = Harness::default();
-        let compared = checks::jacobian_matches_central_differences(&plant(&host));
-        assert_eq!(compared, 100 * 7 * 10);
-        let iterations = checks::backward_euler_with_newton(&plant(&host));
-        assert!(iterations <= 4, "{iterations} Newton iterations in a step");
-    }
-
-    #[test]
-    fn the_sampled_closed_loop_under_euler_is_co_simulation_bit_for_bit() {
-        let host = Harness::default();
-        let me = host.open_model_exchange(Fmu::Tracking).unwrap();
-        checks::sampled_tracking_reproduces_co_simulation(&me, &host.open(Fmu::Tracking), 300);
     }
 }

@@ -702,62 +702,31 @@ fn a_table_run_in_fmi3_restores_bit_for_bit_and_feeds_the_controller() {
 }
 
 mod model_exchange {
+    use super::*;
     use wmr_fmi_harness::fmi3::{Harness3, Instance3};
-    use wmr_fmi_harness::model_exchange_checks as checks;
-    use wmr_tracking::variables::Fmu;
 
-    fn plant(host: &Harness3) -> Instance3<'_> {
-        host.instantiate_model_exchange(Some(wmr_tracking::instantiation_token(Fmu::Plant)))
-            .expect("WmrPlant has Model Exchange")
+    pub fn open_me(host: &Harness3, fmu: Fmu) -> Option<Instance3<'_>> {
+        host.instantiate_model_exchange(Some(wmr_tracking::instantiation_token(fmu)))
     }
 
-    #[test]
-    fn call_sequence_matrix() {
-        let host = Harness3::default();
-        checks::call_sequence_matrix(|| plant(&host), true);
+    pub fn open_cs(host: &Harness3, fmu: Fmu) -> Instance3<'_> {
+        host.instantiate(fmu)
     }
 
-    #[test]
-    fn an_euler_step_of_the_importer_is_co_simulation_bit_for_bit() {
-        let host = Harness3::default();
-        checks::euler_reproduces_co_simulation(&plant(&host), &host.instantiate(Fmu::Plant), 300);
-    }
-
-    #[test]
-    fn states_and_bad_input() {
-        let host = Harness3::default();
-        checks::states_round_trip(|| plant(&host), &host.instantiate(Fmu::Plant));
-        checks::bad_input_is_refused(|| plant(&host));
-    }
+    wmr_fmi_harness::model_exchange_tests!(
+        host: Harness3::default(),
+        me: open_me,
+        cs: open_cs,
+        version3: true
+    );
 
     #[test]
     fn the_counts_are_the_descriptions() {
         let host = Harness3::default();
-        let i = plant(&host);
+        let i = open_me(&host, Fmu::Plant).unwrap();
         assert_eq!(
             i.numbers_of_states_and_indicators(),
             (wmr_fmi_harness::Status::Ok, 5, 0)
-        );
-    }
-
-    #[test]
-    fn the_jacobian_is_the_central_differences_and_drives_a_newton_solver() {
-        let host = Harness3::default();
-        let compared = checks::jacobian_matches_central_differences(&plant(&host));
-        assert_eq!(compared, 100 * 7 * 10);
-        let iterations = checks::backward_euler_with_newton(&plant(&host));
-        assert!(iterations <= 4, "{iterations} Newton iterations in a step");
-    }
-
-    #[test]
-    fn the_sampled_closed_loop_under_euler_is_co_simulation_bit_for_bit() {
-        let host = Harness3::default();
-        let token = wmr_tracking::instantiation_token(Fmu::Tracking);
-        let me = host.instantiate_model_exchange(Some(token)).unwrap();
-        checks::sampled_tracking_reproduces_co_simulation(
-            &me,
-            &host.instantiate(Fmu::Tracking),
-            300,
         );
     }
 }

@@ -173,7 +173,8 @@ def test_each_fmu_has_its_own_guid_and_rejects_the_others(
 def test_the_declared_feedthrough(fmus: dict[str, WmrFmu]) -> None:
     """fmpy reads the exact dependencies: the torques follow every input, the errors only
     the pose, the reference pose none; the plant's outputs none, and at initialisation only
-    their start parameters (so an importer finds no loop through the torques)."""
+    their start parameters (so an importer finds no loop through the torques); the
+    plant's derivatives at initialisation their states' starts, the torques and the robot."""
 
     def dependents(unknowns: list[Any]) -> dict[str, list[str]]:
         return {u.variable.name: sorted(d.name for d in (u.dependencies or [])) for u in unknowns}
@@ -192,7 +193,10 @@ def test_the_declared_feedthrough(fmus: dict[str, WmrFmu]) -> None:
     plant = fmus["WmrPlant"].model_description
     assert all(deps == [] for deps in dependents(plant.outputs).values())
     initial = dependents(plant.initialUnknowns)
-    assert initial == {n: [f"initial.{n}0"] for n in STATE}
+    assert {n: initial[n] for n in STATE} == {n: [f"initial.{n}0"] for n in STATE}
+    # Model Exchange's derivatives are initial unknowns too (docs/MODEL_EXCHANGE.md).
+    assert initial["der(x)"] == ["initial.theta0", "initial.v0"]
+    assert initial["der(v)"] == ["robot.m", "robot.r", "tau1", "tau2"]
 
 
 def test_controller_outputs_follow_the_inputs_last_set_before_and_after_a_step(
