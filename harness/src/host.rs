@@ -11,6 +11,8 @@ use wmr_tracking::fmi2::ffi::{
 };
 use wmr_tracking::fmi2::status::Status;
 
+use crate::fmu_states::FMI2 as STATES;
+
 /// fmi2ModelExchange.
 pub const MODEL_EXCHANGE: i32 = 0;
 /// fmi2CoSimulation.
@@ -142,6 +144,22 @@ extern "C" fn harness_record(
         .lock()
         .unwrap_or_else(|e| e.into_inner())
         .push(record);
+}
+
+/// The strings a GetString of either version filled `out` with: empty unless it returned Ok,
+/// when every pointer must be set.
+pub(crate) fn texts_of(s: Status, out: &[*const c_char]) -> Vec<String> {
+    out.iter()
+        .map(|p| {
+            if s == Status::Ok {
+                assert!(!p.is_null(), "an Ok GetString fills every pointer");
+                // SAFETY: the FMU's NUL-terminated copy, valid until its next call.
+                unsafe { CStr::from_ptr(*p) }.to_string_lossy().into_owned()
+            } else {
+                String::new()
+            }
+        })
+        .collect()
 }
 
 pub(crate) fn status(raw: c_int) -> Status {
@@ -553,89 +571,10 @@ impl Instance<'_> {
         let s = status(unsafe {
             ffi::fmi2GetString(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
         });
-        let texts = out
-            .iter()
-            .map(|p| {
-                if s == Status::Ok {
-                    assert!(!p.is_null(), "an Ok fmi2GetString fills every pointer");
-                    unsafe { CStr::from_ptr(*p) }.to_string_lossy().into_owned()
-                } else {
-                    String::new()
-                }
-            })
-            .collect();
-        (s, texts)
+        (s, texts_of(s, &out))
     }
 
-    /// fmi2GetFMUstate; `existing` updates a state in place.
-    pub fn get_state(&self, existing: Option<State>) -> (Status, Option<State>) {
-        let mut raw: fmi2FMUstate = existing.map_or(null_mut(), |s| s.0 as fmi2FMUstate);
-        let s = status(unsafe { ffi::fmi2GetFMUstate(self.c, &mut raw) });
-        (s, (!raw.is_null()).then_some(State(raw as usize)))
-    }
-
-    /// fmi2FreeFMUstate with a NULL `FMUstate*` (ignored, by the standard).
-    pub fn free_state_null_pointer(&self) -> Status {
-        status(unsafe { ffi::fmi2FreeFMUstate(self.c, null_mut()) })
-    }
-
-    pub fn set_state(&self, state: State) -> Status {
-        status(unsafe { ffi::fmi2SetFMUstate(self.c, state.0 as fmi2FMUstate) })
-    }
-
-    pub fn free_state(&self, state: State) -> Status {
-        let mut raw = state.0 as fmi2FMUstate;
-        status(unsafe { ffi::fmi2FreeFMUstate(self.c, &mut raw) })
-    }
-
-    pub fn serialize(&self, state: State) -> (Status, Vec<u8>) {
-        let mut size = 0usize;
-        let s = status(unsafe {
-            ffi::fmi2SerializedFMUstateSize(self.c, state.0 as fmi2FMUstate, &mut size)
-        });
-        if s != Status::Ok {
-            return (s, Vec::new());
-        }
-        let mut bytes = vec![0u8; size];
-        let s = status(unsafe {
-            ffi::fmi2SerializeFMUstate(
-                self.c,
-                state.0 as fmi2FMUstate,
-                bytes.as_mut_ptr().cast(),
-                size,
-            )
-        });
-        (s, bytes)
-    }
-
-    /// fmi2SerializeFMUstate into a buffer of a chosen size.
-    pub fn serialize_into(&self, state: State, buffer: &mut [u8]) -> Status {
-        status(unsafe {
-            ffi::fmi2SerializeFMUstate(
-                self.c,
-                state.0 as fmi2FMUstate,
-                buffer.as_mut_ptr().cast(),
-                buffer.len(),
-            )
-        })
-    }
-
-    pub fn deserialize(&self, bytes: &[u8]) -> (Status, Option<State>) {
-        let mut raw: fmi2FMUstate = null_mut();
-        let s = status(unsafe {
-            ffi::fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut raw)
-        });
-        (s, (!raw.is_null()).then_some(State(raw as usize)))
-    }
-
-    /// fmi2DeSerializeFMUstate into an existing state (updated in place on success).
-    pub fn deserialize_into(&self, bytes: &[u8], existing: State) -> (Status, Option<State>) {
-        let mut raw = existing.0 as fmi2FMUstate;
-        let s = status(unsafe {
-            ffi::fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut raw)
-        });
-        (s, (!raw.is_null()).then_some(State(raw as usize)))
-    }
+    crate::fmu_states::fmu_state_methods!();
 
     pub fn real_status(&self, kind: i32) -> (Status, f64) {
         let mut value = f64::NAN;

@@ -9,6 +9,7 @@ use std::sync::Mutex;
 use wmr_tracking::core::status::Status;
 use wmr_tracking::fmi3::ffi::{self, fmi3Instance, fmi3LogMessageCallback};
 
+use crate::fmu_states::FMI3 as STATES;
 use crate::host::Record;
 
 /// What fmi3DoStep reports besides its status.
@@ -47,15 +48,10 @@ extern "C" fn record3(
     log.lock().unwrap_or_else(|e| e.into_inner()).push(record);
 }
 
+/// An fmi3Status: FMI 2.0's without fmi2Pending.
 fn status(raw: c_int) -> Status {
-    match raw {
-        0 => Status::Ok,
-        1 => Status::Warning,
-        2 => Status::Discard,
-        3 => Status::Error,
-        4 => Status::Fatal,
-        other => panic!("the FMU returned {other}, which is not an fmi3Status"),
-    }
+    assert_ne!(raw, 5, "the FMU returned 5, which is not an fmi3Status");
+    crate::host::status(raw)
 }
 
 /// An FMI 3.0 host: its logger's records.
@@ -197,9 +193,9 @@ impl Harness3 {
     }
 }
 
-/// An FMU state handle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct State3(pub usize);
+/// An FMU state handle: the same type as FMI 2.0's.
+pub use crate::host::State as State3;
+use crate::host::State;
 
 /// A live FMI 3.0 instance; dropped by fmi3FreeInstance.
 pub struct Instance3<'h> {
@@ -729,87 +725,10 @@ impl Instance3<'_> {
         let s = status(unsafe {
             ffi::fmi3GetString(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
         });
-        let texts = out
-            .iter()
-            .map(|p| {
-                if s == Status::Ok {
-                    assert!(!p.is_null(), "an Ok fmi3GetString fills every pointer");
-                    // SAFETY: the FMU's NUL-terminated copy, valid until its next call.
-                    unsafe { CStr::from_ptr(*p) }.to_string_lossy().into_owned()
-                } else {
-                    String::new()
-                }
-            })
-            .collect();
-        (s, texts)
+        (s, crate::host::texts_of(s, &out))
     }
 
-    /// fmi3GetFMUState.
-    pub fn get_state(&self, existing: Option<State3>) -> (Status, Option<State3>) {
-        let mut state = existing.map_or(null_mut(), |s| s.0 as *mut c_void);
-        // SAFETY: a live out-pointer.
-        let raw = unsafe { ffi::fmi3GetFMUState(self.c, &mut state) };
-        (
-            status(raw),
-            (!state.is_null()).then_some(State3(state as usize)),
-        )
-    }
-
-    /// fmi3SetFMUState.
-    pub fn set_state(&self, state: State3) -> Status {
-        // SAFETY: the FMU checks the handle against the states it made.
-        status(unsafe { ffi::fmi3SetFMUState(self.c, state.0 as *mut c_void) })
-    }
-
-    /// fmi3FreeFMUState.
-    pub fn free_state(&self, state: State3) -> Status {
-        let mut handle = state.0 as *mut c_void;
-        // SAFETY: a live in/out pointer.
-        status(unsafe { ffi::fmi3FreeFMUState(self.c, &mut handle) })
-    }
-
-    /// fmi3SerializedFMUStateSize then fmi3SerializeFMUState.
-    pub fn serialize(&self, state: State3) -> (Status, Vec<u8>) {
-        let mut size = 0usize;
-        // SAFETY: a live out-pointer.
-        let raw =
-            unsafe { ffi::fmi3SerializedFMUStateSize(self.c, state.0 as *mut c_void, &mut size) };
-        if status(raw) != Status::Ok {
-            return (status(raw), Vec::new());
-        }
-        let mut bytes = vec![0u8; size];
-        // SAFETY: the buffer holds `size` bytes.
-        let raw = unsafe {
-            ffi::fmi3SerializeFMUState(self.c, state.0 as *mut c_void, bytes.as_mut_ptr(), size)
-        };
-        (status(raw), bytes)
-    }
-
-    /// fmi3DeserializeFMUState into a new state.
-    pub fn deserialize(&self, bytes: &[u8]) -> (Status, Option<State3>) {
-        let mut state = null_mut();
-        // SAFETY: the buffer holds its length; a live out-pointer.
-        let raw = unsafe {
-            ffi::fmi3DeserializeFMUState(self.c, bytes.as_ptr(), bytes.len(), &mut state)
-        };
-        (
-            status(raw),
-            (!state.is_null()).then_some(State3(state as usize)),
-        )
-    }
-
-    /// fmi3DeserializeFMUState over an existing state (updated in place).
-    pub fn deserialize_into(&self, bytes: &[u8], existing: State3) -> (Status, Option<State3>) {
-        let mut state = existing.0 as *mut c_void;
-        // SAFETY: the buffer holds its length; a live in/out pointer.
-        let raw = unsafe {
-            ffi::fmi3DeserializeFMUState(self.c, bytes.as_ptr(), bytes.len(), &mut state)
-        };
-        (
-            status(raw),
-            (!state.is_null()).then_some(State3(state as usize)),
-        )
-    }
+    crate::fmu_states::fmu_state_methods!();
 
     /// fmi3SetDebugLogging.
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Status {

@@ -3,6 +3,7 @@
 //! any `unsafe` in the tests that use it. Each method mirrors one C function.
 #![deny(unsafe_code)]
 
+mod fmu_states;
 mod host;
 mod host3;
 pub mod model_exchange;
