@@ -9,9 +9,12 @@
 //! points (fmi3DoStep with NULL out-parameters too), FMU states (get, set, free, serialize,
 //! deserialize, with corrupted, forged and relabelled bytes, handed across instances, FMUs
 //! and versions), status queries, debug logging with random categories, unsupported, Model
-//! Exchange, clock and event-mode functions, and NULL instances. The FMI 2.0 calls are in
-//! this file, the state calls of both versions in `fmi_calls/states.rs`, the other FMI 3.0
-//! calls in `fmi_calls/fmi3.rs`. A call of one version never gets an instance of the other
+//! Exchange, clock and event-mode functions, and NULL instances; Model Exchange instances of
+//! WmrPlant and WmrTracking of both versions beside the Co-Simulation ones, driven by the
+//! Model Exchange calls of both versions through the harness's one handle for them. The FMI
+//! 2.0 calls are in this file, the state calls of both versions in `fmi_calls/states.rs`, the
+//! Model Exchange calls of both in `fmi_calls/model_exchange.rs`, the other FMI 3.0 calls in
+//! `fmi_calls/fmi3.rs`. A call of one version never gets an instance of the other
 //! (it gets NULL instead): that is outside both standards.
 //!
 //! Oracles (each a panic, which libFuzzer reports as a crash), for both versions unless
@@ -21,9 +24,11 @@
 //!   without a stop time) and from the FMI 2.0 status queries (a
 //!   status this FMU cannot provide), Fatal never (this FMU returns it only after it caught
 //!   a panic, i.e. after a bug);
-//! - fmi2Instantiate and fmi3InstantiateCoSimulation return non-NULL exactly for valid
-//!   arguments, and that pointer works; the Model Exchange and Scheduled Execution
-//!   instantiations always return NULL;
+//! - fmi2Instantiate, fmi3InstantiateCoSimulation and fmi3InstantiateModelExchange return
+//!   non-NULL exactly for valid arguments (Model Exchange: of an FMU that has it), and that
+//!   pointer works; the Scheduled Execution instantiation always returns NULL;
+//! - a Model Exchange function on a Co-Simulation instance, or a Co-Simulation one on a
+//!   Model Exchange instance, is Error; a derivative read Ok is finite;
 //! - a NULL array with a non-zero length, a NULL instance or out-pointer is Error (but
 //!   fmi3DoStep's out-parameters, which must all be given: any NULL is Error), and so is
 //!   FMI 3.0's nValues != nValueReferences;
@@ -57,6 +62,8 @@
 
 #[path = "fmi_calls/fmi3.rs"]
 mod fmi3;
+#[path = "fmi_calls/model_exchange.rs"]
+mod model_exchange;
 #[path = "fmi_calls/states.rs"]
 mod states;
 
@@ -67,7 +74,7 @@ use std::sync::OnceLock;
 use libfuzzer_sys::fuzz_target;
 use wmr_fmi_harness::fmi3::Harness3;
 use wmr_fmi_harness::Harness;
-use wmr_tracking::core::FmiVersion;
+use wmr_tracking::core::{FmiVersion, Interface};
 use wmr_tracking::fmi2::ffi::{self, fmi2CallbackFunctions, fmi2Component};
 use wmr_tracking::fmi2::logging::CATEGORIES;
 use wmr_tracking::fmi2::variables::{table, variable, Causality, Fmu, Kind, Var, VARIABLES};
@@ -78,6 +85,18 @@ const ERROR: c_int = 3;
 const FATAL: c_int = 4;
 
 const SLOTS: usize = 4;
+/// One past the largest value reference.
+const VR_END: u32 = {
+    let mut end = 0;
+    let mut i = 0;
+    while i < VARIABLES.len() {
+        if VARIABLES[i].var as u32 >= end {
+            end = VARIABLES[i].var as u32 + 1;
+        }
+        i += 1;
+    }
+    end
+};
 /// Simulated seconds one input may request in total, so that no input runs for long.
 const TIME_BUDGET: f64 = 100.0;
 /// The smallest internal step size the fuzzer sets (smaller ones only slow it down).
@@ -209,7 +228,7 @@ impl<'a> Bytes<'a> {
     fn vr(&mut self) -> u32 {
         match self.u8() {
             255 => self.u32(),
-            b => u32::from(b) % (VARIABLES.len() as u32 + 3),
+            b => u32::from(b) % (VR_END + 3),
         }
     }
 }
@@ -255,9 +274,10 @@ struct Saved {
 struct Blob {
     bytes: Vec<u8>,
     meta: Meta,
-    /// The FMU whose instance made them, and that instance's FMI version.
+    /// The FMU whose instance made them, and that instance's FMI version and interface.
     fmu: Fmu,
     version: FmiVersion,
+    interface: Interface,
 }
 
 /// What the fuzzer knows of a state: (time, poisoned, forged).
@@ -268,6 +288,7 @@ struct Live {
     c: fmi2Component,
     fmu: Fmu,
     version: FmiVersion,
+    interface: Interface,
     time: Option<f64>,
     poisoned: Option<bool>,
     states: Vec<Saved>,
@@ -456,6 +477,13 @@ impl Fuzz<'_> {
         }
     }
 
+    /// Whether `slot` holds a Model Exchange instance, which the calls of Co-Simulation's
+    /// "never allowed" tables do not fit.
+    pub(crate) fn co_simulation_only(&self, slot: Option<usize>) -> bool {
+        slot.and_then(|i| self.slots[i].as_ref())
+            .is_some_and(|l| l.interface == Interface::ModelExchange)
+    }
+
     fn live(&mut self, slot: Option<usize>) -> Option<&mut Live> {
         slot.and_then(|i| self.slots[i].as_mut())
     }
@@ -486,7 +514,8 @@ impl Fuzz<'_> {
                 21 => self.debug_logging(),
                 22 => self.unsupported(),
                 23 => self.forged(),
-                24 => self.kind_inputs(),
+                24 if self.input.bool() => self.kind_inputs(),
+                24 => self.model_exchange(),
                 25 => self.checked_roundtrip(),
                 26 => self.instantiate3(),
                 27 => self.enter_initialization_mode3(),
@@ -556,9 +585,14 @@ impl Fuzz<'_> {
             _ => null(),
         };
         let logging_on = c_int::from(self.input.bool());
+        let interface = match fmu_type {
+            0 => Some(Interface::ModelExchange),
+            1 => Some(Interface::CoSimulation),
+            _ => None,
+        };
         let valid = name.as_ref().is_some_and(|n| !n.as_bytes().is_empty())
-            && fmu_type == 1
-            && fmu.is_some()
+            && fmu.is_some_and(|fmu| fmu_type == 1 || fmu.has_model_exchange())
+            && interface.is_some()
             && !callbacks.is_null();
         // SAFETY: every pointer is NULL or a live NUL-terminated string / callbacks struct
         // that outlives the instance (the harnesses outlive every slot).
@@ -593,6 +627,7 @@ impl Fuzz<'_> {
             c,
             fmu: fmu.expect("valid"),
             version: FmiVersion::Fmi2,
+            interface: interface.expect("valid"),
             time: Some(0.0),
             poisoned: Some(false),
             states: Vec::new(),
@@ -1222,6 +1257,10 @@ impl Fuzz<'_> {
     /// Capabilities this FMU does not have, and Model Exchange functions: always fmi2Error.
     fn unsupported(&mut self) {
         let slot = self.pick();
+        // A Model Exchange instance has these functions (`model_exchange.rs` calls them).
+        if self.co_simulation_only(slot) {
+            return;
+        }
         let c = self.component(slot);
         let (vr, order, mut value) = ([1u32], [1i32], [0.0f64]);
         let mut flag = 0;

@@ -211,6 +211,23 @@ impl<'i> Me<'i> {
         }
     }
 
+    /// The calls of `version` on the raw instance `c`, for hosts that hold raw pointers (the
+    /// fuzzer).
+    ///
+    /// # Safety
+    /// `c` must be NULL or a live instance made through `version` for as long as the handle
+    /// is used.
+    pub unsafe fn of(c: *mut c_void, version: wmr_tracking::core::FmiVersion) -> Me<'static> {
+        let functions = match version {
+            wmr_tracking::core::FmiVersion::Fmi2 => &FMI2,
+            wmr_tracking::core::FmiVersion::Fmi3 => &FMI3,
+        };
+        Me::new(c, functions, |raw| match raw {
+            0..=4 => crate::host::status(raw),
+            other => panic!("the FMU returned {other}, which is not a status of this call"),
+        })
+    }
+
     /// Which version's functions these are.
     pub fn functions(&self) -> &'static Functions {
         self.functions

@@ -8,7 +8,7 @@ use std::ffi::{c_char, c_int, CString};
 use std::ptr::{null, null_mut};
 
 use wmr_fmi_harness::fmi3::{absent_types, never_allowed, unsupported_capabilities};
-use wmr_tracking::core::FmiVersion;
+use wmr_tracking::core::{FmiVersion, Interface};
 use wmr_tracking::fmi2::logging::CATEGORIES;
 use wmr_tracking::fmi2::variables::{variable, Causality, Fmu, Kind, Var, ENUM_TYPES, TIME_VR};
 use wmr_tracking::fmi3::ffi;
@@ -381,6 +381,7 @@ impl Fuzz<'_> {
             c,
             fmu: fmu.expect("valid"),
             version: V3,
+            interface: Interface::CoSimulation,
             time: Some(0.0),
             poisoned: Some(false),
             states: Vec::new(),
@@ -938,6 +939,10 @@ impl Fuzz<'_> {
     /// dependencies): always Error; the other instantiations always NULL.
     pub(super) fn unsupported3(&mut self) {
         let slot = self.pick_of(V3);
+        // A Model Exchange instance has these functions (`model_exchange.rs` calls them).
+        if self.co_simulation_only(slot) {
+            return;
+        }
         let c = self.component(slot);
         let mut table = never_allowed();
         table.extend(unsupported_capabilities());
@@ -980,7 +985,13 @@ impl Fuzz<'_> {
         let (function, call) = table[choice];
         let raw = call(c);
         self.done(slot, function, raw);
-        must_fail(function, raw);
+        // WmrPlant gives its Jacobian: an empty one is no error.
+        let jacobian = self
+            .live(slot)
+            .is_some_and(|l| l.fmu.provides_directional_derivatives());
+        if !(jacobian && function.ends_with("Derivative")) {
+            must_fail(function, raw);
+        }
     }
 
     pub(super) fn debug_logging3(&mut self) {

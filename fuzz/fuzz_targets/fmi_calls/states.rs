@@ -8,7 +8,7 @@ use std::ffi::{c_int, c_void, CString};
 use std::ptr::{null, null_mut};
 
 use wmr_fmi_harness::Harness;
-use wmr_tracking::core::FmiVersion;
+use wmr_tracking::core::{FmiVersion, Interface};
 use wmr_tracking::fmi2::ffi as ffi2;
 use wmr_tracking::fmi2::variables::Fmu;
 use wmr_tracking::fmi3::ffi as ffi3;
@@ -122,8 +122,10 @@ impl Api {
         }
     }
 
-    /// A fresh instance of `fmu` with valid arguments and no logger (FMI 2.0: `silent`'s).
-    pub fn fresh(self, fmu: Fmu, silent: &Harness) -> Handle {
+    /// A fresh instance of `fmu` for `interface` (Co-Simulation where `fmu` has no Model
+    /// Exchange) with valid arguments and no logger (FMI 2.0: `silent`'s).
+    pub fn fresh(self, fmu: Fmu, silent: &Harness, interface: Interface) -> Handle {
+        let me = interface == Interface::ModelExchange && fmu.has_model_exchange();
         let token = CString::new(wmr_tracking::token(fmu, self.0)).expect("no NUL");
         // SAFETY: live strings and callbacks (the harness outlives every instance the
         // fuzzer makes); no logger for FMI 3.0.
@@ -131,12 +133,21 @@ impl Api {
             match self.0 {
                 FmiVersion::Fmi2 => ffi2::fmi2Instantiate(
                     c"fresh".as_ptr(),
-                    1,
+                    c_int::from(!me),
                     token.as_ptr(),
                     c"file:///nonexistent".as_ptr(),
                     silent.callbacks_ptr(),
                     0,
                     0,
+                ),
+                FmiVersion::Fmi3 if me => ffi3::fmi3InstantiateModelExchange(
+                    c"fresh".as_ptr(),
+                    token.as_ptr(),
+                    null(),
+                    0,
+                    0,
+                    null_mut(),
+                    None,
                 ),
                 FmiVersion::Fmi3 => ffi3::fmi3InstantiateCoSimulation(
                     c"fresh".as_ptr(),
@@ -367,12 +378,14 @@ impl Fuzz<'_> {
         }
         assert_eq!(raw, OK, "SerializeFMUState of an own state");
         let saved = own.expect("exact size means own");
-        let fmu = self.live(slot).expect("a live instance").fmu;
+        let live = self.live(slot).expect("a live instance");
+        let (fmu, interface) = (live.fmu, live.interface);
         self.keep(Blob {
             bytes: buffer,
             meta: (saved.time, saved.poisoned, saved.forged),
             fmu,
             version: api.0,
+            interface,
         });
     }
 
@@ -461,6 +474,7 @@ impl Fuzz<'_> {
         }
         let blob = &self.pool[usize::from(self.input.u8()) % self.pool.len()];
         let (original, meta, made_by) = (blob.bytes.clone(), blob.meta, (blob.fmu, blob.version));
+        let made_for = blob.interface;
         let mut bytes = original.clone();
         // Mutations CRC-32 and the header checks always catch (a burst stays in one field).
         let detectable = match self.input.u8() % 8 {
@@ -512,6 +526,9 @@ impl Fuzz<'_> {
         }
         let live = self.live(slot).expect("clean means live");
         let target = (live.fmu, live.version);
+        // A state of the other interface fits where its machine state and run are both
+        // interfaces' (Instantiated, Terminated; WmrPlant's run): no oracle but the others.
+        let crossed = made_for != live.interface && made_by == target;
         if raw == OK {
             assert!(
                 bytes[GUID_AT..GUID_AT + 38] == *wmr_tracking::token(target.0, target.1).as_bytes(),
@@ -520,6 +537,10 @@ impl Fuzz<'_> {
         }
         if !changed && made_by != target {
             assert_eq!(raw, ERROR, "{target:?} accepted a state of {made_by:?}");
+        } else if !changed && crossed {
+            if let Some(handle) = handle.filter(|_| raw == OK) {
+                self.roundtrip(slot, api, handle, &bytes);
+            }
         } else if !changed {
             let handle = handle.expect("intact bytes of a state always deserialise");
             self.roundtrip(slot, api, handle, &bytes);
@@ -615,7 +636,7 @@ impl Fuzz<'_> {
     /// same FMU through the other FMI version, refuses the bytes.
     pub(super) fn checked_roundtrip(&mut self) {
         let (slot, api) = self.pick_state();
-        let Some(fmu) = self.live(slot).map(|l| l.fmu) else {
+        let Some((fmu, interface)) = self.live(slot).map(|l| (l.fmu, l.interface)) else {
             return;
         };
         let c = self.component(slot);
@@ -649,7 +670,7 @@ impl Fuzz<'_> {
             FmiVersion::Fmi3 => FmiVersion::Fmi2,
         });
         for (kind, into) in [(fmu, api), (other, api), (fmu, other_version)] {
-            let fresh = into.fresh(kind, self.silent);
+            let fresh = into.fresh(kind, self.silent, interface);
             let mut copy: Handle = null_mut();
             // SAFETY: a fresh instance, freed below; `bytes` holds `bytes.len()` bytes; a
             // local out-pointer.
@@ -701,6 +722,7 @@ impl Fuzz<'_> {
             meta: (saved.time, saved.poisoned, saved.forged),
             fmu,
             version: api.0,
+            interface,
         });
     }
 }
