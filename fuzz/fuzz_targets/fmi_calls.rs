@@ -304,6 +304,22 @@ impl Live {
         raw
     }
 
+    /// Records a state the instance got or deserialised: an update in place of `existing`
+    /// (whose handle it must keep), or a new one.
+    fn record_state(&mut self, saved: Saved, existing: Option<usize>) {
+        match existing {
+            Some(existing) => {
+                assert_eq!(
+                    saved.handle, existing,
+                    "an update in place keeps the handle"
+                );
+                let s = self.states.iter_mut().find(|s| s.handle == existing);
+                *s.expect("own state") = saved;
+            }
+            None => self.states.push(saved),
+        }
+    }
+
     /// Calls that the Error state forbids must fail there.
     fn forbidden_when_poisoned(&self, function: &str, raw: c_int) {
         if self.poisoned == Some(true) {

@@ -222,14 +222,20 @@ impl Fuzz<'_> {
         }
     }
 
-    pub(super) fn get_state(&mut self) {
-        let (slot, api) = self.pick_state();
-        let c = self.component(slot);
+    /// What a call that writes a state gets: an existing state of the slot to update (a
+    /// quarter of the time), else none, and whether the out-pointer is NULL.
+    fn out_state(&mut self, slot: Option<usize>) -> (usize, Option<Saved>, bool) {
         let (existing, own) = match self.input.u8() % 4 {
             0 => self.handle(slot),
             _ => (0, None),
         };
-        let null_out = self.input.u8().is_multiple_of(16);
+        (existing, own, self.input.u8().is_multiple_of(16))
+    }
+
+    pub(super) fn get_state(&mut self) {
+        let (slot, api) = self.pick_state();
+        let c = self.component(slot);
+        let (existing, own, null_out) = self.out_state(slot);
         let mut raw_state = existing as Handle;
         // SAFETY: a live or NULL component; the out-pointer is NULL or a local.
         let raw = unsafe { api.get(c, if null_out { null_mut() } else { &mut raw_state }) };
@@ -253,18 +259,7 @@ impl Fuzz<'_> {
             poisoned: live.poisoned,
             forged: live.forged,
         };
-        match own {
-            Some(_) => {
-                assert_eq!(handle, existing, "an update in place keeps the handle");
-                let s = live
-                    .states
-                    .iter_mut()
-                    .find(|s| s.handle == handle)
-                    .expect("own state");
-                *s = saved;
-            }
-            None => live.states.push(saved),
-        }
+        live.record_state(saved, own.map(|_| existing));
     }
 
     pub(super) fn set_state(&mut self) {
@@ -407,11 +402,7 @@ impl Fuzz<'_> {
         meta: Meta,
     ) -> (c_int, Option<usize>, bool) {
         let c = self.component(slot);
-        let (existing, own) = match self.input.u8() % 4 {
-            0 => self.handle(slot),
-            _ => (0, None),
-        };
-        let null_out = self.input.u8().is_multiple_of(16);
+        let (existing, own, null_out) = self.out_state(slot);
         let mut raw_state = existing as Handle;
         // SAFETY: `bytes` holds `n` bytes or is NULL; the out-pointer is NULL or a local.
         let raw = unsafe {
@@ -442,18 +433,7 @@ impl Fuzz<'_> {
                 poisoned: meta.1,
                 forged: meta.2,
             };
-            match own {
-                Some(_) => {
-                    assert_eq!(handle, existing, "an update in place keeps the handle");
-                    let s = live
-                        .states
-                        .iter_mut()
-                        .find(|s| s.handle == handle)
-                        .expect("own");
-                    *s = saved;
-                }
-                None => live.states.push(saved),
-            }
+            live.record_state(saved, own.map(|_| existing));
             (raw, Some(handle), true)
         } else {
             assert_eq!(
