@@ -370,12 +370,12 @@ pub fn backward_euler_with_newton<H: Host>(i: &H) -> usize {
                 let seed: Vec<f64> = (0..5).map(|k| f64::from(u8::from(k == j))).collect();
                 let (s, column) = i.me().directional(unknowns, knowns, &seed);
                 assert_eq!(s, Status::Ok);
-                for k in 0..5 {
-                    a[k][j] = f64::from(u8::from(k == j)) - h * column[k];
+                for (k, (row, derivative)) in a.iter_mut().zip(column).enumerate() {
+                    row[j] = f64::from(u8::from(k == j)) - h * derivative;
                 }
             }
-            for k in 0..5 {
-                a[k][5] = -residual[k];
+            for (row, r) in a.iter_mut().zip(&residual) {
+                row[5] = -r;
             }
             for (k, delta) in solve(a).iter().enumerate() {
                 x[k] += delta;
@@ -402,10 +402,11 @@ fn solve(mut a: [[f64; 6]; 5]) -> [f64; 5] {
             .max_by(|&p, &q| a[p][col].abs().total_cmp(&a[q][col].abs()))
             .expect("rows left");
         a.swap(col, pivot);
-        for row in col + 1..5 {
-            let factor = a[row][col] / a[col][col];
-            for k in col..6 {
-                a[row][k] -= factor * a[col][k];
+        let pivot_row = a[col];
+        for row in a.iter_mut().skip(col + 1) {
+            let factor = row[col] / pivot_row[col];
+            for (value, above) in row.iter_mut().zip(pivot_row).skip(col) {
+                *value -= factor * above;
             }
         }
     }
