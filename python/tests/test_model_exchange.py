@@ -6,6 +6,7 @@ versions validate, and under fmpy's own integrators reproduce the Co-Simulation 
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import fmpy
@@ -91,3 +92,23 @@ def test_cvode_integrates_the_plant(version: str) -> None:
     cs = _simulate(path, "CoSimulation", STATE, start_values=start)
     # Euler's error at 0.01 s against the variable-step solution: small, but not zero.
     assert 0.0 < abs(me["x"][-1] - cs["x"][-1]) < 1e-2
+
+
+def _cli_metrics(capsys: pytest.CaptureFixture[str], *flags: str) -> dict[str, object]:
+    from wmr_fmu.cli import main
+
+    assert main(["simulate", "--scenario", "spiral", "--json", *flags]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_the_cli_runs_the_model_exchange_interface(capsys: pytest.CaptureFixture[str]) -> None:
+    cs = _cli_metrics(capsys)
+    euler = _cli_metrics(capsys, "--interface", "model-exchange", "--solver", "euler")
+    assert euler["interface"] == {"model-exchange": "euler"}
+    for name, value in cs["metrics"].items():
+        assert euler["metrics"][name] == pytest.approx(value, rel=1e-9, abs=0.0), name
+    cvode = _cli_metrics(capsys, "--interface", "model-exchange")
+    assert cvode["interface"] == {"model-exchange": "cvode"}
+    # A different integrator, the same closed loop: close, not equal.
+    assert cvode["metrics"]["settling_time"] != cs["metrics"]["settling_time"]
+    assert cvode["metrics"]["tau1_max"] == pytest.approx(cs["metrics"]["tau1_max"], rel=0.02)

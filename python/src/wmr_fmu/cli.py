@@ -267,6 +267,20 @@ def build_parser() -> argparse.ArgumentParser:
         help="exit 1 when the run settles later than S seconds (implies --require settled)",
     )
     sim.add_argument(
+        "--interface",
+        choices=("co-simulation", "model-exchange"),
+        default="co-simulation",
+        help="co-simulation (the FMU's fixed Euler step, the paper's numbers) or"
+        " model-exchange (fmpy integrates the robot, the controller sampled at step_size;"
+        " docs/MODEL_EXCHANGE.md)",
+    )
+    sim.add_argument(
+        "--solver",
+        choices=("cvode", "euler"),
+        help="with --interface model-exchange: fmpy's CVODE (relative tolerance 1e-8, the"
+        " default) or its explicit Euler at step_size",
+    )
+    sim.add_argument(
         "--plant",
         metavar="FMU",
         help="simulate against this FMI 2.0 or 3.0 Co-Simulation plant (inputs tau1, tau2,"
@@ -494,9 +508,14 @@ def _simulate(args: argparse.Namespace) -> int:
                 return 1
         else:
             try:
-                result = fmu.simulate(
-                    parameters, args.output_interval or fmu.step_size, messages=messages
-                )
+                if args.interface == "model-exchange":
+                    result = fmu.simulate_model_exchange(
+                        parameters, args.solver or "cvode", args.output_interval
+                    )
+                else:
+                    result = fmu.simulate(
+                        parameters, args.output_interval or fmu.step_size, messages=messages
+                    )
             except FMICallException as exc:
                 print(f"simulation failed: {exc}", file=sys.stderr)
                 for m in messages:
@@ -532,6 +551,8 @@ def _simulate(args: argparse.Namespace) -> int:
         }
         if args.plant is not None:
             report["plant"] = args.plant
+        if args.interface == "model-exchange":
+            report["interface"] = {"model-exchange": args.solver or "cvode"}
         if required:
             report["requirements"] = {
                 "required": required,
@@ -972,6 +993,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"--config {args.config} and --scenario {args.scenario}: choose one (a scenario is"
             " a built-in config)"
         )
+    if args.command == "simulate" and args.plant is not None and args.interface != "co-simulation":
+        parser.error("--interface model-exchange is not available with --plant")
+    if args.command == "simulate" and args.interface == "co-simulation" and args.solver:
+        parser.error("--solver goes with --interface model-exchange")
     if args.command == "simulate" and args.plant is not None and args.output_interval:
         parser.error("--output-interval is not available with --plant: it records every step")
     if args.plant is None:

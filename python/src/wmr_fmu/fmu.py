@@ -300,6 +300,33 @@ class WmrFmu:
         metrics.update(zip(INTEGER_METRICS, ints))
         return metrics
 
+    def simulate_model_exchange(
+        self,
+        parameters: Mapping[str, Any],
+        solver: str = "cvode",
+        output_interval: float | None = None,
+        output: Sequence[str] = SIGNALS + REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS,
+    ) -> np.ndarray:
+        """Record a run through the Model Exchange interface (docs/MODEL_EXCHANGE.md) under
+        fmpy's own integrator: `cvode` (relative tolerance 1e-8) or `euler` (at the FMU's
+        step_size). The controller stays sampled at step_size (a time event at every
+        sample). fmpy's exceptions propagate; fmpy makes the instance, so the FMU's messages
+        go to fmpy's logger."""
+        if solver not in ("cvode", "euler"):
+            raise ValueError(f"solver {solver!r} is neither cvode nor euler")
+        step = float(parameters.get("step_size", self.step_size))
+        return fmpy.simulate_fmu(
+            self.unzip_dir,
+            model_description=self.model_description,
+            fmi_type="ModelExchange",
+            solver="CVode" if solver == "cvode" else "Euler",
+            relative_tolerance=1e-8,
+            step_size=step,
+            start_values=dict(parameters),
+            output_interval=output_interval or step,
+            output=list(output),
+        )
+
     def simulate(
         self,
         parameters: Mapping[str, Any],
