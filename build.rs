@@ -173,6 +173,17 @@ fn dependency_attributes(
     attributes
 }
 
+/// An interface element (`<ModelExchange>`, `<CoSimulation>`): the capabilities both
+/// interfaces share, then its own.
+fn interface(w: &mut Xml, name: &str, shared: &[(&str, &str)], own: &[(&str, &str)]) {
+    let attributes: Vec<(&str, String)> = shared
+        .iter()
+        .chain(own)
+        .map(|(key, value)| (*key, (*value).to_owned()))
+        .collect();
+    empty(w, name, &attributes);
+}
+
 /// "true" where `fmu` provides directional (and adjoint) derivatives.
 fn jacobian_flag(fmu: Fmu) -> &'static str {
     if fmu.provides_directional_derivatives() {
@@ -203,39 +214,27 @@ fn model_description(fmu: Fmu, guid: &str) -> String {
             ("numberOfEventIndicators", s("0")),
         ],
     );
+    // What both interfaces have alike, then each one's own.
+    let shared = [
+        ("modelIdentifier", identifier),
+        ("needsExecutionTool", "false"),
+        ("canBeInstantiatedOnlyOncePerProcess", "false"),
+        ("canNotUseMemoryManagementFunctions", "true"),
+        ("canGetAndSetFMUstate", "true"),
+        ("canSerializeFMUstate", "true"),
+        ("providesDirectionalDerivative", jacobian),
+    ];
     if fmu.has_model_exchange() {
-        empty(
-            &mut w,
-            "ModelExchange",
-            &[
-                ("modelIdentifier", s(identifier)),
-                ("needsExecutionTool", s("false")),
-                ("completedIntegratorStepNotNeeded", s("false")),
-                ("canBeInstantiatedOnlyOncePerProcess", s("false")),
-                ("canNotUseMemoryManagementFunctions", s("true")),
-                ("canGetAndSetFMUstate", s("true")),
-                ("canSerializeFMUstate", s("true")),
-                ("providesDirectionalDerivative", s(jacobian)),
-            ],
-        );
+        let own = [("completedIntegratorStepNotNeeded", "false")];
+        interface(&mut w, "ModelExchange", &shared, &own);
     }
-    empty(
-        &mut w,
-        "CoSimulation",
-        &[
-            ("modelIdentifier", s(identifier)),
-            ("needsExecutionTool", s("false")),
-            ("canHandleVariableCommunicationStepSize", s("true")),
-            ("canInterpolateInputs", s("false")),
-            ("maxOutputDerivativeOrder", s("0")),
-            ("canRunAsynchronuously", s("false")),
-            ("canBeInstantiatedOnlyOncePerProcess", s("false")),
-            ("canNotUseMemoryManagementFunctions", s("true")),
-            ("canGetAndSetFMUstate", s("true")),
-            ("canSerializeFMUstate", s("true")),
-            ("providesDirectionalDerivative", s(jacobian)),
-        ],
-    );
+    let own = [
+        ("canHandleVariableCommunicationStepSize", "true"),
+        ("canInterpolateInputs", "false"),
+        ("maxOutputDerivativeOrder", "0"),
+        ("canRunAsynchronuously", "false"),
+    ];
+    interface(&mut w, "CoSimulation", &shared, &own);
 
     open(&mut w, "UnitDefinitions", &[]);
     for (name, exponents) in UNITS {

@@ -8,7 +8,7 @@ use super::variables::{
     TIME_VR, UNITS,
 };
 use super::{
-    base_unit, close, dependency_attributes, document, empty, enumeration_items, finish,
+    base_unit, close, dependency_attributes, document, empty, enumeration_items, finish, interface,
     jacobian_flag, log_categories_and_default_experiment, open, real, real_limits, stamped,
     structure,
 };
@@ -33,45 +33,34 @@ fn model_description(fmu: Fmu, token: &str) -> String {
             ("variableNamingConvention", s("structured")),
         ],
     );
+    // What both interfaces have alike, then each one's own.
+    let shared = [
+        ("modelIdentifier", identifier),
+        ("needsExecutionTool", "false"),
+        ("canBeInstantiatedOnlyOncePerProcess", "false"),
+        ("canGetAndSetFMUState", "true"),
+        ("canSerializeFMUState", "true"),
+        ("providesDirectionalDerivatives", jacobian),
+        ("providesAdjointDerivatives", jacobian),
+        ("providesPerElementDependencies", "false"),
+    ];
     if fmu.has_model_exchange() {
-        empty(
-            &mut w,
-            "ModelExchange",
-            &[
-                ("modelIdentifier", s(identifier)),
-                ("needsExecutionTool", s("false")),
-                ("canBeInstantiatedOnlyOncePerProcess", s("false")),
-                ("canGetAndSetFMUState", s("true")),
-                ("canSerializeFMUState", s("true")),
-                ("providesDirectionalDerivatives", s(jacobian)),
-                ("providesAdjointDerivatives", s(jacobian)),
-                ("providesPerElementDependencies", s("false")),
-                ("needsCompletedIntegratorStep", s("true")),
-                ("providesEvaluateDiscreteStates", s("true")),
-            ],
-        );
+        let own = [
+            ("needsCompletedIntegratorStep", "true"),
+            ("providesEvaluateDiscreteStates", "true"),
+        ];
+        interface(&mut w, "ModelExchange", &shared, &own);
     }
-    empty(
-        &mut w,
-        "CoSimulation",
-        &[
-            ("modelIdentifier", s(identifier)),
-            ("needsExecutionTool", s("false")),
-            ("canBeInstantiatedOnlyOncePerProcess", s("false")),
-            ("canGetAndSetFMUState", s("true")),
-            ("canSerializeFMUState", s("true")),
-            ("providesDirectionalDerivatives", s(jacobian)),
-            ("providesAdjointDerivatives", s(jacobian)),
-            ("providesPerElementDependencies", s("false")),
-            ("canHandleVariableCommunicationStepSize", s("true")),
-            ("maxOutputDerivativeOrder", s("0")),
-            ("providesIntermediateUpdate", s("false")),
-            ("mightReturnEarlyFromDoStep", s("false")),
-            ("canReturnEarlyAfterIntermediateUpdate", s("false")),
-            ("hasEventMode", s("false")),
-            ("providesEvaluateDiscreteStates", s("false")),
-        ],
-    );
+    let own = [
+        ("canHandleVariableCommunicationStepSize", "true"),
+        ("maxOutputDerivativeOrder", "0"),
+        ("providesIntermediateUpdate", "false"),
+        ("mightReturnEarlyFromDoStep", "false"),
+        ("canReturnEarlyAfterIntermediateUpdate", "false"),
+        ("hasEventMode", "false"),
+        ("providesEvaluateDiscreteStates", "false"),
+    ];
+    interface(&mut w, "CoSimulation", &shared, &own);
 
     open(&mut w, "UnitDefinitions", &[]);
     for (name, exponents) in UNITS {

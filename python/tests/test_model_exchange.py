@@ -15,18 +15,11 @@ import pytest
 from conftest import fmu_file_path
 from fmpy.validation import validate_fmu
 
+from wmr_fmu.fmu import REAL_METRICS
+
 FMU_DIR = fmu_file_path().parent
 STEP = 0.01
-METRICS = (
-    "metrics.settling_time",
-    "metrics.tau1_max",
-    "metrics.tau2_max",
-    "metrics.xe_max",
-    "metrics.ye_max",
-    "metrics.thetae_max",
-    "metrics.v_max",
-    "metrics.w_max",
-)
+METRICS = tuple(m for m in REAL_METRICS if m != "metrics.band_ratio")
 STATE = ("x", "y", "theta", "v", "w")
 
 

@@ -105,13 +105,7 @@ impl Instance {
         seed: &[f64],
         sensitivity: &mut [f64],
     ) -> FmiResult {
-        finite(seed)?;
-        let j = self.jacobian(unknowns, knowns)?;
-        for (i, out) in sensitivity.iter_mut().enumerate() {
-            let row = &j[i * knowns.len()..(i + 1) * knowns.len()];
-            *out = row.iter().zip(seed).map(|(a, b)| a * b).sum();
-        }
-        Ok(())
+        self.product(unknowns, knowns, seed, sensitivity, false)
     }
 
     /// The adjoint derivative `sensitivity = seedᵀ · J` (fmi3GetAdjointDerivative): `seed`
@@ -123,12 +117,27 @@ impl Instance {
         seed: &[f64],
         sensitivity: &mut [f64],
     ) -> FmiResult {
+        self.product(unknowns, knowns, seed, sensitivity, true)
+    }
+
+    /// `J · seed`, or with `adjoint` `seedᵀ · J`, into `sensitivity`.
+    fn product(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+        adjoint: bool,
+    ) -> FmiResult {
         finite(seed)?;
         let j = self.jacobian(unknowns, knowns)?;
-        for (column, out) in sensitivity.iter_mut().enumerate() {
-            *out = (0..unknowns.len())
-                .map(|i| seed[i] * j[i * knowns.len() + column])
-                .sum();
+        let entry = |i: usize, k: usize| j[i * knowns.len() + k];
+        for (at, out) in sensitivity.iter_mut().enumerate() {
+            *out = if adjoint {
+                (0..unknowns.len()).map(|i| seed[i] * entry(i, at)).sum()
+            } else {
+                (0..knowns.len()).map(|k| entry(at, k) * seed[k]).sum()
+            };
         }
         Ok(())
     }
