@@ -91,6 +91,18 @@ def debug_logging(slot, categories):
 
 
 # FMI 3.0 calls (fmi_calls/fmi3.rs); the state calls above serve both versions.
+def me(slot, op, n=0, reals=(), tail=()):  # a Model Exchange call (fmi_calls/model_exchange.rs)
+    values = []
+    for r in reals:  # u16 / 1000
+        values += [10, *struct.pack("<H", int(r * 1000))]
+    values += [3] * (n - len(reals))  # the n states' values are read whatever the call: 0.0
+    return [24, 0, slot, n, *values, op, *tail]
+
+
+ME_SET_TIME, ME_SET_STATES, ME_STATES, ME_DERIVATIVES, ME_EVENT, ME_CONTINUOUS = 0, 1, 3, 4, 7, 8
+ME_COMPLETED, ME_UPDATE, ME_DIRECTIONAL = 9, 10, 11
+
+
 def instantiate3(slot, name=0, token=0, event_mode=2, required=1, logger=1):
     # name, token, resource path, visible, loggingOn, eventModeUsed, earlyReturnAllowed,
     # required intermediate variables (1: none), their pointer, logger
@@ -326,6 +338,30 @@ SEEDS = {
     + [37, 0, 200]
     + [33, 0, 1, TAU1, 2, 2, 1, 1, 1, 3, 1]
     + do_step3(0, 3, 9000),
+    # Model Exchange: an FMI 2.0 plant and an FMI 3.0 closed loop (made by the Model Exchange
+    # op on an empty slot), each through events, continuous time and a few steps by hand.
+    "model_exchange": instantiate(0, fmu_type=2, guid=PLANT_FMU)
+    + initialize(0)
+    + me(0, ME_UPDATE)
+    + me(0, ME_CONTINUOUS)
+    + me(0, ME_STATES, 5)
+    + me(0, ME_DERIVATIVES, 5)
+    + me(0, ME_SET_STATES, 5, (0.1, 0.2, 0.3, 0.4, 0.5))
+    + me(0, ME_SET_TIME, 0, (), (10, 10, 0))
+    + me(0, ME_COMPLETED)
+    + me(0, ME_DIRECTIONAL, 2, (1.0, 0.5), (93, 47, 60, 61))
+    + get_state(0)
+    + serialize(0)
+    + checked_roundtrip(0, 1)
+    + [24, 0, 1, 0]  # slot 1 empty: fmi3InstantiateModelExchange of WmrTracking
+    + enter3(1)
+    + lifecycle3(1, 0)
+    + me(1, ME_UPDATE)
+    + me(1, ME_CONTINUOUS)
+    + me(1, ME_SET_TIME, 0, (), (10, 10, 0))
+    + me(1, ME_EVENT)
+    + me(1, ME_UPDATE)
+    + me(1, ME_STATES, 5),
     "table_reference": instantiate(0)
     + setup(0)
     + lifecycle(0, 0)
