@@ -468,14 +468,16 @@ impl Simulation {
     /// Steps while the index is below `last`, in a loop made for the run's reference
     /// (the table's or the parameters'), so a ramp's step does no table check.
     fn steps_to(&mut self, last: f64) -> Result<(), Divergence> {
-        self.steps_measuring(last, None)
+        // A closure, not an Option: inlined, Co-Simulation's loop keeps no branch for it.
+        self.steps_measuring(last, &mut || None)
     }
 
     /// Model Exchange's sample at the next sample time, with the robot at `state` (which the
     /// importer integrated there) instead of the closed loop's Euler step: the reference and
     /// the controller step and the metrics record as in [`Simulation::step`].
     pub fn sample_measuring(&mut self, state: RobotState) -> Result<(), Divergence> {
-        self.steps_measuring(self.index as f64 + 1.0, Some(state))
+        let mut once = Some(state);
+        self.steps_measuring(self.index as f64 + 1.0, &mut move || once.take())
     }
 
     /// The time of the next sample.
@@ -493,7 +495,7 @@ impl Simulation {
     fn steps_measuring(
         &mut self,
         last: f64,
-        measured: Option<RobotState>,
+        measured: &mut impl FnMut() -> Option<RobotState>,
     ) -> Result<(), Divergence> {
         if let Some(divergence) = &self.diverged {
             // A diverged run fails every step, and holds at a target it already reached.
@@ -523,7 +525,7 @@ impl Simulation {
     fn steps_with(
         &mut self,
         last: f64,
-        mut measured: Option<RobotState>,
+        measured: &mut impl FnMut() -> Option<RobotState>,
         mut velocity_at: impl FnMut(f64, ReferenceVelocity) -> ReferenceVelocity,
     ) -> Result<(), Divergence> {
         let mut index = self.index as f64;
@@ -543,7 +545,7 @@ impl Simulation {
                 &sample,
                 heading,
                 t_next,
-                measured.take(),
+                measured(),
             );
             if let Some(divergence) = divergence_of(&next, start + index * dt) {
                 self.diverged = Some(divergence.clone());
