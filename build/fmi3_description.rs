@@ -4,16 +4,18 @@
 //! display units, and the Co-Simulation capabilities FMI 3.0 added (all false here).
 
 use super::variables::{
-    dependencies, table, Causality, Fmu, Kind, Phase, Variable, DISPLAY_UNITS, ENUM_TYPES, TIME_VR,
-    UNITS,
+    dependencies, table, Causality, Fmu, Kind, Sources, Variable, DISPLAY_UNITS, ENUM_TYPES,
+    TIME_VR, UNITS,
 };
 use super::{
-    base_unit, close, dependency_attributes, document, empty, enumeration_items, finish,
-    log_categories_and_default_experiment, open, real, real_limits, stamped,
+    base_unit, close, dependency_attributes, document, empty, enumeration_items, finish, interface,
+    jacobian_flag, log_categories_and_default_experiment, open, real, real_limits, stamped,
+    structure,
 };
 
 fn model_description(fmu: Fmu, token: &str) -> String {
     let identifier = fmu.model_identifier();
+    let jacobian = jacobian_flag(fmu);
     let variables: Vec<Variable> = table(fmu).collect();
     let mut w = document();
     let s = |v: &str| v.to_owned();
@@ -31,27 +33,34 @@ fn model_description(fmu: Fmu, token: &str) -> String {
             ("variableNamingConvention", s("structured")),
         ],
     );
-    empty(
-        &mut w,
-        "CoSimulation",
-        &[
-            ("modelIdentifier", s(identifier)),
-            ("needsExecutionTool", s("false")),
-            ("canBeInstantiatedOnlyOncePerProcess", s("false")),
-            ("canGetAndSetFMUState", s("true")),
-            ("canSerializeFMUState", s("true")),
-            ("providesDirectionalDerivatives", s("false")),
-            ("providesAdjointDerivatives", s("false")),
-            ("providesPerElementDependencies", s("false")),
-            ("canHandleVariableCommunicationStepSize", s("true")),
-            ("maxOutputDerivativeOrder", s("0")),
-            ("providesIntermediateUpdate", s("false")),
-            ("mightReturnEarlyFromDoStep", s("false")),
-            ("canReturnEarlyAfterIntermediateUpdate", s("false")),
-            ("hasEventMode", s("false")),
-            ("providesEvaluateDiscreteStates", s("false")),
-        ],
-    );
+    // What both interfaces have alike, then each one's own.
+    let shared = [
+        ("modelIdentifier", identifier),
+        ("needsExecutionTool", "false"),
+        ("canBeInstantiatedOnlyOncePerProcess", "false"),
+        ("canGetAndSetFMUState", "true"),
+        ("canSerializeFMUState", "true"),
+        ("providesDirectionalDerivatives", jacobian),
+        ("providesAdjointDerivatives", jacobian),
+        ("providesPerElementDependencies", "false"),
+    ];
+    if fmu.has_model_exchange() {
+        let own = [
+            ("needsCompletedIntegratorStep", "true"),
+            ("providesEvaluateDiscreteStates", "true"),
+        ];
+        interface(&mut w, "ModelExchange", &shared, &own);
+    }
+    let own = [
+        ("canHandleVariableCommunicationStepSize", "true"),
+        ("maxOutputDerivativeOrder", "0"),
+        ("providesIntermediateUpdate", "false"),
+        ("mightReturnEarlyFromDoStep", "false"),
+        ("canReturnEarlyAfterIntermediateUpdate", "false"),
+        ("hasEventMode", "false"),
+        ("providesEvaluateDiscreteStates", "false"),
+    ];
+    interface(&mut w, "CoSimulation", &shared, &own);
 
     open(&mut w, "UnitDefinitions", &[]);
     for (name, exponents) in UNITS {
@@ -104,6 +113,7 @@ fn model_description(fmu: Fmu, token: &str) -> String {
             (Causality::Input, _) => ("input", "discrete"),
             (Causality::Output, Kind::Real { .. }) => ("output", "continuous"),
             (Causality::Output, _) => ("output", "discrete"),
+            (Causality::Local, _) => ("local", "continuous"),
         };
         let mut a = vec![
             ("name", s(v.name)),
@@ -129,6 +139,9 @@ fn model_description(fmu: Fmu, token: &str) -> String {
                     }
                 }
                 real_limits(&mut a, (min, max, start));
+                if let Sources::Derivative(state, _) = v.sources {
+                    a.push(("derivative", (state as u32).to_string()));
+                }
                 "Float64"
             }
             Kind::Integer { start } => {
@@ -162,14 +175,13 @@ fn model_description(fmu: Fmu, token: &str) -> String {
     // FMI 3.0's ModelStructure names variables by value reference; the dependencies are
     // the FMI 2.0 description's (the same function of the table), in both phases.
     open(&mut w, "ModelStructure", &[]);
-    for (element, phase) in [
-        ("Output", Phase::CommunicationPoint),
-        ("InitialUnknown", Phase::Initialization),
-    ] {
-        for v in variables
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-        {
+    for (section, phase, unknowns) in structure(fmu, &variables) {
+        let element = match section {
+            "Outputs" => "Output",
+            "Derivatives" => "ContinuousStateDerivative",
+            _ => "InitialUnknown",
+        };
+        for v in unknowns {
             let mut attributes = vec![("valueReference", v.value_reference().to_string())];
             attributes.extend(dependency_attributes(
                 &dependencies(fmu, v.var, phase),

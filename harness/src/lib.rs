@@ -3,8 +3,11 @@
 //! any `unsafe` in the tests that use it. Each method mirrors one C function.
 #![deny(unsafe_code)]
 
+mod fmu_states;
 mod host;
 mod host3;
+pub mod model_exchange;
+pub mod model_exchange_checks;
 
 pub use host::{
     null_component_statuses, Harness, Instance, Record, Reentry, State, CO_SIMULATION,

@@ -484,8 +484,13 @@ fn instantiation_refuses_what_the_fmu_does_not_support() {
             ..Instantiation::of(token)
         })
         .is_some());
-    assert!(!host.instantiate_model_exchange());
-    assert!(host.logged(&["fmi3InstantiateModelExchange", "Co-Simulation only"]));
+    let controller = wmr_tracking::instantiation_token(wmr_tracking::variables::Fmu::Controller);
+    assert!(host.instantiate_model_exchange(Some(controller)).is_none());
+    assert!(host.logged(&[
+        "fmi3InstantiateModelExchange",
+        "WmrController is Co-Simulation only"
+    ]));
+    assert!(host.instantiate_model_exchange(None).is_none());
     assert!(!host.instantiate_scheduled_execution());
     assert!(host.logged(&["fmi3InstantiateScheduledExecution", "Scheduled Execution"]));
     assert_eq!(version(), "3.0");
@@ -710,4 +715,34 @@ fn a_table_run_in_fmi3_restores_bit_for_bit_and_feeds_the_controller() {
         "fmi3DoStep",
         "goes past the last sample of reference.table (t = 2) and no stopTime was set"
     ]));
+}
+
+mod model_exchange {
+    use super::*;
+    use wmr_fmi_harness::fmi3::{Harness3, Instance3};
+
+    pub fn open_me(host: &Harness3, fmu: Fmu) -> Option<Instance3<'_>> {
+        host.instantiate_model_exchange(Some(wmr_tracking::instantiation_token(fmu)))
+    }
+
+    pub fn open_cs(host: &Harness3, fmu: Fmu) -> Instance3<'_> {
+        host.instantiate(fmu)
+    }
+
+    wmr_fmi_harness::model_exchange_tests!(
+        host: Harness3::default(),
+        me: open_me,
+        cs: open_cs,
+        version3: true
+    );
+
+    #[test]
+    fn the_counts_are_the_descriptions() {
+        let host = Harness3::default();
+        let i = open_me(&host, Fmu::Plant).unwrap();
+        assert_eq!(
+            i.numbers_of_states_and_indicators(),
+            (wmr_fmi_harness::Status::Ok, 5, 0)
+        );
+    }
 }
