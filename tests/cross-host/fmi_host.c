@@ -1,12 +1,18 @@
-/* A small FMI 2.0 Co-Simulation host, compiled for each platform the FMUs carry (natively,
- * with mingw for Windows, with aarch64 gcc for Linux ARM), so that the same calls run on the
- * same library built for each platform and their transcripts can be compared byte for byte.
+/* A small FMI 2.0 host (Co-Simulation and Model Exchange), compiled for each platform the FMUs
+ * carry (natively, with mingw for Windows, with aarch64 gcc for Linux ARM), so that the same
+ * calls run on the same library built for each platform and their transcripts can be compared
+ * byte for byte.
  *
  *     fmi_host LIBRARY SCRIPT > TRANSCRIPT
  *
- * SCRIPT has one call a line (written by `cargo xtask cross-script`):
- *     instantiate GUID | setup STOP | enter | exit | real VR HEXBITS | int VR N | bool VR N
- *     outputs r|i|b VR... | steps N DT_HEXBITS | getstate | setstate | roundtrip | free
+ * SCRIPT has one call a line (written by `cargo xtask cross-test`):
+ *     instantiate GUID [me] | setup STOP | enter | exit | real VR HEXBITS | int VR N | bool VR N
+ *     string VR HEXBYTES | outputs r|i|b VR... | steps N DT_HEXBITS | getstate | setstate
+ *     roundtrip | free
+ *     me_steps N H_HEXBITS: N explicit Euler steps of H through the Model Exchange functions,
+ *         stopping at every time event (the first call leaves Event Mode)
+ *     jacobian UNKNOWN_VR,... KNOWN_VR,...: fmi2GetDirectionalDerivative for each known's unit
+ *         seed
  * Every status, every logged message and every output value (Reals as their 64 bits in hex)
  * goes to stdout, so two platforms agree only if their transcripts are identical. */
 #include <inttypes.h>
@@ -34,6 +40,14 @@ typedef struct {
     void (*stepFinished)(void *, fmi2Status);
     void *componentEnvironment;
 } fmi2CallbackFunctions;
+typedef struct {
+    fmi2Boolean newDiscreteStatesNeeded;
+    fmi2Boolean terminateSimulation;
+    fmi2Boolean nominalsOfContinuousStatesChanged;
+    fmi2Boolean valuesOfContinuousStatesChanged;
+    fmi2Boolean nextEventTimeDefined;
+    fmi2Real nextEventTime;
+} fmi2EventInfo;
 
 #define MAX_OUTPUTS 256
 static fmi2ValueReference out_vr[3][MAX_OUTPUTS];
@@ -70,6 +84,18 @@ static uint64_t bits(double x) {
     uint64_t b;
     memcpy(&b, &x, sizeof b);
     return b;
+}
+static int hex_digit(char c) {
+    return c <= '9' ? c - '0' : (c | 0x20) - 'a' + 10;
+}
+/* "HEX,HEX,..." or "N,N,..." (base 10) into at most MAX_OUTPUTS value references. */
+static size_t refs_of(char *list, fmi2ValueReference *refs) {
+    size_t n = 0;
+    for (char *w = list; w && *w && n < MAX_OUTPUTS; n++) {
+        refs[n] = (fmi2ValueReference)strtoul(w, &w, 10);
+        if (*w == ',') w++;
+    }
+    return n;
 }
 static double real_of(const char *hex) {
     uint64_t b = strtoull(hex, NULL, 16);
@@ -148,11 +174,41 @@ int main(int argc, char **argv) {
         (fmi2Status(*)(fmi2Component, const char *, size_t, fmi2FMUstate *))
             symbol("fmi2DeSerializeFMUstate");
     void (*free_instance)(fmi2Component) = (void (*)(fmi2Component))symbol("fmi2FreeInstance");
+    fmi2Status (*set_string)(fmi2Component, const fmi2ValueReference *, size_t,
+                             const char *const *) =
+        (fmi2Status(*)(fmi2Component, const fmi2ValueReference *, size_t, const char *const *))
+            symbol("fmi2SetString");
+    fmi2Status (*new_discrete_states)(fmi2Component, fmi2EventInfo *) =
+        (fmi2Status(*)(fmi2Component, fmi2EventInfo *))symbol("fmi2NewDiscreteStates");
+    fmi2Status (*enter_event_mode)(fmi2Component) =
+        (fmi2Status(*)(fmi2Component))symbol("fmi2EnterEventMode");
+    fmi2Status (*enter_continuous)(fmi2Component) =
+        (fmi2Status(*)(fmi2Component))symbol("fmi2EnterContinuousTimeMode");
+    fmi2Status (*set_time)(fmi2Component, fmi2Real) =
+        (fmi2Status(*)(fmi2Component, fmi2Real))symbol("fmi2SetTime");
+    fmi2Status (*set_states)(fmi2Component, const fmi2Real *, size_t) =
+        (fmi2Status(*)(fmi2Component, const fmi2Real *, size_t))symbol("fmi2SetContinuousStates");
+    fmi2Status (*get_states)(fmi2Component, fmi2Real *, size_t) =
+        (fmi2Status(*)(fmi2Component, fmi2Real *, size_t))symbol("fmi2GetContinuousStates");
+    fmi2Status (*get_derivatives)(fmi2Component, fmi2Real *, size_t) =
+        (fmi2Status(*)(fmi2Component, fmi2Real *, size_t))symbol("fmi2GetDerivatives");
+    fmi2Status (*completed_step)(fmi2Component, fmi2Boolean, fmi2Boolean *, fmi2Boolean *) =
+        (fmi2Status(*)(fmi2Component, fmi2Boolean, fmi2Boolean *, fmi2Boolean *))
+            symbol("fmi2CompletedIntegratorStep");
+    fmi2Status (*directional)(fmi2Component, const fmi2ValueReference *, size_t,
+                              const fmi2ValueReference *, size_t, const fmi2Real *, fmi2Real *) =
+        (fmi2Status(*)(fmi2Component, const fmi2ValueReference *, size_t,
+                       const fmi2ValueReference *, size_t, const fmi2Real *, fmi2Real *))
+            symbol("fmi2GetDirectionalDerivative");
 
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     fmi2Component c = NULL;
     fmi2FMUstate state = NULL;
     double state_time = 0;
+    /* Model Exchange: still in Event Mode after exit, and the time event pending. */
+    int me_event_mode = 1;
+    fmi2EventInfo event = {0, 0, 0, 0, 0, 0.0};
+    long me_step = 0;
     char line[8192];
     while (fgets(line, sizeof line, script)) {
         char *words[MAX_OUTPUTS + 2];
@@ -162,10 +218,13 @@ int main(int argc, char **argv) {
         if (n == 0 || words[0][0] == '#') continue;
         const char *cmd = words[0];
         printf("> %s\n", cmd);
-        if (!strcmp(cmd, "instantiate") && n == 2) {
-            c = instantiate("host", 1, words[1], NULL, &callbacks, 0, 0);
+        if (!strcmp(cmd, "instantiate") && (n == 2 || (n == 3 && !strcmp(words[2], "me")))) {
+            /* fmi2ModelExchange = 0, fmi2CoSimulation = 1 */
+            c = instantiate("host", n == 3 ? 0 : 1, words[1], NULL, &callbacks, 0, 0);
             printf("instance %s\n", c ? "created" : "NULL");
             now = 0;
+            me_event_mode = 1;
+            me_step = 0;
         } else if (!c) {
             fprintf(stderr, "fmi_host: %s without an instance\n", cmd);
             return 2;
@@ -183,6 +242,73 @@ int main(int argc, char **argv) {
             fmi2ValueReference vr = (fmi2ValueReference)strtoul(words[1], NULL, 10);
             int x = atoi(words[2]);
             printf("status %d\n", cmd[0] == 'i' ? set_int(c, &vr, 1, &x) : set_bool(c, &vr, 1, &x));
+        } else if (!strcmp(cmd, "string") && n == 3) {
+            fmi2ValueReference vr = (fmi2ValueReference)strtoul(words[1], NULL, 10);
+            size_t len = strlen(words[2]) / 2;
+            char *text = malloc(len + 1);
+            for (size_t k = 0; k < len; k++)
+                text[k] = (char)(hex_digit(words[2][2 * k]) * 16 + hex_digit(words[2][2 * k + 1]));
+            text[len] = 0;
+            const char *value = text;
+            printf("status %d\n", set_string(c, &vr, 1, &value));
+            free(text);
+        } else if (!strcmp(cmd, "me_steps") && n == 3) {
+            long steps = atol(words[1]);
+            double h = real_of(words[2]);
+            fmi2Real x[16], dx[16];
+            const size_t nx = 5;
+            for (long k = 0; k < steps; k++) {
+                if (me_event_mode) {
+                    fmi2Status se;
+                    do {
+                        se = new_discrete_states(c, &event);
+                    } while (se == 0 && event.newDiscreteStatesNeeded && !event.terminateSimulation);
+                    fmi2Status sc = enter_continuous(c);
+                    printf("event %d%d %d %016" PRIx64 "\n", se, sc, event.nextEventTimeDefined,
+                           bits(event.nextEventTimeDefined ? event.nextEventTime : 0.0));
+                    me_event_mode = 0;
+                }
+                fmi2Status sx = get_states(c, x, nx);
+                fmi2Status sd = get_derivatives(c, dx, nx);
+                for (size_t j = 0; j < nx; j++) x[j] += h * dx[j];
+                double t = (double)(++me_step) * h;
+                int at_event = event.nextEventTimeDefined && t >= event.nextEventTime;
+                if (at_event) t = event.nextEventTime;
+                now = t;
+                fmi2Status st = set_time(c, t);
+                fmi2Status ss = set_states(c, x, nx);
+                fmi2Boolean enter = 0, terminate = 0;
+                fmi2Status sf = completed_step(c, 1, &enter, &terminate);
+                fmi2Status sv = 0;
+                if (at_event || enter) {
+                    sv = enter_event_mode(c);
+                    me_event_mode = 1;
+                }
+                fmi2Real r[MAX_OUTPUTS];
+                fmi2Integer i[MAX_OUTPUTS];
+                fmi2Boolean b[MAX_OUTPUTS];
+                fmi2Status sr = get_real(c, out_vr[0], out_n[0], r);
+                fmi2Status si = get_int(c, out_vr[1], out_n[1], i);
+                fmi2Status sb = get_bool(c, out_vr[2], out_n[2], b);
+                printf("%016" PRIx64 " %d%d%d%d%d%d%d%d%d %d%d", bits(now), sx, sd, st, ss, sf, sv,
+                       sr, si, sb, enter, terminate);
+                for (size_t j = 0; j < out_n[0]; j++) printf(" %016" PRIx64, bits(r[j]));
+                for (size_t j = 0; j < out_n[1]; j++) printf(" %d", i[j]);
+                for (size_t j = 0; j < out_n[2]; j++) printf(" %d", b[j]);
+                printf("\n");
+                if (sx || sd || st || ss || sf || sv || terminate) break;
+            }
+        } else if (!strcmp(cmd, "jacobian") && n == 3) {
+            fmi2ValueReference unknown[MAX_OUTPUTS], known[MAX_OUTPUTS];
+            size_t nu = refs_of(words[1], unknown), nk = refs_of(words[2], known);
+            for (size_t k = 0; k < nk; k++) {
+                fmi2Real seed[MAX_OUTPUTS] = {0}, column[MAX_OUTPUTS];
+                seed[k] = 1.0;
+                printf("column %u status %d", known[k],
+                       directional(c, unknown, nu, known, nk, seed, column));
+                for (size_t j = 0; j < nu; j++) printf(" %016" PRIx64, bits(column[j]));
+                printf("\n");
+            }
         } else if (!strcmp(cmd, "outputs") && n >= 2) {
             int kind = words[1][0] == 'r' ? 0 : words[1][0] == 'i' ? 1 : 2;
             out_n[kind] = 0;

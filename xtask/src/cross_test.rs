@@ -2,7 +2,9 @@
 //! can run (linux64 natively, win64 under wine, aarch64-linux under qemu-user) through the
 //! same small C host (tests/cross-host/fmi_host.c, compiled for each), and fails unless every
 //! platform's transcript equals linux64's byte for byte: 3 controllers × 3 scenarios, every
-//! output at every 0.01 s, and a bad GUID, a parameter out of range and a saved state restored.
+//! output at every 0.01 s, a table reference, Model Exchange (WmrTracking under an explicit
+//! Euler step stopping at its time events, WmrPlant with its Jacobian), and a bad GUID, a
+//! parameter out of range and a saved state restored.
 //! darwin64 cannot run here; `cargo xtask bundle --all-platforms` checks it.
 
 use std::fmt::Write as _;
@@ -72,17 +74,21 @@ fn hex(x: f64) -> String {
 }
 
 fn vr(name: &str) -> Result<u32> {
-    table(Fmu::Tracking)
-        .find(|v| v.name == name)
-        .map(|v| v.value_reference())
-        .with_context(|| format!("WmrTracking has no variable {name}"))
+    vr_of(Fmu::Tracking, name)
 }
 
-/// The `outputs` lines: every output of WmrTracking, by type.
-fn outputs() -> String {
+fn vr_of(fmu: Fmu, name: &str) -> Result<u32> {
+    table(fmu)
+        .find(|v| v.name == name)
+        .map(|v| v.value_reference())
+        .with_context(|| format!("{fmu:?} has no variable {name}"))
+}
+
+/// The `outputs` lines: every output of `fmu`, by type.
+fn outputs(fmu: Fmu) -> String {
     let mut lines = String::new();
     for (tag, wanted) in [("r", 0), ("i", 1), ("b", 2)] {
-        let vrs: Vec<String> = table(Fmu::Tracking)
+        let vrs: Vec<String> = table(fmu)
             .filter(|v| v.causality == Causality::Output)
             .filter(|v| {
                 let kind = match v.kind {
@@ -101,8 +107,13 @@ fn outputs() -> String {
 
 /// Instantiate WmrTracking and set `params`' Reals and the controller, up to initialisation.
 fn start(params: &Params, controller: ControllerKind) -> Result<String> {
+    start_as(params, controller, "")
+}
+
+/// [`start`] for Co-Simulation (`interface` "") or Model Exchange (" me").
+fn start_as(params: &Params, controller: ControllerKind, interface: &str) -> Result<String> {
     let mut script = format!(
-        "instantiate {}\nsetup {}\nenter\n",
+        "instantiate {}{interface}\nsetup {}\nenter\n",
         wmr_tracking::guid(Fmu::Tracking),
         hex(STOP)
     );
@@ -112,8 +123,49 @@ fn start(params: &Params, controller: ControllerKind) -> Result<String> {
         }
     }
     let _ = writeln!(script, "int {} {}", vr("controller")?, controller as i32);
-    script.push_str(&outputs());
+    script.push_str(&outputs(Fmu::Tracking));
     Ok(script)
+}
+
+/// A table reference over the run (MODEL.md §2, PCHIP between its samples).
+const TABLE: &str = "t vd wd\n0 0.2 0.1\n20 0.35 -0.05\n50 0.25 0.15\n80 0.3 0\n";
+
+/// The Model Exchange cases: WmrTracking sampled on its time events, WmrPlant under constant
+/// torques with its Jacobian of the derivatives by the states and inputs at the end.
+fn model_exchange_cases() -> Result<Vec<(String, String)>> {
+    let steps = (STOP / STEP).round() as u32;
+    let mut tracking = start_as(
+        &Params::scenario(Scenario::Circle),
+        ControllerKind::ModelBased,
+        " me",
+    )?;
+    let _ = write!(tracking, "exit\nme_steps {steps} {}\nfree\n", hex(STEP));
+    let mut plant = format!(
+        "instantiate {} me\nsetup {}\nenter\n",
+        wmr_tracking::guid(Fmu::Plant),
+        hex(STOP)
+    );
+    let _ = writeln!(plant, "real {} {}", vr_of(Fmu::Plant, "tau1")?, hex(0.3));
+    let _ = writeln!(plant, "real {} {}", vr_of(Fmu::Plant, "tau2")?, hex(-0.2));
+    plant.push_str(&outputs(Fmu::Plant));
+    let list = |names: &[&str]| -> Result<String> {
+        let vrs: Result<Vec<String>> = names
+            .iter()
+            .map(|n| vr_of(Fmu::Plant, n).map(|v| v.to_string()))
+            .collect();
+        Ok(vrs?.join(","))
+    };
+    let _ = write!(
+        plant,
+        "exit\nme_steps {steps} {}\njacobian {} {}\nfree\n",
+        hex(STEP),
+        list(&["der(x)", "der(y)", "der(theta)", "der(v)", "der(w)"])?,
+        list(&["x", "y", "theta", "v", "w", "tau1", "tau2"])?
+    );
+    Ok(vec![
+        ("me-tracking".into(), tracking),
+        ("me-plant".into(), plant),
+    ])
 }
 
 /// The cases: (name, host script).
@@ -127,6 +179,20 @@ fn cases() -> Result<Vec<(String, String)>> {
             cases.push((format!("{scenario_name}-{controller_name}"), script));
         }
     }
+    let mut tabulated = start(
+        &Params::scenario(Scenario::Circle),
+        ControllerKind::ModelBased,
+    )?;
+    let text: String = TABLE.bytes().map(|b| format!("{b:02x}")).collect();
+    let _ = write!(
+        tabulated,
+        "int {} 3\nstring {} {text}\nexit\nsteps {steps} {}\nfree\n",
+        vr("reference.source")?,
+        vr("reference.table")?,
+        hex(STEP)
+    );
+    cases.push(("table".into(), tabulated));
+    cases.extend(model_exchange_cases()?);
     let bad_guid = format!(
         "instantiate {}\ninstantiate not-a-guid\n",
         wmr_tracking::guid(Fmu::Plant)
@@ -242,6 +308,11 @@ fn first_difference(reference: &str, other: &str) -> Option<String> {
     None
 }
 
+/// A line of a step: the time's 64 bits in hex, then the statuses and outputs.
+fn is_step(line: &str) -> bool {
+    line.len() > 17 && line[..16].bytes().all(|b| b.is_ascii_hexdigit()) && &line[16..17] == " "
+}
+
 /// What the linux64 transcripts themselves must show.
 fn check_reference(case: &str, transcript: &str) -> Result<()> {
     match case {
@@ -253,6 +324,22 @@ fn check_reference(case: &str, transcript: &str) -> Result<()> {
             transcript.contains("limits.v_cm2 = 1.6 must be below limits.v_cm1 = 1.5"),
             "the parameter out of range was not named:\n{transcript}"
         ),
+        "me-plant" => {
+            let columns: Vec<&str> = transcript
+                .lines()
+                .filter(|l| l.starts_with("column "))
+                .collect();
+            ensure!(
+                columns.len() == 7 && columns.iter().all(|l| l.contains(" status 0 ")),
+                "the Jacobian's seven columns were not all given:\n{}",
+                columns.join("\n")
+            );
+            let steps = transcript.lines().filter(|l| is_step(l)).count();
+            ensure!(
+                steps >= (STOP / STEP) as usize,
+                "{case} stopped after {steps} steps"
+            );
+        }
         "saved-state" => {
             let runs: Vec<&str> = transcript.split("> steps\n").skip(2).collect();
             let segment = |s: &str| s.split("> ").next().unwrap_or("").to_owned();
@@ -266,10 +353,7 @@ fn check_reference(case: &str, transcript: &str) -> Result<()> {
             );
         }
         _ => {
-            let is_step = |l: &&str| {
-                l.len() > 17 && l[..16].bytes().all(|b| b.is_ascii_hexdigit()) && &l[16..17] == " "
-            };
-            let steps = transcript.lines().filter(is_step).count();
+            let steps = transcript.lines().filter(|l| is_step(l)).count();
             ensure!(
                 steps >= (STOP / STEP) as usize,
                 "{case} stopped after {steps} steps"
@@ -294,12 +378,20 @@ pub fn cross_test(root: &Path, target_dir: &Path, fmu: &Path) -> Result<()> {
     for runner in runners() {
         let dir = work.join(runner.folder);
         let library = extract(fmu, runner.folder, &dir)?;
-        ensure!(
-            library.extension().is_some_and(|e| e == runner.extension),
-            "{} is not a .{} library",
-            library.display(),
-            runner.extension
-        );
+        // A library refuses another FMU's GUID: WmrPlant's case runs WmrPlant's copy.
+        let plant_library = extract(
+            &fmu.with_file_name("WmrPlant.fmu"),
+            runner.folder,
+            &dir.join("plant"),
+        )?;
+        for library in [&library, &plant_library] {
+            ensure!(
+                library.extension().is_some_and(|e| e == runner.extension),
+                "{} is not a .{} library",
+                library.display(),
+                runner.extension
+            );
+        }
         let host = dir.join(runner.host_file);
         let libs: &[&str] = if runner.folder == "win64" {
             &[]
@@ -320,7 +412,12 @@ pub fn cross_test(root: &Path, target_dir: &Path, fmu: &Path) -> Result<()> {
         let started = Instant::now();
         for (index, (name, _)) in cases.iter().enumerate() {
             let script = scripts.join(format!("{name}.txt"));
-            let transcript = run(&runner, &host, &library, &script, &work)
+            let library = if name == "me-plant" {
+                &plant_library
+            } else {
+                &library
+            };
+            let transcript = run(&runner, &host, library, &script, &work)
                 .with_context(|| format!("case {name}"))?;
             std::fs::write(dir.join(format!("{name}.out")), &transcript)?;
             if runner.folder == "linux64" {
