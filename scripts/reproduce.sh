@@ -27,6 +27,6 @@ sys.exit(1 if problems else 0)
 PY
 echo "fmpy validate: no problems"
 step "reproduce the paper's study through the FMU"
-cargo run --release --locked -p wmr-study -- reproduce --out "$out"
+cargo run --release --locked -p wmr-study -- reproduce --out "$out" --python "$PYTHON_ENV"
 steps_done "done"
 echo "open $out/report.md (or $out/index.html in a browser)"

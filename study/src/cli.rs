@@ -47,6 +47,11 @@ pub struct ReproduceArgs {
     /// per sampled plant, 13 with the default uncertainty set).
     #[arg(long, value_name = "N", default_value_t = 1000, value_parser = wmr_tuner::cli::parse_budget)]
     pub robust_budget: usize,
+    /// The Python with the wmr_fmu package and fmpy (`scripts/python-env.sh` prints it):
+    /// "The integrator" then runs every scheme again through the FMU's Model Exchange
+    /// interface under fmpy's CVODE.
+    #[arg(long, value_name = "PATH")]
+    pub python: Option<PathBuf>,
 }
 
 #[cfg(test)]

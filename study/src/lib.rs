@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod cli;
+pub mod integrator;
 pub mod own_paths;
 pub mod page;
 pub mod paper;

@@ -21,6 +21,7 @@ use wmr_tuner::progress::{Progress, SearchProgress};
 use wmr_tuner::tuning::{tune, Tuning};
 
 use crate::cli::ReproduceArgs;
+use crate::integrator::{self, Integrator};
 use crate::own_paths;
 use crate::paper;
 use crate::report;
@@ -73,15 +74,29 @@ pub fn run(args: &ReproduceArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::
             paths_started.elapsed().as_secs_f64()
         );
     }
-    let reproduction = Reproduction {
+    let mut reproduction = Reproduction {
         fmu_path: fmu.path().display().to_string(),
         fmu_guid: fmu.guid().to_owned(),
         scenarios,
         path_budget: settings.budget,
         paths,
+        integrator: Integrator::NotRun,
         elapsed: started.elapsed(),
     };
-    let written = report::write_all(&args.out, &reproduction)?;
+    let mut written = report::write_all(&args.out, &reproduction)?;
+    if let Some(python) = &args.python {
+        let integrator_started = Instant::now();
+        reproduction.integrator = integrator::run(python, fmu.path(), &args.out)?;
+        report::write_report(&args.out, &reproduction)?;
+        written
+            .extend(["integrator.csv", "integrator.md"].map(|f| args.out.join("tables").join(f)));
+        if !args.quiet {
+            println!(
+                "the integrator: every scheme under CVODE in {:.1} s",
+                integrator_started.elapsed().as_secs_f64()
+            );
+        }
+    }
     // Besides the report's files, each scenario logged its gradient run and each global method.
     // ... and the robust scheme's gradient run and CMA-ES.
     let logs = reproduction.scenarios.len() * (1 + GlobalMethod::ALL.len() + 2)

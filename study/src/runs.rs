@@ -267,5 +267,7 @@ pub struct Reproduction {
     pub paths: Vec<PathStudy>,
     /// The CMA-ES budget of each path.
     pub path_budget: usize,
+    /// "The integrator": the schemes again under CVODE through Model Exchange.
+    pub integrator: crate::integrator::Integrator,
     pub elapsed: Duration,
 }

@@ -27,7 +27,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.simulation import Recorder
 
-from . import paths
+from . import integrator, paths
 from .config import ConfigError, load_config, with_reference
 from .cosim import (
     CoSimExecutor,
@@ -402,7 +402,44 @@ def build_parser() -> argparse.ArgumentParser:
         "if FILE ends in .jsonl",
     )
     _add_reference(commands)
+    _add_integrator(commands)
     return parser
+
+
+def _add_integrator(commands: Any) -> None:
+    """`integrator`: what the Euler step costs (study/INTEGRATOR.md, "The integrator")."""
+    cmd = commands.add_parser(
+        "integrator",
+        help="run schemes through Co-Simulation and through Model Exchange under CVODE",
+        description="Run each scheme through the Co-Simulation FMU (its Euler step) and through"
+        " its Model Exchange interface under fmpy's CVODE (rtol 1e-8, the controller sampled at"
+        " step_size); print the comparison as a Markdown table and a headline. Without"
+        " --summary the fixed-gain schemes of the three scenarios.",
+    )
+    cmd.add_argument(
+        "--summary",
+        metavar="CSV",
+        help="every scheme of a `wmr-study reproduce` summary (tables/summary.csv), tuned ones"
+        " included; its Co-Simulation figures must be reproduced exactly",
+    )
+    cmd.add_argument("--out", metavar="CSV", help="also write the comparison as CSV")
+    cmd.add_argument("--fmu", help="the FMU (default: $WMR_FMU or target/fmu/WmrTracking.fmu)")
+
+
+def _integrator(args: argparse.Namespace) -> int:
+    schemes = (
+        integrator.fixed_schemes()
+        if args.summary is None
+        else integrator.read_summary(Path(args.summary))
+    )
+    with _checked(WmrFmu(locate_fmu(args.fmu))) as fmu:
+        comparisons = integrator.compare(fmu, schemes)
+    if args.out is not None:
+        integrator.write_csv(comparisons, Path(args.out))
+    print("\n".join(integrator.markdown(comparisons)))
+    print()
+    print(integrator.headline(comparisons))
+    return 0
 
 
 def _add_reference(commands: Any) -> None:
@@ -1077,6 +1114,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             return _reference(args)
         except PathError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
+    if args.command == "integrator":
+        try:
+            return _integrator(args)
+        except (FileNotFoundError, RuntimeError, integrator.SummaryError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 1
     if args.command == "optimize" and args.method == "gradient":

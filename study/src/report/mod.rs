@@ -4,6 +4,7 @@
 //! `index.html` linking everything.
 
 pub mod global;
+mod integrator;
 pub mod own_paths;
 mod pages;
 mod plots;
@@ -86,14 +87,20 @@ pub fn write_all(out: &Path, reproduction: &Reproduction) -> anyhow::Result<Vec<
     write(&robustness_csv, &robustness::all_scenarios(scenarios).csv())?;
     written.push(robustness_csv);
 
+    let [report, index] = write_report(out, reproduction)?;
+    written.insert(0, index);
+    written.insert(0, report);
+    Ok(written)
+}
+
+/// Writes `report.md` and `index.html` (again, once "The integrator" has run).
+pub fn write_report(out: &Path, reproduction: &Reproduction) -> anyhow::Result<[PathBuf; 2]> {
     let blocks = pages::blocks(reproduction);
     let report = out.join("report.md");
     write(&report, &page::markdown(&blocks))?;
     let index = out.join("index.html");
     write(&index, &page::html(pages::TITLE, &blocks))?;
-    written.insert(0, index);
-    written.insert(0, report);
-    Ok(written)
+    Ok([report, index])
 }
 
 fn write(path: &Path, text: &str) -> anyhow::Result<()> {

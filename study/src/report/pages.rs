@@ -2,7 +2,7 @@
 //! tables, the figures, what the optimiser did, and why our numbers differ from the paper's.
 
 use super::plots::{bar_figure_names, robustness_figure_name, scenario_figure_names};
-use super::{global, own_paths, robustness, tables};
+use super::{global, integrator, own_paths, robustness, tables};
 use crate::page::Block;
 use crate::paper;
 use crate::runs::{Reproduction, ScenarioRuns, SchemeKind};
@@ -172,6 +172,8 @@ const FILES: &str = "\
 - `logs/<path>_{iterations,cmaes}.csv`: their tunings
 - `tables/robustness.csv`: every model-based scheme on the sampled plants (tuning and \
   held-out sets)
+- `tables/integrator.{md,csv}`: every scheme under CVODE beside the Euler step (\"The \
+  integrator\", with `--python`)
 - `series/<scenario>_<scheme>.csv`: every time series \
   (t x y theta xd yd thetad xe ye thetae v w tau1 tau2)
 - `logs/<scenario>_iterations.csv`: every optimiser iteration
@@ -197,6 +199,7 @@ pub fn blocks(r: &Reproduction) -> Vec<Block> {
              [global methods](#global-methods) · \
              [gains for a real robot](#gains-for-a-real-robot) · \
              [your own paths](#your-own-paths) · \
+             [the integrator](#the-integrator) · \
              [why the numbers differ](#why-the-numbers-differ-from-the-paper) · \
              [files](#files). The same report for a browser: [index.html](index.html); \
              as Markdown: [report.md](report.md)."
@@ -249,6 +252,8 @@ pub fn blocks(r: &Reproduction) -> Vec<Block> {
     }
     blocks.push(heading(2, "Your own paths"));
     blocks.extend(own_paths::blocks(&r.paths, r.path_budget));
+    blocks.push(heading(2, "The integrator"));
+    blocks.extend(integrator::blocks(&r.integrator));
     blocks.push(heading(2, "Figures"));
     for sr in &r.scenarios {
         blocks.push(heading(3, sr.scenario.name()));
