@@ -13,7 +13,7 @@ use wmr_tuner::global::{GlobalMethod, GlobalSettings};
 use wmr_tuner::global_tuning::tune_global;
 use wmr_tuner::iteration_log::{IterationLog, ProgressLog};
 use wmr_tuner::progress::SearchProgress;
-use wmr_tuner::robust;
+use wmr_tuner::run_set;
 use wmr_tuner::tuning::tune;
 use wmr_tuner::uncertainty::Uncertainty;
 
@@ -110,7 +110,7 @@ fn plant_set(
         .map(|(run, plant)| PlantRun {
             plant: plant.sample.clone(),
             // The robust evaluation's own rules: a failed run or a broken velocity limit.
-            result: robust::worst_case(
+            result: run_set::worst_case(
                 vec![run],
                 |_| plant.sample.label(),
                 experiment.velocity_limits,

@@ -1,5 +1,7 @@
-//! Runs a batch of gain vectors on all cores, each point on its own FMU instance (for a
-//! robust experiment, one instance per point and sampled plant, all in one parallel batch).
+//! Runs a batch of gain vectors on all cores: each point's run set ([`RunSet`]: every case,
+//! each on every sampled plant of a robust experiment) goes to FMU instances of its own, all
+//! in one parallel batch, and each point's runs reduce to its result. The one place that
+//! fans runs out.
 //!
 //! Results are collected by index, and every run is a fresh instance whose result depends only
 //! on its inputs, so the thread count can never change a number.
@@ -13,12 +15,19 @@ use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::fmu::{Experiment, Fmu, RunError};
 use crate::metrics::Metrics;
 use crate::optimizer::{Evaluation, Vector};
-use crate::robust;
+use crate::run_set::{CaseRuns, Member, Objective, RunSet};
 
-/// A thread pool bound to one closed loop (an FMU experiment).
+/// One case of a study: its name and its closed loop (which holds its experiment).
+#[derive(Clone, Copy)]
+pub struct Case<'a> {
+    pub name: &'a str,
+    pub closed_loop: &'a dyn ClosedLoop,
+}
+
+/// A thread pool bound to the closed loops of a study's cases.
 pub struct BatchEvaluator<'a> {
-    closed_loop: Box<dyn ClosedLoop + 'a>,
-    experiment: &'a Experiment,
+    closed_loops: Vec<Box<dyn ClosedLoop + 'a>>,
+    set: RunSet,
     pool: rayon::ThreadPool,
     failures: AtomicUsize,
     first_failure: Mutex<Option<RunError>>,
@@ -33,9 +42,10 @@ impl<'a> BatchEvaluator<'a> {
         experiment: &'a Experiment,
         threads: Option<usize>,
     ) -> anyhow::Result<Self> {
+        let set = RunSet::new(vec![CaseRuns::of("", experiment)], Objective::Worst);
         Self::build(
-            Box::new(Monolithic { fmu, experiment }),
-            experiment,
+            vec![Box::new(Monolithic { fmu, experiment })],
+            set,
             threads,
         )
     }
@@ -45,12 +55,39 @@ impl<'a> BatchEvaluator<'a> {
         closed_loop: &'a dyn ClosedLoop,
         threads: Option<usize>,
     ) -> anyhow::Result<Self> {
-        Self::build(Box::new(closed_loop), closed_loop.experiment(), threads)
+        Self::for_cases(
+            &[Case {
+                name: "",
+                closed_loop,
+            }],
+            Objective::Worst,
+            threads,
+        )
+    }
+
+    /// Several cases, reduced per `objective`.
+    pub fn for_cases(
+        cases: &[Case<'a>],
+        objective: Objective,
+        threads: Option<usize>,
+    ) -> anyhow::Result<Self> {
+        let set = RunSet::new(
+            cases
+                .iter()
+                .map(|c| CaseRuns::of(c.name, c.closed_loop.experiment()))
+                .collect(),
+            objective,
+        );
+        let loops = cases
+            .iter()
+            .map(|c| Box::new(c.closed_loop) as Box<dyn ClosedLoop + 'a>)
+            .collect();
+        Self::build(loops, set, threads)
     }
 
     fn build(
-        closed_loop: Box<dyn ClosedLoop + 'a>,
-        experiment: &'a Experiment,
+        closed_loops: Vec<Box<dyn ClosedLoop + 'a>>,
+        set: RunSet,
         threads: Option<usize>,
     ) -> anyhow::Result<Self> {
         let threads = threads.unwrap_or_else(default_threads).max(1);
@@ -59,8 +96,8 @@ impl<'a> BatchEvaluator<'a> {
             .thread_name(|i| format!("wmr-eval-{i}"))
             .build()?;
         Ok(Self {
-            closed_loop,
-            experiment,
+            closed_loops,
+            set,
             pool,
             failures: AtomicUsize::new(0),
             first_failure: Mutex::new(None),
@@ -70,7 +107,12 @@ impl<'a> BatchEvaluator<'a> {
 
     /// Whether each point runs on the sampled plants of a robust experiment.
     pub fn is_robust(&self) -> bool {
-        !self.experiment.plants.is_empty()
+        self.set.is_robust()
+    }
+
+    /// The runs each point makes and how they reduce.
+    pub fn run_set(&self) -> &RunSet {
+        &self.set
     }
 
     /// Threads in the pool.
@@ -78,67 +120,56 @@ impl<'a> BatchEvaluator<'a> {
         self.pool.current_num_threads()
     }
 
-    /// Runs every point; results in input order. For a robust experiment a point's result is
-    /// its worst case over the sampled plants ([`robust::worst_case`]).
+    /// One member's run of `gains`.
+    fn run_member(&self, gains: &Vector, member: Member) -> Result<Metrics, RunError> {
+        let closed_loop = &self.closed_loops[member.case];
+        let plant = member
+            .plant
+            .map(|p| &closed_loop.experiment().plants[p]);
+        closed_loop.run_on(gains, plant)
+    }
+
+    /// Runs every point; results in input order, each point's the reduction of its run set
+    /// ([`RunSet::reduce`]).
     pub fn run(&self, points: &[Vector]) -> Vec<Result<Metrics, RunError>> {
-        let plants = &self.experiment.plants;
-        if plants.is_empty() {
-            return self.pool.install(|| {
-                points
-                    .par_iter()
-                    .map(|gains| self.closed_loop.run_on(gains, None))
-                    .collect()
-            });
-        }
+        let members = self.set.members();
+        let n = members.len();
         let runs: Vec<_> = self.pool.install(|| {
-            (0..points.len() * plants.len())
+            (0..points.len() * n)
                 .into_par_iter()
-                .map(|k| {
-                    let (point, plant) = (k / plants.len(), k % plants.len());
-                    self.closed_loop
-                        .run_on(&points[point], Some(&plants[plant]))
-                })
+                .map(|k| self.run_member(&points[k / n], members[k % n]))
                 .collect()
         });
         let mut runs = runs.into_iter();
         (0..points.len())
-            .map(|_| self.worst_case(runs.by_ref().take(plants.len()).collect()))
+            .map(|_| self.set.reduce(runs.by_ref().take(n).collect()))
             .collect()
     }
 
-    /// Every sampled plant's own run of `gains` (the nominal run alone for a nominal
-    /// experiment), in the experiment's order.
+    /// Every member's own run of `gains` (one case's nominal run alone for a nominal
+    /// experiment), in the set's order.
     pub fn run_plants(&self, gains: &Vector) -> Vec<Result<Metrics, RunError>> {
-        let plants = &self.experiment.plants;
-        if plants.is_empty() {
-            return vec![self.closed_loop.run_on(gains, None)];
+        if self.set.is_single_run() {
+            return vec![self.run_member(gains, self.set.members()[0])];
         }
         self.pool.install(|| {
-            plants
+            self.set
+                .members()
                 .par_iter()
-                .map(|plant| self.closed_loop.run_on(gains, Some(plant)))
+                .map(|&member| self.run_member(gains, member))
                 .collect()
         })
     }
 
-    /// One point's result (called from inside the pool): its worst case when robust.
+    /// One point's result (called from inside the pool).
     fn run_one(&self, gains: &Vector) -> Result<Metrics, RunError> {
-        if self.is_robust() {
-            // `install` from a thread of the same pool runs in place.
-            self.worst_case(self.run_plants(gains))
-        } else {
-            self.closed_loop.run_on(gains, None)
-        }
+        // `install` from a thread of the same pool runs in place.
+        self.set.reduce(self.run_plants(gains))
     }
 
-    /// The worst case of one point's runs on the experiment's plants.
+    /// The reduction of one point's runs ([`BatchEvaluator::run_plants`]).
     pub fn worst_case(&self, runs: Vec<Result<Metrics, RunError>>) -> Result<Metrics, RunError> {
-        let plants = &self.experiment.plants;
-        robust::worst_case(
-            runs,
-            |i| plants[i].sample.label(),
-            self.experiment.velocity_limits,
-        )
+        self.set.reduce(runs)
     }
 
     /// [`BatchEvaluator::run`] as the optimiser's evaluation function: a failed run becomes

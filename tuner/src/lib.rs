@@ -25,7 +25,7 @@ pub mod presets;
 pub mod progress;
 pub mod reference;
 pub mod requirements;
-pub mod robust;
+pub mod run_set;
 pub mod series;
 pub mod tuning;
 pub mod uncertainty;

@@ -6,7 +6,7 @@ use clap::ValueEnum;
 use serde::Serialize;
 
 use crate::metrics::Metrics;
-use crate::robust::broken_velocity_limit;
+use crate::run_set::broken_velocity_limit;
 
 /// What a run must do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, ValueEnum, Serialize)]

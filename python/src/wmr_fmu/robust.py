@@ -3,32 +3,24 @@ on every plant of an uncertainty set and the optimiser sees the worst case.
 
 A batch of gain vectors becomes one flattened batch of (gains × samples) runs on the
 executor (so a robust sweep spreads over a pool or a Dask cluster like any batch), and the
-results are regrouped by gains and combined into one `RobustRun` each. A `RobustRun` is a
+results are regrouped by gains and combined into one `RobustRun` each (`run_set.RunSet`,
+the one type for a set of runs reduced to a worst case). A `RobustRun` is a
 `RunResult` whose metrics are the worst case, so the optimiser, the scheme-2 grid and the
 report use it unchanged; it also carries the nominal run (sample 0).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from fmpy.fmi1 import FMICallException
 
 from .executors import Executor
-from .fmu import (
-    BOOLEAN_METRICS,
-    INTEGER_METRICS,
-    REAL_METRICS,
-    LogCapture,
-    RunResult,
-    WmrFmu,
-)
+from .fmu import LogCapture, RunResult, WmrFmu
 from .optimizer import Vector
 from .reference import stop_time_of
-from .scenarios import gains_parameters
+from .run_set import RunSet, SetRun
 from .tuner import FmuEvaluator
 from .uncertainty import Uncertainty, UncertaintyError
 
@@ -36,12 +28,8 @@ from .uncertainty import Uncertainty, UncertaintyError
 VELOCITY_LIMITS = ("limits.v_cm1", "limits.w_cm1")
 
 
-@dataclass(frozen=True)
-class RobustRun(RunResult):
-    """The worst case of one gain vector over the samples, and its nominal run."""
-
-    nominal: RunResult | None = None
-    samples: int = 0
+#: The worst case of one gain vector over the samples, and its nominal run.
+RobustRun = SetRun
 
 
 def check_samples(fmu: WmrFmu, base: Mapping[str, Any], uncertainty: Uncertainty) -> None:
@@ -94,53 +82,9 @@ def nominal_values(
 
 
 def combine(runs: Sequence[RunResult], limits: tuple[float, float]) -> RobustRun:
-    """The worst case of `runs` (sample order); `limits` is the experiment's (v_cm1, ω_cm1).
-
-    Failed if any sample failed, broke a velocity limit (v_max ≥ v_cm1 or w_max ≥ ω_cm1) or
-    has a NaN metric; else every Real and Integer metric is its maximum over the samples
-    (taken in order with `>`), `settled` true when all settled and
-    `torque_limit_exceeded` when any exceeded.
-    """
-    nominal = runs[0]
-    count = len(runs)
-
-    def failed(error: str, log: tuple = ()) -> RobustRun:
-        return RobustRun(
-            failed=True, metrics={}, error=error, log=log, nominal=nominal, samples=count
-        )
-
-    v_cm1, w_cm1 = limits
-    for s, run in enumerate(runs):
-        if run.failed:
-            return failed(f"sample {s}: {run.error}", run.log)
-        m = run.metrics
-        for name in REAL_METRICS:
-            if math.isnan(float(m[name])):
-                return failed(f"sample {s}: {name} is NaN", run.log)
-        if m["metrics.v_max"] >= v_cm1:
-            return failed(
-                f"sample {s} broke the velocity limit: v_max = {m['metrics.v_max']}"
-                f" >= limits.v_cm1 = {v_cm1}"
-            )
-        if m["metrics.w_max"] >= w_cm1:
-            return failed(
-                f"sample {s} broke the velocity limit: w_max = {m['metrics.w_max']}"
-                f" >= limits.w_cm1 = {w_cm1}"
-            )
-    worst: dict[str, Any] = dict(nominal.metrics)
-    for run in runs[1:]:
-        m = run.metrics
-        for name in REAL_METRICS + INTEGER_METRICS:
-            if m[name] > worst[name]:
-                worst[name] = m[name]
-        worst["metrics.settled"] = worst["metrics.settled"] and m["metrics.settled"]
-        worst["metrics.torque_limit_exceeded"] = (
-            worst["metrics.torque_limit_exceeded"] or m["metrics.torque_limit_exceeded"]
-        )
-    assert set(worst) == set(REAL_METRICS + BOOLEAN_METRICS + INTEGER_METRICS)
-    return RobustRun(
-        failed=False, metrics=worst, error=None, log=(), nominal=nominal, samples=count
-    )
+    """The worst case of `runs` (sample order); `limits` is the experiment's (v_cm1, ω_cm1):
+    `RunSet.reduce`."""
+    return RunSet({}, (), limits).reduce(runs)
 
 
 class RobustEvaluator(FmuEvaluator):
@@ -158,20 +102,17 @@ class RobustEvaluator(FmuEvaluator):
         check_samples(fmu, base, uncertainty)
         super().__init__(fmu, base, workers, executor)
         self.uncertainty = uncertainty
-        self.samples = uncertainty.samples(nominal_values(fmu, base, uncertainty))
         v_cm1, w_cm1 = (float(base.get(n, fmu.start_value(n))) for n in VELOCITY_LIMITS)
         self.limits = (v_cm1, w_cm1)
+        self.run_set = RunSet(
+            self._base, uncertainty.samples(nominal_values(fmu, base, uncertainty)), self.limits
+        )
+        self.samples = self.run_set.samples
         #: Single simulations run (each robust evaluation is `len(samples)` of them).
         self.simulations = 0
 
     def run(self, gains_batch: list[Vector]) -> list[RunResult]:
         """The worst case of each gain vector over the samples, in order."""
-        flat = [
-            {**self._base, **gains_parameters(g), **sample}
-            for g in gains_batch
-            for sample in self.samples
-        ]
-        runs = self._executor.run(flat)
+        runs = self._executor.run(self.run_set.batch(gains_batch))
         self.simulations += len(runs)
-        n = len(self.samples)
-        return [combine(runs[i * n : (i + 1) * n], self.limits) for i in range(len(gains_batch))]
+        return list(self.run_set.reduce_all(runs))

@@ -62,7 +62,9 @@ pub fn rule(error: &super::RunError) -> String {
         super::RunError::Call { messages, .. } | super::RunError::Diverged { messages, .. } => {
             messages
         }
-        super::RunError::OnPlant { .. } => return error.to_string(),
+        super::RunError::OnPlant { .. } | super::RunError::InCase { .. } => {
+            return error.to_string()
+        }
     };
     let Some(last) = messages
         .iter()

@@ -126,6 +126,9 @@ pub enum RunError {
         plant: String,
         reason: String,
     },
+    /// A run of one case of several failed (or broke a velocity limit).
+    #[error("in case {case}: {reason}")]
+    InCase { case: String, reason: String },
     #[error("the run diverged{} ({v}DoStep returned {v}Discard){}",
         .time.map(|t| format!(" after t = {t} s")).unwrap_or_default(), detail(.messages),
         v = .version.prefix())]
