@@ -18,10 +18,12 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::cases::{self, Case};
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
 use crate::plant_map::{self, PlantMap};
 use crate::reference::{self, Reference, ReferenceError, Table};
+use crate::run_set::Objective;
 use crate::uncertainty::Uncertainty;
 
 /// The section of the tuner's own experiment settings; its other keys are FMU variables
@@ -52,6 +54,10 @@ pub struct Config {
     /// `[reference] table = "FILE"` or `--reference`: a tabulated reference, set as the FMU's
     /// `reference.table` with `reference.source = table`.
     pub reference_table: Option<Table>,
+    /// The `[[case]]` tables (empty: the config is one case), see [`crate::cases`].
+    pub cases: Vec<Case>,
+    /// `objective = "worst" | "mean"`: how the cases × sampled plants reduce.
+    pub objective: Objective,
 }
 
 impl Default for Config {
@@ -67,6 +73,8 @@ impl Default for Config {
             robust: false,
             plant_fmu: PlantMap::default(),
             reference_table: None,
+            cases: Vec::new(),
+            objective: Objective::Worst,
         }
     }
 }
@@ -213,6 +221,20 @@ impl Config {
                 ("name", toml::Value::String(name)) => config.name = name,
                 ("name", other) => {
                     return Err(parse_error(format!("name = {other} must be a string")))
+                }
+                ("case", value) => {
+                    config.cases = cases::parse(value, place).map_err(parse_error)?
+                }
+                ("objective", value) => {
+                    config.objective = match value.as_str() {
+                        Some("worst") => Objective::Worst,
+                        Some("mean") => Objective::Mean,
+                        _ => {
+                            return Err(parse_error(format!(
+                                "objective = {value} must be \"worst\" or \"mean\""
+                            )))
+                        }
+                    }
                 }
                 ("uncertainty", toml::Value::Table(entries)) => {
                     config.uncertainty =

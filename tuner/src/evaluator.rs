@@ -19,7 +19,7 @@ use crate::run_set::{CaseRuns, Member, Objective, RunSet};
 
 /// One case of a study: its name and its closed loop (which holds its experiment).
 #[derive(Clone, Copy)]
-pub struct Case<'a> {
+pub struct CaseLoop<'a> {
     pub name: &'a str,
     pub closed_loop: &'a dyn ClosedLoop,
 }
@@ -43,11 +43,7 @@ impl<'a> BatchEvaluator<'a> {
         threads: Option<usize>,
     ) -> anyhow::Result<Self> {
         let set = RunSet::new(vec![CaseRuns::of("", experiment)], Objective::Worst);
-        Self::build(
-            vec![Box::new(Monolithic { fmu, experiment })],
-            set,
-            threads,
-        )
+        Self::build(vec![Box::new(Monolithic { fmu, experiment })], set, threads)
     }
 
     /// The same for any closed loop, e.g. the controller FMU co-simulated with a plant FMU.
@@ -56,7 +52,7 @@ impl<'a> BatchEvaluator<'a> {
         threads: Option<usize>,
     ) -> anyhow::Result<Self> {
         Self::for_cases(
-            &[Case {
+            &[CaseLoop {
                 name: "",
                 closed_loop,
             }],
@@ -67,7 +63,7 @@ impl<'a> BatchEvaluator<'a> {
 
     /// Several cases, reduced per `objective`.
     pub fn for_cases(
-        cases: &[Case<'a>],
+        cases: &[CaseLoop<'a>],
         objective: Objective,
         threads: Option<usize>,
     ) -> anyhow::Result<Self> {
@@ -123,9 +119,7 @@ impl<'a> BatchEvaluator<'a> {
     /// One member's run of `gains`.
     fn run_member(&self, gains: &Vector, member: Member) -> Result<Metrics, RunError> {
         let closed_loop = &self.closed_loops[member.case];
-        let plant = member
-            .plant
-            .map(|p| &closed_loop.experiment().plants[p]);
+        let plant = member.plant.map(|p| &closed_loop.experiment().plants[p]);
         closed_loop.run_on(gains, plant)
     }
 

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
-use crate::evaluator::BatchEvaluator;
+use crate::evaluator::{BatchEvaluator, CaseLoop};
 use crate::fmu::{Controller, Fmu};
 use crate::global::{
     self, Candidate, GlobalMethod, GlobalSettings, Progress, Reference, RunSummary, Source,
@@ -88,9 +88,35 @@ pub fn tune_global_loop(
     threads: Option<usize>,
     observe: impl FnMut(&Progress),
 ) -> anyhow::Result<GlobalTuning> {
-    let experiment = closed_loop.experiment();
-    let evaluator = BatchEvaluator::with_loop(closed_loop, threads)?;
-    let problem = Problem::new(experiment.start_gains, experiment.torque_limits);
+    let case = CaseLoop {
+        name: &config.name,
+        closed_loop,
+    };
+    tune_global_cases(
+        &[case],
+        config,
+        gradient,
+        method,
+        settings,
+        threads,
+        observe,
+    )
+}
+
+/// [`tune_global_loop`] on several cases at once (as [`crate::tuning::tune_cases`]);
+/// `gradient` must be `tune_cases`'s tuning of the same cases.
+pub fn tune_global_cases(
+    cases: &[CaseLoop],
+    config: &Config,
+    gradient: &Tuning,
+    method: GlobalMethod,
+    settings: &GlobalSettings,
+    threads: Option<usize>,
+    observe: impl FnMut(&Progress),
+) -> anyhow::Result<GlobalTuning> {
+    let experiment = cases[0].closed_loop.experiment();
+    let evaluator = BatchEvaluator::for_cases(cases, config.objective, threads)?;
+    let problem = Problem::new(experiment.start_gains, evaluator.run_set().torque_limits());
     let reference = Reference {
         best: gradient.scheme1.as_ref().map(|s| Point {
             gains: s.gains,

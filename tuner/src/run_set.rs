@@ -369,4 +369,75 @@ mod tests {
             "on sampled plant 1 (plant.m = 46): metrics.w_max = 1 reaches limits.w_cm1 = 1"
         );
     }
+
+    fn case(name: &str, tau: f64, plants: usize) -> CaseRuns {
+        CaseRuns {
+            name: name.to_owned(),
+            torque_limits: [tau, tau],
+            velocity_limits: [1.5, 1.0],
+            plants: (0..plants).map(label).collect(),
+        }
+    }
+
+    #[test]
+    fn several_cases_hold_each_to_its_own_limit_and_reduce_per_the_objective() {
+        let set = RunSet::new(vec![case("a", 2.0, 0), case("b", 4.0, 2)], Objective::Worst);
+        assert_eq!(
+            set.members(),
+            [
+                Member {
+                    case: 0,
+                    plant: None
+                },
+                Member {
+                    case: 1,
+                    plant: Some(0)
+                },
+                Member {
+                    case: 1,
+                    plant: Some(1)
+                }
+            ]
+        );
+        assert!(set.is_robust() && !set.is_single_run());
+        let runs = || {
+            vec![
+                Ok(metrics(5.0, 1.5, 0.2)),
+                Ok(metrics(9.0, 3.6, 0.2)),
+                Ok(metrics(7.0, 1.0, 0.2)),
+            ]
+        };
+        let w = set.reduce(runs()).unwrap();
+        // 3.6 N·m of 4 is 1.8 of the first case's 2: within, and the worst.
+        assert_eq!((w.settling_time, w.tau1_max), (9.0, 1.8));
+        let mean = RunSet::new(vec![case("a", 2.0, 0), case("b", 4.0, 2)], Objective::Mean);
+        assert_eq!(
+            mean.reduce(runs()).unwrap().settling_time,
+            (5.0 + 9.0 + 7.0) / 3.0
+        );
+        let per_case = set.per_case(&runs());
+        assert_eq!(per_case[0].as_ref().unwrap().tau1_max, 1.5);
+        assert_eq!(per_case[1].as_ref().unwrap().tau1_max, 3.6);
+        let e = set
+            .reduce(vec![
+                Ok(metrics(5.0, 1.5, 0.2)),
+                Ok(metrics(9.0, 3.6, 1.0)),
+                Ok(metrics(7.0, 1.0, 0.2)),
+            ])
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "in case b: on sampled plant 0 (plant.m = 45): metrics.w_max = 1 reaches \
+             limits.w_cm1 = 1"
+        );
+        let nominal = RunSet::new(vec![case("a", 2.0, 0)], Objective::Mean);
+        assert!(nominal.is_single_run());
+        let mut odd = metrics(5.0, 1.5, 0.2);
+        odd.tau2_max = f64::NAN;
+        assert_eq!(
+            nominal.reduce(vec![Ok(odd)]).unwrap().tau1_max,
+            1.5,
+            "as it is"
+        );
+    }
 }

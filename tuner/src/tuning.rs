@@ -9,11 +9,12 @@ use serde::Serialize;
 
 use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
-use crate::evaluator::BatchEvaluator;
+use crate::evaluator::{BatchEvaluator, CaseLoop};
 use crate::fmu::{Controller, Fmu};
 use crate::grid::{self, GridSearch};
 use crate::metrics::Metrics;
 use crate::optimizer::{self, Iteration, Outcome, Problem, StopReason, Vector};
+use crate::run_set::Objective;
 use crate::uncertainty::Uncertainty;
 
 /// A gain vector with what the FMU reports for it.
@@ -29,6 +30,9 @@ pub struct Scheme {
     /// A robust experiment's view of the gains.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robust: Option<RobustFigures>,
+    /// Each case's own figures, for a config with several.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cases: Option<Vec<CaseFigures>>,
 }
 
 /// A scheme on the sampled plants of a robust experiment.
@@ -70,8 +74,36 @@ pub struct Tuning {
     pub elapsed: Duration,
     /// Robust tuning's uncertainty set (`None`: the nominal plant only).
     pub uncertainty: Option<Uncertainty>,
-    /// Simulations per evaluation: the sampled plants (1 without `--robust`).
+    /// Simulations per evaluation: the sampled plants (1 without `--robust`); per case.
     pub plants: usize,
+    /// The cases of a config with several (`[[case]]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cases: Option<CasesFigures>,
+}
+
+/// What a tuning of several cases says about them.
+#[derive(Clone, Debug, Serialize)]
+pub struct CasesFigures {
+    /// The cases, in the config's order.
+    pub names: Vec<String>,
+    /// How their runs reduce.
+    pub objective: Objective,
+    /// Runs per evaluation: every case on every sampled plant.
+    pub simulations_per_evaluation: usize,
+}
+
+/// One case's own figures of a scheme (a config with several cases).
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseFigures {
+    pub name: String,
+    /// Its worst case over its sampled plants (its only run without `--robust`), at its own
+    /// limits; `None` when a run failed.
+    pub metrics: Option<Metrics>,
+    /// Both peak torques within the case's own limits, on every plant.
+    pub keeps_limits: bool,
+    /// Why its figures are not defined: a run that failed or broke a velocity limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
 }
 
 impl Tuning {
@@ -110,9 +142,25 @@ pub fn tune_loop(
     threads: Option<usize>,
     observe: impl FnMut(&Iteration),
 ) -> anyhow::Result<Tuning> {
-    let experiment = closed_loop.experiment();
-    let evaluator = BatchEvaluator::with_loop(closed_loop, threads)?;
-    let limits = experiment.torque_limits;
+    let case = CaseLoop {
+        name: &config.name,
+        closed_loop,
+    };
+    tune_cases(&[case], config, threads, observe)
+}
+
+/// [`tune_loop`] on several cases at once: each point is its run set over every case (and
+/// sampled plant), reduced per the config's objective; the first case gives the start gains
+/// and the torque limits the optimiser sees ([`crate::run_set::RunSet::torque_limits`]).
+pub fn tune_cases(
+    cases: &[CaseLoop],
+    config: &Config,
+    threads: Option<usize>,
+    observe: impl FnMut(&Iteration),
+) -> anyhow::Result<Tuning> {
+    let experiment = cases[0].closed_loop.experiment();
+    let evaluator = BatchEvaluator::for_cases(cases, config.objective, threads)?;
+    let limits = evaluator.run_set().torque_limits();
     let problem = Problem::new(experiment.start_gains, limits);
 
     let started = Instant::now();
@@ -186,6 +234,11 @@ pub fn tune_loop(
         elapsed,
         uncertainty: config.robust_set(),
         plants: experiment.plants.len().max(1),
+        cases: (cases.len() > 1).then(|| CasesFigures {
+            names: cases.iter().map(|c| c.name.to_owned()).collect(),
+            objective: config.objective,
+            simulations_per_evaluation: evaluator.run_set().members().len(),
+        }),
     })
 }
 
@@ -202,37 +255,59 @@ pub fn grid_objective(metrics: &Metrics, limits: [f64; 2]) -> Option<f64> {
 pub(crate) fn resimulate(evaluator: &BatchEvaluator, gains: Vector) -> anyhow::Result<Scheme> {
     let context = || format!("re-simulating gains {gains:?}");
     let mut runs = evaluator.run_plants(&gains);
-    if !evaluator.is_robust() {
+    let set = evaluator.run_set();
+    let cases = (set.cases().len() > 1).then(|| {
+        set.per_case(&runs)
+            .into_iter()
+            .zip(set.cases())
+            .map(|(result, case)| match result {
+                Ok(m) => CaseFigures {
+                    name: case.name.clone(),
+                    keeps_limits: m.keeps_limits(),
+                    metrics: Some(m),
+                    failure: None,
+                },
+                Err(e) => CaseFigures {
+                    name: case.name.clone(),
+                    keeps_limits: false,
+                    metrics: None,
+                    failure: Some(e.to_string()),
+                },
+            })
+            .collect::<Vec<_>>()
+    });
+    if set.is_single_run() {
         let metrics = runs.remove(0).with_context(context)?;
         return Ok(Scheme {
             gains,
             keeps_limits: metrics.keeps_limits(),
             metrics,
             robust: None,
+            cases,
         });
     }
-    let plants = runs.len();
     let nominal = runs[0].clone().with_context(context)?;
+    let robust = |failure: Option<String>| {
+        evaluator.is_robust().then(|| RobustFigures {
+            plants: set.cases()[0].plants.len(),
+            nominal,
+            failure,
+        })
+    };
     Ok(match evaluator.worst_case(runs) {
         Ok(worst) => Scheme {
             gains,
             keeps_limits: worst.keeps_limits(),
             metrics: worst,
-            robust: Some(RobustFigures {
-                plants,
-                nominal,
-                failure: None,
-            }),
+            robust: robust(None),
+            cases,
         },
         Err(failure) => Scheme {
             gains,
             keeps_limits: false,
             metrics: nominal,
-            robust: Some(RobustFigures {
-                plants,
-                nominal,
-                failure: Some(failure.to_string()),
-            }),
+            robust: robust(Some(failure.to_string())),
+            cases,
         },
     })
 }

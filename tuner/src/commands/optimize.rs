@@ -13,31 +13,41 @@ use super::{gains_text, load_fmu, with_overrides};
 use crate::cli::OptimizeArgs;
 use crate::closed_loop::{ClosedLoop, Monolithic};
 use crate::config::Config;
+use crate::evaluator::CaseLoop;
 use crate::fmu::cosim::{CoSimulation, PlantFmu};
 use crate::fmu::Controller;
 use crate::global::{GlobalMethod, Progress as SearchRecord, Stage};
-use crate::global_tuning::{tune_global_loop, GlobalTuning};
+use crate::global_tuning::{tune_global_cases, GlobalTuning};
 use crate::iteration_log::{IterationLog, LogRecord, ProgressLog, RecordLog};
 use crate::optimizer::Iteration;
 use crate::progress::{Progress, SearchProgress};
-use crate::tuning::{tune_loop, Scheme, Tuning};
+use crate::tuning::{tune_cases, Scheme, Tuning};
 use crate::uncertainty::Range;
 
 pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
     let mut config = with_overrides(args.study.load()?, args.gains, args.max_iterations)?;
     config.robust = args.robust;
+    // One config per case (the config itself without [[case]]), each checked before any run.
+    let case_configs = config.case_configs();
     match &args.plant {
         None => {
             if !config.plant_fmu.is_empty() {
                 eprintln!("note: the config's [plant_fmu] table applies only with --plant");
             }
             let fmu = load_fmu(fmu_flag)?;
-            let experiment = fmu.experiment(&config, Controller::ModelBased)?;
-            let closed_loop = Monolithic {
-                fmu: &fmu,
-                experiment: &experiment,
-            };
-            run_loop(args, &config, &closed_loop)
+            let experiments = case_configs
+                .iter()
+                .map(|c| fmu.experiment(c, Controller::ModelBased))
+                .collect::<Result<Vec<_>, _>>()?;
+            let loops: Vec<Monolithic> = experiments
+                .iter()
+                .map(|experiment| Monolithic {
+                    fmu: &fmu,
+                    experiment,
+                })
+                .collect();
+            let cases = case_loops(&config, &case_configs, &loops);
+            run_cases(args, &config, &cases)
         }
         Some(plant_path) => {
             // Both FMUs are checked, and the config against them, before any run.
@@ -50,21 +60,40 @@ pub fn run(args: &OptimizeArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::R
                  --threads 1",
                 plant.path().display()
             );
-            let closed_loop =
-                CoSimulation::new(&controller, &plant, &config, Controller::ModelBased)?;
-            run_loop(args, &config, &closed_loop)
+            let loops = case_configs
+                .iter()
+                .map(|c| CoSimulation::new(&controller, &plant, c, Controller::ModelBased))
+                .collect::<Result<Vec<_>, _>>()?;
+            let cases = case_loops(&config, &case_configs, &loops);
+            run_cases(args, &config, &cases)
         }
     }
 }
 
-fn run_loop(
-    args: &OptimizeArgs,
-    config: &Config,
-    closed_loop: &dyn ClosedLoop,
-) -> anyhow::Result<ExitCode> {
+/// The cases as the evaluator takes them: each named (the config's name for one case).
+fn case_loops<'a, L: ClosedLoop>(
+    config: &'a Config,
+    case_configs: &'a [Config],
+    loops: &'a [L],
+) -> Vec<CaseLoop<'a>> {
+    loops
+        .iter()
+        .zip(case_configs)
+        .map(|(closed_loop, case)| CaseLoop {
+            name: if config.cases.is_empty() {
+                &config.name
+            } else {
+                &case.name
+            },
+            closed_loop,
+        })
+        .collect()
+}
+
+fn run_cases(args: &OptimizeArgs, config: &Config, cases: &[CaseLoop]) -> anyhow::Result<ExitCode> {
     match args.method.global() {
-        None => run_gradient(args, config, closed_loop),
-        Some(method) => run_global(args, config, closed_loop, method),
+        None => run_gradient(args, config, cases),
+        Some(method) => run_global(args, config, cases, method),
     }
 }
 
@@ -72,9 +101,9 @@ fn run_loop(
 fn run_gradient(
     args: &OptimizeArgs,
     config: &Config,
-    closed_loop: &dyn ClosedLoop,
+    cases: &[CaseLoop],
 ) -> anyhow::Result<ExitCode> {
-    let limits = closed_loop.experiment().torque_limits;
+    let limits = cases[0].closed_loop.experiment().torque_limits;
     let log = args
         .log
         .as_deref()
@@ -88,8 +117,8 @@ fn run_gradient(
         args.quiet,
     );
     let log_error = RefCell::new(None);
-    let result = tune_loop(
-        closed_loop,
+    let result = tune_cases(
+        cases,
         config,
         args.threads.map(usize::from),
         |it: &Iteration| {
@@ -137,7 +166,7 @@ struct GlobalReport<'a> {
 fn run_global(
     args: &OptimizeArgs,
     config: &Config,
-    closed_loop: &dyn ClosedLoop,
+    cases: &[CaseLoop],
     method: GlobalMethod,
 ) -> anyhow::Result<ExitCode> {
     let settings = args.global.settings();
@@ -158,7 +187,7 @@ fn run_global(
     };
 
     let bar = SearchProgress::new(&config.name, method, settings.budget, args.quiet);
-    let gradient = tune_loop(closed_loop, config, threads, |it: &Iteration| {
+    let gradient = tune_cases(cases, config, threads, |it: &Iteration| {
         let record = reference_record(it, settings.budget);
         bar.update(&record);
         write(&record);
@@ -170,18 +199,10 @@ fn run_global(
             return Err(e);
         }
     };
-    let global = tune_global_loop(
-        closed_loop,
-        config,
-        &gradient,
-        method,
-        &settings,
-        threads,
-        |p| {
-            bar.update(p);
-            write(p);
-        },
-    );
+    let global = tune_global_cases(cases, config, &gradient, method, &settings, threads, |p| {
+        bar.update(p);
+        write(p);
+    });
     bar.finish();
     let global = global?;
     finish_log(log, log_error.into_inner(), args)?;
@@ -313,6 +334,15 @@ pub fn print_summary(t: &Tuning) {
             u.seed
         );
     }
+    if let Some(c) = &t.cases {
+        println!(
+            "  cases: {} ({} of their settling times, {} runs per evaluation; every limit \
+             held in every case; torques scaled to the first case's limits)",
+            c.names.join(", "),
+            c.objective.name(),
+            c.simulations_per_evaluation
+        );
+    }
     print_scheme("start gains", &t.start);
     match &t.scheme1 {
         Some(s) => print_scheme("scheme 1", s),
@@ -335,10 +365,14 @@ pub fn print_summary(t: &Tuning) {
         print_scheme("rounded", s);
         println!("  {:<12} scheme 1 rounded to 0.1, as the paper", "");
     }
-    let per_plant = if t.plants > 1 {
-        format!(" × {} plants", t.plants)
-    } else {
-        String::new()
+    let runs = t
+        .cases
+        .as_ref()
+        .map_or(t.plants, |c| c.simulations_per_evaluation);
+    let per_plant = match &t.cases {
+        Some(c) => format!(" × {runs} runs ({} cases)", c.names.len()),
+        None if t.plants > 1 => format!(" × {} plants", t.plants),
+        None => String::new(),
     };
     println!(
         "  stopped: {} after {} iterations, {} simulations{per_plant} in {:.2} s ({:.0} simulations/s on {} thread{}){}",
@@ -346,7 +380,7 @@ pub fn print_summary(t: &Tuning) {
         t.iterations,
         t.evaluations,
         t.elapsed.as_secs_f64(),
-        t.evaluations_per_second() * t.plants as f64,
+        t.evaluations_per_second() * runs as f64,
         t.threads,
         if t.threads == 1 { "" } else { "s" },
         if t.failed_runs > 0 {
@@ -378,6 +412,30 @@ fn print_scheme(label: &str, s: &Scheme) {
             Some(why) => println!(
                 "  {:<12} no worst case ({why}); the figures above are the nominal plant's",
                 ""
+            ),
+        }
+    }
+    for case in s.cases.iter().flatten() {
+        match &case.metrics {
+            Some(m) => println!(
+                "  {:<12}   case {}: t_s {:.4} s{}  tau {:.4} / {:.4} N·m  limits {}",
+                "",
+                case.name,
+                m.settling_time,
+                if m.settled { "" } else { " (unsettled)" },
+                m.tau1_max,
+                m.tau2_max,
+                if case.keeps_limits {
+                    "kept"
+                } else {
+                    "EXCEEDED"
+                }
+            ),
+            None => println!(
+                "  {:<12}   case {}: {}",
+                "",
+                case.name,
+                case.failure.as_deref().unwrap_or("failed")
             ),
         }
     }
