@@ -590,7 +590,7 @@ def _simulate(args: argparse.Namespace) -> int:
                 {args.controller: result},
                 args.plot,
                 f"{scenario.name}, {args.controller}",
-                (scenario.tau_max, scenario.tau_max),
+                scenario.torque_limits,
             )
         metrics = {k.removeprefix("metrics."): v for k, v in final_metrics(result).items()}
         failure = _violation(fmu, args, parameters, metrics)
@@ -603,7 +603,7 @@ def _simulate(args: argparse.Namespace) -> int:
             "scenario": scenario.name,
             "controller": args.controller,
             "gains": list(gains),
-            "torque_limits": [scenario.tau_max, scenario.tau_max],
+            "torque_limits": list(scenario.torque_limits),
             "keeps_limits": keeps,
             "samples": len(result),
             "metrics": metrics,
@@ -622,7 +622,7 @@ def _simulate(args: argparse.Namespace) -> int:
     else:
         for name, value in metrics.items():
             print(f"{name:>22} = {value}")
-        print(f"{'keeps_limits':>22} = {keeps} (limit {scenario.tau_max:g} N·m)")
+        print(f"{'keeps_limits':>22} = {keeps} (limit {_limit_text(scenario)} N·m)")
         if required and failure is None:
             bound = f" (t_s <= {args.max_settling_time:g} s)" if args.max_settling_time else ""
             print(f"requirements met: {', '.join(required)}{bound}")
@@ -751,10 +751,11 @@ def _print_summary(report: TuningReport) -> None:
         print(
             f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
             f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
-            f" (limit {report.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+            f" (limit {_limit_text(report.scenario)}), keeps limits: {scheme.keeps_limits}"
             + (" (worst case)" if report.uncertainty is not None else "")
         )
         _print_nominal(scheme)
+        _print_cases(scheme)
         if label == "scheme 2" and search is not None:
             print(
                 f"{'':>11}best 0.1 grid point keeping the limits: {search.feasible_corners} of"
@@ -763,6 +764,27 @@ def _print_summary(report: TuningReport) -> None:
             )
         elif label == "rounded":
             print(f"{'':>11}scheme 1 rounded to 0.1, as the paper")
+
+
+def _limit_text(scenario: Any) -> str:
+    """The torque limit, or both when the wheels' differ (a config with cases: the first's,
+    the others' torques scaled to it)."""
+    tau1, tau2 = scenario.torque_limits
+    return f"{tau1:g}" if tau1 == tau2 else f"{tau1:g} / {tau2:g}"
+
+
+def _print_cases(scheme: Scheme) -> None:
+    """Each case's own figures, for a config with several."""
+    for name, run in scheme.cases or ():
+        if run.failed:
+            print(f"{'':>13}case {name}: failed: {run.error}")
+            continue
+        m = run.metrics
+        print(
+            f"{'':>13}case {name}: t_s = {m['metrics.settling_time']:.4f} s, tau1_max ="
+            f" {m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m,"
+            f" keeps limits: {not m['metrics.torque_limit_exceeded']}"
+        )
 
 
 class _SearchPrinter:
@@ -843,10 +865,11 @@ def _print_global(report: GlobalReport) -> None:
     print(
         f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
         f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
-        f" (limit {report.gradient.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+        f" (limit {_limit_text(report.gradient.scenario)}), keeps limits: {scheme.keeps_limits}"
         + (" (worst case)" if report.gradient.uncertainty is not None else "")
     )
     _print_nominal(scheme)
+    _print_cases(scheme)
 
 
 def _tuned_fmu(args: argparse.Namespace) -> WmrFmu:
@@ -1031,7 +1054,7 @@ def _optimize(args: argparse.Namespace) -> int:
                 runs,
                 args.plot,
                 f"Algorithm 1 on {scenario.name}: {report.result.stop}",
-                (scenario.tau_max, scenario.tau_max),
+                scenario.torque_limits,
             )
     if args.log:
         _write_log(args.log, report.result.log)

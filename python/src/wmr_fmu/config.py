@@ -9,10 +9,13 @@ against the FMU's modelDescription, and the FMU checks the values when a run ini
 `[reference] table = "FILE"` (relative to the config) reads a table reference into the FMU's
 String `reference.table`, with `reference.source = table` (`wmr_fmu.reference`).
 
+`[[case]]` tables (docs/TUNING.md, "Several cases") make the config several cases tuned at
+once, each the config with its own reference (a scenario or a table), pose and limits; the
+messages about them are the Rust tuner's, word for word.
+
 What the Python driver cannot take is refused, naming it: a stop time other than the FMU's
-(every run here covers the DefaultExperiment, or a table's last sample), different torque
-limits for the two wheels (the scenario here has one), the controller (the optimiser tunes the
-model-based one).
+(every run here covers the DefaultExperiment, or a table's last sample), the controller (the
+optimiser tunes the model-based one).
 """
 
 from __future__ import annotations
@@ -37,7 +40,8 @@ from .reference import (
     stop_time_of,
     table_parameters,
 )
-from .scenarios import GAIN_NAMES
+from .run_set import OBJECTIVES
+from .scenarios import GAIN_NAMES, SCENARIOS
 from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
 
 #: The `[optimizer]` keys, those of the Rust tuner's settings (the gain box is fixed).
@@ -60,14 +64,26 @@ class ConfigError(ValueError):
 
 @dataclass(frozen=True)
 class ConfigScenario:
-    """A config's experiment, in the shape of a `Scenario`: its name, its one torque limit
-    and the FMU parameters it sets."""
+    """A config's experiment, in the shape of a `Scenario`: its name, its torque limits
+    (`tau_max` the first wheel's) and the FMU parameters it sets; with `[[case]]`, its cases
+    (the first one's name aside, it is then the first case)."""
 
     name: str
     tau_max: float
     values: tuple[tuple[str, Any], ...]
     #: The table of a tabulated reference (its text is in `values`).
     table: Table | None = None
+    #: limits.tau2_max (None: the same as tau_max).
+    tau2_max: float | None = None
+    #: The cases of a config with `[[case]]`, each a ConfigScenario of its own.
+    cases: tuple[ConfigScenario, ...] = ()
+    #: How the cases × sampled plants reduce: "worst" or "mean".
+    objective: str = "worst"
+
+    @property
+    def torque_limits(self) -> tuple[float, float]:
+        """(limits.tau1_max, limits.tau2_max)."""
+        return (self.tau_max, self.tau_max if self.tau2_max is None else self.tau2_max)
 
     def parameters(self) -> dict[str, Any]:
         return dict(self.values)
@@ -145,7 +161,13 @@ def with_reference(scenario: Any, path: str | Path) -> ConfigScenario:
     }
     values.update(pose)
     values.update(table_parameters(table))
-    return ConfigScenario(scenario.name, scenario.tau_max, tuple(values.items()), table)
+    return ConfigScenario(
+        scenario.name,
+        scenario.tau_max,
+        tuple(values.items()),
+        table,
+        getattr(scenario, "tau2_max", None),
+    )
 
 
 def load_config(
@@ -166,8 +188,18 @@ def load_config(
     optimizer: dict[str, Any] = {}
     uncertainty = DEFAULT_UNCERTAINTY
     parameters: dict[str, Any] = {}
+    cases: list[tuple[str, Any, dict[str, Any]]] = []
+    objective = "worst"
     for key, value in table.items():
-        if key == "name":
+        if key == "case":
+            cases = _parse_cases(origin, path, value)
+        elif key == "objective":
+            if value not in OBJECTIVES:
+                raise ConfigError(
+                    _invalid(origin, f'objective = {_toml(value)} must be "worst" or "mean"')
+                )
+            objective = value
+        elif key == "name":
             if not isinstance(value, str):
                 raise ConfigError(f"config {origin}: name = {value!r} must be a string")
             name = value
@@ -223,6 +255,44 @@ def load_config(
                 f" a table is source {SOURCE_TABLE} (table)"
             )
         parameters.update(table_parameters(reference_table))
+    start = tuple(float(parameters.get(n, fmu.start_value(n))) for n in GAIN_NAMES)
+    base = _experiment(origin, fmu, elsewhere, name, parameters, reference_table, stop_times)
+    if cases:
+        scenarios = tuple(
+            _experiment(
+                f'{origin} [[case]] "{case}"',
+                fmu,
+                elsewhere,
+                case,
+                _case_parameters(parameters, reference_table is not None, ref, overrides),
+                ref if isinstance(ref, Table) else None,
+                stop_times,
+            )
+            for case, ref, overrides in cases
+        )
+        first = scenarios[0]
+        base = ConfigScenario(
+            name,
+            first.tau_max,
+            first.values,
+            first.table,
+            first.tau2_max,
+            scenarios,
+            objective,
+        )
+    return Config(origin, base, tuple(optimizer.items()), start, uncertainty)
+
+
+def _experiment(
+    origin: str,
+    fmu: WmrFmu,
+    elsewhere: Callable[[str], bool],
+    name: str,
+    parameters: dict[str, Any],
+    reference_table: Table | None,
+    stop_times: list[Any],
+) -> ConfigScenario:
+    """One experiment's parameters checked against `fmu` (and its stop time)."""
     runs_to = stop_time_of(parameters, fmu.stop_time)
     for setting in stop_times:
         if setting != runs_to:
@@ -239,11 +309,113 @@ def load_config(
         if not (elsewhere(parameter) and parameter not in fmu.variables):
             _check_value(origin, fmu, parameter, value)
     tau1, tau2 = (float(parameters.get(n, fmu.start_value(n))) for n in TORQUE_LIMITS)
-    if tau1 != tau2:
-        raise ConfigError(
-            f"config {origin}: limits.tau1_max = {tau1:g} and limits.tau2_max = {tau2:g}: the"
-            " Python driver takes one torque limit for both wheels"
-        )
-    start = tuple(float(parameters.get(n, fmu.start_value(n))) for n in GAIN_NAMES)
-    scenario = ConfigScenario(name, tau1, tuple(parameters.items()), reference_table)
-    return Config(origin, scenario, tuple(optimizer.items()), start, uncertainty)
+    return ConfigScenario(name, tau1, tuple(parameters.items()), reference_table, tau2)
+
+
+#: The keys a `[[case]]` table may have (the Rust tuner's list).
+CASE_KEYS = ("scenario", "table", "reference", "initial", "limits")
+#: What a scenario case takes from its preset: the reference, not the limits.
+SCENARIO_REFERENCE = ("reference.vd0", "reference.vd1", "reference.wd0", "reference.wd1")
+POSE_KEYS = ("xd0", "yd0", "thetad0")
+
+
+def _invalid(origin: str, message: str) -> str:
+    """The Rust tuner's line for a config it cannot parse."""
+    return f"config {origin} is not valid TOML for this tool: {message}"
+
+
+def _toml(value: Any) -> str:
+    """A value as TOML (and the Rust tuner's messages) write it."""
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)
+
+
+def _parse_cases(
+    origin: str, path: str | Path, value: Any
+) -> list[tuple[str, Any, dict[str, Any]]]:
+    """The `[[case]]` array: (name, Scenario or Table, parameter overrides) per case."""
+
+    def bad(message: str) -> ConfigError:
+        return ConfigError(_invalid(origin, message))
+
+    if not isinstance(value, list):
+        raise bad(f"case = {_toml(value)} must be an array of tables ([[case]])")
+    cases: list[tuple[str, Any, dict[str, Any]]] = []
+    for number, item in enumerate(value, start=1):
+        if not isinstance(item, dict):
+            raise bad(f"[[case]] {number} must be a table")
+        entries = dict(item)
+        name = entries.pop("name", None)
+        if name is None:
+            raise bad(f"[[case]] {number} has no name")
+        if not isinstance(name, str) or not name.strip():
+            raise bad(f"[[case]] {number} name = {_toml(name)} must be a non-empty string")
+        if any(c[0] == name for c in cases):
+            raise bad(f'[[case]] "{name}" is named twice')
+        who = f'[[case]] "{name}"'
+        for key in entries:
+            if key not in CASE_KEYS:
+                raise bad(
+                    f"{who} has an unknown key `{key}`: expected name, scenario, table,"
+                    " reference, initial or limits"
+                )
+        scenario, file = entries.pop("scenario", None), entries.pop("table", None)
+        if scenario is not None and file is not None:
+            raise bad(f"{who} sets both scenario and table: choose one")
+        if scenario is None and file is None:
+            raise bad(f"{who} sets neither scenario nor table: it needs one")
+        reference: Any
+        if scenario is not None:
+            if scenario not in SCENARIOS:
+                raise bad(
+                    f'{who} scenario = {_toml(scenario)} must be "circle", "spiral" or "parabolic"'
+                )
+            reference = SCENARIOS[scenario]
+        elif not isinstance(file, str):
+            raise bad(f"{who} table = {_toml(file)} must be a file name (a string)")
+        else:
+            try:
+                reference = read_table(beside(path, file))
+            except ReferenceError as exc:
+                raise bad(str(exc)) from None
+        overrides: dict[str, Any] = {}
+        for section, inner in entries.items():
+            if not isinstance(inner, dict):
+                raise bad(f"{who} {section} = {_toml(inner)} must be a table")
+            for key, setting in inner.items():
+                if section == "reference" and key not in POSE_KEYS:
+                    raise bad(
+                        f"{who} [case.reference] has an unknown key `{key}`: expected xd0, yd0"
+                        " or thetad0"
+                    )
+                if isinstance(setting, bool) or not isinstance(setting, int | float):
+                    raise bad(f"{who} {section}.{key} = {_toml(setting)} must be a number")
+                overrides[f"{section}.{key}"] = setting
+        cases.append((name, reference, overrides))
+    if not cases:
+        raise bad("case = [] lists no case: leave it out for one case")
+    return cases
+
+
+def _case_parameters(
+    parameters: dict[str, Any], has_table: bool, reference: Any, overrides: dict[str, Any]
+) -> dict[str, Any]:
+    """The config's parameters with a case's reference (a scenario's reference.vd0 … wd1, or
+    a table) and its overrides."""
+    values = dict(parameters)
+    if isinstance(reference, Table):
+        values.pop(SOURCE_VARIABLE, None)
+        values.pop(TABLE_VARIABLE, None)
+        values.update(table_parameters(reference))
+    else:
+        if has_table:
+            values.pop(SOURCE_VARIABLE, None)
+            values.pop(TABLE_VARIABLE, None)
+        preset = reference.parameters()
+        for name in SCENARIO_REFERENCE:
+            values[name] = preset[name]
+    values.update(overrides)
+    return values

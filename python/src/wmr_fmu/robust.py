@@ -20,7 +20,7 @@ from .executors import Executor
 from .fmu import LogCapture, RunResult, WmrFmu
 from .optimizer import Vector
 from .reference import stop_time_of
-from .run_set import RunSet, SetRun
+from .run_set import CaseRuns, RunSet, SetRun
 from .tuner import FmuEvaluator
 from .uncertainty import Uncertainty, UncertaintyError
 
@@ -84,7 +84,9 @@ def nominal_values(
 def combine(runs: Sequence[RunResult], limits: tuple[float, float]) -> RobustRun:
     """The worst case of `runs` (sample order); `limits` is the experiment's (v_cm1, ω_cm1):
     `RunSet.reduce`."""
-    return RunSet({}, (), limits).reduce(runs)
+    result = RunSet((CaseRuns("", {}, [{}] * len(runs), limits),)).reduce(runs)
+    assert isinstance(result, SetRun)
+    return result
 
 
 class RobustEvaluator(FmuEvaluator):
@@ -104,10 +106,8 @@ class RobustEvaluator(FmuEvaluator):
         self.uncertainty = uncertainty
         v_cm1, w_cm1 = (float(base.get(n, fmu.start_value(n))) for n in VELOCITY_LIMITS)
         self.limits = (v_cm1, w_cm1)
-        self.run_set = RunSet(
-            self._base, uncertainty.samples(nominal_values(fmu, base, uncertainty)), self.limits
-        )
-        self.samples = self.run_set.samples
+        self.samples = uncertainty.samples(nominal_values(fmu, base, uncertainty))
+        self.run_set = RunSet((CaseRuns("", self._base, self.samples, self.limits),))
         #: Single simulations run (each robust evaluation is `len(samples)` of them).
         self.simulations = 0
 
@@ -116,3 +116,41 @@ class RobustEvaluator(FmuEvaluator):
         runs = self._executor.run(self.run_set.batch(gains_batch))
         self.simulations += len(runs)
         return list(self.run_set.reduce_all(runs))
+
+
+class CasesEvaluator(FmuEvaluator):
+    """An `FmuEvaluator` whose every run is a `RunSet` over several cases (`[[case]]`), each
+    on `uncertainty`'s samples when given, reduced per `objective`."""
+
+    def __init__(
+        self,
+        fmu: WmrFmu,
+        cases: Sequence[tuple[str, Mapping[str, Any], tuple[float, float]]],
+        uncertainty: Uncertainty | None,
+        objective: str = "worst",
+        workers: int = 1,
+        executor: Executor | None = None,
+    ) -> None:
+        runs = []
+        for name, base, torque_limits in cases:
+            samples: list[dict[str, float]] = []
+            if uncertainty is not None:
+                check_samples(fmu, base, uncertainty)
+                samples = uncertainty.samples(nominal_values(fmu, base, uncertainty))
+            v_cm1, w_cm1 = (float(base.get(n, fmu.start_value(n))) for n in VELOCITY_LIMITS)
+            runs.append(CaseRuns(name, dict(base), samples, (v_cm1, w_cm1), torque_limits))
+        super().__init__(fmu, cases[0][1], workers, executor)
+        self.uncertainty = uncertainty
+        self.run_set = RunSet(tuple(runs), objective)
+
+    def run(self, gains_batch: list[Vector]) -> list[RunResult]:
+        """Each gain vector's reduction over the set, in order."""
+        runs = self._executor.run(self.run_set.batch(gains_batch))
+        self.simulations += len(runs)
+        return self.run_set.reduce_all(runs)
+
+    def run_cases(self, gains: Vector) -> tuple[RunResult, list[RunResult]]:
+        """One gain vector's reduction and each case's own worst case (the report's rows)."""
+        runs = self._executor.run(self.run_set.batch([gains]))
+        self.simulations += len(runs)
+        return self.run_set.reduce(runs), self.run_set.per_case(runs)

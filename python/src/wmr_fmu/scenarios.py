@@ -41,6 +41,11 @@ class Scenario:
     wd1: float
     tau_max: float
 
+    @property
+    def torque_limits(self) -> tuple[float, float]:
+        """(limits.tau1_max, limits.tau2_max)."""
+        return (self.tau_max, self.tau_max)
+
     def parameters(self) -> dict[str, float]:
         """The FMU parameter values that select this scenario."""
         return {

@@ -114,9 +114,23 @@ def make_evaluator(
     workers: int = 1,
     executor: Executor | None = None,
     uncertainty: Uncertainty | None = None,
+    scenario: Any = None,
 ) -> FmuEvaluator:
     """An `FmuEvaluator`, or with `uncertainty` a `RobustEvaluator` (the worst case over its
-    samples, docs/OPTIMIZER.md "Robust tuning")."""
+    samples, docs/OPTIMIZER.md "Robust tuning"), or for a `scenario` with cases (`[[case]]`)
+    a `CasesEvaluator` over them all."""
+    cases = getattr(scenario, "cases", ())
+    if cases:
+        from .robust import CasesEvaluator
+
+        return CasesEvaluator(
+            fmu,
+            [(c.name, scenario_parameters(c), c.torque_limits) for c in cases],
+            uncertainty,
+            scenario.objective,
+            workers,
+            executor,
+        )
     if uncertainty is None:
         return FmuEvaluator(fmu, base, workers, executor)
     from .robust import RobustEvaluator  # it builds on FmuEvaluator
@@ -133,6 +147,8 @@ class Scheme:
     #: Not failed and both peak torques within the limits: the FMU's own verdict,
     #: `metrics.torque_limit_exceeded`.
     keeps_limits: bool
+    #: Each case's own worst case, for a config with several (`[[case]]`).
+    cases: tuple[tuple[str, RunResult], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -161,10 +177,18 @@ class TuningReport:
     simulations: int = 0
 
 
+def _keeps(run: RunResult) -> bool:
+    return not run.failed and not run.metrics["metrics.torque_limit_exceeded"]
+
+
 def _resimulate(evaluator: FmuEvaluator, gains: Vector) -> Scheme:
+    run_cases = getattr(evaluator, "run_cases", None)
+    if run_cases is not None:
+        run, per_case = run_cases(gains)
+        names = [c.name for c in evaluator.run_set.cases]  # type: ignore[attr-defined]
+        return Scheme(gains, run, _keeps(run), tuple(zip(names, per_case, strict=True)))
     run = evaluator.run([gains])[0]
-    keeps = not run.failed and not run.metrics["metrics.torque_limit_exceeded"]
-    return Scheme(gains, run, keeps)
+    return Scheme(gains, run, _keeps(run))
 
 
 def grid_objective(run: RunResult, scenario: Scenario) -> float | None:
@@ -174,8 +198,8 @@ def grid_objective(run: RunResult, scenario: Scenario) -> float | None:
     outcome = outcome_of(run)
     keeps = (
         not outcome.failed
-        and outcome.tau1_max <= scenario.tau_max
-        and outcome.tau2_max <= scenario.tau_max
+        and outcome.tau1_max <= scenario.torque_limits[0]
+        and outcome.tau2_max <= scenario.torque_limits[1]
         and bool(run.metrics["metrics.settled"])
     )
     if not keeps:
@@ -204,10 +228,8 @@ def tune(
     if start is None:
         start = fmu.start_gains()
     base = scenario_parameters(scenario)
-    with make_evaluator(fmu, base, workers, executor, uncertainty) as evaluator:
-        optimizer = Optimizer(
-            evaluator, (scenario.tau_max, scenario.tau_max), settings, on_iteration
-        )
+    with make_evaluator(fmu, base, workers, executor, uncertainty, scenario) as evaluator:
+        optimizer = Optimizer(evaluator, scenario.torque_limits, settings, on_iteration)
         started = time.perf_counter()
         result = optimizer.run(start)
         elapsed = time.perf_counter() - started
@@ -258,10 +280,36 @@ def _metrics_json(run: RunResult) -> dict[str, Any]:
     return {k.removeprefix("metrics."): v for k, v in run.metrics.items()}
 
 
+def _cases_json(scheme: Scheme) -> dict[str, Any]:
+    """Each case's own figures, as the Rust tuner's `CaseFigures` (none for one case)."""
+    if scheme.cases is None:
+        return {}
+    rows = []
+    for name, run in scheme.cases:
+        row: dict[str, Any] = {
+            "name": name,
+            "metrics": None if run.failed else _metrics_json(run),
+            "keeps_limits": _keeps(run),
+        }
+        if run.failed:
+            row["failure"] = run.error
+        rows.append(row)
+    return {"cases": rows}
+
+
 def _scheme_json(scheme: Scheme | None) -> dict[str, Any] | None:
     if scheme is None:
         return None
     nominal = getattr(scheme.run, "nominal", None)
+    if nominal is not None and not getattr(scheme.run, "robust", True):
+        # Several cases on the configured plant: the reduction, or the first case's run.
+        shown = nominal if scheme.run.failed else scheme.run
+        return {
+            "gains": list(scheme.gains),
+            "metrics": _metrics_json(shown) if not shown.failed else {},
+            "keeps_limits": scheme.keeps_limits,
+            **_cases_json(scheme),
+        }
     if nominal is None:
         return {
             "gains": list(scheme.gains),
@@ -280,6 +328,7 @@ def _scheme_json(scheme: Scheme | None) -> dict[str, Any] | None:
             "nominal": _metrics_json(nominal) if not nominal.failed else None,
             "failure": scheme.run.error if scheme.run.failed else None,
         },
+        **_cases_json(scheme),
     }
 
 
@@ -341,7 +390,7 @@ def report_json(report: TuningReport) -> dict[str, Any]:
     result = report.result
     return {
         "scenario": report.scenario.name,
-        "torque_limits": [report.scenario.tau_max, report.scenario.tau_max],
+        "torque_limits": list(report.scenario.torque_limits),
         "start": _scheme_json(report.start),
         "scheme1": _scheme_json(report.scheme1),
         "scheme2": _scheme_json(report.scheme2),
@@ -358,6 +407,22 @@ def report_json(report: TuningReport) -> dict[str, Any]:
         "plants": 1 if report.uncertainty is None else report.uncertainty.size,
         "simulations": report.simulations,
         "log": [record_json(r) for r in result.log],
+        **_tuning_cases_json(report.scenario, report.uncertainty),
+    }
+
+
+def _tuning_cases_json(scenario: Any, uncertainty: Uncertainty | None) -> dict[str, Any]:
+    """The cases of a tuning, as the Rust tuner's `CasesFigures` (none for one case)."""
+    cases = getattr(scenario, "cases", ())
+    if not cases:
+        return {}
+    return {
+        "cases": {
+            "names": [c.name for c in cases],
+            "objective": scenario.objective,
+            "simulations_per_evaluation": len(cases)
+            * (1 if uncertainty is None else uncertainty.size),
+        }
     }
 
 
@@ -436,9 +501,11 @@ def _tune_global(
         executor=executor,
         uncertainty=uncertainty,
     )
-    limits = (scenario.tau_max, scenario.tau_max)
+    limits = scenario.torque_limits
     base = scenario_parameters(scenario)
-    with make_evaluator(fmu, base, executor=executor, uncertainty=uncertainty) as evaluator:
+    with make_evaluator(
+        fmu, base, executor=executor, uncertainty=uncertainty, scenario=scenario
+    ) as evaluator:
         started = time.perf_counter()
         result = explore(
             method,

@@ -1,0 +1,245 @@
+"""Several cases tuned at once (`[[case]]`, issue 25 item 1) in the Python driver, against the
+Rust `wmr-tuner`: three cases (the circle at 2 N·m, the spiral at 3 N·m, a tuner/paths table
+with its own start pose and run length) give the same iterates, schemes, grid search and
+per-case figures bit for bit, for the gradient method (worst and mean), multi-start, CMA-ES,
+robust tuning, a plant FMU and a local pool; a bad case is one line, the same in both.
+
+Short on purpose: one to three iterations, small budgets.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from wmr_fmu.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+LANE = REPO / "tuner" / "paths" / "lane-change.csv"
+THREE = f"""name = "three"
+[limits]
+tau1_max = 2
+tau2_max = 2
+
+[[case]]
+name = "circle"
+scenario = "circle"
+
+[[case]]
+name = "spiral"
+scenario = "spiral"
+[case.limits]
+tau1_max = 3
+tau2_max = 3
+
+[[case]]
+name = "lane"
+table = "{LANE}"
+[case.reference]
+thetad0 = -1.570796327
+[case.initial]
+x0 = 0.05
+y0 = -0.05
+theta0 = -1.5
+"""
+
+
+@pytest.fixture
+def three(tmp_path: Path) -> Path:
+    path = tmp_path / "three.toml"
+    path.write_text(THREE)
+    return path
+
+
+def _python(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    code = main(argv)
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def _rust(binary: Path, argv: list[str]) -> tuple[int, str, str]:
+    done = subprocess.run(
+        [str(binary), *argv], capture_output=True, text=True, timeout=300, check=False
+    )
+    return done.returncode, done.stdout, done.stderr
+
+
+def _jsonl(path: Path) -> list[dict[str, Any]]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def _both(
+    binary: Path, argv: list[str], capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Both tuners' `--json` reports of `argv`, their logs equal, the same exit code."""
+    rust_code, rust_out, rust_err = _rust(
+        binary, [*argv, "--json", "--log", str(tmp_path / "rust.jsonl")]
+    )
+    code, out, err = _python([*argv, "--json", "--log", str(tmp_path / "python.jsonl")], capsys)
+    assert rust_code in (0, 3), rust_err
+    assert code == rust_code, err
+    assert _jsonl(tmp_path / "python.jsonl") == _jsonl(tmp_path / "rust.jsonl")
+    return json.loads(out), json.loads(rust_out)
+
+
+SCHEMES = ("start", "scheme1", "scheme2", "scheme2_rounded", "scheme2_search")
+
+
+@pytest.mark.parametrize("objective", ["worst", "mean"])
+def test_three_cases_tune_bit_for_bit_as_in_the_rust_tuner(
+    fmu_file: Path,
+    tuner_binary: Path,
+    three: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    objective: str,
+) -> None:
+    if objective == "mean":
+        three.write_text('objective = "mean"\n' + THREE)
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(three)]
+    python, rust = _both(
+        tuner_binary, [*argv, "--max-iterations", "3", "--quiet"], capsys, tmp_path
+    )
+    for key in (*SCHEMES, "stop", "iterations", "evaluations", "failed_runs", "cases"):
+        assert python[key] == rust[key], key
+    assert rust["cases"] == {
+        "names": ["circle", "spiral", "lane"],
+        "objective": objective,
+        "simulations_per_evaluation": 3,
+    }
+    assert rust["torque_limits"] == python["torque_limits"] == [2.0, 2.0]
+    rows = {c["name"]: c for c in rust["scheme1"]["cases"]}
+    # Each case is held to its own limit; the spiral's torques are its own, unscaled.
+    assert all(row["keeps_limits"] for row in rows.values())
+    assert rows["spiral"]["metrics"]["tau1_max"] <= 3.0
+    worst = max(row["metrics"]["settling_time"] for row in rows.values())
+    mean = sum(row["metrics"]["settling_time"] for row in rows.values()) / 3
+    assert rust["scheme1"]["metrics"]["settling_time"] == (worst if objective == "worst" else mean)
+    # The table case runs to its last sample, the scenarios to the FMU's stop time.
+    assert rows["lane"]["metrics"]["settling_time"] <= 32.4 < 80.0
+
+
+def test_multistart_on_three_cases_matches_the_rust_tuner(
+    fmu_file: Path,
+    tuner_binary: Path,
+    three: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(three), "--method", "multistart"]
+    argv += ["--budget", "60", "--seed", "2", "--max-iterations", "2", "--quiet"]
+    python, rust = _both(tuner_binary, argv, capsys, tmp_path)
+    for key in ("runs", "candidates", "scheme", "evaluations", "total_evaluations"):
+        assert python["global"][key] == rust["global"][key], key
+    assert len(rust["global"]["scheme"]["cases"]) == 3
+
+
+def test_cmaes_on_three_cases_holds_every_case_to_its_limits_in_both(
+    fmu_file: Path, tuner_binary: Path, three: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """CMA-ES comes from different libraries in the twins (docs/OPTIMIZER.md), so only its
+    rules agree: each scheme is re-simulated on every case and keeps each case's limits."""
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(three), "--method", "cmaes"]
+    argv += ["--budget", "80", "--seed", "1", "--max-iterations", "2", "--quiet", "--json"]
+    rust_code, rust_out, rust_err = _rust(tuner_binary, argv)
+    code, out, _ = _python(argv, capsys)
+    assert rust_code == code == 0, rust_err
+    for report in (json.loads(out), json.loads(rust_out)):
+        scheme = report["global"]["scheme"]
+        assert [c["name"] for c in scheme["cases"]] == ["circle", "spiral", "lane"]
+        assert scheme["keeps_limits"] and all(c["keeps_limits"] for c in scheme["cases"])
+        assert report["global"]["evaluations"] <= 80
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [["--robust", "--max-iterations", "1"], ["--max-iterations", "1", "--workers", "2"]],
+    ids=["robust", "workers"],
+)
+def test_three_cases_robust_or_on_a_pool_match_the_rust_tuner(
+    fmu_file: Path,
+    tuner_binary: Path,
+    three: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    extra: list[str],
+) -> None:
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(three), "--quiet", *extra]
+    rust_argv = [a for a in argv if a not in ("--workers", "2")]
+    rust_code, rust_out, rust_err = _rust(tuner_binary, [*rust_argv, "--json"])
+    code, out, _ = _python([*argv, "--json"], capsys)
+    assert rust_code in (0, 3), rust_err
+    assert code == rust_code
+    python, rust = json.loads(out), json.loads(rust_out)
+    for key in (*SCHEMES, "stop", "evaluations", "cases"):
+        assert python[key] == rust[key], key
+    if "--robust" in extra:
+        assert rust["cases"]["simulations_per_evaluation"] == 3 * rust["plants"] == 3 * 13
+
+
+def test_three_cases_against_a_plant_fmu_match_the_rust_tuner(
+    fmu_file: Path,
+    tuner_binary: Path,
+    three: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(three)]
+    argv += ["--plant", str(fmu_file.parent / "WmrPlant.fmu"), "--max-iterations", "1", "--quiet"]
+    python, rust = _both(tuner_binary, argv, capsys, tmp_path)
+    for key in (*SCHEMES, "stop", "evaluations", "cases"):
+        assert python[key] == rust[key], key
+
+
+BAD_CASES = [
+    ('[[case]]\nscenario = "circle"\n', "[[case]] 1 has no name"),
+    (
+        '[[case]]\nname = "a"\nscenario = "circle"\n[[case]]\nname = "a"\nscenario = "spiral"\n',
+        '[[case]] "a" is named twice',
+    ),
+    (
+        '[[case]]\nname = "a"\nscenario = "circle"\ntable = "t.csv"\n',
+        '[[case]] "a" sets both scenario and table: choose one',
+    ),
+    ('[[case]]\nname = "a"\n', '[[case]] "a" sets neither scenario nor table: it needs one'),
+    (
+        '[[case]]\nname = "a"\nscenario = "circle"\nstop = 3\n',
+        '[[case]] "a" has an unknown key `stop`: expected name, scenario, table, reference,'
+        " initial or limits",
+    ),
+    ('objective = "median"\n', 'objective = "median" must be "worst" or "mean"'),
+]
+
+
+@pytest.mark.parametrize(("text", "rule"), BAD_CASES)
+def test_a_bad_case_is_one_line_the_same_in_both(
+    fmu_file: Path,
+    tuner_binary: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    text: str,
+    rule: str,
+) -> None:
+    config = tmp_path / "bad.toml"
+    config.write_text('name = "bad"\n' + text)
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(config), "--quiet"]
+    rust_code, _, rust_err = _rust(tuner_binary, argv)
+    code, _, err = _python(argv, capsys)
+    assert rust_code == code == 1
+    assert err == rust_err == f"error: config {config} is not valid TOML for this tool: {rule}\n"
+
+
+def test_two_different_torque_limits_are_taken_as_in_the_rust_tuner(
+    fmu_file: Path, tuner_binary: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    config = tmp_path / "two.toml"
+    config.write_text('name = "two"\n[limits]\ntau1_max = 3\ntau2_max = 2\n')
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(config), "--quiet"]
+    python, rust = _both(tuner_binary, [*argv, "--max-iterations", "2"], capsys, tmp_path)
+    assert python["torque_limits"] == rust["torque_limits"] == [3.0, 2.0]
+    for key in (*SCHEMES, "stop", "evaluations"):
+        assert python[key] == rust[key], key
