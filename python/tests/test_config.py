@@ -59,7 +59,6 @@ def test_gains_and_optimizer_settings_come_from_the_config(fmu: WmrFmu, tmp_path
         ("[metrics]\nv_max = 1.0", "metrics.v_max = 1.0 is not a parameter of the FMU"),
         ('[robot]\nm = "heavy"', "robot.m = 'heavy' does not fit the FMU's Real variable"),
         ("controller = 1", "controller = 1 is chosen by the command"),
-        ("[limits]\ntau1_max = 3.0", "limits.tau1_max = 3 and limits.tau2_max = 2: the Python"),
         ("[simulation]\nstop_time = 40.0", "simulation.stop_time = 40.0: the Python driver"),
         ("[optimizer]\nspeed = 2", "[optimizer] has an unknown field `speed`"),
         ("[optimizer]\nmax_iterations = 2.5", "max_iterations = 2.5 must be a whole number"),
@@ -77,6 +76,33 @@ def test_what_the_python_driver_cannot_use_is_refused(
         load_config(path, fmu).settings()
     assert message in str(error.value)
     assert str(path) in str(error.value), "the file is named"
+
+
+def test_each_wheel_has_its_own_torque_limit(fmu: WmrFmu, tmp_path: Path) -> None:
+    """As in wmr-tuner: the two limits may differ (the FMU's start value for the other)."""
+    path = tmp_path / "two.toml"
+    path.write_text("[limits]\ntau1_max = 3.0\n")
+    assert load_config(path, fmu).scenario.torque_limits == (
+        3.0,
+        fmu.start_value("limits.tau2_max"),
+    )
+
+
+def test_the_shipped_all_cases_config_has_five_cases_at_their_own_limits(fmu: WmrFmu) -> None:
+    config = load_config(Path(__file__).parents[2] / "tuner/configs/all-cases.toml", fmu)
+    cases = config.scenario.cases
+    assert [c.name for c in cases] == [
+        "circle",
+        "spiral",
+        "parabolic",
+        "lane-change",
+        "figure-eight",
+    ]
+    assert [c.torque_limits for c in cases] == [(2.0, 2.0), (3.0, 3.0), (56.0, 56.0)] + [
+        (2.0, 2.0)
+    ] * 2
+    assert [c.table is not None for c in cases] == [False, False, False, True, True]
+    assert config.scenario.objective == "worst"
 
 
 def test_a_missing_config_is_an_error(fmu: WmrFmu, tmp_path: Path) -> None:

@@ -247,6 +247,29 @@ def test_optimize_command_on_a_running_scheduler(fmu_file: Path, cluster) -> Non
     assert a == b
 
 
+def test_several_cases_on_dask_equal_the_local_run(fmu_file: Path, cluster, tmp_path: Path) -> None:
+    """A config with [[case]] tables: a scenario at its own limit and a tuner/paths table."""
+    lane = Path(__file__).parents[2] / "tuner" / "paths" / "lane-change.csv"
+    config = tmp_path / "cases.toml"
+    config.write_text(
+        'name = "cases"\n[limits]\ntau1_max = 2\ntau2_max = 2\n'
+        '[[case]]\nname = "spiral"\nscenario = "spiral"\n[case.limits]\ntau1_max = 3\n'
+        f'tau2_max = 3\n[[case]]\nname = "lane"\ntable = "{lane}"\n'
+        "[case.reference]\nthetad0 = -1.570796327\n"
+    )
+    client = _client_with(cluster, 2)
+    command = f"optimize --config {config} --max-iterations 2 --quiet --json --fmu {fmu_file}"
+    local = _cli(command)
+    on_dask = _cli(f"{command} --dask {client.scheduler.address}")
+    assert local.returncode in (0, 3), local.stderr
+    assert on_dask.returncode == local.returncode, on_dask.stderr
+    a, b = json.loads(local.stdout), json.loads(on_dask.stdout)
+    assert a["cases"]["names"] == ["spiral", "lane"]
+    assert (a.pop("workers"), b.pop("workers")) == (1, 2)
+    del a["elapsed"], b["elapsed"]
+    assert a == b
+
+
 def test_an_unreachable_scheduler_is_a_clear_error(fmu_file: Path) -> None:
     # Port 9 on the loopback: nothing listens there, so the connection is refused at once.
     done = _cli(

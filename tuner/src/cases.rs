@@ -258,4 +258,31 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn the_shipped_all_cases_config_has_five_cases_at_their_own_limits() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/all-cases.toml");
+        let config = Config::from_file(&path).unwrap();
+        let cases = config.case_configs();
+        let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "circle",
+                "spiral",
+                "parabolic",
+                "lane-change",
+                "figure-eight"
+            ]
+        );
+        let limits: Vec<[Option<f64>; 2]> = cases
+            .iter()
+            .map(|c| [c.real("limits.tau1_max"), c.real("limits.tau2_max")])
+            .collect();
+        let at = |t| [Some(t), Some(t)];
+        assert_eq!(limits, [at(2.0), at(3.0), at(56.0), at(2.0), at(2.0)]);
+        assert!(cases[..3].iter().all(|c| c.reference_table.is_none()));
+        assert_eq!(cases[3].table_end(), Some(32.4));
+        assert_eq!(cases[4].table_end(), Some(38.2));
+    }
 }
