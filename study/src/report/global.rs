@@ -340,6 +340,7 @@ mod tests {
             metrics: metrics(ts, [50.0, 50.0]),
             keeps_limits: true,
             robust: None,
+            cases: None,
         };
         ScenarioRuns {
             scenario: Scenario::Parabolic,
@@ -366,6 +367,7 @@ mod tests {
                 elapsed: Duration::ZERO,
                 uncertainty: None,
                 plants: 1,
+                cases: None,
             },
             global: Vec::new(),
             robust: None,
