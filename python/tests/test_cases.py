@@ -243,3 +243,22 @@ def test_two_different_torque_limits_are_taken_as_in_the_rust_tuner(
     assert python["torque_limits"] == rust["torque_limits"] == [3.0, 2.0]
     for key in (*SCHEMES, "stop", "evaluations"):
         assert python[key] == rust[key], key
+
+
+def test_reference_on_a_config_with_cases_is_one_line_the_same_in_both(
+    fmu_file: Path, tuner_binary: Path, three: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    reference = REPO / "tuner" / "paths" / "figure-eight.toml"
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(three), "--quiet"]
+    argv += ["--reference", str(reference)]
+    rust_code, _, rust_err = _rust(tuner_binary, argv)
+    code, _, err = _python(argv, capsys)
+    assert rust_code == code == 1
+    assert (
+        err
+        == rust_err
+        == (
+            f"error: --reference {reference} cannot replace the references of a config with"
+            " [[case]] tables: each case names its own\n"
+        )
+    )

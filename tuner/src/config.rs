@@ -175,6 +175,12 @@ pub enum ConfigError {
         origin: String,
         violations: Vec<Violation>,
     },
+    /// `--reference` on a config whose cases each name their own reference.
+    #[error(
+        "--reference {path} cannot replace the references of a config with [[case]] tables: \
+         each case names its own"
+    )]
+    CasesHaveReferences { path: String },
     /// Its table (or `--reference`) cannot be read; the message names the file.
     #[error("{0}")]
     Reference(ReferenceError),
@@ -329,6 +335,11 @@ impl Config {
     /// `--reference PATH`: the table (and a snippet's start pose) instead of the config's
     /// reference; the command line wins over the config's `reference.source`.
     pub fn use_reference(&mut self, path: &Path) -> Result<(), ConfigError> {
+        if !self.cases.is_empty() {
+            return Err(ConfigError::CasesHaveReferences {
+                path: path.display().to_string(),
+            });
+        }
         let reference = Reference::read(path).map_err(ConfigError::Reference)?;
         for (name, value) in reference.pose {
             self.set(&name, Setting::Number(value));

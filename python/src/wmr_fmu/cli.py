@@ -458,13 +458,20 @@ def _referenced(fmu: WmrFmu, args: argparse.Namespace, scenario: Any) -> Any:
     """The scenario with `--reference` applied; a table the FMU refuses is one line naming
     the file (the FMU names the line and the rule), before any run."""
     if args.reference is not None:
+        if getattr(scenario, "cases", ()):
+            raise ConfigError(
+                f"--reference {args.reference} cannot replace the references of a config with"
+                " [[case]] tables: each case names its own"
+            )
         scenario = with_reference(scenario, args.reference)
-    table = getattr(scenario, "table", None)
-    if table is not None:
+    for experiment in getattr(scenario, "cases", ()) or (scenario,):
+        table = getattr(experiment, "table", None)
+        if table is None:
+            continue
         if TABLE_VARIABLE not in fmu.variables:
             # An FMU from before tabulated references; the Rust tuner's words.
             raise ConfigError(f"FMU {fmu.path} has no variable `{TABLE_VARIABLE}`")
-        rule = rejection(fmu, scenario_parameters(scenario))
+        rule = rejection(fmu, scenario_parameters(experiment))
         if rule is not None and rule.startswith(TABLE_VARIABLE):
             raise ConfigError(f"table {table.path}: {rule}")
     return scenario
