@@ -262,3 +262,23 @@ def test_reference_on_a_config_with_cases_is_one_line_the_same_in_both(
             " [[case]] tables: each case names its own\n"
         )
     )
+
+
+def test_one_case_is_the_config_as_without_cases_in_both(
+    fmu_file: Path, tuner_binary: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A single [[case]] with the circle is `--scenario circle`, every number the same."""
+    config = tmp_path / "one.toml"
+    config.write_text(
+        'name = "one"\n[limits]\ntau1_max = 2\ntau2_max = 2\n'
+        '[[case]]\nname = "circle"\nscenario = "circle"\n'
+    )
+    common = ["optimize", "--fmu", str(fmu_file), "--max-iterations", "3", "--quiet", "--json"]
+    _, plain, _ = _rust(tuner_binary, [*common, "--scenario", "circle"])
+    _, one, _ = _rust(tuner_binary, [*common, "--config", str(config)])
+    code, python_one, _ = _python([*common, "--config", str(config)], capsys)
+    assert code == 0
+    plain_json, one_json, python_json = (json.loads(t) for t in (plain, one, python_one))
+    assert "cases" not in one_json and "cases" not in python_json
+    for key in (*SCHEMES, "stop", "iterations", "evaluations"):
+        assert one_json[key] == plain_json[key] == python_json[key], key

@@ -706,8 +706,8 @@ def _write_log(path: str, log: Sequence[IterationRecord]) -> None:
 def _print_nominal(scheme: Scheme) -> None:
     """A robust scheme's nominal run (sample 0), beside its worst case."""
     nominal = getattr(scheme.run, "nominal", None)
-    if nominal is None:
-        return
+    if nominal is None or not getattr(scheme.run, "robust", True):
+        return  # several cases on the configured plant: their rows follow
     if nominal.failed:
         print(f"{'':>11}nominal plant: failed: {nominal.error}")
         return
@@ -730,6 +730,13 @@ def _print_summary(report: TuningReport) -> None:
         print(
             f"robust: the worst case over {u.size} plants ({', '.join(u.names)}; {u.random}"
             f" random, seed {u.seed}), {report.simulations} simulations"
+        )
+    cases = getattr(report.scenario, "cases", ())
+    if len(cases) > 1:
+        print(
+            f"cases: {', '.join(c.name for c in cases)} ({report.scenario.objective} of their"
+            " settling times; every limit held in every case; torques scaled to the first"
+            " case's limits)"
         )
     if report.failed_runs:
         print(f"{report.failed_runs} runs failed (J = +inf); first: {report.first_failure}")
@@ -781,7 +788,8 @@ def _limit_text(scenario: Any) -> str:
 
 
 def _print_cases(scheme: Scheme) -> None:
-    """Each case's own figures, for a config with several."""
+    """Each case's own figures (its worst over the sampled plants, at its own limits), for a
+    config with several."""
     for name, run in scheme.cases or ():
         if run.failed:
             print(f"{'':>13}case {name}: failed: {run.error}")

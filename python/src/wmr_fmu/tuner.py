@@ -120,7 +120,7 @@ def make_evaluator(
     samples, docs/OPTIMIZER.md "Robust tuning"), or for a `scenario` with cases (`[[case]]`)
     a `CasesEvaluator` over them all."""
     cases = getattr(scenario, "cases", ())
-    if cases:
+    if len(cases) > 1:  # one case is its own experiment, `scenario` itself
         from .robust import CasesEvaluator
 
         return CasesEvaluator(
@@ -414,7 +414,7 @@ def report_json(report: TuningReport) -> dict[str, Any]:
 def _tuning_cases_json(scenario: Any, uncertainty: Uncertainty | None) -> dict[str, Any]:
     """The cases of a tuning, as the Rust tuner's `CasesFigures` (none for one case)."""
     cases = getattr(scenario, "cases", ())
-    if not cases:
+    if len(cases) < 2:
         return {}
     return {
         "cases": {
