@@ -282,3 +282,33 @@ def test_one_case_is_the_config_as_without_cases_in_both(
     assert "cases" not in one_json and "cases" not in python_json
     for key in (*SCHEMES, "stop", "iterations", "evaluations"):
         assert one_json[key] == plain_json[key] == python_json[key], key
+
+
+def test_simulate_takes_one_case_and_refuses_several_the_same_in_both(
+    fmu_file: Path,
+    tuner_binary: Path,
+    three: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    argv = ["simulate", "--fmu", str(fmu_file), "--config", str(three)]
+    rust_code, _, rust_err = _rust(tuner_binary, argv)
+    code, _, err = _python(argv, capsys)
+    assert rust_code == code == 1
+    assert (
+        err
+        == rust_err
+        == (
+            f"error: config {three} has 3 [[case]] tables: simulate runs one experiment (optimize"
+            " tunes them all)\n"
+        )
+    )
+    one = tmp_path / "one.toml"
+    one.write_text(THREE.split('[[case]]\nname = "circle"')[0] + THREE.split("\n\n")[-1])
+    argv = ["simulate", "--fmu", str(fmu_file), "--config", str(one), "--json"]
+    rust_code, rust_out, rust_err = _rust(tuner_binary, argv)
+    code, out, _ = _python(argv, capsys)
+    assert rust_code == code == 0, rust_err
+    # The lane case alone: its table, pose and start, to the table's last sample.
+    assert json.loads(out)["metrics"] == json.loads(rust_out)["metrics"]
+    assert json.loads(out)["end_time"] == 32.4

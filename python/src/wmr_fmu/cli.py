@@ -451,6 +451,12 @@ def _simulation_study(
         return scenario, args.gains or fmu.start_gains()
     takes = (lambda n: n in plant.mapping or plant.has_parameter(n)) if plant else (lambda _: False)
     config = load_config(args.config, fmu, elsewhere=takes)
+    cases = config.scenario.cases
+    if len(cases) > 1:
+        raise ConfigError(
+            f"config {config.origin} has {len(cases)} [[case]] tables: simulate runs one"
+            " experiment (optimize tunes them all)"
+        )
     return _referenced(fmu, args, config.scenario), args.gains or config.start
 
 

@@ -64,6 +64,14 @@ impl Run {
 
 pub fn run(args: &SimulateArgs, fmu_flag: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
     let config = with_overrides(args.study.load()?, args.gains, None)?;
+    anyhow::ensure!(
+        config.cases.len() <= 1,
+        "config {} has {} [[case]] tables: simulate runs one experiment (optimize tunes them \
+         all)",
+        config.origin,
+        config.cases.len()
+    );
+    let config = config.case_configs().remove(0);
     let context = || format!("simulating {} with {}", config.name, args.controller.name());
     let run = match &args.plant {
         None => {
