@@ -408,7 +408,7 @@ impl Config {
         }
     }
 
-    /// The config as TOML (the sections the file would have).
+    /// The config as TOML (the sections the file would have; not its `[[case]]` tables).
     pub fn to_toml(&self) -> String {
         let mut table = toml::Table::new();
         table.insert("name".to_owned(), toml::Value::String(self.name.clone()));
