@@ -845,3 +845,39 @@ fn a_bad_table_is_one_line_naming_it() {
         assert_eq!(one_line_error(&out).trim_end(), says);
     }
 }
+
+#[test]
+fn several_cases_are_tuned_at_once_each_held_to_its_own_limits() {
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/all-cases.toml");
+    let out = tuner_ok(&[
+        "optimize", "--config", config, "--method", "cmaes", "--budget", "120", "--quiet", "--json",
+    ]);
+    let result = json(&out);
+    let names = [
+        "circle",
+        "spiral",
+        "parabolic",
+        "lane-change",
+        "figure-eight",
+    ];
+    assert_eq!(result["cases"]["names"], serde_json::json!(names));
+    assert_eq!(result["cases"]["simulations_per_evaluation"], 5);
+    let scheme = &result["global"]["scheme"];
+    let rows = scheme["cases"].as_array().unwrap();
+    assert_eq!(rows.len(), 5, "{scheme:#}");
+    let limits = [2.0, 3.0, 56.0, 2.0, 2.0];
+    let mut worst: f64 = 0.0;
+    for (row, limit) in rows.iter().zip(limits) {
+        let m = &row["metrics"];
+        assert_eq!(row["keeps_limits"], true, "{row:#}");
+        assert!(
+            f(&m["tau1_max"]) <= limit && f(&m["tau2_max"]) <= limit,
+            "{row:#}"
+        );
+        worst = worst.max(f(&m["settling_time"]));
+    }
+    assert_eq!(f(&scheme["metrics"]["settling_time"]), worst);
+    // The paths end at their last samples (32.4 s and 38.2 s), the scenarios at 80 s.
+    assert!(f(&rows[3]["metrics"]["settling_time"]) <= 32.4);
+    assert!(f(&rows[4]["metrics"]["settling_time"]) <= 38.2);
+}
