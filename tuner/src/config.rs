@@ -18,10 +18,12 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::cases::{self, Case};
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
 use crate::plant_map::{self, PlantMap};
 use crate::reference::{self, Reference, ReferenceError, Table};
+use crate::run_set::Objective;
 use crate::uncertainty::Uncertainty;
 
 /// The section of the tuner's own experiment settings; its other keys are FMU variables
@@ -52,6 +54,10 @@ pub struct Config {
     /// `[reference] table = "FILE"` or `--reference`: a tabulated reference, set as the FMU's
     /// `reference.table` with `reference.source = table`.
     pub reference_table: Option<Table>,
+    /// The `[[case]]` tables (empty: the config is one case), see [`crate::cases`].
+    pub cases: Vec<Case>,
+    /// `objective = "worst" | "mean"`: how the cases × sampled plants reduce.
+    pub objective: Objective,
 }
 
 impl Default for Config {
@@ -67,6 +73,8 @@ impl Default for Config {
             robust: false,
             plant_fmu: PlantMap::default(),
             reference_table: None,
+            cases: Vec::new(),
+            objective: Objective::Worst,
         }
     }
 }
@@ -167,6 +175,12 @@ pub enum ConfigError {
         origin: String,
         violations: Vec<Violation>,
     },
+    /// `--reference` on a config whose cases each name their own reference.
+    #[error(
+        "--reference {path} cannot replace the references of a config with [[case]] tables: \
+         each case names its own"
+    )]
+    CasesHaveReferences { path: String },
     /// Its table (or `--reference`) cannot be read; the message names the file.
     #[error("{0}")]
     Reference(ReferenceError),
@@ -213,6 +227,20 @@ impl Config {
                 ("name", toml::Value::String(name)) => config.name = name,
                 ("name", other) => {
                     return Err(parse_error(format!("name = {other} must be a string")))
+                }
+                ("case", value) => {
+                    config.cases = cases::parse(value, place).map_err(parse_error)?
+                }
+                ("objective", value) => {
+                    config.objective = match value.as_str() {
+                        Some("worst") => Objective::Worst,
+                        Some("mean") => Objective::Mean,
+                        _ => {
+                            return Err(parse_error(format!(
+                                "objective = {value} must be \"worst\" or \"mean\""
+                            )))
+                        }
+                    }
                 }
                 ("uncertainty", toml::Value::Table(entries)) => {
                     config.uncertainty =
@@ -307,6 +335,11 @@ impl Config {
     /// `--reference PATH`: the table (and a snippet's start pose) instead of the config's
     /// reference; the command line wins over the config's `reference.source`.
     pub fn use_reference(&mut self, path: &Path) -> Result<(), ConfigError> {
+        if !self.cases.is_empty() {
+            return Err(ConfigError::CasesHaveReferences {
+                path: path.display().to_string(),
+            });
+        }
         let reference = Reference::read(path).map_err(ConfigError::Reference)?;
         for (name, value) in reference.pose {
             self.set(&name, Setting::Number(value));
@@ -375,7 +408,7 @@ impl Config {
         }
     }
 
-    /// The config as TOML (the sections the file would have).
+    /// The config as TOML (the sections the file would have; not its `[[case]]` tables).
     pub fn to_toml(&self) -> String {
         let mut table = toml::Table::new();
         table.insert("name".to_owned(), toml::Value::String(self.name.clone()));

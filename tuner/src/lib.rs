@@ -7,6 +7,7 @@
 //! The crate talks to the model only through the FMU file: it never links the model crate.
 #![forbid(unsafe_code)]
 
+pub mod cases;
 pub mod cli;
 pub mod closed_loop;
 pub mod commands;
@@ -25,7 +26,7 @@ pub mod presets;
 pub mod progress;
 pub mod reference;
 pub mod requirements;
-pub mod robust;
+pub mod run_set;
 pub mod series;
 pub mod tuning;
 pub mod uncertainty;

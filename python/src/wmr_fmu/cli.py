@@ -502,6 +502,12 @@ def _simulation_study(
         return scenario, args.gains or fmu.start_gains()
     takes = (lambda n: n in plant.mapping or plant.has_parameter(n)) if plant else (lambda _: False)
     config = load_config(args.config, fmu, elsewhere=takes)
+    cases = config.scenario.cases
+    if len(cases) > 1:
+        raise ConfigError(
+            f"config {config.origin} has {len(cases)} [[case]] tables: simulate runs one"
+            " experiment (optimize tunes them all)"
+        )
     return _referenced(fmu, args, config.scenario), args.gains or config.start
 
 
@@ -509,13 +515,20 @@ def _referenced(fmu: WmrFmu, args: argparse.Namespace, scenario: Any) -> Any:
     """The scenario with `--reference` applied; a table the FMU refuses is one line naming
     the file (the FMU names the line and the rule), before any run."""
     if args.reference is not None:
+        if getattr(scenario, "cases", ()):
+            raise ConfigError(
+                f"--reference {args.reference} cannot replace the references of a config with"
+                " [[case]] tables: each case names its own"
+            )
         scenario = with_reference(scenario, args.reference)
-    table = getattr(scenario, "table", None)
-    if table is not None:
+    for experiment in getattr(scenario, "cases", ()) or (scenario,):
+        table = getattr(experiment, "table", None)
+        if table is None:
+            continue
         if TABLE_VARIABLE not in fmu.variables:
             # An FMU from before tabulated references; the Rust tuner's words.
             raise ConfigError(f"FMU {fmu.path} has no variable `{TABLE_VARIABLE}`")
-        rule = rejection(fmu, scenario_parameters(scenario))
+        rule = rejection(fmu, scenario_parameters(experiment))
         if rule is not None and rule.startswith(TABLE_VARIABLE):
             raise ConfigError(f"table {table.path}: {rule}")
     return scenario
@@ -646,7 +659,7 @@ def _simulate(args: argparse.Namespace) -> int:
                 {args.controller: result},
                 args.plot,
                 f"{scenario.name}, {args.controller}",
-                (scenario.tau_max, scenario.tau_max),
+                scenario.torque_limits,
             )
         metrics = {k.removeprefix("metrics."): v for k, v in final_metrics(result).items()}
         failure = _violation(fmu, args, parameters, metrics)
@@ -659,7 +672,7 @@ def _simulate(args: argparse.Namespace) -> int:
             "scenario": scenario.name,
             "controller": args.controller,
             "gains": list(gains),
-            "torque_limits": [scenario.tau_max, scenario.tau_max],
+            "torque_limits": list(scenario.torque_limits),
             "keeps_limits": keeps,
             "samples": len(result),
             "metrics": metrics,
@@ -680,7 +693,7 @@ def _simulate(args: argparse.Namespace) -> int:
     else:
         for name, value in metrics.items():
             print(f"{name:>22} = {value}")
-        print(f"{'keeps_limits':>22} = {keeps} (limit {scenario.tau_max:g} N·m)")
+        print(f"{'keeps_limits':>22} = {keeps} (limit {_limit_text(scenario)} N·m)")
         if required and failure is None:
             bound = f" (t_s <= {args.max_settling_time:g} s)" if args.max_settling_time else ""
             print(f"requirements met: {', '.join(required)}{bound}")
@@ -757,8 +770,8 @@ def _write_log(path: str, log: Sequence[IterationRecord]) -> None:
 def _print_nominal(scheme: Scheme) -> None:
     """A robust scheme's nominal run (sample 0), beside its worst case."""
     nominal = getattr(scheme.run, "nominal", None)
-    if nominal is None:
-        return
+    if nominal is None or not getattr(scheme.run, "robust", True):
+        return  # several cases on the configured plant: their rows follow
     if nominal.failed:
         print(f"{'':>11}nominal plant: failed: {nominal.error}")
         return
@@ -781,6 +794,13 @@ def _print_summary(report: TuningReport) -> None:
         print(
             f"robust: the worst case over {u.size} plants ({', '.join(u.names)}; {u.random}"
             f" random, seed {u.seed}), {report.simulations} simulations"
+        )
+    cases = getattr(report.scenario, "cases", ())
+    if len(cases) > 1:
+        print(
+            f"cases: {', '.join(c.name for c in cases)} ({report.scenario.objective} of their"
+            " settling times; every limit held in every case; torques scaled to the first"
+            " case's limits)"
         )
     if report.failed_runs:
         print(f"{report.failed_runs} runs failed (J = +inf); first: {report.first_failure}")
@@ -809,10 +829,11 @@ def _print_summary(report: TuningReport) -> None:
         print(
             f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
             f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
-            f" (limit {report.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+            f" (limit {_limit_text(report.scenario)}), keeps limits: {scheme.keeps_limits}"
             + (" (worst case)" if report.uncertainty is not None else "")
         )
         _print_nominal(scheme)
+        _print_cases(scheme)
         if label == "scheme 2" and search is not None:
             print(
                 f"{'':>11}best 0.1 grid point keeping the limits: {search.feasible_corners} of"
@@ -821,6 +842,28 @@ def _print_summary(report: TuningReport) -> None:
             )
         elif label == "rounded":
             print(f"{'':>11}scheme 1 rounded to 0.1, as the paper")
+
+
+def _limit_text(scenario: Any) -> str:
+    """The torque limit, or both when the wheels' differ (a config with cases: the first's,
+    the others' torques scaled to it)."""
+    tau1, tau2 = scenario.torque_limits
+    return f"{tau1:g}" if tau1 == tau2 else f"{tau1:g} / {tau2:g}"
+
+
+def _print_cases(scheme: Scheme) -> None:
+    """Each case's own figures (its worst over the sampled plants, at its own limits), for a
+    config with several."""
+    for name, run in scheme.cases or ():
+        if run.failed:
+            print(f"{'':>13}case {name}: failed: {run.error}")
+            continue
+        m = run.metrics
+        print(
+            f"{'':>13}case {name}: t_s = {m['metrics.settling_time']:.4f} s, tau1_max ="
+            f" {m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m,"
+            f" keeps limits: {not m['metrics.torque_limit_exceeded']}"
+        )
 
 
 class _SearchPrinter:
@@ -901,10 +944,11 @@ def _print_global(report: GlobalReport) -> None:
     print(
         f"{'':>11}t_s = {m['metrics.settling_time']:.4f} s, tau1_max = "
         f"{m['metrics.tau1_max']:.4f}, tau2_max = {m['metrics.tau2_max']:.4f} N·m"
-        f" (limit {report.gradient.scenario.tau_max:g}), keeps limits: {scheme.keeps_limits}"
+        f" (limit {_limit_text(report.gradient.scenario)}), keeps limits: {scheme.keeps_limits}"
         + (" (worst case)" if report.gradient.uncertainty is not None else "")
     )
     _print_nominal(scheme)
+    _print_cases(scheme)
 
 
 def _tuned_fmu(args: argparse.Namespace) -> WmrFmu:
@@ -1089,7 +1133,7 @@ def _optimize(args: argparse.Namespace) -> int:
                 runs,
                 args.plot,
                 f"Algorithm 1 on {scenario.name}: {report.result.stop}",
-                (scenario.tau_max, scenario.tau_max),
+                scenario.torque_limits,
             )
     if args.log:
         _write_log(args.log, report.result.log)
