@@ -25,8 +25,17 @@ case "${1:-}" in
     ;;
 esac
 
+# $WMR_XTASK: an xtask binary to run instead of `cargo xtask` (scripts/test.sh's background
+# job passes a copy, since `cargo xtask` would rebuild the release wmr-tracking library under
+# the foreground's tests, which link it).
+if [ -n "${WMR_XTASK:-}" ]; then
+    xtask=("$WMR_XTASK")
+else
+    xtask=(cargo xtask)
+fi
+
 step "all platforms: package linux64, aarch64-linux, win64, darwin64 (cross builds cached)"
-cargo xtask bundle --all-platforms --out "$out/WmrTracking.fmu"
+"${xtask[@]}" bundle --all-platforms --out "$out/WmrTracking.fmu"
 step "all platforms: fmpy validate (FMI 2.0 and 3.0)"
 python="$(scripts/python-env.sh)"
 "$python" - "$out"/{,fmi3/}{WmrTracking,WmrController,WmrPlant}.fmu <<'PY'
@@ -43,5 +52,5 @@ for fmu in sys.argv[1:]:
 sys.exit(1 if failed else 0)
 PY
 step "all platforms: win64 under wine, aarch64-linux under qemu, against linux64"
-cargo xtask cross-test --fmu "$out/WmrTracking.fmu"
+"${xtask[@]}" cross-test --fmu "$out/WmrTracking.fmu"
 steps_done "all platforms checked"

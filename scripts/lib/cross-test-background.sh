@@ -14,8 +14,14 @@ cross_test_start() {
     # and CPU is shared between autogroups by the group's nice, not the processes': the job
     # lowers its own group's from inside, once setsid has made it.
     # shellcheck disable=SC2016 # $1 is the inner shell's
+    # The xtask the foreground just built, copied: `cargo xtask` here would rebuild the release
+    # wmr-tracking library (its rlib has no hash in its name) while the foreground's tests,
+    # built with another profile, link against it.
+    mkdir -p target/cross
+    cp target/release/xtask target/cross/xtask
     nice -n 19 setsid bash -c 'echo 19 >/proc/self/autogroup 2>/dev/null || true
-        exec scripts/cross-test.sh --out "$1"' cross-test "$1" >"$_cross_test_log" 2>&1 &
+        WMR_XTASK=target/cross/xtask exec scripts/cross-test.sh --out "$1"' cross-test "$1" \
+        >"$_cross_test_log" 2>&1 &
     _cross_test_pid=$!
     # A failing foreground step must not leave the cross builds running behind it.
     _cross_test_trap="$(trap -p EXIT | sed -E "s/^trap -- '(.*)' EXIT$/\\1/")"
