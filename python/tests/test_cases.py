@@ -10,13 +10,14 @@ Short on purpose: one to three iterations, small budgets.
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 from typing import Any
 
 import pytest
-
-from wmr_fmu.cli import main
+from twins import both_json
+from twins import jsonl as _jsonl
+from twins import run_python as _python
+from twins import run_rust as _rust
 
 REPO = Path(__file__).resolve().parents[2]
 LANE = REPO / "tuner" / "paths" / "lane-change.csv"
@@ -55,35 +56,16 @@ def three(tmp_path: Path) -> Path:
     return path
 
 
-def _python(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(argv)
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
-
-
-def _rust(binary: Path, argv: list[str]) -> tuple[int, str, str]:
-    done = subprocess.run(
-        [str(binary), *argv], capture_output=True, text=True, timeout=300, check=False
-    )
-    return done.returncode, done.stdout, done.stderr
-
-
-def _jsonl(path: Path) -> list[dict[str, Any]]:
-    return [json.loads(line) for line in path.read_text().splitlines()]
-
-
 def _both(
     binary: Path, argv: list[str], capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """Both tuners' `--json` reports of `argv`, their logs equal, the same exit code."""
-    rust_code, rust_out, rust_err = _rust(
-        binary, [*argv, "--json", "--log", str(tmp_path / "rust.jsonl")]
+    python_log, rust_log = tmp_path / "python.jsonl", tmp_path / "rust.jsonl"
+    reports = both_json(
+        binary, argv, capsys, (0, 3), ("--log", str(rust_log)), ("--log", str(python_log))
     )
-    code, out, err = _python([*argv, "--json", "--log", str(tmp_path / "python.jsonl")], capsys)
-    assert rust_code in (0, 3), rust_err
-    assert code == rust_code, err
-    assert _jsonl(tmp_path / "python.jsonl") == _jsonl(tmp_path / "rust.jsonl")
-    return json.loads(out), json.loads(rust_out)
+    assert _jsonl(python_log) == _jsonl(rust_log)
+    return reports
 
 
 SCHEMES = ("start", "scheme1", "scheme2", "scheme2_rounded", "scheme2_search")

@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
 import zipfile
 from pathlib import Path
-from typing import Any
 
 import pytest
-
-from wmr_fmu.cli import main
+from twins import both_json as _both
+from twins import jsonl as _jsonl
+from twins import run_python as _python
+from twins import run_rust as _rust
 
 REPO = Path(__file__).resolve().parents[2]
 PATHS = REPO / "tuner" / "paths"
@@ -36,34 +36,6 @@ def study(tmp_path: Path) -> Path:
     path = tmp_path / "path.toml"
     path.write_text(STUDY)
     return path
-
-
-def _python(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(argv)
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
-
-
-def _rust(binary: Path, argv: list[str]) -> tuple[int, str, str]:
-    done = subprocess.run(
-        [str(binary), *argv], capture_output=True, text=True, timeout=300, check=False
-    )
-    return done.returncode, done.stdout, done.stderr
-
-
-def _both(
-    binary: Path, argv: list[str], capsys: pytest.CaptureFixture[str], codes: tuple[int, ...]
-) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Both tuners' `--json` reports of `argv`, each exiting with one of `codes`."""
-    rust_code, rust_out, rust_err = _rust(binary, [*argv, "--json"])
-    code, out, err = _python([*argv, "--json"], capsys)
-    assert rust_code in codes, rust_err
-    assert code == rust_code, err
-    return json.loads(out), json.loads(rust_out)
-
-
-def _jsonl(path: Path) -> list[dict[str, Any]]:
-    return [json.loads(line) for line in path.read_text().splitlines()]
 
 
 @pytest.mark.parametrize("version", ["fmi2", "fmi3"])

@@ -97,6 +97,24 @@ static size_t refs_of(char *list, fmi2ValueReference *refs) {
     }
     return n;
 }
+typedef fmi2Status (*GetReal)(fmi2Component, const fmi2ValueReference *, size_t, fmi2Real *);
+typedef fmi2Status (*GetInteger)(fmi2Component, const fmi2ValueReference *, size_t,
+                                 fmi2Integer *);
+/* The statuses of the three getters, then every output chosen by `outputs`, and the line's end. */
+static void print_outputs(fmi2Component c, GetReal get_real, GetInteger get_int,
+                          GetInteger get_bool) {
+    fmi2Real r[MAX_OUTPUTS];
+    fmi2Integer i[MAX_OUTPUTS];
+    fmi2Boolean b[MAX_OUTPUTS];
+    fmi2Status sr = get_real(c, out_vr[0], out_n[0], r);
+    fmi2Status si = get_int(c, out_vr[1], out_n[1], i);
+    fmi2Status sb = get_bool(c, out_vr[2], out_n[2], b);
+    printf("%d%d%d", sr, si, sb);
+    for (size_t j = 0; j < out_n[0]; j++) printf(" %016" PRIx64, bits(r[j]));
+    for (size_t j = 0; j < out_n[1]; j++) printf(" %d", i[j]);
+    for (size_t j = 0; j < out_n[2]; j++) printf(" %d", b[j]);
+    printf("\n");
+}
 static double real_of(const char *hex) {
     uint64_t b = strtoull(hex, NULL, 16);
     double x;
@@ -257,17 +275,24 @@ int main(int argc, char **argv) {
             double h = real_of(words[2]);
             fmi2Real x[16], dx[16];
             const size_t nx = 5;
+            /* Event Mode: the discrete states updated until they settle, then back to
+             * Continuous-Time Mode; returns the two statuses as one number. */
+#define HANDLE_EVENT()                                                                         \
+    do {                                                                                       \
+        fmi2Status se;                                                                         \
+        do {                                                                                   \
+            se = new_discrete_states(c, &event);                                               \
+        } while (se == 0 && event.newDiscreteStatesNeeded && !event.terminateSimulation);      \
+        event_status = 10 * se + enter_continuous(c);                                          \
+        me_event_mode = 0;                                                                     \
+    } while (0)
+            int event_status = 0;
+            if (me_event_mode) {
+                HANDLE_EVENT();
+                printf("event %02d %d %016" PRIx64 "\n", event_status, event.nextEventTimeDefined,
+                       bits(event.nextEventTimeDefined ? event.nextEventTime : 0.0));
+            }
             for (long k = 0; k < steps; k++) {
-                if (me_event_mode) {
-                    fmi2Status se;
-                    do {
-                        se = new_discrete_states(c, &event);
-                    } while (se == 0 && event.newDiscreteStatesNeeded && !event.terminateSimulation);
-                    fmi2Status sc = enter_continuous(c);
-                    printf("event %d%d %d %016" PRIx64 "\n", se, sc, event.nextEventTimeDefined,
-                           bits(event.nextEventTimeDefined ? event.nextEventTime : 0.0));
-                    me_event_mode = 0;
-                }
                 fmi2Status sx = get_states(c, x, nx);
                 fmi2Status sd = get_derivatives(c, dx, nx);
                 for (size_t j = 0; j < nx; j++) x[j] += h * dx[j];
@@ -280,24 +305,17 @@ int main(int argc, char **argv) {
                 fmi2Boolean enter = 0, terminate = 0;
                 fmi2Status sf = completed_step(c, 1, &enter, &terminate);
                 fmi2Status sv = 0;
+                event_status = 0;
                 if (at_event || enter) {
                     sv = enter_event_mode(c);
-                    me_event_mode = 1;
+                    HANDLE_EVENT();
                 }
-                fmi2Real r[MAX_OUTPUTS];
-                fmi2Integer i[MAX_OUTPUTS];
-                fmi2Boolean b[MAX_OUTPUTS];
-                fmi2Status sr = get_real(c, out_vr[0], out_n[0], r);
-                fmi2Status si = get_int(c, out_vr[1], out_n[1], i);
-                fmi2Status sb = get_bool(c, out_vr[2], out_n[2], b);
-                printf("%016" PRIx64 " %d%d%d%d%d%d%d%d%d %d%d", bits(now), sx, sd, st, ss, sf, sv,
-                       sr, si, sb, enter, terminate);
-                for (size_t j = 0; j < out_n[0]; j++) printf(" %016" PRIx64, bits(r[j]));
-                for (size_t j = 0; j < out_n[1]; j++) printf(" %d", i[j]);
-                for (size_t j = 0; j < out_n[2]; j++) printf(" %d", b[j]);
-                printf("\n");
-                if (sx || sd || st || ss || sf || sv || terminate) break;
+                printf("%016" PRIx64 " %d%d %d%d%d%d%d%d%02d ", bits(now), enter, terminate, sx, sd,
+                       st, ss, sf, sv, event_status);
+                print_outputs(c, get_real, get_int, get_bool);
+                if (sx || sd || st || ss || sf || sv || event_status || terminate) break;
             }
+#undef HANDLE_EVENT
         } else if (!strcmp(cmd, "jacobian") && n == 3) {
             fmi2ValueReference unknown[MAX_OUTPUTS], known[MAX_OUTPUTS];
             size_t nu = refs_of(words[1], unknown), nk = refs_of(words[2], known);
@@ -320,17 +338,8 @@ int main(int argc, char **argv) {
             for (long k = 0; k < steps; k++) {
                 fmi2Status s = do_step(c, now, dt, 1);
                 now += dt;
-                fmi2Real r[MAX_OUTPUTS];
-                fmi2Integer i[MAX_OUTPUTS];
-                fmi2Boolean b[MAX_OUTPUTS];
-                fmi2Status sr = get_real(c, out_vr[0], out_n[0], r);
-                fmi2Status si = get_int(c, out_vr[1], out_n[1], i);
-                fmi2Status sb = get_bool(c, out_vr[2], out_n[2], b);
-                printf("%016" PRIx64 " %d%d%d%d", bits(now), s, sr, si, sb);
-                for (size_t j = 0; j < out_n[0]; j++) printf(" %016" PRIx64, bits(r[j]));
-                for (size_t j = 0; j < out_n[1]; j++) printf(" %d", i[j]);
-                for (size_t j = 0; j < out_n[2]; j++) printf(" %d", b[j]);
-                printf("\n");
+                printf("%016" PRIx64 " %d", bits(now), s);
+                print_outputs(c, get_real, get_int, get_bool);
                 if (s != 0) break;
             }
         } else if (!strcmp(cmd, "getstate")) {

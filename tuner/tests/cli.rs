@@ -479,43 +479,32 @@ fn a_bad_plant_or_controller_fmu_is_one_line_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     let bads = bad_fmus(dir.path());
     let (truncated, says) = &bads[1];
+    let truncated = truncated.to_str().unwrap();
     let fmu = common::fmu_path();
-    let out = tuner(&[
-        "--fmu",
-        fmu.to_str().unwrap(),
-        "simulate",
-        "--scenario",
-        "circle",
-        "--plant",
-        truncated.to_str().unwrap(),
-    ]);
-    let line = one_line_error(&out);
-    assert_eq!(
-        line.trim_end(),
-        format!(
-            "error: cannot import plant FMU {}: {says}",
-            truncated.display()
-        )
-    );
     let plant = fmu.parent().unwrap().join("WmrPlant.fmu");
-    let out = tuner(&[
-        "--fmu",
-        fmu.to_str().unwrap(),
-        "simulate",
-        "--scenario",
-        "circle",
-        "--plant",
-        plant.to_str().unwrap(),
-        "--controller-fmu",
-        truncated.to_str().unwrap(),
-    ]);
-    let line = one_line_error(&out);
+    let simulate_with = |more: &[&str]| {
+        let mut args = vec![
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "simulate",
+            "--scenario",
+            "circle",
+        ];
+        args.extend_from_slice(more);
+        one_line_error(&tuner(&args)).trim_end().to_owned()
+    };
     assert_eq!(
-        line.trim_end(),
-        format!(
-            "error: the controller FMU: cannot import FMU {}: {says}",
-            truncated.display()
-        )
+        simulate_with(&["--plant", truncated]),
+        format!("error: cannot import plant FMU {truncated}: {says}")
+    );
+    assert_eq!(
+        simulate_with(&[
+            "--plant",
+            plant.to_str().unwrap(),
+            "--controller-fmu",
+            truncated
+        ]),
+        format!("error: the controller FMU: cannot import FMU {truncated}: {says}")
     );
 }
 

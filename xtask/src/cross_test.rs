@@ -3,8 +3,9 @@
 //! same small C host (tests/cross-host/fmi_host.c, compiled for each), and fails unless every
 //! platform's transcript equals linux64's byte for byte: 3 controllers × 3 scenarios, every
 //! output at every 0.01 s, a table reference, Model Exchange (WmrTracking under an explicit
-//! Euler step stopping at its time events, WmrPlant with its Jacobian), and a bad GUID, a
-//! parameter out of range and a saved state restored.
+//! Euler step stopping at its time events, whose outputs must equal the Co-Simulation run's
+//! bit for bit; WmrPlant with its Jacobian), and a bad GUID, a parameter out of range and a
+//! saved state restored.
 //! darwin64 cannot run here; `cargo xtask bundle --all-platforms` checks it.
 
 use std::fmt::Write as _;
@@ -313,6 +314,46 @@ fn is_step(line: &str) -> bool {
     line.len() > 17 && line[..16].bytes().all(|b| b.is_ascii_hexdigit()) && &line[16..17] == " "
 }
 
+/// The outputs of a transcript's steps: each step line after its time and statuses (the
+/// fields that are all status digits).
+fn step_outputs(transcript: &str) -> Vec<Vec<&str>> {
+    transcript
+        .lines()
+        .filter(|l| is_step(l))
+        .map(|l| {
+            l.split(' ')
+                .skip(1)
+                .skip_while(|f| f.len() < 16 && f.bytes().all(|b| b.is_ascii_digit()))
+                .collect()
+        })
+        .collect()
+}
+
+/// Model Exchange under the host's Euler steps gives the Co-Simulation run's outputs, bit for
+/// bit, at every step (the same circle, the same controller).
+fn same_outputs(
+    cases: &[(String, String)],
+    transcripts: &[String],
+    model_exchange: &str,
+    co_simulation: &str,
+) -> Result<()> {
+    let of = |name: &str| {
+        cases
+            .iter()
+            .position(|(n, _)| n == name)
+            .map(|i| step_outputs(&transcripts[i]))
+            .with_context(|| format!("no case {name}"))
+    };
+    let (me, cs) = (of(model_exchange)?, of(co_simulation)?);
+    ensure!(
+        me.len() == cs.len() && me == cs,
+        "{model_exchange}'s outputs differ from {co_simulation}'s ({} and {} steps)",
+        me.len(),
+        cs.len()
+    );
+    Ok(())
+}
+
 /// What the linux64 transcripts themselves must show.
 fn check_reference(case: &str, transcript: &str) -> Result<()> {
     match case {
@@ -436,6 +477,9 @@ pub fn cross_test(root: &Path, target_dir: &Path, fmu: &Path) -> Result<()> {
                     );
                 }
             }
+        }
+        if runner.folder == "linux64" {
+            same_outputs(&cases, &reference, "me-tracking", "circle-model_based")?;
         }
         eprintln!(
             "cross-test: {} ran {} cases in {:.1} s",
