@@ -102,8 +102,20 @@ impl Fuzz<'_> {
         if interface == Interface::CoSimulation && !directional {
             assert_eq!(raw, ERROR, "{name} on a Co-Simulation instance");
         }
+        // FMI 2.0 lets its getters run in state Error (their values for debugging only);
+        // FMI 3.0 allows none of them there.
+        let fmi2_getter = matches!(
+            name,
+            "GetContinuousStates"
+                | "GetDerivatives"
+                | "GetNominalsOfContinuousStates"
+                | "GetEventIndicators"
+                | "GetDirectionalDerivative"
+        );
         if let Some(live) = self.live(Some(i)) {
-            live.forbidden_when_poisoned(name, raw);
+            if !(version == FmiVersion::Fmi2 && fmi2_getter) {
+                live.forbidden_when_poisoned(name, raw);
+            }
             // The time a Model Exchange instance holds is the importer's, no DoStep applies.
             if interface == Interface::ModelExchange {
                 live.time = None;
