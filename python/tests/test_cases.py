@@ -160,7 +160,7 @@ def test_three_cases_robust_or_on_a_pool_match_the_rust_tuner(
     for key in (*SCHEMES, "stop", "evaluations", "cases"):
         assert python[key] == rust[key], key
     if "--robust" in extra:
-        assert rust["cases"]["simulations_per_evaluation"] == 3 * rust["plants"] == 3 * 13
+        assert rust["cases"]["simulations_per_evaluation"] == 3 * rust["plants"] == 3 * 25
 
 
 def test_three_cases_against_a_plant_fmu_match_the_rust_tuner(

@@ -31,10 +31,17 @@ def test_the_shipped_configs_are_the_built_in_scenarios(fmu: WmrFmu, name: str) 
     assert config.uncertainty == DEFAULT_UNCERTAINTY
 
 
-def test_the_robust_example_has_its_own_set(fmu: WmrFmu) -> None:
+def test_the_robust_example_writes_out_the_default_set_and_bounds(fmu: WmrFmu) -> None:
     config = load_config(CONFIGS / "circle-robust.toml", fmu)
-    assert config.uncertainty.names == ("plant.J", "plant.m", "sensors.heading_resolution")
-    assert config.uncertainty.size == 1 + 8 + 8
+    assert config.uncertainty.names == (
+        "plant.J",
+        "plant.m",
+        "sensors.heading_resolution",
+        "sensors.position_resolution",
+    )
+    assert config.uncertainty == DEFAULT_UNCERTAINTY
+    assert config.uncertainty.size == 1 + 16 + 8
+    assert config.settings() == Settings()
     assert config.scenario.tau_max == 2.0
 
 

@@ -105,25 +105,37 @@ def test_corners_take_hi_where_their_bit_is_set_in_name_order(fmu: WmrFmu) -> No
 
 def test_samples_are_seeded() -> None:
     ranges = DEFAULT_UNCERTAINTY.ranges
-    nominal = {"plant.m": 50.0, "plant.J": 5.4}
+    nominal = {
+        "plant.m": 50.0,
+        "plant.J": 5.4,
+        "sensors.heading_resolution": 0.0,
+        "sensors.position_resolution": 0.0,
+    }
     a = Uncertainty(ranges, random=5, seed=3).samples(nominal)
     assert a == Uncertainty(ranges, random=5, seed=3).samples(nominal)
     b = Uncertainty(ranges, random=5, seed=4).samples(nominal)
-    assert a[:5] == b[:5], "the nominal plant and the corners do not depend on the seed"
-    assert a[5:] != b[5:]
+    assert a[:17] == b[:17], "the nominal plant and the corners do not depend on the seed"
+    assert a[17:] != b[17:]
 
 
 def test_the_default_set(fmu: WmrFmu, tmp_path: Path) -> None:
     config = tmp_path / "plain.toml"
     config.write_text('name = "plain"\n')
     assert load_uncertainty(config, fmu) == DEFAULT_UNCERTAINTY
-    assert DEFAULT_UNCERTAINTY.names == ("plant.J", "plant.m")
+    assert DEFAULT_UNCERTAINTY.names == (
+        "plant.J",
+        "plant.m",
+        "sensors.heading_resolution",
+        "sensors.position_resolution",
+    )
     assert (DEFAULT_UNCERTAINTY.seed, DEFAULT_UNCERTAINTY.random) == (1, 8)
-    assert DEFAULT_UNCERTAINTY.size == 13
+    assert DEFAULT_UNCERTAINTY.size == 25
     # Written out as docs/OPTIMIZER.md shows it, the table gives the same set.
     config.write_text(
         '[uncertainty]\nseed = 1\nrandom = 8\n"plant.m" = { relative = 0.1 }\n'
         '"plant.J" = { relative = 0.1 }\n'
+        '"sensors.heading_resolution" = { min = 0.0, max = 0.002 }\n'
+        '"sensors.position_resolution" = { min = 0.0, max = 0.005 }\n'
     )
     assert load_uncertainty(config, fmu) == DEFAULT_UNCERTAINTY
 
@@ -220,9 +232,9 @@ def test_the_worst_case_is_the_max_over_separately_simulated_plants(fmu: WmrFmu)
     evaluator = RobustEvaluator(fmu, base, u)
     worst = evaluator.run([gains])[0]
     evaluator.close()
-    assert not worst.failed and worst.samples == u.size == 8
+    assert not worst.failed and worst.samples == u.size == 1 + 16 + 3
     here = InProcess(fmu)
-    nominal = {"plant.m": fmu.start_value("plant.m"), "plant.J": fmu.start_value("plant.J")}
+    nominal = {n: fmu.start_value(n) for n in DEFAULT_UNCERTAINTY.names}
     runs = [here.run([{**base, **gains_parameters(gains), **s}])[0] for s in u.samples(nominal)]
     here.close()
     assert worst.nominal == runs[0]
@@ -281,7 +293,7 @@ def test_robust_tuning_keeps_the_limits_on_every_plant_where_the_nominal_one_bre
     fmu: WmrFmu, nominal_spiral
 ) -> None:
     """Measured: the spiral's nominal optimum lies on the torque limit, so a heavier robot
-    breaks it; ten robust iterations end on gains that keep it on all 13 plants."""
+    breaks it; ten robust iterations end on gains that keep it on all 25 plants."""
     assert nominal_spiral.best is not None
     with RobustEvaluator(fmu, scenario_parameters(SPIRAL), DEFAULT_UNCERTAINTY) as evaluator:
         nominal_worst = outcome_of(evaluator.run([nominal_spiral.best.zeta])[0])
@@ -291,7 +303,7 @@ def test_robust_tuning_keeps_the_limits_on_every_plant_where_the_nominal_one_bre
         )
         assert robust.best is not None and robust.best.feasible
         # Re-simulated plant by plant: every one keeps both torque limits.
-        nominal = {"plant.m": fmu.start_value("plant.m"), "plant.J": fmu.start_value("plant.J")}
+        nominal = {n: fmu.start_value(n) for n in DEFAULT_UNCERTAINTY.names}
         batch = [
             {**scenario_parameters(SPIRAL), **gains_parameters(robust.best.zeta), **s}
             for s in DEFAULT_UNCERTAINTY.samples(nominal)
@@ -299,7 +311,7 @@ def test_robust_tuning_keeps_the_limits_on_every_plant_where_the_nominal_one_bre
     here = InProcess(fmu)
     runs = here.run(batch)
     here.close()
-    assert len(runs) == 13
+    assert len(runs) == 25
     for run in runs:
         assert not run.failed
         assert run.metrics["metrics.tau1_max"] <= SPIRAL.tau_max

@@ -172,8 +172,9 @@ def test_robust_optimiser_matches_the_rust_tuner(
     study: str,
     max_iterations: int,
 ) -> None:
-    """The same worst-case iterates, stop and scheme 1, for the default set (13 plants) and
-    the shipped robust config's (17, an absolute range among them); Rust's schemes
+    """The same worst-case iterates, stop and scheme 1, for the default set (25 plants, two
+    absolute sensor ranges among them) from the scenario and from the shipped robust config,
+    which writes it out with the default bounds; Rust's schemes
     re-simulated here give the same worst case and nominal run bit for bit."""
     from wmr_fmu.config import load_config
     from wmr_fmu.optimizer import Optimizer

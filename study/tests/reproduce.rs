@@ -168,17 +168,28 @@ fn reproduce_writes_tables_series_figures_and_report() {
         robustness.starts_with("scenario,scheme,k1,"),
         "{robustness}"
     );
+    let bounds = wmr_tuner::bounds::Bounds::default();
     for line in robustness.lines().skip(1) {
         let cells: Vec<&str> = line.split(',').collect();
         assert_eq!(cells.len(), 13, "{line}");
-        // Plants keeping the limits are counts out of 13 and 69.
+        // Plants keeping the limits are counts out of 25 and 81 (sensors in the default set).
         let kept: usize = cells[9].parse().unwrap();
         let held_out: usize = cells[11].parse().unwrap();
-        assert!(kept <= 13 && held_out <= 69, "{line}");
+        assert!(kept <= 25 && held_out <= 81, "{line}");
         if cells[1] == "robust" {
             assert_eq!(
-                kept, 13,
+                kept, 25,
                 "the robust scheme keeps every tuning plant: {line}"
+            );
+        }
+        // Every tuned scheme, the robust one first, stays within the default bounds (no gain
+        // above 100); the paper's and the default gains are given, not tuned.
+        if !["model_based", "paper_scheme1_gains"].contains(&cells[1]) {
+            let gains: Vec<f64> = cells[2..7].iter().map(|c| c.parse().unwrap()).collect();
+            assert!(
+                bounds.contain(&gains.try_into().unwrap()),
+                "{} exceeds its bounds {bounds:?}: {line}",
+                cells[1]
             );
         }
     }

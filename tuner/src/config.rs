@@ -18,6 +18,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::bounds::Bounds;
 use crate::cases::{self, Case};
 use crate::fmu::GAIN_VARIABLES;
 use crate::optimizer::{self, Vector};
@@ -46,6 +47,8 @@ pub struct Config {
     pub optimizer: optimizer::Settings,
     /// The `[uncertainty]` table, if the config has one.
     pub uncertainty: Option<Uncertainty>,
+    /// The box every method keeps the gains in: `[bounds]` over [`Bounds::default`].
+    pub bounds: Bounds,
     /// Tune for the worst case over the uncertainty set (`--robust`): the config's, else
     /// [`Uncertainty::default`].
     pub robust: bool,
@@ -70,6 +73,7 @@ impl Default for Config {
             stop_time: None,
             optimizer: optimizer::Settings::default(),
             uncertainty: None,
+            bounds: Bounds::default(),
             robust: false,
             plant_fmu: PlantMap::default(),
             reference_table: None,
@@ -250,6 +254,12 @@ impl Config {
                     return Err(parse_error(format!(
                         "uncertainty = {other} must be a table"
                     )))
+                }
+                ("bounds", toml::Value::Table(entries)) => {
+                    config.bounds = Bounds::from_table(&entries).map_err(parse_error)?;
+                }
+                ("bounds", other) => {
+                    return Err(parse_error(format!("bounds = {other} must be a table")))
                 }
                 ("optimizer", value) => {
                     // Settings rejects unknown fields, naming them.
@@ -456,6 +466,12 @@ impl Config {
         }
         let optimizer = toml::Value::try_from(self.optimizer).expect("settings serialise");
         table.insert("optimizer".to_owned(), optimizer);
+        if self.bounds != Bounds::default() {
+            table.insert(
+                "bounds".to_owned(),
+                toml::Value::Table(self.bounds.to_table()),
+            );
+        }
         if let Some(uncertainty) = &self.uncertainty {
             table.insert(
                 "uncertainty".to_owned(),
@@ -481,12 +497,12 @@ impl Config {
             );
         }
 
-        // The optimiser's box (docs/OPTIMIZER.md), for the start gains the config sets.
+        // The gains' box (docs/OPTIMIZER.md), for the start gains the config sets.
         for (i, name) in GAIN_VARIABLES.iter().enumerate() {
             let Some(value) = self.real(name) else {
                 continue;
             };
-            let (lo, hi) = (optimizer::LOWER[i], optimizer::UPPER[i]);
+            let (lo, hi) = (self.bounds.lower[i], self.bounds.upper[i]);
             if !(lo..=hi).contains(&value) {
                 let rule = if i == 1 {
                     format!(
@@ -679,7 +695,7 @@ mod tests {
     fn k2_below_one_is_rejected_with_the_reason() {
         let message = errors("[gains]\nk2 = 0.5\n");
         assert!(
-            message.contains("gains.k2 = 0.5 must be in [1, 1000] (the model needs k2 >= 1)"),
+            message.contains("gains.k2 = 0.5 must be in [1, 100] (the model needs k2 >= 1)"),
             "{message}"
         );
     }
@@ -691,7 +707,7 @@ mod tests {
         );
         for expected in [
             "name = \"\" must be",
-            "gains.k1 = 0 must be in [0.001, 1000]",
+            "gains.k1 = 0 must be in [0.001, 100]",
             "simulation.stop_time = -1 must be positive and finite",
             "optimizer.armijo = 2 must be in (0, 1)",
         ] {

@@ -116,7 +116,11 @@ pub fn tune_global_cases(
 ) -> anyhow::Result<GlobalTuning> {
     let experiment = cases[0].closed_loop.experiment();
     let evaluator = BatchEvaluator::for_cases(cases, config.objective, threads)?;
-    let problem = Problem::new(experiment.start_gains, evaluator.run_set().torque_limits());
+    let problem = Problem {
+        lower: config.bounds.lower,
+        upper: config.bounds.upper,
+        ..Problem::new(experiment.start_gains, evaluator.run_set().torque_limits())
+    };
     let reference = Reference {
         best: gradient.scheme1.as_ref().map(|s| Point {
             gains: s.gains,

@@ -7,6 +7,7 @@
 //! The crate talks to the model only through the FMU file: it never links the model crate.
 #![forbid(unsafe_code)]
 
+pub mod bounds;
 pub mod cases;
 pub mod cli;
 pub mod closed_loop;

@@ -161,7 +161,11 @@ pub fn tune_cases(
     let experiment = cases[0].closed_loop.experiment();
     let evaluator = BatchEvaluator::for_cases(cases, config.objective, threads)?;
     let limits = evaluator.run_set().torque_limits();
-    let problem = Problem::new(experiment.start_gains, limits);
+    let problem = Problem {
+        lower: config.bounds.lower,
+        upper: config.bounds.upper,
+        ..Problem::new(experiment.start_gains, limits)
+    };
 
     let started = Instant::now();
     let outcome: Outcome = optimizer::optimize(

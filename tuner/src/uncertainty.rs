@@ -43,7 +43,8 @@ pub struct Uncertainty {
 }
 
 impl Default for Uncertainty {
-    /// Mass and inertia ±10 %, 8 random plants, seed 1.
+    /// Mass and inertia ±10 %, the measured heading's resolution up to 0.002 rad and the
+    /// position's up to 5 mm (docs/OPTIMIZER.md says why), 8 random plants, seed 1.
     fn default() -> Self {
         Self {
             seed: 1,
@@ -51,6 +52,20 @@ impl Default for Uncertainty {
             ranges: BTreeMap::from([
                 ("plant.J".to_owned(), Range::Relative(0.1)),
                 ("plant.m".to_owned(), Range::Relative(0.1)),
+                (
+                    "sensors.heading_resolution".to_owned(),
+                    Range::Absolute {
+                        min: 0.0,
+                        max: 0.002,
+                    },
+                ),
+                (
+                    "sensors.position_resolution".to_owned(),
+                    Range::Absolute {
+                        min: 0.0,
+                        max: 0.005,
+                    },
+                ),
             ]),
         }
     }
@@ -228,10 +243,12 @@ mod tests {
     }
 
     #[test]
-    fn the_default_is_mass_and_inertia_ten_percent() {
+    fn the_default_is_mass_and_inertia_ten_percent_and_the_pose_sensors() {
         let parsed = parse(
             "seed = 1\nrandom = 8\n\"plant.m\" = { relative = 0.1 }\n\
-             \"plant.J\" = { relative = 0.1 }",
+             \"plant.J\" = { relative = 0.1 }\n\
+             \"sensors.heading_resolution\" = { min = 0.0, max = 0.002 }\n\
+             \"sensors.position_resolution\" = { min = 0, max = 0.005 }",
         )
         .unwrap();
         assert_eq!(parsed, Uncertainty::default());

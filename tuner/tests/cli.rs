@@ -333,7 +333,7 @@ fn bad_gains_on_the_command_line_are_rejected_with_the_rule() {
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("gains.k2 = 0.5 must be in [1, 1000]"),
+        stderr.contains("gains.k2 = 0.5 must be in [1, 100]"),
         "{stderr}"
     );
 }

@@ -118,7 +118,7 @@ fn the_fmi3_fmu_tunes_to_the_fmi2_gains_and_settling_time_bit_for_bit() {
         assert_eq!(three, two, "{name}: the reports differ");
         assert_eq!(three_log, two_log, "{name}: the iteration logs differ");
         assert!(two_log.lines().count() > 3, "{name}");
-        let plants = if name == "robust" { 13 } else { 1 };
+        let plants = if name == "robust" { 25 } else { 1 };
         assert_eq!(
             two["plants"], plants,
             "{name}: the runs were on the sampled plants"

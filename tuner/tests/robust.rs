@@ -133,7 +133,7 @@ fn robust_scheme_one_keeps_every_limit_on_every_plant_and_threads_change_nothing
     let (one, two) = (run("1"), run("2"));
     assert_eq!(one["scheme1"]["gains"], two["scheme1"]["gains"]);
     assert_eq!(one["scheme1"]["metrics"], two["scheme1"]["metrics"]);
-    assert_eq!(one["plants"], 13);
+    assert_eq!(one["plants"], 25);
     let s1 = &one["scheme1"];
     assert_eq!(s1["keeps_limits"], true);
     // Every default plant, simulated on its own, keeps the torque limits with these gains.

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .bounds import DEFAULT_LOWER, DEFAULT_UPPERS, parse_bounds
 from .fmu import WmrFmu
 from .optimizer import Settings
 from .reference import (
@@ -101,12 +102,15 @@ class Config:
     start: tuple[float, ...]
     #: The `[uncertainty]` set, else the default one.
     uncertainty: Uncertainty
+    #: The gains' box: `[bounds]` over the default one (wmr_fmu.bounds).
+    bounds: tuple[tuple[float, ...], tuple[float, ...]] = (DEFAULT_LOWER, DEFAULT_UPPERS)
 
     def settings(self, max_iterations: int | None = None) -> Settings:
         """The optimiser's settings, `max_iterations` (the command line's) overriding."""
         chosen = dict(self.optimizer)
         if max_iterations is not None:
             chosen["max_iterations"] = max_iterations
+        chosen["lower"], chosen["upper"] = self.bounds
         try:
             return Settings(**chosen)
         except ValueError as exc:
@@ -187,6 +191,7 @@ def load_config(
     reference_table: Table | None = None
     optimizer: dict[str, Any] = {}
     uncertainty = DEFAULT_UNCERTAINTY
+    bounds = (DEFAULT_LOWER, DEFAULT_UPPERS)
     parameters: dict[str, Any] = {}
     cases: list[tuple[str, Any, dict[str, Any]]] = []
     objective = "worst"
@@ -222,6 +227,11 @@ def load_config(
                 optimizer[field] = float(setting) if not whole else setting
         elif key == "uncertainty":
             uncertainty = parse_uncertainty(value, origin, fmu)
+        elif key == "bounds":
+            try:
+                bounds = parse_bounds(value)
+            except ValueError as exc:
+                raise ConfigError(_invalid(origin, str(exc))) from None
         elif key == "plant_fmu":
             continue  # the plant FMU's names, which --plant reads (wmr_fmu.cosim)
         elif key == "simulation" and isinstance(value, dict):
@@ -280,7 +290,7 @@ def load_config(
             scenarios,
             objective,
         )
-    return Config(origin, base, tuple(optimizer.items()), start, uncertainty)
+    return Config(origin, base, tuple(optimizer.items()), start, uncertainty, bounds)
 
 
 def _experiment(

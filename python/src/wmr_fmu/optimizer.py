@@ -18,6 +18,8 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from .bounds import DEFAULT_LOWER, DEFAULT_UPPERS
+
 Vector = tuple[float, ...]
 
 
@@ -33,9 +35,10 @@ class Settings:
     s_max: float = 1.0
     s_min: float = 1e-4
     max_iterations: int = 100
-    #: Box on ζ = [k1, k2, k3, ρ1, ρ2]: all in [1e-3, 1e3], and k2 ≥ 1 exactly.
-    lower: Vector = (1e-3, 1.0, 1e-3, 1e-3, 1e-3)
-    upper: Vector = (1e3, 1e3, 1e3, 1e3, 1e3)
+    #: Box on ζ = [k1, k2, k3, ρ1, ρ2]: a config's `[bounds]`, by default all in
+    #: [1e-3, 100] and k2 ≥ 1 exactly (wmr_fmu.bounds).
+    lower: Vector = DEFAULT_LOWER
+    upper: Vector = DEFAULT_UPPERS
 
     def __post_init__(self) -> None:
         """Reject settings the algorithm cannot run with (the Rust twin's rules)."""

@@ -85,9 +85,16 @@ class Uncertainty:
         return plants
 
 
-#: The set used when a config has no `[uncertainty]` table: mass and inertia ±10 %.
+#: The set used when a config has no `[uncertainty]` table: mass and inertia ±10 %, the
+#: measured heading's resolution up to 0.002 rad and the position's up to 5 mm
+#: (docs/OPTIMIZER.md says why).
 DEFAULT_UNCERTAINTY = Uncertainty(
-    ranges=(Range("plant.J", relative=0.1), Range("plant.m", relative=0.1)),
+    ranges=(
+        Range("plant.J", relative=0.1),
+        Range("plant.m", relative=0.1),
+        Range("sensors.heading_resolution", low=0.0, high=0.002),
+        Range("sensors.position_resolution", low=0.0, high=0.005),
+    ),
 )
 
 

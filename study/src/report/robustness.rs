@@ -8,17 +8,22 @@ use crate::table::{Cell, Column, Format, Table};
 
 /// What the robustness table shows, before it.
 pub const INTRO: &str = "Gains tuned on the nominal robot meet a real one whose mass and \
-    inertia are not the controller's model of them. Each model-based scheme is run here on \
-    sampled plants, the controller keeping the nominal model (`robot.*`) while the simulated \
-    robot (`plant.m`, `plant.J`) varies by ±10 %: the **tuning set** the robust scheme was \
-    tuned on (the nominal plant, the 4 corners and 8 seeded random plants, 13 in all) and a \
-    **held-out set** it never saw (the same box, the nominal plant, the corners and 64 random \
-    plants of another seed, 69 in all). A plant *keeps the limits* when its run completes \
-    with both peak torques within the limits and the velocities inside the barrier; a run \
-    that fails (the velocity barrier breaks on a plant lighter than the model) counts as \
-    breaking them. The **robust scheme** minimises the worst settling time over the tuning \
-    set with every limit kept on each of its plants (`docs/OPTIMIZER.md`, \"Robust tuning\"; \
-    the gradient method then CMA-ES, starting from the global scheme).";
+    inertia are not the controller's model of them, and whose sensors are not exact. Each \
+    model-based scheme is run here on sampled plants, the controller keeping the nominal \
+    model (`robot.*`) while the simulated robot (`plant.m`, `plant.J`) varies by ±10 % and the \
+    measured heading and position are rounded to up to 0.002 rad and 5 mm \
+    (`sensors.heading_resolution`, `sensors.position_resolution`, from 0 = exact): the \
+    **tuning set** the robust scheme was tuned on (the nominal plant, the 16 corners and 8 \
+    seeded random plants, 25 in all) and a **held-out set** it never saw (the same box, the \
+    nominal plant, the corners and 64 random plants of another seed, 81 in all). A plant \
+    *keeps the limits* when its run completes with both peak torques within the limits and \
+    the velocities inside the barrier; a run that fails (the velocity barrier breaks on a \
+    plant lighter than the model) counts as breaking them. The **robust scheme** minimises the \
+    worst settling time over the tuning set with every limit kept on each of its plants, every \
+    gain within its bounds (at most 100 by default; `docs/OPTIMIZER.md`, \"Robust tuning\" and \
+    \"Decision vector and box\"; the gradient method then CMA-ES, starting from the global \
+    scheme). A sensor's quantum is not monotone in its effect, so a plant between the corners \
+    can break a limit the tuning set keeps: the held-out columns show how often.";
 
 fn worst(set: &PlantSet) -> Cell {
     match set.worst_settling_time() {
