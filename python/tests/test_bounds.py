@@ -20,7 +20,10 @@ TIGHT = "[bounds]\nk1 = [1.5, 3]\nk3 = [1, 12.0]\n"
 LOWER, UPPER = (1.5, 1.0, 1.0, 1e-3, 1e-3), (3.0, 100.0, 12.0, 100.0, 100.0)
 
 BAD = [
-    ("[bounds]\nk4 = [1, 2]\n", "[bounds] has an unknown gain `k4`: expected k1, k2, k3, rho1 or rho2"),
+    (
+        "[bounds]\nk4 = [1, 2]\n",
+        "[bounds] has an unknown gain `k4`: expected k1, k2, k3, rho1 or rho2",
+    ),
     ("[bounds]\nk1 = 3\n", "[bounds] k1 = 3 must be [lo, hi], two numbers"),
     ("[bounds]\nk1 = [1, true]\n", "[bounds] k1 = [1, true] must be [lo, hi], two numbers"),
     ("[bounds]\nk1 = [5, 2]\n", "[bounds] k1 = [5, 2]: lo = 5 must be below hi = 2"),
@@ -42,7 +45,10 @@ def test_the_default_box_caps_every_gain_at_100() -> None:
     lower, upper = parse_bounds({})
     assert upper == (DEFAULT_UPPER,) * 5 == (100.0,) * 5
     assert lower == (1e-3, 1.0, 1e-3, 1e-3, 1e-3)
-    assert parse_bounds({"k2": [2, 50.5]}) == ((1e-3, 2.0, 1e-3, 1e-3, 1e-3), (100.0, 50.5, 100.0, 100.0, 100.0))
+    assert parse_bounds({"k2": [2, 50.5]}) == (
+        (1e-3, 2.0, 1e-3, 1e-3, 1e-3),
+        (100.0, 50.5, 100.0, 100.0, 100.0),
+    )
 
 
 @pytest.mark.parametrize(("text", "rule"), BAD)

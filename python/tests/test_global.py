@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 
+from wmr_fmu.bounds import HARD_LOWER, HARD_UPPER
 from wmr_fmu.fmu import WmrFmu
 from wmr_fmu.global_search import (
     FAILED,
@@ -89,7 +90,7 @@ def test_penalty_ranks_feasible_before_infeasible_before_failed() -> None:
 
 
 def test_the_box_clamps_k2_to_one() -> None:
-    box = LogBox(Settings().lower, Settings().upper)
+    box = LogBox(HARD_LOWER, HARD_UPPER)
     inside, moved = box.clamp((0.0, -2.0, 9.0, 0.0, 0.0))
     assert inside[1] == 0.0 and inside[2] == math.log(1e3)
     assert moved == pytest.approx(4.0 + (9.0 - math.log(1e3)) ** 2)

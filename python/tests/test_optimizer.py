@@ -8,6 +8,7 @@ import re
 
 import pytest
 
+from wmr_fmu.bounds import HARD_LOWER, HARD_UPPER
 from wmr_fmu.optimizer import (
     Optimizer,
     Outcome,
@@ -229,7 +230,7 @@ def _bowl(target: Vector, limit: float):
 
 
 def test_grid_corners_are_32_distinct_points_in_lexicographic_order() -> None:
-    lo, hi = grid_bounds(Settings.lower, Settings.upper)
+    lo, hi = grid_bounds(HARD_LOWER, HARD_UPPER)  # the hard box, as the Rust twin's test
     assert lo == (1, 10, 1, 1, 1) and hi == (10_000,) * 5
     corners = grid_corners((2.66, 8.85, 11.5, 0.33, 1.55), lo, hi)
     assert len(corners) == 32 and corners == sorted(set(corners))

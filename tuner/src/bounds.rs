@@ -133,10 +133,7 @@ mod tests {
                 "k4 = [1, 2]",
                 "[bounds] has an unknown gain `k4`: expected k1, k2, k3, rho1 or rho2",
             ),
-            (
-                "k1 = 3",
-                "[bounds] k1 = 3 must be [lo, hi], two numbers",
-            ),
+            ("k1 = 3", "[bounds] k1 = 3 must be [lo, hi], two numbers"),
             (
                 "k1 = [1, 2, 3]",
                 "[bounds] k1 = [1, 2, 3] must be [lo, hi], two numbers",

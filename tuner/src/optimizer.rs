@@ -323,6 +323,8 @@ pub fn check_settings(settings: &Settings) -> Result<(), OptimizeError> {
 #[derive(Clone, Copy, Debug)]
 struct Probe {
     u: Vector,
+    /// The gains simulated: `exp(u)` clamped into the box on `ζ` too.
+    gains: Vector,
     evaluation: Evaluation,
     objective: f64,
     ratios: [f64; 2],
@@ -337,7 +339,7 @@ impl Probe {
 
     fn point(&self) -> Point {
         Point {
-            gains: exp(&self.u),
+            gains: self.gains,
             evaluation: self.evaluation,
         }
     }
@@ -357,6 +359,9 @@ struct Evaluator<F> {
     count: usize,
     /// Evaluation cap ([`optimize_with_budget`]); `usize::MAX` for [`optimize`].
     cap: usize,
+    /// The box on `ζ`, which `exp(ln upper)` may leave by one ulp.
+    lower: Vector,
+    upper: Vector,
 }
 
 impl<F: FnMut(&[Vector]) -> Vec<Evaluation>> Evaluator<F> {
@@ -367,7 +372,10 @@ impl<F: FnMut(&[Vector]) -> Vec<Evaluation>> Evaluator<F> {
 
     /// Evaluates points given in log coordinates, as one batch, results in input order.
     fn batch(&mut self, us: &[Vector]) -> Result<Vec<Probe>, OptimizeError> {
-        let gains: Vec<Vector> = us.iter().map(exp).collect();
+        let gains: Vec<Vector> = us
+            .iter()
+            .map(|u| std::array::from_fn(|i| clamp(u[i].exp(), self.lower[i], self.upper[i])))
+            .collect();
         let evaluations = (self.evaluate)(&gains);
         if evaluations.len() != us.len() {
             return Err(OptimizeError::BatchSize {
@@ -378,9 +386,11 @@ impl<F: FnMut(&[Vector]) -> Vec<Evaluation>> Evaluator<F> {
         self.count += us.len();
         Ok(us
             .iter()
+            .zip(gains)
             .zip(evaluations)
-            .map(|(u, evaluation)| Probe {
+            .map(|((u, gains), evaluation)| Probe {
                 u: *u,
+                gains,
                 evaluation,
                 objective: evaluation.objective(),
                 ratios: evaluation.ratios(self.limits),
@@ -462,6 +472,8 @@ where
         limits: problem.torque_limits,
         count: 0,
         cap,
+        lower: problem.lower,
+        upper: problem.upper,
     };
 
     let mut current = evaluator.batch(&[problem.start.map(f64::ln)])?[0];
@@ -476,7 +488,7 @@ where
         iteration,
         phase: phase.number(),
         event,
-        gains: exp(&probe.u),
+        gains: probe.gains,
         objective: probe.objective,
         settling_time: probe.evaluation.settling_time,
         r1: probe.ratios[0],
@@ -705,10 +717,6 @@ fn descend_direction(current: &Probe, grad: &Gradients, margin: f64) -> Vector {
 
 fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     x.max(lo).min(hi)
-}
-
-fn exp(u: &Vector) -> Vector {
-    u.map(f64::exp)
 }
 
 fn dot(a: &Vector, b: &Vector) -> f64 {

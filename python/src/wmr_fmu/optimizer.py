@@ -173,7 +173,12 @@ class Optimizer:
 
     def evaluate(self, points: list[Vector]) -> list[Point]:
         """Evaluate a batch of `u` vectors (in one call, so it may run in parallel)."""
-        zetas = [tuple(math.exp(x) for x in u) for u in points]
+        # exp(ln upper) may leave the box on ζ by one ulp: clamp there too (the Rust twin's).
+        box = self.settings
+        zetas = [
+            tuple(min(max(math.exp(x), lo), hi) for x, lo, hi in zip(u, box.lower, box.upper))
+            for u in points
+        ]
         outcomes = self._evaluate(zetas)
         if len(outcomes) != len(points):
             raise RuntimeError(f"evaluator returned {len(outcomes)} results for {len(points)}")
