@@ -49,19 +49,19 @@ impl Bounds {
                 ));
             };
             let rule = |what: String| format!("[bounds] {key} = {value}: {what}");
-            if !(lo >= LOWER[i]) {
+            if lo.is_nan() || lo < LOWER[i] {
                 return Err(rule(if i == 1 {
                     format!("lo = {lo_text} must be at least 1 (the model needs k2 >= 1)")
                 } else {
                     format!("lo = {lo_text} must be at least 0.001")
                 }));
             }
-            if !(hi <= UPPER[i]) {
+            if hi.is_nan() || hi > UPPER[i] {
                 return Err(rule(format!(
                     "hi = {hi_text} must be at most 1000 (the hard cap)"
                 )));
             }
-            if !(lo < hi) {
+            if lo >= hi {
                 return Err(rule(format!("lo = {lo_text} must be below hi = {hi_text}")));
             }
             bounds.lower[i] = lo;
