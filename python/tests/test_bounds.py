@@ -111,3 +111,21 @@ def test_the_global_methods_keep_within_the_bounds_in_both(
         assert python["global"]["scheme"] == rust["global"]["scheme"]
     for report in (python, rust):
         assert _inside(report["global"]["scheme"]["gains"]), report["global"]["scheme"]
+
+
+@pytest.mark.parametrize("method", [[], ["--method", "cmaes", "--budget", "30"]], ids=str)
+def test_start_gains_outside_the_bounds_are_one_line_the_same_in_both(
+    fmu_file: Path,
+    tuner_binary: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    method: list[str],
+) -> None:
+    """The FMU's start gain k3 = 10 lies below `[bounds] k3 = [20, 50]`."""
+    config = tmp_path / "above.toml"
+    config.write_text('name = "above"\n[bounds]\nk3 = [20, 50]\n')
+    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(config), "--quiet", *method]
+    rust_code, _, rust_err = _rust(tuner_binary, argv)
+    code, _, err = _python(argv, capsys)
+    assert rust_code == code == 1
+    assert err == rust_err == "error: start gain 2 = 10 is outside its box [20, 50]\n"

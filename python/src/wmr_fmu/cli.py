@@ -59,7 +59,7 @@ from .fmu import (
     locate_fmu,
 )
 from .global_search import GlobalSettings, Progress
-from .optimizer import IterationRecord, Settings
+from .optimizer import BoxError, IterationRecord, Settings
 from .paths import PathError
 from .plotting import plot_runs, plot_tuning
 from .reference import TABLE_VARIABLE, rejection, stop_time_of
@@ -1212,7 +1212,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     try:
         return _simulate(args) if args.command == "simulate" else _optimize(args)
-    except (FileNotFoundError, RuntimeError, UncertaintyError, ConfigError, PlantError) as exc:
+    except (
+        FileNotFoundError,
+        RuntimeError,
+        UncertaintyError,
+        ConfigError,
+        PlantError,
+        BoxError,
+    ) as exc:
         # One line, as the Rust tuner's `error: …`.
         print(f"error: {exc}", file=sys.stderr)
         return 1

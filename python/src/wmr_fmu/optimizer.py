@@ -23,6 +23,15 @@ from .bounds import DEFAULT_LOWER, DEFAULT_UPPERS
 Vector = tuple[float, ...]
 
 
+class BoxError(ValueError):
+    """Start gains outside the box (the config's `[bounds]`): one line, the Rust twin's."""
+
+
+def _shortest(x: float) -> str:
+    """`x` as Rust's `{}` writes an f64 (`10` for 10.0) for the values a box holds."""
+    return str(int(x)) if x.is_integer() and abs(x) < 1e16 else repr(x)
+
+
 @dataclass(frozen=True)
 class Settings:
     """The tunables of docs/OPTIMIZER.md, with its defaults."""
@@ -276,7 +285,10 @@ class Optimizer:
         cap = math.inf if max_evaluations is None else max_evaluations
         for i, (z, lo, hi) in enumerate(zip(start, cfg.lower, cfg.upper)):
             if not lo <= z <= hi:
-                raise ValueError(f"start gain {i} = {z} is outside its box [{lo}, {hi}]")
+                raise BoxError(
+                    f"start gain {i} = {_shortest(z)} is outside its box"
+                    f" [{_shortest(lo)}, {_shortest(hi)}]"
+                )
         self.evaluations = 0
         current = self.evaluate([tuple(math.log(x) for x in start)])[0]
         first = current
