@@ -145,9 +145,7 @@ def test_the_python_readme_table_is_a_valid_set(fmu: WmrFmu, tmp_path: Path) -> 
     block = readme.split("```toml\n", 1)[1].split("```", 1)[0]
     config = tmp_path / "readme.toml"
     config.write_text(block)
-    u = load_uncertainty(config, fmu)
-    assert u.names == ("plant.J", "plant.m", "sensors.heading_resolution")
-    assert u.size == 1 + 8 + 8
+    assert load_uncertainty(config, fmu) == DEFAULT_UNCERTAINTY, "the README shows the default"
 
 
 # --- config errors -----------------------------------------------------------------------
