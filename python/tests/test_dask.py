@@ -373,7 +373,7 @@ def test_robust_tuning_on_dask_equals_the_local_run(fmu: WmrFmu, cluster) -> Non
     for executor in (InProcess(fmu), DaskExecutor(fmu, client)):
         with RobustEvaluator(fmu, base, DEFAULT_UNCERTAINTY, executor=executor) as evaluator:
             results.append(Optimizer(evaluator, limits, GRADIENT).run(fmu.start_gains()))
-            assert evaluator.simulations == 13 * results[-1].evaluations
+            assert evaluator.simulations == DEFAULT_UNCERTAINTY.size * results[-1].evaluations
         executor.close()
     assert results[0] == results[1]
 
