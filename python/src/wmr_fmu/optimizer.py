@@ -18,7 +18,18 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from .bounds import DEFAULT_LOWER, DEFAULT_UPPERS
+
 Vector = tuple[float, ...]
+
+
+class BoxError(ValueError):
+    """Start gains outside the box (the config's `[bounds]`): one line, the Rust twin's."""
+
+
+def _shortest(x: float) -> str:
+    """`x` as Rust's `{}` writes an f64 (`10` for 10.0) for the values a box holds."""
+    return str(int(x)) if x.is_integer() and abs(x) < 1e16 else repr(x)
 
 
 @dataclass(frozen=True)
@@ -33,9 +44,10 @@ class Settings:
     s_max: float = 1.0
     s_min: float = 1e-4
     max_iterations: int = 100
-    #: Box on ζ = [k1, k2, k3, ρ1, ρ2]: all in [1e-3, 1e3], and k2 ≥ 1 exactly.
-    lower: Vector = (1e-3, 1.0, 1e-3, 1e-3, 1e-3)
-    upper: Vector = (1e3, 1e3, 1e3, 1e3, 1e3)
+    #: Box on ζ = [k1, k2, k3, ρ1, ρ2]: a config's `[bounds]`, by default all in
+    #: [1e-3, 100] and k2 ≥ 1 exactly (wmr_fmu.bounds).
+    lower: Vector = DEFAULT_LOWER
+    upper: Vector = DEFAULT_UPPERS
 
     def __post_init__(self) -> None:
         """Reject settings the algorithm cannot run with (the Rust twin's rules)."""
@@ -170,7 +182,12 @@ class Optimizer:
 
     def evaluate(self, points: list[Vector]) -> list[Point]:
         """Evaluate a batch of `u` vectors (in one call, so it may run in parallel)."""
-        zetas = [tuple(math.exp(x) for x in u) for u in points]
+        # exp(ln upper) may leave the box on ζ by one ulp: clamp there too (the Rust twin's).
+        box = self.settings
+        zetas = [
+            tuple(min(max(math.exp(x), lo), hi) for x, lo, hi in zip(u, box.lower, box.upper))
+            for u in points
+        ]
         outcomes = self._evaluate(zetas)
         if len(outcomes) != len(points):
             raise RuntimeError(f"evaluator returned {len(outcomes)} results for {len(points)}")
@@ -268,7 +285,10 @@ class Optimizer:
         cap = math.inf if max_evaluations is None else max_evaluations
         for i, (z, lo, hi) in enumerate(zip(start, cfg.lower, cfg.upper)):
             if not lo <= z <= hi:
-                raise ValueError(f"start gain {i} = {z} is outside its box [{lo}, {hi}]")
+                raise BoxError(
+                    f"start gain {i} = {_shortest(z)} is outside its box"
+                    f" [{_shortest(lo)}, {_shortest(hi)}]"
+                )
         self.evaluations = 0
         current = self.evaluate([tuple(math.log(x) for x in start)])[0]
         first = current
