@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{1fe94ac0-559b-583c-91c9-d8fe6374a799}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WmrTracking" guid="{af7ec482-7a25-5ee9-ac0f-e158aa3d18ee}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="WmrTracking" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -272,6 +273,21 @@
     <ScalarVariable name="tau2" valueReference="61" description="Commanded torque of wheel 2" causality="output" variability="continuous">
       <Real unit="N.m"/>
     </ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="90" description="Rate of x: -v sin(theta)" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="56"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(y)" valueReference="91" description="Rate of y: v cos(theta)" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="57"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(theta)" valueReference="92" description="Rate of theta: w" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="58"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(v)" valueReference="93" description="Rate of v: (tau1 + tau2) / (m r) of the simulated robot" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="67"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(w)" valueReference="94" description="Rate of w: (tau1 - tau2) l / (J r) of the simulated robot" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="68"/>
+    </ScalarVariable>
     <ScalarVariable name="metrics.xe_max" valueReference="62" description="max |xe| so far" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
@@ -335,22 +351,29 @@
       <Unknown index="68" dependencies=""/>
       <Unknown index="69" dependencies="52 53 54 55"/>
       <Unknown index="70" dependencies="52 53 54 55"/>
-      <Unknown index="71" dependencies=""/>
-      <Unknown index="72" dependencies=""/>
-      <Unknown index="73" dependencies=""/>
-      <Unknown index="74" dependencies=""/>
-      <Unknown index="75" dependencies=""/>
-      <Unknown index="76" dependencies="52 53 54 55"/>
-      <Unknown index="77" dependencies="52 53 54 55"/>
+      <Unknown index="76" dependencies=""/>
+      <Unknown index="77" dependencies=""/>
       <Unknown index="78" dependencies=""/>
       <Unknown index="79" dependencies=""/>
       <Unknown index="80" dependencies=""/>
-      <Unknown index="81" dependencies=""/>
-      <Unknown index="82" dependencies=""/>
+      <Unknown index="81" dependencies="52 53 54 55"/>
+      <Unknown index="82" dependencies="52 53 54 55"/>
       <Unknown index="83" dependencies=""/>
-      <Unknown index="84" dependencies="52 53 54 55"/>
-      <Unknown index="85" dependencies="52 53 54 55"/>
+      <Unknown index="84" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
+      <Unknown index="88" dependencies=""/>
+      <Unknown index="89" dependencies="52 53 54 55"/>
+      <Unknown index="90" dependencies="52 53 54 55"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="71" dependencies="58 67"/>
+      <Unknown index="72" dependencies="58 67"/>
+      <Unknown index="73" dependencies="68"/>
+      <Unknown index="74" dependencies="52 53 54 55 56 57 58 59 60 61 67 68"/>
+      <Unknown index="75" dependencies="52 53 54 55 56 57 58 59 60 61 67 68"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="56" dependencies="44" dependenciesKind="constant"/>
       <Unknown index="57" dependencies="45" dependenciesKind="constant"/>
@@ -367,21 +390,26 @@
       <Unknown index="68" dependencies="48" dependenciesKind="constant"/>
       <Unknown index="69" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
       <Unknown index="70" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
-      <Unknown index="71" dependencies="40 41 44 45 46"/>
-      <Unknown index="72" dependencies="40 41 44 45 46"/>
-      <Unknown index="73" dependencies="42 46"/>
-      <Unknown index="74" dependencies="47"/>
-      <Unknown index="75" dependencies="48"/>
-      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
-      <Unknown index="77" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
-      <Unknown index="78" dependencies="40 41 42 44 45 46 50"/>
-      <Unknown index="79" dependencies="40 41 44 45 46 50"/>
-      <Unknown index="80" dependencies="40 41 44 45 46 50"/>
-      <Unknown index="81" dependencies="42 46 50"/>
-      <Unknown index="82" dependencies="40 41 42 44 45 46 50"/>
+      <Unknown index="71" dependencies="46 47"/>
+      <Unknown index="72" dependencies="46 47"/>
+      <Unknown index="73" dependencies="48"/>
+      <Unknown index="74" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="76" dependencies="40 41 44 45 46"/>
+      <Unknown index="77" dependencies="40 41 44 45 46"/>
+      <Unknown index="78" dependencies="42 46"/>
+      <Unknown index="79" dependencies="47"/>
+      <Unknown index="80" dependencies="48"/>
+      <Unknown index="81" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="82" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
       <Unknown index="83" dependencies="40 41 42 44 45 46 50"/>
-      <Unknown index="84" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
-      <Unknown index="85" dependencies="1 2 3 4 5 6 17 18 19 20 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="84" dependencies="40 41 44 45 46 50"/>
+      <Unknown index="85" dependencies="40 41 44 45 46 50"/>
+      <Unknown index="86" dependencies="42 46 50"/>
+      <Unknown index="87" dependencies="40 41 42 44 45 46 50"/>
+      <Unknown index="88" dependencies="40 41 42 44 45 46 50"/>
+      <Unknown index="89" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
+      <Unknown index="90" dependencies="1 2 3 4 5 6 17 18 19 20 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 52 53 54 55"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

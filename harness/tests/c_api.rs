@@ -313,7 +313,7 @@ fn instantiation_is_checked() {
         .instantiate_with(
             Some("x"),
             MODEL_EXCHANGE,
-            Some(wmr_tracking::GUID),
+            Some(wmr_tracking::guid(wmr_tracking::variables::Fmu::Controller)),
             true,
             false
         )
@@ -538,7 +538,7 @@ fn start_values_match_the_table_and_reset_restores_them() {
     let check = |i: &Instance| {
         for v in VARIABLES
             .iter()
-            .filter(|v| v.causality != Causality::Output)
+            .filter(|v| !matches!(v.causality, Causality::Output | Causality::Local))
         {
             match v.kind {
                 Kind::Real {
@@ -933,7 +933,7 @@ fn messages_of_bad_calls_carry_no_debug_formatting() {
         .instantiate_with(
             Some("x"),
             MODEL_EXCHANGE,
-            Some(wmr_tracking::GUID),
+            Some(wmr_tracking::guid(wmr_tracking::variables::Fmu::Controller)),
             true,
             true
         )
@@ -1267,4 +1267,38 @@ fn a_state_of_the_format_before_strings_is_refused_by_name() {
         fresh.deserialize(&bytes).0,
         &["the serialized FMU state is invalid: format version 2 is not 3"],
     );
+}
+
+mod model_exchange {
+    use super::*;
+    use wmr_tracking::variables::Fmu;
+
+    pub fn open_me(host: &Harness, fmu: Fmu) -> Option<Instance<'_>> {
+        host.open_model_exchange(fmu)
+    }
+
+    pub fn open_cs(host: &Harness, fmu: Fmu) -> Instance<'_> {
+        host.open(fmu)
+    }
+
+    wmr_fmi_harness::model_exchange_tests!(
+        host: Harness::default(),
+        me: open_me,
+        cs: open_cs,
+        version3: false
+    );
+
+    #[test]
+    fn the_controller_has_no_model_exchange() {
+        let host = Harness::default();
+        assert!(host.open_model_exchange(Fmu::Controller).is_none());
+        assert!(host.logged(&["fmuType = 0", "WmrController", "Co-Simulation only"]));
+        // A Co-Simulation instance refuses the Model Exchange functions, naming them.
+        let cs = host.open(Fmu::Plant);
+        cs.initialize(Some(1.0));
+        host.clear();
+        use wmr_fmi_harness::model_exchange::Host;
+        assert_eq!(cs.me().enter_continuous_time_mode(), Status::Error);
+        assert!(host.logged(&["fmi2EnterContinuousTimeMode", "Model Exchange function"]));
+    }
 }

@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{0b1c90d9-5fe5-5885-8c44-9093ebf3d068}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
-  <CoSimulation modelIdentifier="WmrPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="WmrPlant" instantiationToken="{9ced72a1-64b8-5e7d-8392-8cee73842a9a}" description="The robot of WmrTracking alone: the torques in, its state out" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="WmrPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="true" providesEvaluateDiscreteStates="true"/>
+  <CoSimulation modelIdentifier="WmrPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -79,6 +80,11 @@
     <Float64 name="w" valueReference="59" description="Robot turn rate" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
     <Float64 name="tau1" valueReference="60" description="Torque applied to wheel 1" causality="input" variability="continuous" unit="N.m" start="0.0"/>
     <Float64 name="tau2" valueReference="61" description="Torque applied to wheel 2" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="der(x)" valueReference="90" description="Rate of x: -v sin(theta)" causality="local" variability="continuous" unit="m/s" derivative="47"/>
+    <Float64 name="der(y)" valueReference="91" description="Rate of y: v cos(theta)" causality="local" variability="continuous" unit="m/s" derivative="48"/>
+    <Float64 name="der(theta)" valueReference="92" description="Rate of theta: w" causality="local" variability="continuous" unit="rad/s" displayUnit="deg/s" derivative="49"/>
+    <Float64 name="der(v)" valueReference="93" description="Rate of v: (tau1 + tau2) / (m r) of the simulated robot" causality="local" variability="continuous" unit="m/s2" derivative="58"/>
+    <Float64 name="der(w)" valueReference="94" description="Rate of w: (tau1 - tau2) l / (J r) of the simulated robot" causality="local" variability="continuous" unit="rad/s2" displayUnit="deg/s2" derivative="59"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="47" dependencies=""/>
@@ -86,10 +92,20 @@
     <Output valueReference="49" dependencies=""/>
     <Output valueReference="58" dependencies=""/>
     <Output valueReference="59" dependencies=""/>
+    <ContinuousStateDerivative valueReference="90" dependencies="49 58"/>
+    <ContinuousStateDerivative valueReference="91" dependencies="49 58"/>
+    <ContinuousStateDerivative valueReference="92" dependencies="59"/>
+    <ContinuousStateDerivative valueReference="93" dependencies="60 61"/>
+    <ContinuousStateDerivative valueReference="94" dependencies="60 61"/>
     <InitialUnknown valueReference="47" dependencies="35" dependenciesKind="constant"/>
     <InitialUnknown valueReference="48" dependencies="36" dependenciesKind="constant"/>
     <InitialUnknown valueReference="49" dependencies="37" dependenciesKind="constant"/>
     <InitialUnknown valueReference="58" dependencies="38" dependenciesKind="constant"/>
     <InitialUnknown valueReference="59" dependencies="39" dependenciesKind="constant"/>
+    <InitialUnknown valueReference="90" dependencies="37 38"/>
+    <InitialUnknown valueReference="91" dependencies="37 38"/>
+    <InitialUnknown valueReference="92" dependencies="39"/>
+    <InitialUnknown valueReference="93" dependencies="23 26 60 61"/>
+    <InitialUnknown valueReference="94" dependencies="24 25 26 60 61"/>
   </ModelStructure>
 </fmiModelDescription>

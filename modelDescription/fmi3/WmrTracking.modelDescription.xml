@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{45be66a4-5f84-5c73-93e8-20b7d4cc490c}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="WmrTracking" instantiationToken="{6ed14706-14df-5104-a50e-0a1171651d31}" description="Wheeled mobile robot tracking a trajectory under velocity and torque limits (Luo et al., model-based parameter optimisation), with backstepping and sliding-mode baselines" version="0.1.0" license="MIT OR Apache-2.0" generationTool="wmr-tracking build.rs" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="true" providesEvaluateDiscreteStates="true"/>
   <CoSimulation modelIdentifier="WmrTracking" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -134,6 +135,11 @@
     <Float64 name="w" valueReference="59" description="Robot turn rate" causality="output" variability="continuous" unit="rad/s" displayUnit="deg/s"/>
     <Float64 name="tau1" valueReference="60" description="Commanded torque of wheel 1" causality="output" variability="continuous" unit="N.m"/>
     <Float64 name="tau2" valueReference="61" description="Commanded torque of wheel 2" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="der(x)" valueReference="90" description="Rate of x: -v sin(theta)" causality="local" variability="continuous" unit="m/s" derivative="47"/>
+    <Float64 name="der(y)" valueReference="91" description="Rate of y: v cos(theta)" causality="local" variability="continuous" unit="m/s" derivative="48"/>
+    <Float64 name="der(theta)" valueReference="92" description="Rate of theta: w" causality="local" variability="continuous" unit="rad/s" displayUnit="deg/s" derivative="49"/>
+    <Float64 name="der(v)" valueReference="93" description="Rate of v: (tau1 + tau2) / (m r) of the simulated robot" causality="local" variability="continuous" unit="m/s2" derivative="58"/>
+    <Float64 name="der(w)" valueReference="94" description="Rate of w: (tau1 - tau2) l / (J r) of the simulated robot" causality="local" variability="continuous" unit="rad/s2" displayUnit="deg/s2" derivative="59"/>
     <Float64 name="metrics.xe_max" valueReference="62" description="max |xe| so far" causality="output" variability="continuous" unit="m"/>
     <Float64 name="metrics.ye_max" valueReference="63" description="max |ye| so far" causality="output" variability="continuous" unit="m"/>
     <Float64 name="metrics.thetae_max" valueReference="64" description="max |thetae| so far" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
@@ -181,6 +187,11 @@
     <Output valueReference="74" dependencies=""/>
     <Output valueReference="75" dependencies="43 44 45 46"/>
     <Output valueReference="76" dependencies="43 44 45 46"/>
+    <ContinuousStateDerivative valueReference="90" dependencies="49 58"/>
+    <ContinuousStateDerivative valueReference="91" dependencies="49 58"/>
+    <ContinuousStateDerivative valueReference="92" dependencies="59"/>
+    <ContinuousStateDerivative valueReference="93" dependencies="43 44 45 46 47 48 49 50 51 52 58 59"/>
+    <ContinuousStateDerivative valueReference="94" dependencies="43 44 45 46 47 48 49 50 51 52 58 59"/>
     <InitialUnknown valueReference="47" dependencies="35" dependenciesKind="constant"/>
     <InitialUnknown valueReference="48" dependencies="36" dependenciesKind="constant"/>
     <InitialUnknown valueReference="49" dependencies="37" dependenciesKind="constant"/>
@@ -196,6 +207,11 @@
     <InitialUnknown valueReference="59" dependencies="39" dependenciesKind="constant"/>
     <InitialUnknown valueReference="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
     <InitialUnknown valueReference="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="90" dependencies="37 38"/>
+    <InitialUnknown valueReference="91" dependencies="37 38"/>
+    <InitialUnknown valueReference="92" dependencies="39"/>
+    <InitialUnknown valueReference="93" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
+    <InitialUnknown valueReference="94" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 23 24 25 26 81 82 83 84 27 28 29 30 31 32 33 34 85 35 36 37 38 39 40 43 44 45 46"/>
     <InitialUnknown valueReference="62" dependencies="32 33 35 36 37"/>
     <InitialUnknown valueReference="63" dependencies="32 33 35 36 37"/>
     <InitialUnknown valueReference="64" dependencies="34 37"/>

@@ -189,11 +189,14 @@ fn next_sample(
     s: &Sample,
     heading: (f64, f64),
     t_next: f64,
+    measured: Option<RobotState>,
 ) -> (Sample, (f64, f64)) {
     let dt = params.step_size;
-    let state = s
-        .state()
-        .advanced_at(heading, &constants.plant, constants.applied(s.torques), dt);
+    // Model Exchange: the importer integrated the robot to t_next.
+    let state = measured.unwrap_or_else(|| {
+        s.state()
+            .advanced_at(heading, &constants.plant, constants.applied(s.torques), dt)
+    });
     let (reference_pose, reference) =
         advance_reference_with(params, s.reference_pose, s.reference, t_next, velocity_at);
     let next_heading = state.pose.heading();
@@ -418,6 +421,11 @@ impl Simulation {
         &self.sample
     }
 
+    /// The rates of the simulated robot's state now, under the torques it applies.
+    pub fn rate(&self) -> RobotState {
+        self.rate_at(&self.sample.state())
+    }
+
     /// The figures of merit over every sample so far, the current one included.
     pub fn summary(&self) -> Summary {
         let s = &self.sample;
@@ -460,6 +468,33 @@ impl Simulation {
     /// Steps while the index is below `last`, in a loop made for the run's reference
     /// (the table's or the parameters'), so a ramp's step does no table check.
     fn steps_to(&mut self, last: f64) -> Result<(), Divergence> {
+        self.steps_measuring(last, None)
+    }
+
+    /// Model Exchange's sample at the next sample time, with the robot at `state` (which the
+    /// importer integrated there) instead of the closed loop's Euler step: the reference and
+    /// the controller step and the metrics record as in [`Simulation::step`].
+    pub fn sample_measuring(&mut self, state: RobotState) -> Result<(), Divergence> {
+        self.steps_measuring(self.index as f64 + 1.0, Some(state))
+    }
+
+    /// The time of the next sample.
+    pub fn next_sample_time(&self) -> f64 {
+        self.start_time + (self.index as f64 + 1.0) * self.params.step_size
+    }
+
+    /// The rates of the simulated robot at `state` under the torques the current sample
+    /// applies (held until the next sample).
+    pub fn rate_at(&self, state: &RobotState) -> RobotState {
+        let constants = Constants::new(&self.params);
+        state.rate(&constants.plant, constants.applied(self.sample.torques))
+    }
+
+    fn steps_measuring(
+        &mut self,
+        last: f64,
+        measured: Option<RobotState>,
+    ) -> Result<(), Divergence> {
         if let Some(divergence) = &self.diverged {
             // A diverged run fails every step, and holds at a target it already reached.
             return if (self.index as f64) < last {
@@ -470,9 +505,11 @@ impl Simulation {
         }
         let params = self.params;
         match self.table.take() {
-            None => self.steps_with(last, |t, held| reference_at(&params, t, held, None)),
+            None => self.steps_with(last, measured, |t, held| {
+                reference_at(&params, t, held, None)
+            }),
             Some(mut table) => {
-                let outcome = self.steps_with(last, |t, _| table.at(t));
+                let outcome = self.steps_with(last, measured, |t, _| table.at(t));
                 self.table = Some(table);
                 outcome
             }
@@ -486,6 +523,7 @@ impl Simulation {
     fn steps_with(
         &mut self,
         last: f64,
+        mut measured: Option<RobotState>,
         mut velocity_at: impl FnMut(f64, ReferenceVelocity) -> ReferenceVelocity,
     ) -> Result<(), Divergence> {
         let mut index = self.index as f64;
@@ -505,6 +543,7 @@ impl Simulation {
                 &sample,
                 heading,
                 t_next,
+                measured.take(),
             );
             if let Some(divergence) = divergence_of(&next, start + index * dt) {
                 self.diverged = Some(divergence.clone());
