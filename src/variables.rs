@@ -806,6 +806,23 @@ pub fn variable(value_reference: u32) -> Option<&'static Variable> {
     VARIABLES.get(usize::from(row))
 }
 
+/// The variable `value_reference` as `fmu` declares it ([`Variable::in_fmu`]), if it is one
+/// of its variables: every FMU's rows are made once, so a getter or setter called at every
+/// step looks its variables up without copying or rewriting a row.
+pub fn declared(fmu: Fmu, value_reference: u32) -> Option<&'static Variable> {
+    static DECLARED: std::sync::OnceLock<[Vec<Option<Variable>>; 3]> = std::sync::OnceLock::new();
+    let rows = DECLARED.get_or_init(|| {
+        Fmu::ALL.map(|fmu| {
+            (0..VR_END as u32)
+                .map(|vr| variable(vr).and_then(|v| v.in_fmu(fmu)))
+                .collect()
+        })
+    });
+    rows[fmu as usize]
+        .get(usize::try_from(value_reference).ok()?)?
+        .as_ref()
+}
+
 /// The row of `var`.
 pub fn row(var: Var) -> &'static Variable {
     variable(var as u32).expect("every Var is declared")

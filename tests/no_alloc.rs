@@ -236,3 +236,85 @@ fn a_table_reference_step_allocates_nothing() {
         "{STEPS} table fmi2DoStep calls allocated"
     );
 }
+
+#[test]
+fn a_co_simulated_controller_step_allocates_nothing() {
+    // The controller and the plant as separate instances, wired as a master wires them: the
+    // plant's state into the controller, its torques into the plant, both step. The robot
+    // starts on the reference, so every settling tracker is the relative kind (a buffer the
+    // controller copies at every measurement).
+    let stop = (STEPS + 1) as f64 * 0.01;
+    let start = |fmu: Fmu, set: &[(Var, f64)]| {
+        let mut instance = Instance::new(fmu, "no-alloc", Box::new(NoLog), false);
+        for (var, value) in set {
+            let vr = *var as u32;
+            instance
+                .call(Function::SetReal, |i| i.set_real(&[vr], &[*value]))
+                .unwrap();
+        }
+        instance
+            .call(Function::SetupExperiment, |i| {
+                i.setup_experiment(0.0, Some(stop))
+            })
+            .unwrap();
+        instance
+            .call(Function::EnterInitializationMode, |i| {
+                i.enter_initialization_mode()
+            })
+            .unwrap();
+        instance
+    };
+    let reference = Params::default().reference;
+    let mut plant = start(
+        Fmu::Plant,
+        &[
+            (Var::X0, reference.xd0),
+            (Var::Y0, reference.yd0),
+            (Var::Theta0, reference.thetad0),
+        ],
+    );
+    plant
+        .call(Function::ExitInitializationMode, |i| {
+            i.exit_initialization_mode()
+        })
+        .unwrap();
+    let mut controller = start(Fmu::Controller, &[]);
+    let state = [Var::X, Var::Y, Var::Theta, Var::V, Var::W].map(|v| v as u32);
+    let torques = [Var::Tau1, Var::Tau2].map(|v| v as u32);
+    let (mut x, mut tau) = ([0.0; 5], [0.0; 2]);
+    let mut exchange = |c: &mut Instance, p: &mut Instance| {
+        p.call(Function::GetReal, |i| i.get_real(&state, &mut x))?;
+        c.call(Function::SetReal, |i| i.set_real(&state, &x))?;
+        c.call(Function::GetReal, |i| i.get_real(&torques, &mut tau))?;
+        p.call(Function::SetReal, |i| i.set_real(&torques, &tau))
+    };
+    plant
+        .call(Function::GetReal, |i| i.get_real(&state, &mut [0.0; 5]))
+        .unwrap();
+    exchange(&mut controller, &mut plant).unwrap();
+    controller
+        .call(Function::ExitInitializationMode, |i| {
+            i.exit_initialization_mode()
+        })
+        .unwrap();
+    exchange(&mut controller, &mut plant).unwrap();
+    let mut step = |c: &mut Instance, p: &mut Instance, j: usize| {
+        let t = j as f64 * 0.01;
+        c.call(Function::DoStep, |i| i.do_step(t, 0.01))?;
+        p.call(Function::DoStep, |i| i.do_step(t, 0.01))?;
+        exchange(c, p)
+    };
+    step(&mut controller, &mut plant, 0).unwrap(); // warm-up
+    let (result, count, bytes) = allocations_in(|| {
+        for j in 1..=STEPS {
+            step(&mut controller, &mut plant, j)?;
+        }
+        Ok::<_, wmr_tracking::fmi2::status::Status>(())
+    });
+    result.unwrap();
+    assert_eq!(
+        (count, bytes),
+        (0, 0),
+        "{STEPS} co-simulated steps allocated"
+    );
+}

@@ -152,3 +152,66 @@ fn exported_getters_setters_and_do_step_allocate_nothing() {
     assert!(boolean_out.iter().all(|b| *b == 0 || *b == 1));
     assert!(integer_out.iter().all(|v| *v != i32::MIN));
 }
+
+#[test]
+fn a_co_simulated_controller_step_allocates_nothing() {
+    // The tuner's master at every step, through the C symbols: the plant's state into the
+    // controller, its torques into the plant, both step. The robot starts on the reference:
+    // every initial error is zero, so every settling tracker is the relative kind, the one
+    // with a buffer, which the controller copies at every measurement.
+    let host = Harness::default();
+    let controller = host.open(wmr_tracking::variables::Fmu::Controller);
+    let plant = host.open(wmr_tracking::variables::Fmu::Plant);
+    let state = [Var::X, Var::Y, Var::Theta, Var::V, Var::W].map(vr);
+    let torques = [Var::Tau1, Var::Tau2].map(vr);
+    let stop = Some((STEPS + 1) as f64 * 0.01);
+    let reference = wmr_tracking::model::Params::default().reference;
+    assert_eq!(
+        plant.set_reals(
+            &[Var::X0, Var::Y0, Var::Theta0].map(vr),
+            &[reference.xd0, reference.yd0, reference.thetad0]
+        ),
+        Status::Ok
+    );
+    plant.initialize(stop);
+    assert_eq!(controller.setup_experiment(0.0, stop), Status::Ok);
+    assert_eq!(controller.enter_initialization_mode(), Status::Ok);
+    let (mut x, mut tau) = ([f64::NAN; 5], [f64::NAN; 2]);
+    let exchange = |x: &mut [f64; 5], tau: &mut [f64; 2]| {
+        [
+            plant.get_real_raw(Some(&state), 5, Some(x)),
+            controller.set_reals(&state, x),
+            controller.get_real_raw(Some(&torques), 2, Some(tau)),
+            plant.set_reals(&torques, tau),
+        ]
+        .into_iter()
+        .max()
+        .expect("four calls")
+    };
+    assert_eq!(
+        plant.get_real_raw(Some(&state), 5, Some(&mut x)),
+        Status::Ok
+    );
+    assert_eq!(controller.set_reals(&state, &x), Status::Ok);
+    assert_eq!(controller.exit_initialization_mode(), Status::Ok);
+    assert_eq!(exchange(&mut x, &mut tau), Status::Ok);
+    let step = |j: usize, x: &mut [f64; 5], tau: &mut [f64; 2]| {
+        let t = j as f64 * 0.01;
+        let stepped = controller.do_step(t, 0.01).max(plant.do_step(t, 0.01));
+        stepped.max(exchange(x, tau))
+    };
+    assert_eq!(step(0, &mut x, &mut tau), Status::Ok); // warm-up
+    let (worst, count) = allocations_in(|| {
+        (1..=STEPS)
+            .map(|j| step(j, &mut x, &mut tau))
+            .max()
+            .expect("steps")
+    });
+    assert_eq!(worst, Status::Ok);
+    assert_eq!(count, 0, "{STEPS} co-simulated steps allocated");
+    assert!(x.iter().chain(&tau).all(|v| v.is_finite()));
+    assert!(
+        tau.iter().any(|t| *t != 0.0),
+        "the controller commands torques"
+    );
+}

@@ -88,15 +88,32 @@ macro_rules! text {
     };
 }
 
-/// The value of a `sample.…` or `summary.…` place, `None` for any other.
-macro_rules! output {
-    ($sample:ident, $summary:ident, sample $(. $field:ident)+) => {
+/// The value of a `sample.…` place, `None` for any other.
+macro_rules! sample_output {
+    ($sample:ident, sample $(. $field:ident)+) => {
         Some($sample $(. $field)+.get())
     };
-    ($sample:ident, $summary:ident, summary $(. $field:ident)+) => {
+    ($sample:ident, $other:ident $(. $field:ident)+) => {
+        None
+    };
+}
+
+/// Whether the place is a `summary.…` one.
+macro_rules! is_summary {
+    (summary $(. $field:ident)+) => {
+        true
+    };
+    ($other:ident $(. $field:ident)+) => {
+        false
+    };
+}
+
+/// The value of a `summary.…` place, `None` for any other.
+macro_rules! summary_output {
+    ($summary:ident, summary $(. $field:ident)+) => {
         Some($summary $(. $field)+.get())
     };
-    ($sample:ident, $summary:ident, $other:ident $(. $field:ident)+) => {
+    ($summary:ident, $other:ident $(. $field:ident)+) => {
         None
     };
 }
@@ -173,10 +190,24 @@ macro_rules! places {
             }
         }
 
-        /// The output `var` of the current sample and metrics, if it is an output.
-        pub fn output(sample: &Sample, summary: &Summary, var: Var) -> Option<Value> {
+        /// The output `var` of the current sample, if it is one of its values.
+        pub fn sample_output(sample: &Sample, var: Var) -> Option<Value> {
             match var {
-                $( Var::$var => output!(sample, summary, $src $(. $field)+), )*
+                $( Var::$var => sample_output!(sample, $src $(. $field)+), )*
+            }
+        }
+
+        /// Whether `var` is a figure of the metrics' summary (which costs a summary to read).
+        pub fn is_summary(var: Var) -> bool {
+            match var {
+                $( Var::$var => is_summary!($src $(. $field)+), )*
+            }
+        }
+
+        /// The output `var` of the metrics' summary, if it is one of its figures.
+        pub fn summary_output(summary: &Summary, var: Var) -> Option<Value> {
+            match var {
+                $( Var::$var => summary_output!(summary, $src $(. $field)+), )*
             }
         }
 

@@ -20,7 +20,7 @@ use super::{FmiVersion, Interface};
 use crate::model::maths;
 use crate::model::params::Params;
 use crate::model::table::MAX_TABLE_BYTES;
-use crate::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES, TIME_VR};
+use crate::variables::{declared, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES, TIME_VR};
 
 /// Largest relative-band buffer reserved up front (samples): a longer run grows it instead of
 /// reserving memory it may never use.
@@ -118,8 +118,8 @@ fn describe(v: &Variable) -> String {
 }
 
 /// The variable `vr` as `fmu` declares it.
-fn lookup(fmu: Fmu, vr: u32) -> FmiResult<Variable> {
-    match variable(vr).and_then(|v| v.in_fmu(fmu)) {
+fn lookup(fmu: Fmu, vr: u32) -> FmiResult<&'static Variable> {
+    match declared(fmu, vr) {
         Some(v) => Ok(v),
         None => error(format!(
             "value reference {vr} is not a variable of this FMU ({})",
@@ -223,6 +223,8 @@ impl Instance {
         logging_on: bool,
     ) -> Self {
         debug_assert!(interface == Interface::CoSimulation || fmu.has_model_exchange());
+        // The lookup table is built now (once a process), so no getter or setter allocates.
+        let _ = declared(fmu, 0);
         Self {
             fmu,
             version,
@@ -654,26 +656,6 @@ impl Instance {
         Ok(())
     }
 
-    /// After initialisation, refuses inputs the run cannot act on, before any is stored.
-    fn check_inputs(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
-        if !self.initialized() {
-            return Ok(());
-        }
-        let Some(run) = self.model.simulation.as_ref() else {
-            return Ok(());
-        };
-        let mut trial = self.model.inputs;
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Some(slot) = access::input(&mut trial, lookup(self.fmu, *vr)?.var) {
-                slot.set(Value::Real(*value));
-            }
-        }
-        match run.refuses(&trial) {
-            Some(reason) => error(reason),
-            None => Ok(()),
-        }
-    }
-
     /// Stores a value already checked to fit `v` (type, causality, state, range).
     fn assign(&mut self, v: &Variable, value: Value) {
         let slot = match v.causality {
@@ -699,12 +681,25 @@ impl Instance {
             }
             parameters |= v.causality == Causality::Parameter;
         }
-        if !parameters {
-            self.check_inputs(vrs, values)?;
+        if !parameters && self.initialized() {
+            let fmu = self.fmu;
+            if let Some(run) = self.model.simulation.as_mut() {
+                // Checked and applied in one go (the controller's law computed once): a
+                // refused measurement changes nothing.
+                let mut inputs = self.model.inputs;
+                for (vr, value) in vrs.iter().zip(values) {
+                    if let Some(slot) = access::input(&mut inputs, lookup(fmu, *vr)?.var) {
+                        slot.set(Value::Real(*value));
+                    }
+                }
+                run.inputs_changed(&inputs).or_else(error)?;
+                self.model.inputs = inputs;
+                return Ok(());
+            }
         }
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
-            self.assign(&v, Value::Real(*value));
+            self.assign(v, Value::Real(*value));
         }
         self.changed(parameters)
     }
@@ -769,7 +764,7 @@ impl Instance {
         }
         for (vr, value) in vrs.iter().zip(values) {
             let item = i32::try_from((*value).into()).expect("an item is an i32");
-            self.assign(&lookup(self.fmu, *vr)?, Value::Integer(item));
+            self.assign(lookup(self.fmu, *vr)?, Value::Integer(item));
         }
         self.changed(true)
     }

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::access::{self, Inputs, Texts};
+use crate::model::metrics::Summary;
 use crate::model::params::{Params, ReferenceSource};
 use crate::model::plant::RobotState;
 use crate::model::sampled_tracking::SampledTracking;
@@ -160,8 +161,12 @@ impl Run {
         }
     }
 
-    /// The inputs changed after initialisation: the current sample follows them.
+    /// The inputs changed after initialisation: the current sample follows them, or, if the
+    /// run cannot act on them, nothing changes and the reason comes back.
     pub fn inputs_changed(&mut self, inputs: &Inputs) -> Result<(), String> {
+        if let Some(reason) = self.refuses(inputs) {
+            return Err(reason);
+        }
         match self {
             Run::Tracking(run) => {
                 run.set_reference_inputs(inputs.reference);
@@ -182,8 +187,9 @@ impl Run {
     }
 
     /// Why [`Run::inputs_changed`] would refuse `inputs`, if it would: checked before any
-    /// value is stored, so a refused fmi2SetReal changes nothing.
-    pub fn refuses(&self, inputs: &Inputs) -> Option<String> {
+    /// value is stored, so a refused fmi2SetReal changes nothing. (The controller's
+    /// [`ControllerRun::measure`] checks for itself, computing its law once.)
+    fn refuses(&self, inputs: &Inputs) -> Option<String> {
         match self {
             // The sample `set_reference_inputs` would make, computed without a clone.
             Run::Tracking(run) if run.params().reference.source == ReferenceSource::Inputs => {
@@ -197,27 +203,28 @@ impl Run {
                     )
                 })
             }
-            Run::Controller(run) => run
-                .check(inputs.measurement, inputs.reference)
-                .err()
-                .map(|e| e.0),
             _ => None,
         }
     }
 
-    /// The output or local `var` now (a derivative is the rate of the robot's state).
+    /// The output or local `var` now (a derivative is the rate of the robot's state). The
+    /// metrics' summary is computed only for a figure of it: a host reads the torques at
+    /// every step.
     pub fn output(&self, var: Var) -> Option<Value> {
         match self {
-            Run::Tracking(run) => access::output(run.sample(), &run.summary(), var)
-                .or_else(|| access::rate_output(&run.rate(), var)),
+            Run::Tracking(run) => access::sample_output(run.sample(), var)
+                .or_else(|| access::rate_output(&run.rate(), var))
+                .or_else(|| summary_output(var, || run.summary())),
             // The robot's outputs are the continuous state, the rest the last sample's.
             Run::SampledTracking(run) => access::state_output(run.robot(), var)
                 .or_else(|| access::rate_output(&run.rate(), var))
                 .or_else(|| {
                     let closed_loop = run.closed_loop();
-                    access::output(closed_loop.sample(), &closed_loop.summary(), var)
+                    access::sample_output(closed_loop.sample(), var)
+                        .or_else(|| summary_output(var, || closed_loop.summary()))
                 }),
-            Run::Controller(run) => access::output(run.sample(), &run.summary(), var),
+            Run::Controller(run) => access::sample_output(run.sample(), var)
+                .or_else(|| summary_output(var, || run.summary())),
             Run::Plant(run) => access::state_output(run.state(), var)
                 .or_else(|| access::rate_output(&run.rate(), var)),
         }
@@ -275,6 +282,13 @@ impl Run {
         values.push(self.time());
         values
     }
+}
+
+/// The summary's figure `var`, the summary computed only if `var` is one.
+fn summary_output(var: Var, summary: impl FnOnce() -> Summary) -> Option<Value> {
+    access::is_summary(var)
+        .then(summary)
+        .and_then(|summary| access::summary_output(&summary, var))
 }
 
 /// The reference table a run of `fmu` with these parameters follows, parsed from `texts`

@@ -13,7 +13,7 @@ use super::tracking_error::TrackingError;
 /// Error and velocity terms are recorded when a sample is created; the torque terms of the
 /// current sample stay pending until the step that applies them, because with external
 /// reference inputs the current torque may still be recomputed.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     fraction: f64,
     xe_max: f64,
@@ -27,6 +27,48 @@ pub struct Metrics {
     xe: SettlingTracker,
     ye: SettlingTracker,
     thetae: SettlingTracker,
+}
+
+impl Clone for Metrics {
+    fn clone(&self) -> Self {
+        Self {
+            xe: self.xe.clone(),
+            ye: self.ye.clone(),
+            thetae: self.thetae.clone(),
+            ..*self
+        }
+    }
+
+    /// Field by field, so that the trackers keep their buffers: the controller copies its
+    /// committed metrics at every measurement, which must not allocate.
+    fn clone_from(&mut self, source: &Self) {
+        let Self {
+            fraction,
+            xe_max,
+            ye_max,
+            thetae_max,
+            v_max,
+            w_max,
+            tau1_committed,
+            tau2_committed,
+            guard_steps_committed,
+            xe,
+            ye,
+            thetae,
+        } = source;
+        self.fraction = *fraction;
+        self.xe_max = *xe_max;
+        self.ye_max = *ye_max;
+        self.thetae_max = *thetae_max;
+        self.v_max = *v_max;
+        self.w_max = *w_max;
+        self.tau1_committed = *tau1_committed;
+        self.tau2_committed = *tau2_committed;
+        self.guard_steps_committed = *guard_steps_committed;
+        self.xe.clone_from(xe);
+        self.ye.clone_from(ye);
+        self.thetae.clone_from(thetae);
+    }
 }
 
 /// A snapshot of every figure of merit at the current sample.

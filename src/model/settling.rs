@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 /// One error signal's settling tracker.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub enum SettlingTracker {
     /// The usual case: the band is fixed by the initial error.
     Fixed(FixedBand),
@@ -24,10 +24,41 @@ pub struct FixedBand {
 }
 
 /// Tracker for a band that is only known at the end (a fraction of the running peak).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct RelativeBand {
     /// Suffix maxima, strictly decreasing in magnitude; the newest sample is always on top.
     suffix_maxima: Vec<Sample>,
+}
+
+impl Clone for SettlingTracker {
+    fn clone(&self) -> Self {
+        match self {
+            Self::Fixed(tracker) => Self::Fixed(tracker.clone()),
+            Self::Relative(tracker) => Self::Relative(tracker.clone()),
+        }
+    }
+
+    /// A relative tracker copies into its own buffer (no allocation within its capacity).
+    fn clone_from(&mut self, source: &Self) {
+        if let (Self::Relative(mine), Self::Relative(theirs)) = (&mut *self, source) {
+            mine.clone_from(theirs);
+            return;
+        }
+        *self = source.clone();
+    }
+}
+
+impl Clone for RelativeBand {
+    /// With the source's capacity: a copy reserved for the run stays so.
+    fn clone(&self) -> Self {
+        let mut suffix_maxima = Vec::with_capacity(self.suffix_maxima.capacity());
+        suffix_maxima.extend_from_slice(&self.suffix_maxima);
+        Self { suffix_maxima }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.suffix_maxima.clone_from(&source.suffix_maxima);
+    }
 }
 
 /// A sample and the one after it (`next` is None for the newest sample).
