@@ -418,37 +418,48 @@ impl Instance {
     }
 
     /// The run, built from the current parameters if initialisation has not fixed it yet.
+    // Inlined, the build out of line: every getter of an output asks for the run.
+    #[inline]
     pub(super) fn simulation(&mut self) -> FmiResult<&mut Run> {
+        if self.model.simulation.is_none() {
+            self.build_simulation()?;
+        }
+        Ok(self.model.simulation.as_mut().expect("just built"))
+    }
+
+    /// Builds the run from the current parameters.
+    #[cold]
+    #[inline(never)]
+    fn build_simulation(&mut self) -> FmiResult {
         let (fmu, interface) = (self.fmu, self.interface);
         let m = &mut self.model;
-        if m.simulation.is_none() {
-            let capacity = m
-                .stop_time
-                .map_or(0.0, |stop| {
-                    maths::ceil((stop - m.start_time) / m.params.step_size) + 1.0
-                })
-                .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
-            let simulation = Run::new(
-                fmu,
-                m.params,
-                &m.texts,
-                (m.start_time, m.stop_time),
-                &m.inputs,
-                capacity,
-            )
-            .map_err(|message| Failure {
-                status: Status::Error,
-                message,
-            })?;
-            m.simulation = Some(match interface {
-                Interface::CoSimulation => simulation,
-                Interface::ModelExchange => simulation.for_model_exchange(),
-            });
-        }
-        Ok(m.simulation.as_mut().expect("just built"))
+        let capacity = m
+            .stop_time
+            .map_or(0.0, |stop| {
+                maths::ceil((stop - m.start_time) / m.params.step_size) + 1.0
+            })
+            .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
+        let simulation = Run::new(
+            fmu,
+            m.params,
+            &m.texts,
+            (m.start_time, m.stop_time),
+            &m.inputs,
+            capacity,
+        )
+        .map_err(|message| Failure {
+            status: Status::Error,
+            message,
+        })?;
+        m.simulation = Some(match interface {
+            Interface::CoSimulation => simulation,
+            Interface::ModelExchange => simulation.for_model_exchange(),
+        });
+        Ok(())
     }
 
     /// The value of `v` now.
+    #[inline]
     fn value(&mut self, v: &Variable) -> FmiResult<Value> {
         let value = match v.causality {
             Causality::Parameter => self.model.params.slot(v.var).map(|slot| slot.get()),
@@ -612,6 +623,7 @@ impl Instance {
     }
 
     /// Checks that `v` may be set now, in the current state.
+    #[inline]
     fn settable(&self, v: &Variable) -> FmiResult {
         match v.causality {
             Causality::Output => error(format!("{} is an output and cannot be set", describe(v))),
@@ -670,28 +682,26 @@ impl Instance {
     /// fmi2SetReal: all values are checked before any is applied.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
         let mut parameters = false;
+        // The inputs as they will be, for a run that checks them before any is stored.
+        let mut inputs = self.model.inputs;
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
-                return self.wrong_type(&v, Function::SetReal);
+                return self.wrong_type(v, Function::SetReal);
             }
-            self.settable(&v)?;
+            self.settable(v)?;
             if !value.is_finite() {
                 return error(format!("{} = {value} is not finite", v.name));
             }
             parameters |= v.causality == Causality::Parameter;
+            if let Some(slot) = access::input(&mut inputs, v.var) {
+                slot.set(Value::Real(*value));
+            }
         }
         if !parameters && self.initialized() {
-            let fmu = self.fmu;
             if let Some(run) = self.model.simulation.as_mut() {
                 // Checked and applied in one go (the controller's law computed once): a
                 // refused measurement changes nothing.
-                let mut inputs = self.model.inputs;
-                for (vr, value) in vrs.iter().zip(values) {
-                    if let Some(slot) = access::input(&mut inputs, lookup(fmu, *vr)?.var) {
-                        slot.set(Value::Real(*value));
-                    }
-                }
                 run.inputs_changed(&inputs).or_else(error)?;
                 self.model.inputs = inputs;
                 return Ok(());

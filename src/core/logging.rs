@@ -46,7 +46,9 @@ impl CategoryFilter {
         })
     }
 
-    /// Whether `category` is on.
+    /// Whether `category` is on. (Inlined: every call checks "logCalls", a literal the
+    /// comparison then folds.)
+    #[inline(always)]
     pub fn enabled(self, category: &str) -> bool {
         Self::bit(category).is_some_and(|bit| self.0 & bit != 0)
     }
@@ -66,6 +68,7 @@ impl CategoryFilter {
         true
     }
 
+    #[inline(always)]
     fn bit(category: &str) -> Option<u8> {
         CATEGORIES
             .iter()

@@ -8,11 +8,12 @@ use serde::{Deserialize, Serialize};
 
 use super::metrics::{Metrics, Summary};
 use super::params::{ControllerKind, ParamError, Params, ReferenceSource};
+use super::plant::Pose;
 use super::plant::RobotState;
 use super::reference::ReferenceVelocity;
 use super::simulation::{
     advance_reference, diverged_quantity, initial_reference_pose, last_index, reference_at,
-    table_missing, Divergence, Sample,
+    table_missing, Constants, Divergence, Sample,
 };
 use super::table::{ReferenceTable, TableRun};
 use crate::variables::Fmu;
@@ -32,6 +33,20 @@ pub struct ControllerRun {
     /// `committed` and the current sample: the measurement may still change until the step.
     metrics: Metrics,
     diverged: Option<Divergence>,
+    /// The law's constants, made from `params` at first use (twice a step otherwise).
+    #[serde(skip)]
+    constants: Derived,
+}
+
+/// [`Constants`] of a run's parameters, made at first use. Not part of the run's state: not
+/// saved (a restored run makes them again) and not compared.
+#[derive(Clone, Debug, Default)]
+struct Derived(std::cell::OnceCell<Constants>);
+
+impl PartialEq for Derived {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// A measurement the controller cannot act on.
@@ -84,6 +99,7 @@ impl ControllerRun {
             metrics: committed.clone(),
             committed,
             diverged: None,
+            constants: Derived::default(),
         };
         run.preview();
         Ok(run)
@@ -136,7 +152,7 @@ impl ControllerRun {
             ReferenceSource::Table => self.sample.reference,
             _ => reference_at(&self.params, self.time(), inputs, None),
         };
-        let sample = Sample::measured(&self.params, state, self.sample.reference_pose, reference);
+        let sample = self.measured(state, self.sample.reference_pose, reference);
         let torques = [("tau1", sample.torques.tau1), ("tau2", sample.torques.tau2)];
         match diverged_quantity(torques) {
             None => Ok(sample),
@@ -157,6 +173,26 @@ impl ControllerRun {
                 )))
             }
         }
+    }
+
+    /// [`Sample::measured`] with the run's constants.
+    fn measured(
+        &self,
+        state: RobotState,
+        reference_pose: Pose,
+        reference: ReferenceVelocity,
+    ) -> Sample {
+        let constants = self
+            .constants
+            .0
+            .get_or_init(|| Constants::new(&self.params));
+        Sample::measured_with(
+            constants,
+            state,
+            state.pose.heading(),
+            reference_pose,
+            reference,
+        )
     }
 
     /// A new measurement (and reference inputs) of the current sample: its errors, torques
@@ -197,7 +233,7 @@ impl ControllerRun {
             t_next,
             self.table.as_mut(),
         );
-        let next = Sample::measured(&self.params, s.state(), reference_pose, reference);
+        let next = self.measured(s.state(), reference_pose, reference);
         let quantities = [
             ("xd", next.reference_pose.x),
             ("yd", next.reference_pose.y),
