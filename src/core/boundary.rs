@@ -81,7 +81,7 @@ impl Component {
     }
 
     /// The exclusive right to the instance, or None (logged) while another call holds it.
-    fn enter(&self, function: &str) -> Option<Busy<'_>> {
+    fn enter(&self, function: Function) -> Option<Busy<'_>> {
         if self
             .busy
             .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
@@ -92,9 +92,10 @@ impl Component {
         if !self.refusing.swap(true, Ordering::AcqRel) {
             if let Some(logger) = &self.logger {
                 let message = format!(
-                    "{function}: refused, another call on this instance is in progress \
+                    "{}: refused, another call on this instance is in progress \
                      (a logger must not call back into the instance it logs for); \
-                     the instance is unchanged"
+                     the instance is unchanged",
+                    function.name_in(self.version)
                 );
                 let _ = catch_unwind(AssertUnwindSafe(|| {
                     logger.log(&self.name, Status::Error, "logStatusError", &message)
@@ -119,7 +120,7 @@ pub(crate) fn with_instance<T>(
     // SAFETY: a non-NULL handle is, by the FMI contract, a pointer this library returned
     // from instantiation and has not freed. Only shared references to it are made here.
     let component = unsafe { &*c.cast::<Component>() };
-    let Some(_busy) = component.enter(function.name_in(component.version)) else {
+    let Some(_busy) = component.enter(function) else {
         return Err(Status::Error);
     };
     // SAFETY: `_busy` holds the flag until this function returns, so this is the only
@@ -147,7 +148,7 @@ pub(crate) unsafe fn free(c: *mut c_void, function: Function) {
     {
         // SAFETY: `c` came from `Component::into_handle` and is not freed yet.
         let component = unsafe { &*c.cast::<Component>() };
-        match component.enter(function.name_in(component.version)) {
+        match component.enter(function) {
             // Held until the box is taken: nothing else can be using it then.
             Some(busy) => std::mem::forget(busy),
             // From inside a call on this instance (its logger): freeing would pull the

@@ -284,8 +284,11 @@ impl Instance {
         body: impl FnOnce(&mut Self) -> FmiResult<T>,
     ) -> Result<T, Status> {
         let version = self.version;
-        let name = function.name_in(version);
-        self.log(Status::Ok, "logCalls", name);
+        // The name is looked up only for a message: most calls make none.
+        let name = || function.name_in(version);
+        if self.filter.calls_enabled() {
+            self.sink.log(&self.name, Status::Ok, "logCalls", name());
+        }
         let state = self.model.machine;
         let result = if let Some(other) = function
             .interface()
@@ -300,24 +303,27 @@ impl Instance {
                 )
             };
             error(format!(
-                "{name} is not available: it is a {} function; {why}",
+                "{} is not available: it is a {} function; {why}",
+                name(),
                 other.name()
             ))
         } else if function.allowed_in_version(version, state) {
             body(self)
         } else if function.allowed_states_in(version) == 0 {
             error(format!(
-                "{name} is not available: {}",
+                "{} is not available: {}",
+                name(),
                 function.never_allowed_because()
             ))
         } else {
             error(format!(
-                "{name} is not allowed in state {}",
+                "{} is not allowed in state {}",
+                name(),
                 state.name_in(version)
             ))
         };
         result.map_err(|Failure { status, message }| {
-            self.log(status, status.category(), &format!("{name}: {message}"));
+            self.log(status, status.category(), &format!("{}: {message}", name()));
             match status {
                 // Fatal is final: a forbidden call there must not downgrade it to Error,
                 // from which fmi2Reset would revive the instance.
@@ -625,25 +631,32 @@ impl Instance {
     /// Checks that `v` may be set now, in the current state.
     #[inline]
     fn settable(&self, v: &Variable) -> FmiResult {
+        let allowed = match v.causality {
+            Causality::Output | Causality::Local => false,
+            Causality::Parameter => !self.initialized(),
+            _ => true,
+        };
+        if allowed {
+            Ok(())
+        } else {
+            self.not_settable(v)
+        }
+    }
+
+    /// Why `v` cannot be set now.
+    #[cold]
+    fn not_settable(&self, v: &Variable) -> FmiResult {
         match v.causality {
             Causality::Output => error(format!("{} is an output and cannot be set", describe(v))),
             Causality::Local => error(format!(
                 "{} is a local variable (a state derivative) and cannot be set",
                 describe(v)
             )),
-            Causality::Parameter
-                if !matches!(
-                    self.model.machine,
-                    MachineState::Instantiated | MachineState::InitializationMode
-                ) =>
-            {
-                error(format!(
-                    "{} is a fixed parameter and cannot be set after initialisation (state {})",
-                    describe(v),
-                    self.model.machine.name_in(self.version)
-                ))
-            }
-            _ => Ok(()),
+            _ => error(format!(
+                "{} is a fixed parameter and cannot be set after initialisation (state {})",
+                describe(v),
+                self.model.machine.name_in(self.version)
+            )),
         }
     }
 

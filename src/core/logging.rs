@@ -46,9 +46,15 @@ impl CategoryFilter {
         })
     }
 
-    /// Whether `category` is on. (Inlined: every call checks "logCalls", a literal the
-    /// comparison then folds.)
-    #[inline(always)]
+    /// Whether "logCalls" is on: asked at every call, without looking the name up.
+    pub fn calls_enabled(self) -> bool {
+        self.0 & Self::CALLS != 0
+    }
+
+    /// The bit of "logCalls", the last category.
+    const CALLS: u8 = 1 << (CATEGORIES.len() - 1);
+
+    /// Whether `category` is on.
     pub fn enabled(self, category: &str) -> bool {
         Self::bit(category).is_some_and(|bit| self.0 & bit != 0)
     }
@@ -68,7 +74,6 @@ impl CategoryFilter {
         true
     }
 
-    #[inline(always)]
     fn bit(category: &str) -> Option<u8> {
         CATEGORIES
             .iter()
@@ -92,5 +97,16 @@ mod tests {
         assert!(filter.set("logStatusError", false));
         assert!(!filter.enabled("logStatusError"));
         assert!(!filter.set("bogus", true));
+    }
+
+    #[test]
+    fn the_calls_bit_is_the_log_calls_category() {
+        let mut filter = CategoryFilter::new(false);
+        assert!(!filter.calls_enabled());
+        assert!(filter.set("logCalls", true));
+        assert!(filter.calls_enabled());
+        filter.set_all(false);
+        assert!(!filter.calls_enabled());
+        assert!(CategoryFilter::new(true).calls_enabled());
     }
 }
