@@ -237,6 +237,11 @@ macro_rules! places {
 
 declarations!(places);
 
+/// The output `var` of the current sample and metrics, if it is one of theirs.
+pub fn output(sample: &Sample, summary: &Summary, var: Var) -> Option<Value> {
+    sample_output(sample, var).or_else(|| summary_output(summary, var))
+}
+
 /// The inputs of `fmu` at their declared start values (the others at 0).
 pub fn start_inputs(fmu: Fmu) -> Inputs {
     let state = RobotState {

@@ -484,9 +484,9 @@ impl Instance {
             }
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
-                return self.wrong_type(&v, Function::GetReal);
+                return self.wrong_type(v, Function::GetReal);
             }
-            let Value::Real(x) = self.value(&v)? else {
+            let Value::Real(x) = self.value(v)? else {
                 unreachable!("a Real variable has a Real place")
             };
             *value = x;
@@ -506,9 +506,9 @@ impl Instance {
                 _ => false,
             };
             if !accepted {
-                return self.wrong_type(&v, Function::GetInteger);
+                return self.wrong_type(v, Function::GetInteger);
             }
-            let Value::Integer(i) = self.value(&v)? else {
+            let Value::Integer(i) = self.value(v)? else {
                 unreachable!("an Integer variable has an Integer place")
             };
             *value = i;
@@ -521,9 +521,9 @@ impl Instance {
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Enumeration { .. }) {
-                return self.wrong_type(&v, Function::GetInt64);
+                return self.wrong_type(v, Function::GetInt64);
             }
-            let Value::Integer(i) = self.value(&v)? else {
+            let Value::Integer(i) = self.value(v)? else {
                 unreachable!("an Enumeration variable has an Integer place")
             };
             *value = i64::from(i);
@@ -537,9 +537,9 @@ impl Instance {
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Boolean { .. }) {
-                return self.wrong_type(&v, Function::GetBoolean);
+                return self.wrong_type(v, Function::GetBoolean);
             }
-            let Value::Boolean(b) = self.value(&v)? else {
+            let Value::Boolean(b) = self.value(v)? else {
                 unreachable!("a Boolean variable has a Boolean place")
             };
             *value = B::from(b);
@@ -565,7 +565,7 @@ impl Instance {
         for vr in vrs {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::String { .. }) {
-                return self.wrong_type(&v, Function::GetString);
+                return self.wrong_type(v, Function::GetString);
             }
             let text = access::text(&self.model.texts, v.var).expect("a String has a text place");
             // No NUL inside: every text came in as a C string or is a declared start.
@@ -583,11 +583,11 @@ impl Instance {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::String { .. }) {
                 if v.causality == Causality::Output {
-                    return error(format!("{} is an output and cannot be set", describe(&v)));
+                    return error(format!("{} is an output and cannot be set", describe(v)));
                 }
-                return self.wrong_type(&v, Function::SetString);
+                return self.wrong_type(v, Function::SetString);
             }
-            self.settable(&v)?;
+            self.settable(v)?;
             if bytes.len() > MAX_TABLE_BYTES {
                 return error(format!(
                     "{} is {} bytes long, more than the {MAX_TABLE_BYTES} (64 MiB) it may hold",
@@ -623,7 +623,7 @@ impl Instance {
             None => Ok(()),
             Some(vr) => {
                 let v = lookup(self.fmu, *vr)?;
-                self.wrong_type(&v, function)
+                self.wrong_type(v, function)
             }
         }
     }
@@ -736,9 +736,9 @@ impl Instance {
             };
             let v = lookup(self.fmu, *vr)?;
             if v.causality == Causality::Output {
-                return error(format!("{} is an output and cannot be set", describe(&v)));
+                return error(format!("{} is an output and cannot be set", describe(v)));
             }
-            return self.wrong_type(&v, Function::SetInteger);
+            return self.wrong_type(v, Function::SetInteger);
         }
         self.set_enumerations(vrs, values, Function::SetInteger)
     }
@@ -759,11 +759,11 @@ impl Instance {
             let v = lookup(self.fmu, *vr)?;
             let Kind::Enumeration { declared_type, .. } = v.kind else {
                 if v.causality == Causality::Output {
-                    return error(format!("{} is an output and cannot be set", describe(&v)));
+                    return error(format!("{} is an output and cannot be set", describe(v)));
                 }
-                return self.wrong_type(&v, function);
+                return self.wrong_type(v, function);
             };
-            self.settable(&v)?;
+            self.settable(v)?;
             let ty = ENUM_TYPES
                 .iter()
                 .find(|t| t.name == declared_type)
@@ -801,17 +801,17 @@ impl Instance {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Boolean { .. }) {
                 if v.causality == Causality::Output {
-                    return error(format!("{} is an output and cannot be set", describe(&v)));
+                    return error(format!("{} is an output and cannot be set", describe(v)));
                 }
-                return self.wrong_type(&v, Function::SetBoolean);
+                return self.wrong_type(v, Function::SetBoolean);
             }
-            self.settable(&v)?;
+            self.settable(v)?;
         }
         let mut parameters = false;
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
             parameters |= v.causality == Causality::Parameter;
-            self.assign(&v, Value::Boolean(*value != B::from(false)));
+            self.assign(v, Value::Boolean(*value != B::from(false)));
         }
         if !vrs.is_empty() {
             self.changed(parameters)?;
