@@ -20,7 +20,7 @@ use super::{FmiVersion, Interface};
 use crate::model::maths;
 use crate::model::params::Params;
 use crate::model::table::MAX_TABLE_BYTES;
-use crate::variables::{variable, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES, TIME_VR};
+use crate::variables::{declared, Causality, Fmu, Kind, Value, Variable, ENUM_TYPES, TIME_VR};
 
 /// Largest relative-band buffer reserved up front (samples): a longer run grows it instead of
 /// reserving memory it may never use.
@@ -118,8 +118,8 @@ fn describe(v: &Variable) -> String {
 }
 
 /// The variable `vr` as `fmu` declares it.
-fn lookup(fmu: Fmu, vr: u32) -> FmiResult<Variable> {
-    match variable(vr).and_then(|v| v.in_fmu(fmu)) {
+fn lookup(fmu: Fmu, vr: u32) -> FmiResult<&'static Variable> {
+    match declared(fmu, vr) {
         Some(v) => Ok(v),
         None => error(format!(
             "value reference {vr} is not a variable of this FMU ({})",
@@ -223,6 +223,8 @@ impl Instance {
         logging_on: bool,
     ) -> Self {
         debug_assert!(interface == Interface::CoSimulation || fmu.has_model_exchange());
+        // The lookup table is built now (once a process), so no getter or setter allocates.
+        let _ = declared(fmu, 0);
         Self {
             fmu,
             version,
@@ -282,8 +284,11 @@ impl Instance {
         body: impl FnOnce(&mut Self) -> FmiResult<T>,
     ) -> Result<T, Status> {
         let version = self.version;
-        let name = function.name_in(version);
-        self.log(Status::Ok, "logCalls", name);
+        // The name is looked up only for a message: most calls make none.
+        let name = || function.name_in(version);
+        if self.filter.calls_enabled() {
+            self.sink.log(&self.name, Status::Ok, "logCalls", name());
+        }
         let state = self.model.machine;
         let result = if let Some(other) = function
             .interface()
@@ -298,24 +303,27 @@ impl Instance {
                 )
             };
             error(format!(
-                "{name} is not available: it is a {} function; {why}",
+                "{} is not available: it is a {} function; {why}",
+                name(),
                 other.name()
             ))
         } else if function.allowed_in_version(version, state) {
             body(self)
         } else if function.allowed_states_in(version) == 0 {
             error(format!(
-                "{name} is not available: {}",
+                "{} is not available: {}",
+                name(),
                 function.never_allowed_because()
             ))
         } else {
             error(format!(
-                "{name} is not allowed in state {}",
+                "{} is not allowed in state {}",
+                name(),
                 state.name_in(version)
             ))
         };
         result.map_err(|Failure { status, message }| {
-            self.log(status, status.category(), &format!("{name}: {message}"));
+            self.log(status, status.category(), &format!("{}: {message}", name()));
             match status {
                 // Fatal is final: a forbidden call there must not downgrade it to Error,
                 // from which fmi2Reset would revive the instance.
@@ -416,37 +424,48 @@ impl Instance {
     }
 
     /// The run, built from the current parameters if initialisation has not fixed it yet.
+    // Inlined, the build out of line: every getter of an output asks for the run.
+    #[inline]
     pub(super) fn simulation(&mut self) -> FmiResult<&mut Run> {
+        if self.model.simulation.is_none() {
+            self.build_simulation()?;
+        }
+        Ok(self.model.simulation.as_mut().expect("just built"))
+    }
+
+    /// Builds the run from the current parameters.
+    #[cold]
+    #[inline(never)]
+    fn build_simulation(&mut self) -> FmiResult {
         let (fmu, interface) = (self.fmu, self.interface);
         let m = &mut self.model;
-        if m.simulation.is_none() {
-            let capacity = m
-                .stop_time
-                .map_or(0.0, |stop| {
-                    maths::ceil((stop - m.start_time) / m.params.step_size) + 1.0
-                })
-                .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
-            let simulation = Run::new(
-                fmu,
-                m.params,
-                &m.texts,
-                (m.start_time, m.stop_time),
-                &m.inputs,
-                capacity,
-            )
-            .map_err(|message| Failure {
-                status: Status::Error,
-                message,
-            })?;
-            m.simulation = Some(match interface {
-                Interface::CoSimulation => simulation,
-                Interface::ModelExchange => simulation.for_model_exchange(),
-            });
-        }
-        Ok(m.simulation.as_mut().expect("just built"))
+        let capacity = m
+            .stop_time
+            .map_or(0.0, |stop| {
+                maths::ceil((stop - m.start_time) / m.params.step_size) + 1.0
+            })
+            .clamp(0.0, MAX_RESERVED_SAMPLES) as usize;
+        let simulation = Run::new(
+            fmu,
+            m.params,
+            &m.texts,
+            (m.start_time, m.stop_time),
+            &m.inputs,
+            capacity,
+        )
+        .map_err(|message| Failure {
+            status: Status::Error,
+            message,
+        })?;
+        m.simulation = Some(match interface {
+            Interface::CoSimulation => simulation,
+            Interface::ModelExchange => simulation.for_model_exchange(),
+        });
+        Ok(())
     }
 
     /// The value of `v` now.
+    #[inline]
     fn value(&mut self, v: &Variable) -> FmiResult<Value> {
         let value = match v.causality {
             Causality::Parameter => self.model.params.slot(v.var).map(|slot| slot.get()),
@@ -465,9 +484,9 @@ impl Instance {
             }
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
-                return self.wrong_type(&v, Function::GetReal);
+                return self.wrong_type(v, Function::GetReal);
             }
-            let Value::Real(x) = self.value(&v)? else {
+            let Value::Real(x) = self.value(v)? else {
                 unreachable!("a Real variable has a Real place")
             };
             *value = x;
@@ -487,9 +506,9 @@ impl Instance {
                 _ => false,
             };
             if !accepted {
-                return self.wrong_type(&v, Function::GetInteger);
+                return self.wrong_type(v, Function::GetInteger);
             }
-            let Value::Integer(i) = self.value(&v)? else {
+            let Value::Integer(i) = self.value(v)? else {
                 unreachable!("an Integer variable has an Integer place")
             };
             *value = i;
@@ -502,9 +521,9 @@ impl Instance {
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Enumeration { .. }) {
-                return self.wrong_type(&v, Function::GetInt64);
+                return self.wrong_type(v, Function::GetInt64);
             }
-            let Value::Integer(i) = self.value(&v)? else {
+            let Value::Integer(i) = self.value(v)? else {
                 unreachable!("an Enumeration variable has an Integer place")
             };
             *value = i64::from(i);
@@ -518,9 +537,9 @@ impl Instance {
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Boolean { .. }) {
-                return self.wrong_type(&v, Function::GetBoolean);
+                return self.wrong_type(v, Function::GetBoolean);
             }
-            let Value::Boolean(b) = self.value(&v)? else {
+            let Value::Boolean(b) = self.value(v)? else {
                 unreachable!("a Boolean variable has a Boolean place")
             };
             *value = B::from(b);
@@ -546,7 +565,7 @@ impl Instance {
         for vr in vrs {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::String { .. }) {
-                return self.wrong_type(&v, Function::GetString);
+                return self.wrong_type(v, Function::GetString);
             }
             let text = access::text(&self.model.texts, v.var).expect("a String has a text place");
             // No NUL inside: every text came in as a C string or is a declared start.
@@ -564,11 +583,11 @@ impl Instance {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::String { .. }) {
                 if v.causality == Causality::Output {
-                    return error(format!("{} is an output and cannot be set", describe(&v)));
+                    return error(format!("{} is an output and cannot be set", describe(v)));
                 }
-                return self.wrong_type(&v, Function::SetString);
+                return self.wrong_type(v, Function::SetString);
             }
-            self.settable(&v)?;
+            self.settable(v)?;
             if bytes.len() > MAX_TABLE_BYTES {
                 return error(format!(
                     "{} is {} bytes long, more than the {MAX_TABLE_BYTES} (64 MiB) it may hold",
@@ -604,32 +623,40 @@ impl Instance {
             None => Ok(()),
             Some(vr) => {
                 let v = lookup(self.fmu, *vr)?;
-                self.wrong_type(&v, function)
+                self.wrong_type(v, function)
             }
         }
     }
 
     /// Checks that `v` may be set now, in the current state.
+    #[inline]
     fn settable(&self, v: &Variable) -> FmiResult {
+        let allowed = match v.causality {
+            Causality::Output | Causality::Local => false,
+            Causality::Parameter => !self.initialized(),
+            _ => true,
+        };
+        if allowed {
+            Ok(())
+        } else {
+            self.not_settable(v)
+        }
+    }
+
+    /// Why `v` cannot be set now.
+    #[cold]
+    fn not_settable(&self, v: &Variable) -> FmiResult {
         match v.causality {
             Causality::Output => error(format!("{} is an output and cannot be set", describe(v))),
             Causality::Local => error(format!(
                 "{} is a local variable (a state derivative) and cannot be set",
                 describe(v)
             )),
-            Causality::Parameter
-                if !matches!(
-                    self.model.machine,
-                    MachineState::Instantiated | MachineState::InitializationMode
-                ) =>
-            {
-                error(format!(
-                    "{} is a fixed parameter and cannot be set after initialisation (state {})",
-                    describe(v),
-                    self.model.machine.name_in(self.version)
-                ))
-            }
-            _ => Ok(()),
+            _ => error(format!(
+                "{} is a fixed parameter and cannot be set after initialisation (state {})",
+                describe(v),
+                self.model.machine.name_in(self.version)
+            )),
         }
     }
 
@@ -654,26 +681,6 @@ impl Instance {
         Ok(())
     }
 
-    /// After initialisation, refuses inputs the run cannot act on, before any is stored.
-    fn check_inputs(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
-        if !self.initialized() {
-            return Ok(());
-        }
-        let Some(run) = self.model.simulation.as_ref() else {
-            return Ok(());
-        };
-        let mut trial = self.model.inputs;
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Some(slot) = access::input(&mut trial, lookup(self.fmu, *vr)?.var) {
-                slot.set(Value::Real(*value));
-            }
-        }
-        match run.refuses(&trial) {
-            Some(reason) => error(reason),
-            None => Ok(()),
-        }
-    }
-
     /// Stores a value already checked to fit `v` (type, causality, state, range).
     fn assign(&mut self, v: &Variable, value: Value) {
         let slot = match v.causality {
@@ -688,23 +695,34 @@ impl Instance {
     /// fmi2SetReal: all values are checked before any is applied.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
         let mut parameters = false;
+        // The inputs as they will be, for a run that checks them before any is stored.
+        let mut inputs = self.model.inputs;
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Real { .. }) {
-                return self.wrong_type(&v, Function::SetReal);
+                return self.wrong_type(v, Function::SetReal);
             }
-            self.settable(&v)?;
+            self.settable(v)?;
             if !value.is_finite() {
                 return error(format!("{} = {value} is not finite", v.name));
             }
             parameters |= v.causality == Causality::Parameter;
+            if let Some(slot) = access::input(&mut inputs, v.var) {
+                slot.set(Value::Real(*value));
+            }
         }
-        if !parameters {
-            self.check_inputs(vrs, values)?;
+        if !parameters && self.initialized() {
+            if let Some(run) = self.model.simulation.as_mut() {
+                // Checked and applied in one go (the controller's law computed once): a
+                // refused measurement changes nothing.
+                run.inputs_changed(&inputs).or_else(error)?;
+                self.model.inputs = inputs;
+                return Ok(());
+            }
         }
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
-            self.assign(&v, Value::Real(*value));
+            self.assign(v, Value::Real(*value));
         }
         self.changed(parameters)
     }
@@ -718,9 +736,9 @@ impl Instance {
             };
             let v = lookup(self.fmu, *vr)?;
             if v.causality == Causality::Output {
-                return error(format!("{} is an output and cannot be set", describe(&v)));
+                return error(format!("{} is an output and cannot be set", describe(v)));
             }
-            return self.wrong_type(&v, Function::SetInteger);
+            return self.wrong_type(v, Function::SetInteger);
         }
         self.set_enumerations(vrs, values, Function::SetInteger)
     }
@@ -741,11 +759,11 @@ impl Instance {
             let v = lookup(self.fmu, *vr)?;
             let Kind::Enumeration { declared_type, .. } = v.kind else {
                 if v.causality == Causality::Output {
-                    return error(format!("{} is an output and cannot be set", describe(&v)));
+                    return error(format!("{} is an output and cannot be set", describe(v)));
                 }
-                return self.wrong_type(&v, function);
+                return self.wrong_type(v, function);
             };
-            self.settable(&v)?;
+            self.settable(v)?;
             let ty = ENUM_TYPES
                 .iter()
                 .find(|t| t.name == declared_type)
@@ -769,7 +787,7 @@ impl Instance {
         }
         for (vr, value) in vrs.iter().zip(values) {
             let item = i32::try_from((*value).into()).expect("an item is an i32");
-            self.assign(&lookup(self.fmu, *vr)?, Value::Integer(item));
+            self.assign(lookup(self.fmu, *vr)?, Value::Integer(item));
         }
         self.changed(true)
     }
@@ -783,17 +801,17 @@ impl Instance {
             let v = lookup(self.fmu, *vr)?;
             if !matches!(v.kind, Kind::Boolean { .. }) {
                 if v.causality == Causality::Output {
-                    return error(format!("{} is an output and cannot be set", describe(&v)));
+                    return error(format!("{} is an output and cannot be set", describe(v)));
                 }
-                return self.wrong_type(&v, Function::SetBoolean);
+                return self.wrong_type(v, Function::SetBoolean);
             }
-            self.settable(&v)?;
+            self.settable(v)?;
         }
         let mut parameters = false;
         for (vr, value) in vrs.iter().zip(values) {
             let v = lookup(self.fmu, *vr)?;
             parameters |= v.causality == Causality::Parameter;
-            self.assign(&v, Value::Boolean(*value != B::from(false)));
+            self.assign(v, Value::Boolean(*value != B::from(false)));
         }
         if !vrs.is_empty() {
             self.changed(parameters)?;
