@@ -131,16 +131,9 @@ fn the_relative_band_allocates_nothing_once_its_capacity_is_reserved() {
     );
 }
 
-#[test]
-fn an_fmi_do_step_allocates_nothing() {
-    // One fmi2DoStep per internal step, as a co-simulation master sampling every step does.
-    let mut instance = Instance::new(Fmu::Tracking, "no-alloc", Box::new(NoLog), false);
-    let stop = (STEPS + 1) as f64 * 0.01;
-    instance
-        .call(Function::SetupExperiment, |i| {
-            i.setup_experiment(0.0, Some(stop))
-        })
-        .unwrap();
+/// Initialises `instance` (its experiment already set up), takes one warm-up fmi2DoStep, then
+/// counts the allocations of `STEPS` more.
+fn allocations_of_do_steps(instance: &mut Instance) -> (u64, u64) {
     instance
         .call(Function::EnterInitializationMode, |i| {
             i.enter_initialization_mode()
@@ -155,14 +148,28 @@ fn an_fmi_do_step_allocates_nothing() {
         let t = j as f64 * 0.01;
         instance.call(Function::DoStep, |i| i.do_step(t, 0.01))
     };
-    step(&mut instance, 0).unwrap(); // warm-up
+    step(instance, 0).unwrap(); // warm-up
     let (result, count, bytes) = allocations_in(|| {
         for j in 1..=STEPS {
-            step(&mut instance, j)?;
+            step(instance, j)?;
         }
         Ok::<_, wmr_tracking::fmi2::status::Status>(())
     });
     result.unwrap();
+    (count, bytes)
+}
+
+#[test]
+fn an_fmi_do_step_allocates_nothing() {
+    // One fmi2DoStep per internal step, as a co-simulation master sampling every step does.
+    let mut instance = Instance::new(Fmu::Tracking, "no-alloc", Box::new(NoLog), false);
+    let stop = (STEPS + 1) as f64 * 0.01;
+    instance
+        .call(Function::SetupExperiment, |i| {
+            i.setup_experiment(0.0, Some(stop))
+        })
+        .unwrap();
+    let (count, bytes) = allocations_of_do_steps(&mut instance);
     assert_eq!((count, bytes), (0, 0), "{STEPS} fmi2DoStep calls allocated");
 }
 
@@ -208,28 +215,7 @@ fn a_table_reference_step_allocates_nothing() {
     instance
         .call(Function::SetupExperiment, |i| i.setup_experiment(0.0, None))
         .unwrap();
-    instance
-        .call(Function::EnterInitializationMode, |i| {
-            i.enter_initialization_mode()
-        })
-        .unwrap();
-    instance
-        .call(Function::ExitInitializationMode, |i| {
-            i.exit_initialization_mode()
-        })
-        .unwrap();
-    let step = |instance: &mut Instance, j: usize| {
-        let t = j as f64 * 0.01;
-        instance.call(Function::DoStep, |i| i.do_step(t, 0.01))
-    };
-    step(&mut instance, 0).unwrap(); // warm-up
-    let (result, count, bytes) = allocations_in(|| {
-        for j in 1..=STEPS {
-            step(&mut instance, j)?;
-        }
-        Ok::<_, wmr_tracking::fmi2::status::Status>(())
-    });
-    result.unwrap();
+    let (count, bytes) = allocations_of_do_steps(&mut instance);
     assert_eq!(
         (count, bytes),
         (0, 0),
