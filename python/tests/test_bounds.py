@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
-from twins import both_json
+from twins import both_json, both_refuse_config
 from twins import run_python as _python
 from twins import run_rust as _rust
 
@@ -60,13 +60,7 @@ def test_bad_bounds_are_one_line_the_same_in_both(
     text: str,
     rule: str,
 ) -> None:
-    config = tmp_path / "bad.toml"
-    config.write_text('name = "bad"\n' + text)
-    argv = ["optimize", "--fmu", str(fmu_file), "--config", str(config), "--quiet"]
-    rust_code, _, rust_err = _rust(tuner_binary, argv)
-    code, _, err = _python(argv, capsys)
-    assert rust_code == code == 1
-    assert err == rust_err == f"error: config {config} is not valid TOML for this tool: {rule}\n"
+    both_refuse_config(fmu_file, tuner_binary, tmp_path, capsys, text, rule)
 
 
 def _inside(gains: list[float]) -> bool:

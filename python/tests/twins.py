@@ -49,3 +49,21 @@ def both_json(
     assert rust_code in codes, rust_err
     assert code == rust_code, err
     return json.loads(out), json.loads(rust_out)
+
+
+def both_refuse_config(
+    fmu: Path,
+    binary: Path,
+    directory: Path,
+    capsys: pytest.CaptureFixture[str],
+    text: str,
+    rule: str,
+) -> None:
+    """`optimize` on a config of `text` is the same one line in both tuners, naming `rule`."""
+    config = directory / "bad.toml"
+    config.write_text('name = "bad"\n' + text)
+    argv = ["optimize", "--fmu", str(fmu), "--config", str(config), "--quiet"]
+    rust_code, _, rust_err = run_rust(binary, argv)
+    code, _, err = run_python(argv, capsys)
+    assert rust_code == code == 1
+    assert err == rust_err == f"error: config {config} is not valid TOML for this tool: {rule}\n"
