@@ -287,6 +287,31 @@ class WmrFmu:
             libraryPath=library_path(self.unzip_dir, md.coSimulation.modelIdentifier),
         )
 
+    def initialise_once(
+        self, slave: Any, capture: LogCapture, values: Mapping[str, Any], stop: float
+    ) -> None:
+        """Instantiate `slave` with `capture` as its logger, set `values`, initialise to `stop`
+        (no step) and terminate, as the FMU validates its parameters; the instance is freed
+        either way. A refusal propagates as fmpy's FMICallException (its rule in `capture`)."""
+        if self.fmi3:
+            slave.instantiate(logMessage=capture.log3)
+        else:
+            slave.instantiate(callbacks=capture.callbacks())
+        try:
+            if self.fmi3:
+                self.set_values(slave, values)
+                slave.enterInitializationMode(startTime=0.0, stopTime=stop)
+            else:
+                slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
+                self.set_values(slave, values)
+                slave.enterInitializationMode()
+            slave.exitInitializationMode()
+            slave.terminate()
+        finally:
+            free = slave.fmi3FreeInstance if self.fmi3 else slave.fmi2FreeInstance
+            free(slave.component)
+            slave.component = None
+
     def set_values(self, slave: Any, values: Mapping[str, Any]) -> None:
         """Set variables by name, each through the setter of its FMI type.
 

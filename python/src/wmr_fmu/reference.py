@@ -171,26 +171,9 @@ def rejection(fmu: Any, parameters: Mapping[str, Any]) -> str | None:
     slave = fmu.new_slave("wmr-check")
     stop = stop_time_of(parameters, fmu.stop_time)
     try:
-        if fmu.fmi3:
-            slave.instantiate(logMessage=capture.log3)
-        else:
-            slave.instantiate(callbacks=capture.callbacks())
-        try:
-            if fmu.fmi3:
-                fmu.set_values(slave, parameters)
-                slave.enterInitializationMode(startTime=0.0, stopTime=stop)
-            else:
-                slave.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
-                fmu.set_values(slave, parameters)
-                slave.enterInitializationMode()
-            slave.exitInitializationMode()
-            slave.terminate()
-        except FMICallException as exc:
-            return rule_of(capture.messages) or str(exc)
-        finally:
-            free = slave.fmi3FreeInstance if fmu.fmi3 else slave.fmi2FreeInstance
-            free(slave.component)
-            slave.component = None
+        fmu.initialise_once(slave, capture, parameters, stop)
+    except FMICallException as exc:
+        return rule_of(capture.messages) or str(exc)
     finally:
         slave.freeLibrary()
         capture.close()

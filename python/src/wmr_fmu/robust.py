@@ -37,27 +37,12 @@ def check_samples(fmu: WmrFmu, base: Mapping[str, Any], uncertainty: Uncertainty
     plant the FMU refuses is an error in the set, naming the sample and the FMU's rule."""
     capture = LogCapture()
     slave = fmu.new_slave("wmr-check")
+    stop = stop_time_of(base, fmu.stop_time)
     try:
         for k, sample in enumerate(uncertainty.samples(nominal_values(fmu, base, uncertainty))):
             capture.messages.clear()
-            if fmu.fmi3:
-                slave.instantiate(logMessage=capture.log3)
-            else:
-                slave.instantiate(callbacks=capture.callbacks())
             try:
-                if fmu.fmi3:
-                    fmu.set_values(slave, {**base, **sample})
-                    slave.enterInitializationMode(
-                        startTime=0.0, stopTime=stop_time_of(base, fmu.stop_time)
-                    )
-                else:
-                    slave.setupExperiment(
-                        tolerance=None, startTime=0.0, stopTime=stop_time_of(base, fmu.stop_time)
-                    )
-                    fmu.set_values(slave, {**base, **sample})
-                    slave.enterInitializationMode()
-                slave.exitInitializationMode()
-                slave.terminate()
+                fmu.initialise_once(slave, capture, {**base, **sample}, stop)
             except FMICallException as exc:
                 plant = ", ".join(f"{n} = {v!r}" for n, v in sample.items())
                 rule = "; ".join(m.message for m in capture.messages) or str(exc)
@@ -65,10 +50,6 @@ def check_samples(fmu: WmrFmu, base: Mapping[str, Any], uncertainty: Uncertainty
                     f"{uncertainty.origin} [uncertainty], sampled plant {k} ({plant}):"
                     f" the FMU rejects it: {rule}"
                 ) from None
-            finally:
-                free = slave.fmi3FreeInstance if fmu.fmi3 else slave.fmi2FreeInstance
-                free(slave.component)
-                slave.component = None
     finally:
         slave.freeLibrary()
         capture.close()
